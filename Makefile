@@ -1,0 +1,42 @@
+# incsym developer tasks. `make help` lists them.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+export PIP_CONSTRAINT := $(CURDIR)/constraints.txt
+export PIP_BUILD_CONSTRAINT := $(CURDIR)/constraints.txt
+export PIP_DISABLE_PIP_VERSION_CHECK := 1
+
+.DEFAULT_GOAL := help
+.PHONY: help install test test-all lint demo bench clean
+
+help: ## list the tasks
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-9s %s\n", $$1, $$2}'
+
+$(STAMP): pyproject.toml constraints.txt
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install -q "setuptools<81" wheel
+	$(BIN)/python -m pip install -q -e ".[dev,plot]"
+	touch $(STAMP)
+
+install: $(STAMP) ## create .venv and install incsym with dev tools (idempotent)
+
+test: $(STAMP) ## run the test suite (fast part; installs first if needed)
+	$(BIN)/python -m pytest -q -m "not slow"
+
+test-all: $(STAMP) ## run every test, the slow property suites included
+	$(BIN)/python -m pytest -q
+
+lint: $(STAMP) ## ruff and mypy
+	$(BIN)/ruff check incsym tests
+	$(BIN)/mypy incsym
+
+demo: $(STAMP) ## synthesize every shipped spec, then play the stop-sign trace
+	$(BIN)/incsym synth specs/stop_sign.yaml --out incsym-out
+	$(BIN)/incsym play specs/stop_sign.yaml --inputs specs/traces/stop_sign_approach.yaml
+
+bench: $(STAMP) ## time the pipeline on generated trees, write bench/results.md
+	$(BIN)/python -m incsym.bench --out bench/results.md
+
+clean: ## remove the venv, caches and outputs
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache incsym-out build *.egg-info

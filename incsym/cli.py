@@ -1,0 +1,174 @@
+"""The `incsym` command line: each command parses, makes one library call, prints."""
+
+from __future__ import annotations
+
+import functools
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TypeVar
+
+import click
+
+from incsym import __version__
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def _errors(fn: F) -> F:
+    """Turn every IncsymError into one `Error:` line and its exit code."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        from incsym.errors import IncsymError
+
+        try:
+            return fn(*args, **kwargs)
+        except IncsymError as exc:
+            click.echo(f"Error: {exc}", err=True)
+            sys.exit(exc.exit_code)
+
+    return wrapper  # type: ignore[return-value]
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="incsym")
+def main() -> None:
+    """Verified reactive driving maneuvers from incremental symbolic perception.
+
+    YAML specs declare refinement trees, perception, a cell layout, actions
+    and rules; incsym turns them into a GR(1) game, solves it with omega and
+    runs the controller.
+    """
+
+
+SPEC = click.argument("spec_file", metavar="SPEC.yaml", type=click.Path(dir_okay=False))
+BASELINE = click.option("--baseline", is_flag=True,
+                        help="Perception exposes only exact (ground) symbols.")
+
+
+def _variant(baseline: bool) -> Any:
+    return "baseline" if baseline else "incremental"
+
+
+@main.command()
+@SPEC
+@BASELINE
+@click.option("--engine", type=click.Choice(["omega", "tulip"]), default="omega",
+              show_default=True, help="omega: incsym's symbolic game and controller; "
+              "tulip: tulip.synth on the emitted GRSpec (realizability only).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
+              show_default=True, help="Directory for the saved controller.")
+@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+@_errors
+def synth(spec_file: str, baseline: bool, engine: str, out_dir: str, as_json: bool) -> None:
+    """Synthesize a controller for SPEC.yaml and save it.
+
+    Exit 0 realizable, 1 unrealizable or vacuous, 2 bad input.
+    """
+    from incsym.synth.run import run_synth
+
+    rep = run_synth(spec_file, _variant(baseline), engine, Path(out_dir))
+    if as_json:
+        click.echo(json.dumps(rep.to_json(), indent=2))
+    else:
+        g = rep.gr1
+        t = rep.timings
+        click.echo(f"spec        {g.name} ({g.variant})  {spec_file}")
+        click.echo(f"variables   env {len(g.env_vars)}: {', '.join(g.env_vars)}")
+        click.echo(f"            sys {len(g.sys_vars)}: {', '.join(g.sys_vars)}")
+        click.echo(f"bits        {g.bits()}   formulas {len(g.formulas)}")
+        s = g.settings
+        click.echo(f"semantics   moore={s.moore} plus_one={s.plus_one} qinit={s.qinit}")
+        click.echo(f"engine      {rep.engine}")
+        click.echo(f"realizable  {'yes' if rep.realizable else 'no'}")
+        if rep.strategy_nodes is not None:
+            click.echo(f"strategy    {rep.strategy_nodes} BDD nodes")
+        for f in rep.findings:
+            click.echo(f"vacuity     {f}")
+        if rep.engine == "omega" and not rep.findings:
+            click.echo("vacuity     no findings")
+        click.echo("time        " + "  ".join(f"{k} {v:.3f}s" for k, v in t.items()))
+        if rep.saved:
+            click.echo(f"saved       {rep.saved}")
+    if not rep.realizable:
+        click.echo(f"Error: {spec_file}: unrealizable ({_variant(baseline)}): no controller "
+                   "meets the guarantees against every admissible environment", err=True)
+        sys.exit(1)
+    if rep.vacuous:
+        first = next(f for f in rep.findings if f.severity == "error")
+        click.echo(f"Error: {spec_file}: realizable only vacuously: {first.message}", err=True)
+        sys.exit(1)
+
+
+@main.command()
+@SPEC
+@BASELINE
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
+              show_default=True)
+@_errors
+def spec(spec_file: str, baseline: bool, fmt: str) -> None:
+    """Print the emitted GR(1) spec of SPEC.yaml with the origin of each formula."""
+    from incsym.model import load_spec
+    from incsym.translate import translate
+    from incsym.translate.tulip_out import to_json, to_text
+
+    gr1 = translate(load_spec(spec_file), _variant(baseline))
+    click.echo(to_text(gr1) if fmt == "text" else to_json(gr1), nl=False)
+
+
+@main.command()
+@SPEC
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
+              help="Write .dot, .svg or .png instead of printing DOT.")
+@_errors
+def tree(spec_file: str, output: str | None) -> None:
+    """Draw the refinement tree(s) of SPEC.yaml."""
+    from incsym.model import load_spec
+    from incsym.render import tree_dot, write_tree
+
+    sp = load_spec(spec_file)
+    if output is None:
+        click.echo(tree_dot(sp), nl=False)
+    else:
+        write_tree(sp, Path(output))
+        click.echo(f"wrote {output}")
+
+
+@main.command()
+@SPEC
+@click.option("--inputs", "inputs", required=True, type=click.Path(dir_okay=False),
+              metavar="TRACE.yaml", help="Perceptions, one step each.")
+@BASELINE
+@click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
+              help="A controller saved by `incsym synth` (else synthesize now).")
+@click.option("--json", "as_json", is_flag=True, help="Print the steps as JSON.")
+@_errors
+def play(spec_file: str, inputs: str, baseline: bool, ctrl_file: str | None,
+         as_json: bool) -> None:
+    """Run the controller of SPEC.yaml over the perceptions in TRACE.yaml."""
+    from incsym.errors import UnrealizableError
+    from incsym.model import load_spec
+    from incsym.play.trace import format_steps, load_trace, run_trace, steps_json
+    from incsym.synth.controller import Controller, synthesize
+    from incsym.translate import translate
+
+    gr1 = translate(load_spec(spec_file), _variant(baseline))
+    trace = load_trace(Path(inputs), gr1)
+    if ctrl_file:
+        ctrl = Controller.load(Path(ctrl_file), gr1)
+    else:
+        res = synthesize(gr1)
+        if res.controller is None:
+            raise UnrealizableError(f"{spec_file}: unrealizable; nothing to play")
+        ctrl = res.controller
+    steps = run_trace(ctrl, trace)
+    if as_json:
+        click.echo(json.dumps(steps_json(gr1, steps), indent=2))
+    else:
+        click.echo(format_steps(gr1, steps), nl=False)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,67 @@
+"""The one exception tree of incsym.
+
+    IncsymError
+     +-- SpecError            bad input: YAML file, key, value (exit 2)
+     +-- TraceError           a play trace that is malformed (exit 2)
+     +-- AssumptionViolation  an environment move the assumptions forbid
+     +-- UnrealizableError    the GR(1) game has no winning controller (exit 1)
+     +-- VacuityError         realizable only because the environment is stuck
+
+The CLI turns each into one ``Error: ...`` line; nothing else escapes it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+class IncsymError(Exception):
+    """Base of every error incsym raises on purpose."""
+
+    exit_code = 2
+
+
+@dataclass(frozen=True)
+class Location:
+    """Where a value came from: file, 1-based line, dotted key path."""
+
+    file: str
+    line: int
+    path: str
+
+    def __str__(self) -> str:
+        where = f"{self.file}:{self.line}" if self.line else self.file
+        return f"{where}: {self.path}" if self.path else where
+
+
+class SpecError(IncsymError):
+    """A spec, scenario or trace file that cannot be accepted."""
+
+    exit_code = 2
+
+    def __init__(self, loc: Location, message: str) -> None:
+        super().__init__(f"{loc}: {message}")
+        self.loc = loc
+        self.message = message
+
+
+class TraceError(SpecError):
+    """A play trace that does not fit the spec's variables."""
+
+
+class AssumptionViolation(IncsymError):
+    """An environment move that violates the named assumption."""
+
+    exit_code = 1
+
+
+class UnrealizableError(IncsymError):
+    """The specification admits no controller."""
+
+    exit_code = 1
+
+
+class VacuityError(IncsymError):
+    """The specification is realizable only vacuously."""
+
+    exit_code = 1

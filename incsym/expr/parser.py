@@ -1,0 +1,131 @@
+"""Parse rule expressions with a lark LALR grammar into the `ast` dataclasses."""
+
+from __future__ import annotations
+
+from functools import cache
+from importlib import resources
+
+import lark
+
+from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
+
+
+class ExprSyntaxError(ValueError):
+    """A malformed expression; `column` is 1-based."""
+
+    def __init__(self, message: str, column: int) -> None:
+        super().__init__(message)
+        self.column = column
+
+
+@cache
+def _parser() -> lark.Lark:
+    text = resources.files("incsym.expr").joinpath("grammar.lark").read_text()
+    return lark.Lark(text, parser="lalr", propagate_positions=True)
+
+
+def _num(tok: lark.Token) -> float:
+    return float(tok)
+
+
+class _Build(lark.Transformer[lark.Token, Expr]):
+    def true(self, _: list[object]) -> Expr:
+        return Const(True)
+
+    def false(self, _: list[object]) -> Expr:
+        return Const(False)
+
+    def not_(self, kids: list[Expr]) -> Expr:
+        return Not(kids[0])
+
+    def next_(self, kids: list[object]) -> Expr:
+        arg = kids[-1]
+        assert not isinstance(arg, lark.Token)
+        return Next(arg)  # type: ignore[arg-type]
+
+    def and_(self, kids: list[Expr]) -> Expr:
+        return And(tuple(kids))
+
+    def or_(self, kids: list[Expr]) -> Expr:
+        return Or(tuple(kids))
+
+    def imp(self, kids: list[Expr]) -> Expr:
+        return Implies(kids[0], kids[1])
+
+    def iff(self, kids: list[Expr]) -> Expr:
+        out = kids[0]
+        for k in kids[1:]:
+            out = Iff(out, k)
+        return out
+
+    def at(self, kids: list[lark.Token]) -> tuple[float, float]:
+        lo = _num(kids[0])
+        hi = _num(kids[1]) if len(kids) > 1 else lo
+        return (lo, hi)
+
+    def atom(self, kids: list[object]) -> Expr:
+        name = kids[0]
+        assert isinstance(name, lark.Token)
+        lo = hi = None
+        if len(kids) > 1:
+            lo, hi = kids[1]  # type: ignore[misc]
+        return Atom(str(name), lo, hi, False, name.column or 0)
+
+    def func(self, kids: list[object]) -> Expr:
+        name = kids[1]
+        assert isinstance(name, lark.Token)
+        lo = hi = None
+        if len(kids) > 2:
+            lo, hi = kids[2]  # type: ignore[misc]
+        return Atom(str(name), lo, hi, True, name.column or 0)
+
+
+def parse(text: str) -> Expr:
+    """Return the AST of `text`, or raise `ExprSyntaxError` naming the column."""
+    if not isinstance(text, str) or not text.strip():
+        raise ExprSyntaxError("empty expression", 1)
+    try:
+        tree = _parser().parse(text)
+    except lark.exceptions.UnexpectedCharacters as exc:
+        raise ExprSyntaxError(
+            f'unexpected character "{text[exc.pos_in_stream]}" at column {exc.column}',
+            exc.column,
+        ) from None
+    except lark.exceptions.UnexpectedToken as exc:
+        tok = exc.token
+        if tok.type == "$END":
+            raise ExprSyntaxError("the expression ends too early", len(text) + 1) from None
+        expected = sorted(_pretty(t) for t in exc.expected)
+        raise ExprSyntaxError(
+            f'unexpected "{tok}" at column {tok.column}; expected one of: {", ".join(expected)}',
+            tok.column or 0,
+        ) from None
+    except lark.exceptions.UnexpectedEOF:
+        raise ExprSyntaxError("the expression ends too early", len(text) + 1) from None
+    result = _Build().transform(tree)
+    if isinstance(result, lark.Tree | tuple):  # pragma: no cover - grammar guarantees
+        raise ExprSyntaxError("malformed expression", 1)
+    return result
+
+
+_PRETTY = {
+    "NAME": "a name",
+    "NUMBER": "a number",
+    "LPAR": "(",
+    "RPAR": ")",
+    "BANG": "!",
+    "NEXT": "X",
+    "TRUE": "true",
+    "FALSE": "false",
+    "FUNC": "exactly(...)",
+    "AMPERSAND": "&",
+    "VBAR": "|",
+    "AT": "@",
+    "__ANON_0": "<->",
+    "__ANON_1": "->",
+    "__ANON_2": "..",
+}
+
+
+def _pretty(t: str) -> str:
+    return _PRETTY.get(t, t)

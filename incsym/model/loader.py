@@ -1,0 +1,581 @@
+"""Build a `Spec` from YAML, validating once; every fault is a located `SpecError`.
+
+Messages follow one shape: ``FILE:LINE: key.path: what is wrong; what is valid``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import re
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any, cast
+
+import networkx as nx
+
+from incsym.errors import Location, SpecError
+from incsym.expr import ExprSyntaxError, parse
+from incsym.expr.ast import Atom, Expr, atoms, has_next
+from incsym.model.spec import (
+    PARTS,
+    Actions,
+    Layout,
+    Part,
+    Perception,
+    Rule,
+    Settings,
+    Spec,
+    Tree,
+)
+from incsym.model.yamlsrc import Node, load_located, load_located_text
+
+NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+RESERVED = {"X", "true", "false", "TRUE", "FALSE", "moving", "stationary", "exactly"}
+TOP_KEYS = ("name", "description", "trees", "perception", "layout", "actions", "rules", "synthesis")
+QINITS = ("\\A \\E", "\\E \\A", "\\A \\A", "\\E \\E")
+
+
+# --- small validators -------------------------------------------------------
+def _keys(node: Node, allowed: Iterable[str], required: Iterable[str] = ()) -> None:
+    allowed = tuple(allowed)
+    if not node.is_map():
+        raise SpecError(node.loc, f"expected a mapping with keys {', '.join(allowed)}; "
+                        f"got {_show(node.plain())}")
+    for key, _ in node.items():
+        if key not in allowed:
+            hint = difflib.get_close_matches(key, allowed, n=1)
+            extra = f' (did you mean "{hint[0]}"?)' if hint else ""
+            raise SpecError(node.child_loc(key),
+                            f'unknown key "{key}"{extra}; valid keys: {", ".join(allowed)}')
+    for key in required:
+        if node.get(key) is None:
+            raise SpecError(node.loc if node.loc.path else Location(node.loc.file, node.loc.line,
+                            key), f'missing required key "{key}"')
+
+
+def _show(value: Any) -> str:
+    text = repr(value) if not isinstance(value, str) else f'"{value}"'
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _str(node: Node, what: str = "a string") -> str:
+    if node.kind != "scalar" or not isinstance(node.value, str):
+        raise SpecError(node.loc, f"expected {what}; got {_show(node.plain())}")
+    return node.value
+
+
+def _name(node: Node, what: str = "name") -> str:
+    value = node.value if node.kind == "scalar" else None
+    if isinstance(value, bool) or not isinstance(value, str) or not NAME_RE.match(value):
+        raise SpecError(node.loc, f"{what} must be an identifier (letters, digits, _; not "
+                        f"starting with a digit); got {_show(node.plain())}")
+    if value in RESERVED:
+        raise SpecError(node.loc, f'"{value}" is a reserved word; reserved: '
+                        f'{", ".join(sorted(RESERVED))}')
+    return value
+
+
+def _bool(node: Node) -> bool:
+    if node.kind != "scalar" or not isinstance(node.value, bool):
+        raise SpecError(node.loc, f"expected true or false; got {_show(node.plain())}")
+    return node.value
+
+
+def _number(node: Node, what: str = "a number", positive: bool = False) -> float:
+    v = node.value if node.kind == "scalar" else None
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise SpecError(node.loc, f"expected {what}; got {_show(node.plain())}")
+    if v < 0 or (positive and v == 0):
+        raise SpecError(node.loc, f"expected {what} {'> 0' if positive else '>= 0'}; got {v}")
+    return float(v)
+
+
+def _int(node: Node, what: str, lo: int, hi: int | None = None) -> int:
+    v = node.value if node.kind == "scalar" else None
+    if isinstance(v, bool) or not isinstance(v, int) or v < lo or (hi is not None and v > hi):
+        rng = f"{lo}..{hi}" if hi is not None else f">= {lo}"
+        raise SpecError(node.loc, f"{what} must be an integer {rng}; got {_show(node.plain())}")
+    return v
+
+
+def _seq(node: Node, what: str) -> list[Node]:
+    if not node.is_seq():
+        raise SpecError(node.loc, f"expected a list of {what}; got {_show(node.plain())}")
+    return cast(list[Node], node.value)
+
+
+# --- entry points -----------------------------------------------------------
+def load_spec(path: str | Path, display: str | None = None) -> Spec:
+    """Load and validate the spec at `path`."""
+    p = Path(path)
+    root = load_located(p, display)
+    return build_spec(root, p.read_bytes())
+
+
+def load_spec_text(text: str, name: str = "<spec>") -> Spec:
+    """Load and validate a spec given as YAML text."""
+    return build_spec(load_located_text(text, name), text.encode())
+
+
+def build_spec(root: Node, raw: bytes) -> Spec:
+    """Validate the located YAML tree `root` into a `Spec`."""
+    if not root.is_map():
+        raise SpecError(root.loc, f"a spec must be a mapping with keys {', '.join(TOP_KEYS)}; "
+                        f"got {_show(root.plain())}")
+    _keys(root, TOP_KEYS, ("name", "trees", "perception", "actions", "rules"))
+    name = _name(cast(Node, root.get("name")), "name")
+    desc_node = root.get("description")
+    description = _str(desc_node) if desc_node is not None else ""
+    trees = _trees(cast(Node, root.get("trees")))
+    symbols: dict[str, Tree] = {}
+    for t in trees:
+        for n in t.nodes:
+            if n in symbols:
+                raise SpecError(t.loc, f'symbol "{n}" appears in trees "{symbols[n].name}" and '
+                                f'"{t.name}"; symbols must be unique across trees')
+            symbols[n] = t
+    perception = _perception(cast(Node, root.get("perception")), trees)
+    layout = _layout(root.get("layout"), root.child_loc("layout"), perception.horizon)
+    actions = _actions(cast(Node, root.get("actions")))
+    # name clashes between actions, symbols, slots
+    taken: dict[str, str] = {s: f'symbol of tree "{t.name}"' for s, t in symbols.items()}
+    for t in trees:
+        for slot in t.slots():
+            for var in (slot, f"{slot}_cell"):
+                if var in taken:
+                    raise SpecError(t.loc, f'tree "{t.name}" makes variable "{var}", which is '
+                                    f"already a {taken[var]}; rename the tree or the symbol")
+                taken[var] = f'variable of tree "{t.name}"'
+    for a in actions.names:
+        if a in taken:
+            raise SpecError(actions.loc, f'action "{a}" is already a {taken[a]}')
+    rules = _rules(root.get("rules"), root.child_loc("rules"))
+    settings = _settings(root.get("synthesis"))
+    spec = Spec(
+        name=name,
+        file=root.loc.file,
+        description=description,
+        trees=trees,
+        perception=perception,
+        layout=layout,
+        actions=actions,
+        rules=rules,
+        settings=settings,
+        source_sha256=hashlib.sha256(raw).hexdigest(),
+        symbols=symbols,
+    )
+    for rule in (*actions.constraints, *rules):
+        _check_rule(spec, rule)
+    _check_expr_names(spec, actions.stationary, actions.loc, "actions.stationary",
+                      allow_env=False, allow_next=False)
+    return spec
+
+
+# --- trees ------------------------------------------------------------------
+TREE_KEYS = ("name", "root", "children", "levels", "max_objects", "resolution", "guaranteed")
+
+
+def _trees(node: Node) -> tuple[Tree, ...]:
+    items = _seq(node, "trees")
+    if not items:
+        raise SpecError(node.loc, "at least one refinement tree is needed")
+    out: list[Tree] = []
+    seen: set[str] = set()
+    for item in items:
+        _keys(item, TREE_KEYS, ("name", "root"))
+        tname = _name(cast(Node, item.get("name")), "tree name")
+        if tname in seen:
+            raise SpecError(item.child_loc("name"), f'duplicate tree name "{tname}"')
+        seen.add(tname)
+        out.append(_tree(item, tname))
+    return tuple(out)
+
+
+def _tree(item: Node, tname: str) -> Tree:
+    root = _name(cast(Node, item.get("root")), "root symbol")
+    kids: dict[str, tuple[str, ...]] = {}
+    kids_loc: dict[str, Location] = {}
+    cnode = item.get("children")
+    if cnode is not None:
+        if not cnode.is_map():
+            raise SpecError(cnode.loc, "children must map each symbol to the list of its "
+                            f"refinements; got {_show(cnode.plain())}")
+        for parent, lst in cnode.items():
+            ploc = cnode.child_loc(parent)
+            if not NAME_RE.match(parent) or parent in RESERVED:
+                raise SpecError(ploc, f'symbol "{parent}" must be an identifier, not reserved')
+            if lst.kind == "scalar" and lst.value is None:
+                names: list[str] = []
+            else:
+                names = [_name(x, "symbol") for x in _seq(lst, "symbols")]
+            dup = [n for n in names if names.count(n) > 1]
+            if dup:
+                raise SpecError(lst.loc, f'duplicate child "{dup[0]}" under "{parent}"')
+            kids[parent] = tuple(names)
+            kids_loc[parent] = ploc
+    # walk from the root: detect cycles, second parents, unreachable parents
+    parent: dict[str, str | None] = {root: None}
+    order: list[str] = []
+    children: dict[str, tuple[str, ...]] = {}
+
+    def visit(n: str, chain: list[str]) -> None:
+        order.append(n)
+        cs = kids.get(n, ())
+        for c in cs:
+            if c in chain or c == n:
+                cyc = " -> ".join([*chain[chain.index(c):], n, c]) if c in chain else f"{n} -> {c}"
+                raise SpecError(kids_loc[n], f"cycle in refinement tree: {cyc}")
+            if c in parent:
+                raise SpecError(kids_loc[n], f'symbol "{c}" has two parents: "{parent[c]}" and '
+                                f'"{n}"; a refinement tree gives each symbol one parent')
+            parent[c] = n
+        children[n] = cs
+        for c in cs:
+            visit(c, [*chain, n])
+
+    visit(root, [])
+    for p, ploc in kids_loc.items():
+        if p not in parent:
+            # either an orphan or part of a cycle disconnected from the root
+            chain = _find_cycle(kids, p)
+            if chain:
+                raise SpecError(ploc, f"cycle in refinement tree: {' -> '.join(chain)}")
+            raise SpecError(ploc, f'symbol "{p}" is not reachable from the root "{root}"; '
+                            f"known symbols: {', '.join(order)}")
+    height = 0
+    depth: dict[str, int] = {root: 0}
+    for n in order[1:]:
+        p = parent[n]
+        assert p is not None
+        depth[n] = depth[p] + 1
+        height = max(height, depth[n])
+    lnode = item.get("levels")
+    if lnode is not None:
+        levels = tuple(_name(x, "level name") for x in _seq(lnode, "level names"))
+        if len(levels) != height + 1:
+            raise SpecError(lnode.loc, f"levels names {len(levels)} depths but the tree has "
+                            f"{height + 1} (depths 0..{height})")
+        if len(set(levels)) != len(levels):
+            raise SpecError(lnode.loc, "level names must be distinct")
+    else:
+        levels = tuple(f"depth{i}" for i in range(height + 1))
+    mo = item.get("max_objects")
+    max_objects = _int(mo, "max_objects", 1, 8) if mo is not None else 1
+    tree = Tree(tname, tuple(order), parent, children, levels, max_objects, item.loc)
+    res = item.get("resolution")
+    gua = item.get("guaranteed")
+    if res is not None or gua is not None:
+        r = _depth_table(res, (tree,)) if res is not None else None
+        g = _depth_table(gua, (tree,)) if gua is not None else r
+        tree = Tree(tname, tuple(order), parent, children, levels, max_objects, item.loc, r, g)
+    return tree
+
+
+def _find_cycle(kids: dict[str, tuple[str, ...]], start: str) -> list[str] | None:
+    g = nx.DiGraph([(p, c) for p, cs in kids.items() for c in cs])
+    try:
+        cyc = nx.find_cycle(g, start)
+    except nx.NetworkXNoCycle:
+        return None
+    return [e[0] for e in cyc] + [cyc[0][0]]
+
+
+# --- perception -------------------------------------------------------------
+def _depth_table(node: Node, trees: tuple[Tree, ...]) -> tuple[tuple[float, int], ...]:
+    if not node.is_map() or not node.value:
+        raise SpecError(node.loc, "expected a mapping distance -> level (a level name or a depth "
+                        f"number), e.g. {{5: presence, 2: exact}}; got {_show(node.plain())}")
+    out: list[tuple[float, int]] = []
+    for key, val in node.items():
+        kloc = node.child_loc(key)
+        try:
+            dist = float(key)
+        except ValueError:
+            raise SpecError(kloc, f'distance must be a number; got "{key}"') from None
+        if dist < 0:
+            raise SpecError(kloc, f"distance must be >= 0; got {key}")
+        depth = _level(val, trees)
+        out.append((dist, depth))
+    out.sort(key=lambda e: -e[0])
+    # resolution improves (weakly) as the object gets closer
+    for (d1, k1), (d2, k2) in zip(out, out[1:], strict=False):
+        if k2 < k1:
+            raise SpecError(node.loc, f"resolution must not get coarser as the distance shrinks: "
+                            f"depth {k1} at distance {d1:g} but {k2} at {d2:g}")
+    return tuple(out)
+
+
+def _level(val: Node, trees: tuple[Tree, ...]) -> int:
+    v = val.value if val.kind == "scalar" else None
+    if isinstance(v, int) and not isinstance(v, bool):
+        if v < -1:
+            raise SpecError(val.loc, f"depth must be >= -1 (-1: nothing); got {v}")
+        return v
+    if isinstance(v, str):
+        if v == "none":
+            return -1
+        found = None
+        for t in trees:
+            if v not in t.levels:
+                valid = ", ".join(t.levels)
+                raise SpecError(val.loc, f'unknown level "{v}" for tree "{t.name}"; its levels: '
+                                f"{valid} (or a depth number, or none)")
+            i = t.levels.index(v)
+            if found is not None and found != i:
+                raise SpecError(val.loc, f'level "{v}" has different depths in different trees; '
+                                "use per-tree resolution")
+            found = i
+        if found is None:
+            raise SpecError(val.loc, f'unknown level "{v}"')
+        return found
+    raise SpecError(val.loc, f"expected a level name or depth number; got {_show(val.plain())}")
+
+
+def _perception(node: Node, trees: tuple[Tree, ...]) -> Perception:
+    _keys(node, ("horizon", "resolution", "guaranteed", "initial"), ("horizon",))
+    horizon = _number(cast(Node, node.get("horizon")), "a horizon in distance units", True)
+    plain_trees = tuple(t for t in trees if t.resolution is None)
+    res_node = node.get("resolution")
+    if res_node is None:
+        if plain_trees:
+            raise SpecError(node.loc, f'missing required key "resolution" (tree '
+                            f'"{plain_trees[0].name}" has no resolution of its own)')
+        res: tuple[tuple[float, int], ...] = ()
+    else:
+        res = _depth_table(res_node, plain_trees)
+    gua_node = node.get("guaranteed")
+    gua = _depth_table(gua_node, plain_trees) if gua_node is not None else res
+    for table, tnode in ((res, res_node), (gua, gua_node)):
+        for d, _ in table:
+            if d > horizon + 1e-9:
+                assert tnode is not None
+                raise SpecError(tnode.loc, f"distance {d:g} lies beyond the horizon {horizon:g}")
+    for t in trees:
+        tr = t.resolution if t.resolution is not None else res
+        tg = t.guaranteed if t.guaranteed is not None else (t.resolution or gua)
+        for d, _ in (*tr, *tg):
+            if d > horizon + 1e-9:
+                raise SpecError(t.loc, f'tree "{t.name}": distance {d:g} lies beyond the horizon '
+                                f"{horizon:g}")
+        for d in {d for d, _ in (*tr, *tg)}:
+            if Perception.depth_at(tg, d) > Perception.depth_at(tr, d):
+                where = gua_node.loc if gua_node is not None else t.loc
+                raise SpecError(where, f'tree "{t.name}": guaranteed depth exceeds the resolvable '
+                                f"depth at distance {d:g}")
+    ini = node.get("initial")
+    initial = _str(ini) if ini is not None else "empty"
+    if initial not in ("empty", "any"):
+        assert ini is not None
+        raise SpecError(ini.loc, f'initial must be "empty" or "any"; got "{initial}"')
+    return Perception(horizon, res, gua, cast(Any, initial), node.loc)
+
+
+# --- layout -----------------------------------------------------------------
+def straight_layout(n: int) -> nx.DiGraph:
+    """Unit cells c{n} -> ... -> c1 -> c0; c0 is the target (the object's cell)."""
+    g = nx.DiGraph()
+    g.add_nodes_from(f"c{i}" for i in range(n, -1, -1))
+    g.add_weighted_edges_from((f"c{i}", f"c{i - 1}", 1.0) for i in range(n, 0, -1))
+    return g
+
+
+def _layout(node: Node | None, loc: Location, horizon: float) -> Layout:
+    if node is None:
+        if not float(horizon).is_integer():
+            raise SpecError(loc, "the default straight layout needs an integer horizon")
+        return Layout(straight_layout(int(horizon)), "c0", True, loc)
+    _keys(node, ("straight", "cells", "edges", "target"))
+    st = node.get("straight")
+    if st is not None:
+        if node.get("cells") is not None or node.get("edges") is not None:
+            raise SpecError(st.loc, "give either straight: N or cells/edges/target, not both")
+        n = _int(st, "straight", 1, 1000)
+        return Layout(straight_layout(n), "c0", True, node.loc)
+    for key in ("cells", "edges", "target"):
+        if node.get(key) is None:
+            raise SpecError(node.loc, f'missing required key "{key}" (or use straight: N)')
+    cells = [_name(x, "cell name") for x in _seq(cast(Node, node.get("cells")), "cell names")]
+    dup = {c for c in cells if cells.count(c) > 1}
+    if dup:
+        raise SpecError(cast(Node, node.get("cells")).loc, f'duplicate cell "{sorted(dup)[0]}"')
+    g = nx.DiGraph()
+    g.add_nodes_from(cells)
+    for e in _seq(cast(Node, node.get("edges")), "edges"):
+        if e.is_seq() and len(e.value) in (2, 3):
+            parts = e.value
+            src, dst = _name(parts[0], "cell"), _name(parts[1], "cell")
+            w = _number(parts[2], "a weight", True) if len(parts) == 3 else 1.0
+        elif e.is_map():
+            _keys(e, ("from", "to", "weight"), ("from", "to"))
+            src = _name(cast(Node, e.get("from")), "cell")
+            dst = _name(cast(Node, e.get("to")), "cell")
+            wn = e.get("weight")
+            w = _number(wn, "a weight", True) if wn is not None else 1.0
+        else:
+            raise SpecError(e.loc, f"an edge is [from, to] or [from, to, weight] or "
+                            f"{{from, to, weight}}; got {_show(e.plain())}")
+        for c in (src, dst):
+            if c not in g:
+                raise SpecError(e.loc, f'unknown cell "{c}"; cells: {", ".join(cells)}')
+        if src == dst:
+            raise SpecError(e.loc, f'self-loop on "{src}": standing still is the stationary '
+                            "action, not an edge")
+        g.add_edge(src, dst, weight=w)
+    tnode = cast(Node, node.get("target"))
+    target = _name(tnode, "target cell")
+    if target not in g:
+        raise SpecError(tnode.loc, f'unknown target cell "{target}"; cells: {", ".join(cells)}')
+    if g.out_degree(target):
+        raise SpecError(tnode.loc, f'the target "{target}" must have no outgoing edges (the '
+                        "object is passed when the car moves on from it)")
+    lay = Layout(g, target, False, node.loc)
+    dist = lay.distance
+    for c in cells:
+        if c not in dist:
+            raise SpecError(node.loc, f'cell "{c}" has no path to the target "{target}"')
+    inside = set(lay.cells_within(horizon))
+    for c in inside:
+        if c != target and not any(s in inside for s in g.successors(c)):
+            raise SpecError(node.loc, f'cell "{c}" is in the horizon but all its successors '
+                            "lie outside it")
+    return lay
+
+
+# --- actions ----------------------------------------------------------------
+def _actions(node: Node) -> Actions:
+    _keys(node, ("names", "exclusive", "stationary", "constraints"), ("names", "stationary"))
+    names_node = cast(Node, node.get("names"))
+    names = [_name(x, "action name") for x in _seq(names_node, "action names")]
+    if not names:
+        raise SpecError(names_node.loc, "at least one action is needed")
+    dup = [n for n in names if names.count(n) > 1]
+    if dup:
+        raise SpecError(names_node.loc, f'duplicate action "{dup[0]}"')
+    ex = node.get("exclusive")
+    exclusive = _str(ex) if ex is not None else "exactly_one"
+    if exclusive not in ("exactly_one", "at_most_one", "none"):
+        assert ex is not None
+        raise SpecError(ex.loc, f'exclusive must be one of exactly_one, at_most_one, none; '
+                        f'got "{exclusive}"')
+    st_node = cast(Node, node.get("stationary"))
+    st_text = _str(st_node, "an expression over actions")
+    st_expr = _parse(st_text, st_node.loc)
+    cons: list[Rule] = []
+    cn = node.get("constraints")
+    if cn is not None:
+        for i, item in enumerate(_seq(cn, "constraints")):
+            cons.append(_rule(item, "sys_safety", i))
+    return Actions(tuple(names), cast(Any, exclusive), st_expr, st_text, tuple(cons), node.loc)
+
+
+# --- rules ------------------------------------------------------------------
+def _parse(text: str, loc: Location) -> Expr:
+    try:
+        return parse(text)
+    except ExprSyntaxError as exc:
+        raise SpecError(loc, f'malformed expression "{text}": {exc}') from None
+
+
+def _rule(item: Node, part: Part, _i: int) -> Rule:
+    _keys(item, ("name", "formula"), ("name", "formula"))
+    name = _name(cast(Node, item.get("name")), "rule name")
+    fnode = cast(Node, item.get("formula"))
+    text = _str(fnode, "a formula string")
+    return Rule(name, part, text, _parse(text, fnode.loc), fnode.loc)
+
+
+def _rules(node: Node | None, loc: Location) -> tuple[Rule, ...]:
+    if node is None:
+        raise SpecError(loc, 'missing required key "rules"')
+    _keys(node, PARTS)
+    out: list[Rule] = []
+    names: dict[str, Location] = {}
+    for part, lst in node.items():
+        if lst.kind == "scalar" and lst.value is None:
+            continue
+        for i, item in enumerate(_seq(lst, "rules")):
+            r = _rule(item, cast(Part, part), i)
+            if r.name in names:
+                raise SpecError(item.child_loc("name"), f'duplicate rule name "{r.name}" (first '
+                                f"at line {names[r.name].line})")
+            names[r.name] = item.child_loc("name")
+            out.append(r)
+    return tuple(out)
+
+
+def _settings(node: Node | None) -> Settings:
+    if node is None:
+        return Settings()
+    _keys(node, ("moore", "plus_one", "qinit"))
+    d = Settings()
+    moore = _bool(n) if (n := node.get("moore")) is not None else d.moore
+    plus_one = _bool(n) if (n := node.get("plus_one")) is not None else d.plus_one
+    qinit = d.qinit
+    if (n := node.get("qinit")) is not None:
+        qinit = _str(n)
+        if qinit not in QINITS:
+            raise SpecError(n.loc, f'qinit must be one of {", ".join(QINITS)}; got "{qinit}"')
+    return Settings(moore, plus_one, qinit)
+
+
+def _check_rule(spec: Spec, rule: Rule) -> None:
+    part = rule.part
+    where = f"{part}.{rule.name}"
+    allow_next = part in ("env_safety", "sys_safety")
+    allow_env = True
+    _check_expr_names(spec, rule.expr, rule.loc, where, allow_env=allow_env,
+                      allow_next=allow_next, env_only_next=(part == "env_safety"))
+
+
+def _check_expr_names(spec: Spec, e: Expr, loc: Location, where: str, *, allow_env: bool,
+                      allow_next: bool, env_only_next: bool = False) -> None:
+    if not allow_next and has_next(e):
+        raise SpecError(loc, f"{where}: X (next) is not allowed here; only env_safety and "
+                        "sys_safety may look one step ahead")
+    _check_nesting(e, loc, where, False, env_only_next, spec)
+    actions = set(spec.actions.names)
+    known = sorted(actions | set(spec.symbols) | {"moving", "stationary"})
+    for a in atoms(e):
+        if a.name in actions or a.name in ("moving", "stationary"):
+            if a.lo is not None or a.exact:
+                raise SpecError(loc, f'{where}: "{a}": distances and exactly() apply to tree '
+                                "symbols, not actions")
+            continue
+        if a.name in spec.symbols:
+            if not allow_env:
+                raise SpecError(loc, f'{where}: "{a.name}" is a perception symbol; only actions '
+                                f"are allowed here: {', '.join(spec.actions.names)}")
+            continue
+        hint = difflib.get_close_matches(a.name, known, n=3)
+        extra = f"; did you mean {', '.join(hint)}?" if hint else ""
+        tree_hint = ""
+        raise SpecError(loc, f'{where}: unknown symbol "{a.name}"{extra}{tree_hint}; known: '
+                        f"{', '.join(known)}")
+
+
+def _check_nesting(e: Expr, loc: Location, where: str, under_next: bool, env_only: bool,
+                   spec: Spec) -> None:
+    from incsym.expr.ast import And, Iff, Implies, Next, Not, Or
+
+    match e:
+        case Next(arg):
+            if under_next:
+                raise SpecError(loc, f"{where}: nested X(X(...)) is not GR(1); look at most one "
+                                "step ahead")
+            _check_nesting(arg, loc, where, True, env_only, spec)
+        case Atom(name=name):
+            if under_next and env_only and (name in spec.actions.names or
+                                            name in ("moving", "stationary")):
+                raise SpecError(loc, f'{where}: env_safety may not use X of the action "{name}"'
+                                "; the environment moves before the system")
+        case Not(arg):
+            _check_nesting(arg, loc, where, under_next, env_only, spec)
+        case And(args) | Or(args):
+            for a in args:
+                _check_nesting(a, loc, where, under_next, env_only, spec)
+        case Implies(left, right) | Iff(left, right):
+            _check_nesting(left, loc, where, under_next, env_only, spec)
+            _check_nesting(right, loc, where, under_next, env_only, spec)
+        case _:
+            pass

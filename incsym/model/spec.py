@@ -1,0 +1,215 @@
+"""Value objects of a loaded spec. The loader validates; these trust their inputs.
+
+References: Kamale, Haesaert, Vasile, "Cautious Planning with Incremental
+Symbolic Perception", ICRA 2023, Def. 1-3 (trees), Sec. IV-B (TS_C, TS_T).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Literal
+
+import networkx as nx
+
+from incsym.errors import Location
+from incsym.expr.ast import Expr
+
+Symbol = str
+CellId = str
+Action = str
+Part = Literal["env_init", "env_safety", "env_prog", "sys_init", "sys_safety", "sys_prog"]
+PARTS: tuple[Part, ...] = (
+    "env_init",
+    "env_safety",
+    "env_prog",
+    "sys_init",
+    "sys_safety",
+    "sys_prog",
+)
+
+
+@dataclass(frozen=True)
+class Tree:
+    """A symbolic refinement tree; `nodes` in pre-order, root first.
+
+    Pre-order numbering makes every subtree a contiguous interval, which is
+    how "this node or any descendant" becomes two integer comparisons.
+    """
+
+    name: str
+    nodes: tuple[Symbol, ...]
+    parent: dict[Symbol, Symbol | None]
+    children: dict[Symbol, tuple[Symbol, ...]]
+    levels: tuple[str, ...]
+    max_objects: int
+    loc: Location
+    resolution: tuple[tuple[float, int], ...] | None = None
+    guaranteed: tuple[tuple[float, int], ...] | None = None
+
+    @property
+    def root(self) -> Symbol:
+        return self.nodes[0]
+
+    @cached_property
+    def index(self) -> dict[Symbol, int]:
+        """1-based pre-order index of each node (0 means "nothing known")."""
+        return {n: i + 1 for i, n in enumerate(self.nodes)}
+
+    @cached_property
+    def depth(self) -> dict[Symbol, int]:
+        out: dict[Symbol, int] = {}
+        for n in self.nodes:
+            p = self.parent[n]
+            out[n] = 0 if p is None else out[p] + 1
+        return out
+
+    @cached_property
+    def size(self) -> dict[Symbol, int]:
+        """Number of nodes in the subtree of each node."""
+        out: dict[Symbol, int] = {}
+        for n in reversed(self.nodes):
+            out[n] = 1 + sum(out[c] for c in self.children[n])
+        return out
+
+    def subtree(self, node: Symbol) -> tuple[int, int]:
+        """Index interval [lo, hi] of `node` and its descendants."""
+        lo = self.index[node]
+        return lo, lo + self.size[node] - 1
+
+    def is_leaf(self, node: Symbol) -> bool:
+        return not self.children[node]
+
+    @property
+    def leaves(self) -> tuple[Symbol, ...]:
+        return tuple(n for n in self.nodes if self.is_leaf(n))
+
+    @property
+    def height(self) -> int:
+        return max(self.depth.values())
+
+    def ancestors(self, node: Symbol) -> list[Symbol]:
+        """`node` and its ancestors, nearest first."""
+        out = [node]
+        while (p := self.parent[out[-1]]) is not None:
+            out.append(p)
+        return out
+
+    def slots(self) -> tuple[str, ...]:
+        """Names of the object slots of this tree (one per trackable object)."""
+        if self.max_objects == 1:
+            return (self.name,)
+        return tuple(f"{self.name}{i}" for i in range(1, self.max_objects + 1))
+
+
+@dataclass(frozen=True)
+class Perception:
+    """Horizon and per-distance resolution (deepest depth resolvable, and guaranteed)."""
+
+    horizon: float
+    resolution: tuple[tuple[float, int], ...]  # (distance, depth), distance descending
+    guaranteed: tuple[tuple[float, int], ...]
+    initial: Literal["empty", "any"]
+    loc: Location
+
+    @staticmethod
+    def depth_at(table: tuple[tuple[float, int], ...], distance: float) -> int:
+        """Deepest depth listed at `distance` or farther; -1 when none."""
+        best = -1
+        for d, depth in table:
+            if d + 1e-9 >= distance:
+                best = max(best, depth)
+        return best
+
+
+@dataclass(frozen=True)
+class Layout:
+    """TS_C: cells, weighted transitions and the target cell (ego frame)."""
+
+    graph: nx.DiGraph
+    target: CellId
+    straight: bool
+    loc: Location
+
+    @cached_property
+    def distance(self) -> dict[CellId, float]:
+        """Weight of the shortest path from each cell to the target."""
+        rev = self.graph.reverse(copy=False)
+        d: dict[CellId, float] = nx.single_source_dijkstra_path_length(
+            rev, self.target, weight="weight"
+        )
+        return d
+
+    def cells_within(self, horizon: float) -> tuple[CellId, ...]:
+        """Cells within the horizon, farthest first (ties by name)."""
+        dist = self.distance
+        cells = [c for c in self.graph.nodes if c in dist and dist[c] <= horizon + 1e-9]
+        return tuple(sorted(cells, key=lambda c: (-dist[c], c)))
+
+    def successors(self, cell: CellId) -> tuple[CellId, ...]:
+        return tuple(sorted(self.graph.successors(cell)))
+
+    def predecessors(self, cell: CellId) -> tuple[CellId, ...]:
+        return tuple(sorted(self.graph.predecessors(cell)))
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A named GR(1) conjunct written by the user, with its YAML location."""
+
+    name: str
+    part: Part
+    text: str
+    expr: Expr
+    loc: Location
+
+
+@dataclass(frozen=True)
+class Actions:
+    """System variables (actions), their exclusivity and the stationary condition."""
+
+    names: tuple[Action, ...]
+    exclusive: Literal["exactly_one", "at_most_one", "none"]
+    stationary: Expr
+    stationary_text: str
+    constraints: tuple[Rule, ...]
+    loc: Location
+
+
+@dataclass(frozen=True)
+class Settings:
+    """GR(1) game semantics (see docs/semantics.md)."""
+
+    moore: bool = False
+    plus_one: bool = False
+    qinit: str = "\\A \\E"
+
+
+@dataclass(frozen=True)
+class Spec:
+    """A whole validated spec file."""
+
+    name: str
+    file: str
+    description: str
+    trees: tuple[Tree, ...]
+    perception: Perception
+    layout: Layout
+    actions: Actions
+    rules: tuple[Rule, ...]
+    settings: Settings
+    source_sha256: str
+    symbols: dict[Symbol, Tree] = field(default_factory=dict)
+
+    def tree_of(self, symbol: Symbol) -> Tree:
+        return self.symbols[symbol]
+
+    def resolution(self, tree: Tree) -> tuple[tuple[float, int], ...]:
+        return tree.resolution if tree.resolution is not None else self.perception.resolution
+
+    def guaranteed(self, tree: Tree) -> tuple[tuple[float, int], ...]:
+        if tree.guaranteed is not None:
+            return tree.guaranteed
+        if tree.resolution is not None:
+            return tree.resolution
+        return self.perception.guaranteed

@@ -1,0 +1,118 @@
+"""Load YAML with `yaml.SafeLoader` and keep the line of every value.
+
+`load_located` returns a `Node` tree: plain Python values plus, for each
+mapping key and sequence item, its source line and dotted key path, so the
+validators can say ``FILE:LINE: key.path: message``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from incsym.errors import Location, SpecError
+
+
+@dataclass
+class Node:
+    """One YAML value with its location; `value` holds children as Nodes."""
+
+    value: Any
+    loc: Location
+    kind: str = "scalar"  # scalar | map | seq
+    keys: dict[str, Location] = field(default_factory=dict)
+
+    # --- mapping helpers -------------------------------------------------
+    def is_map(self) -> bool:
+        return self.kind == "map"
+
+    def is_seq(self) -> bool:
+        return self.kind == "seq"
+
+    def items(self) -> Iterator[tuple[str, Node]]:
+        assert self.kind == "map"
+        yield from self.value.items()
+
+    def get(self, key: str) -> Node | None:
+        assert self.kind == "map"
+        node: Node | None = self.value.get(key)
+        return node
+
+    def child_loc(self, key: str) -> Location:
+        """Location of `key` in this mapping (the mapping's own if absent)."""
+        if key in self.keys:
+            return self.keys[key]
+        return Location(self.loc.file, self.loc.line, _join(self.loc.path, key))
+
+    def plain(self) -> Any:
+        """The value with Nodes stripped (for hashing and dumping)."""
+        if self.kind == "map":
+            return {k: v.plain() for k, v in self.value.items()}
+        if self.kind == "seq":
+            return [v.plain() for v in self.value]
+        return self.value
+
+
+def _join(path: str, key: str | int) -> str:
+    if isinstance(key, int):
+        return f"{path}[{key}]"
+    return f"{path}.{key}" if path else key
+
+
+def load_located(path: Path, display: str | None = None) -> Node:
+    """Parse `path` as YAML (safe loader only) into a located `Node` tree."""
+    name = display if display is not None else str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SpecError(Location(name, 0, ""), "no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(Location(name, 0, ""), f"cannot read file: {exc}") from None
+    return load_located_text(text, name)
+
+
+def load_located_text(text: str, name: str) -> Node:
+    """Parse YAML `text` (named `name` in messages) into a `Node` tree."""
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = mark.line + 1 if mark is not None else 0
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise SpecError(Location(name, line, ""), f"not valid YAML: {problem}") from None
+    if root is None:
+        raise SpecError(Location(name, 1, ""), "the file is empty; expected a mapping")
+    return _convert(root, name, "")
+
+
+def _convert(node: yaml.Node, name: str, path: str) -> Node:
+    loc = Location(name, node.start_mark.line + 1, path)
+    if isinstance(node, yaml.MappingNode):
+        out: dict[str, Node] = {}
+        keys: dict[str, Location] = {}
+        for knode, vnode in node.value:
+            key = str(knode.value)
+            kloc = Location(name, knode.start_mark.line + 1, _join(path, key))
+            if not isinstance(knode, yaml.ScalarNode):
+                raise SpecError(kloc, "mapping keys must be plain strings")
+            if key in out:
+                raise SpecError(kloc, f'duplicate key "{key}"')
+            keys[key] = kloc
+            out[key] = _convert(vnode, name, _join(path, key))
+        return Node(out, loc, "map", keys)
+    if isinstance(node, yaml.SequenceNode):
+        items = [_convert(v, name, _join(path, i)) for i, v in enumerate(node.value)]
+        return Node(items, loc, "seq")
+    assert isinstance(node, yaml.ScalarNode)
+    loader = yaml.SafeLoader("")
+    try:
+        value = loader.construct_object(node, deep=True)
+    except yaml.YAMLError as exc:
+        raise SpecError(loc, f"bad scalar: {exc}") from None
+    finally:
+        loader.dispose()
+    return Node(value, loc, "scalar")

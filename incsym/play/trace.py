@@ -1,0 +1,106 @@
+"""Perception traces: YAML lists of what each object slot shows, step by step.
+
+A trace file::
+
+    steps:
+      - {}                          # nothing perceived
+      - {sign: sign_present@c5}     # slot: node@cell, or none
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, cast
+
+from incsym.errors import SpecError
+from incsym.model.yamlsrc import Node, load_located
+from incsym.synth.controller import Controller, State, show_slot
+from incsym.translate.gr1 import GR1Spec
+
+
+@dataclass(frozen=True)
+class Step:
+    """One row of a play: the perception and the reaction."""
+
+    index: int
+    state: State
+
+    def actions(self, gr1: GR1Spec) -> list[str]:
+        return [a for a in gr1.sys_vars if self.state.get(a)]
+
+
+def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:
+    """Parse a trace file into one environment assignment per step."""
+    root = load_located(path)
+    if not root.is_map() or set(root.value) - {"steps", "description"}:
+        raise SpecError(root.loc, 'a trace is a mapping with key "steps" (and optional '
+                        '"description")')
+    steps_node = root.get("steps")
+    if steps_node is None or not steps_node.is_seq() or not steps_node.value:
+        raise SpecError(root.loc if steps_node is None else steps_node.loc,
+                        "steps: expected a non-empty list of perceptions")
+    out = []
+    for item in cast(list[Node], steps_node.value):
+        out.append(_step(item, gr1))
+    return out
+
+
+def _step(item: Node, gr1: GR1Spec) -> dict[str, int]:
+    env = {v: 0 for v in gr1.env_vars}
+    if item.kind == "scalar" and item.value is None:
+        return env
+    if not item.is_map():
+        raise SpecError(item.loc, "a step maps object slots to node@cell or none; got "
+                        f"{item.plain()!r}")
+    slots = list(gr1.slots)
+    for slot, val in item.items():
+        loc = item.child_loc(slot)
+        if slot not in gr1.slots:
+            raise SpecError(loc, f'unknown object slot "{slot}"; slots: {", ".join(slots)}')
+        text = val.value if val.kind == "scalar" else None
+        if not isinstance(text, str):
+            raise SpecError(loc, f'expected "node@cell" or "none"; got {val.plain()!r}')
+        if text == "none":
+            continue
+        node, _, cell = text.partition("@")
+        kinfo = gr1.variables[slot]
+        cinfo = gr1.variables[f"{slot}_cell"]
+        if node not in kinfo.values[1:]:
+            raise SpecError(loc, f'unknown symbol "{node}" for slot "{slot}"; symbols: '
+                            f"{', '.join(kinfo.values[1:])}")
+        if cell not in cinfo.values[1:]:
+            raise SpecError(loc, f'unknown cell "{cell}" (write node@cell); cells in the '
+                            f"horizon: {', '.join(cinfo.values[1:])}")
+        env[slot] = kinfo.values.index(node)
+        env[f"{slot}_cell"] = cinfo.values.index(cell)
+    return env
+
+
+def run_trace(ctrl: Controller, inputs: list[dict[str, int]]) -> list[Step]:
+    """Step `ctrl` through `inputs`; raises AssumptionViolation on a bad input."""
+    steps: list[Step] = []
+    state = ctrl.initial(inputs[0])
+    steps.append(Step(0, state))
+    for i, env in enumerate(inputs[1:], start=1):
+        state = ctrl.step(state, env)
+        steps.append(Step(i, state))
+    return steps
+
+
+def format_steps(gr1: GR1Spec, steps: list[Step]) -> str:
+    """A fixed-width table: step, each slot's knowledge, the actions."""
+    slots = list(gr1.slots)
+    rows = [["step", *slots, "actions"]]
+    for s in steps:
+        rows.append([str(s.index), *(show_slot(gr1, sl, s.state) for sl in slots),
+                     "+".join(s.actions(gr1)) or "-"])
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+                     for r in rows) + "\n"
+
+
+def steps_json(gr1: GR1Spec, steps: list[Step]) -> list[dict[str, Any]]:
+    return [{"step": s.index,
+             "perception": {sl: show_slot(gr1, sl, s.state) for sl in gr1.slots},
+             "actions": s.actions(gr1)} for s in steps]

@@ -1,0 +1,1 @@
+"""Synthesis: omega game and symbolic controller, tulip reference, vacuity checks."""

@@ -1,0 +1,92 @@
+"""`run_synth`: the whole `incsym synth` job as one library call."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from incsym.model import load_spec
+from incsym.synth.controller import Controller, synthesize
+from incsym.synth.vacuity import Finding, check_controller, check_game
+from incsym.translate.gr1 import GR1Spec, Variant, translate
+
+
+@dataclass
+class SynthReport:
+    """What one synthesis run found, for the terminal and for --json."""
+
+    spec_file: str
+    gr1: GR1Spec
+    engine: str
+    realizable: bool
+    timings: dict[str, float]
+    findings: list[Finding] = field(default_factory=list)
+    controller: Controller | None = None
+    saved: Path | None = None
+    strategy_nodes: int | None = None
+
+    @property
+    def vacuous(self) -> bool:
+        return any(f.severity == "error" for f in self.findings)
+
+    def to_json(self) -> dict[str, Any]:
+        g = self.gr1
+        return {
+            "spec": g.name,
+            "file": self.spec_file,
+            "variant": g.variant,
+            "engine": self.engine,
+            "realizable": self.realizable,
+            "vacuous": self.vacuous,
+            "variables": {"env": g.env_vars, "sys": g.sys_vars},
+            "bits": g.bits(),
+            "formulas": len(g.formulas),
+            "strategy_nodes": self.strategy_nodes,
+            "settings": {"moore": g.settings.moore, "plus_one": g.settings.plus_one,
+                         "qinit": g.settings.qinit},
+            "findings": [{"severity": f.severity, "kind": f.kind, "message": f.message,
+                          "origins": list(f.origins)} for f in self.findings],
+            "controller": str(self.saved) if self.saved else None,
+            "seconds": {k: round(v, 6) for k, v in self.timings.items()},
+        }
+
+
+def controller_path(out_dir: Path, gr1: GR1Spec) -> Path:
+    return out_dir / f"{gr1.name}.{gr1.variant}.controller.json"
+
+
+def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: str = "omega",
+              out_dir: Path | None = None) -> SynthReport:
+    """Load, translate, solve and check a spec; save the controller if `out_dir`."""
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    spec = load_spec(spec_path)
+    timings["load"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    gr1 = translate(spec, variant)
+    timings["translate"] = time.perf_counter() - t0
+    if engine == "tulip":
+        from incsym.synth import tulip_engine
+
+        t0 = time.perf_counter()
+        ok, _ = tulip_engine.is_realizable(gr1)
+        timings["tulip"] = time.perf_counter() - t0
+        return SynthReport(str(spec_path), gr1, engine, ok, timings)
+    res = synthesize(gr1)
+    timings.update(res.timings)
+    t0 = time.perf_counter()
+    findings = check_game(res.game)
+    ctrl = res.controller
+    if ctrl is not None:
+        findings += check_controller(res.game, ctrl.impl, ctrl.init)
+    timings["vacuity"] = time.perf_counter() - t0
+    report = SynthReport(str(spec_path), gr1, engine, res.solution.realizable, timings,
+                         findings, ctrl, None, ctrl.size() if ctrl else None)
+    if ctrl is not None and out_dir is not None and not report.vacuous:
+        t0 = time.perf_counter()
+        report.saved = controller_path(out_dir, gr1)
+        ctrl.save(report.saved)
+        timings["save"] = time.perf_counter() - t0
+    return report

@@ -1,0 +1,44 @@
+"""The reference path: `tulip.synth.is_realizable` on the emitted `GRSpec`."""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import Any
+
+from incsym.synth.quiet import deep_recursion, import_tulip, silenced
+from incsym.translate.gr1 import GR1Spec
+
+
+def is_realizable(gr1: GR1Spec, solver: str = "omega") -> tuple[bool, float]:
+    """Decide realizability through TuLiP; return (realizable, seconds).
+
+    TuLiP joins each part into one string and parses it recursively, so this
+    runs in a thread with a large stack and a raised recursion limit.
+    """
+    from incsym.translate.tulip_out import to_grspec
+
+    _, tsynth = import_tulip()
+    result: dict[str, Any] = {}
+
+    def work() -> None:
+        try:
+            with deep_recursion(), silenced():
+                spec = to_grspec(gr1)
+                t0 = time.perf_counter()
+                result["ok"] = bool(tsynth.is_realizable(spec, solver=solver))
+                result["t"] = time.perf_counter() - t0
+        except BaseException as exc:  # re-raised in the caller's thread
+            result["exc"] = exc
+
+    old = threading.stack_size()
+    threading.stack_size(512 * 1024 * 1024)
+    try:
+        th = threading.Thread(target=work, name="incsym-tulip")
+        th.start()
+        th.join()
+    finally:
+        threading.stack_size(old)
+    if "exc" in result:
+        raise result["exc"]
+    return result["ok"], result["t"]

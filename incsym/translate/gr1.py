@@ -1,0 +1,379 @@
+"""Turn trees, perception, layout, actions and rules into one GR(1) spec.
+
+Variables (all finite, bounds always enforced):
+
+- per object slot ``s`` of a tree: ``s`` (knowledge: 0 = nothing, else the
+  pre-order index of the most refined node known) and ``s_cell`` (0 = no
+  object perceived, else the layout cell the object occupies, ego frame);
+- one Boolean system variable per action.
+
+Every formula carries an `Origin` naming the tree, perception entry, layout
+cell or rule (with its YAML line) that produced it. See docs/semantics.md.
+
+References: Kamale, Haesaert, Vasile, ICRA 2023, Sec. IV and V-A (eqs. 3-6);
+Bloem et al., "Synthesis of Reactive(1) Designs", JCSS 78(3), 2012.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from typing import Literal
+
+from incsym.errors import Location
+from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
+from incsym.model.spec import Part, Perception, Settings, Spec, Tree
+from incsym.translate.formula import (
+    FALSE,
+    TRUE,
+    BVar,
+    F,
+    FIff,
+    Same,
+    conj,
+    disj,
+    eq,
+    imp,
+    in_set,
+    neg,
+    prime,
+    to_text,
+)
+
+Variant = Literal["incremental", "baseline"]
+
+
+@dataclass(frozen=True)
+class Origin:
+    """Where a formula comes from: kind, name and YAML location."""
+
+    kind: str  # rule | tree | perception | layout | actions | domain | movement
+    name: str
+    loc: Location | None = None
+    detail: str = ""
+
+    def __str__(self) -> str:
+        where = f" ({self.loc.file}:{self.loc.line})" if self.loc is not None else ""
+        detail = f": {self.detail}" if self.detail else ""
+        return f"{self.kind} {self.name}{detail}{where}"
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "kind": self.kind,
+            "name": self.name,
+            "detail": self.detail,
+            "file": self.loc.file if self.loc else None,
+            "line": self.loc.line if self.loc else None,
+        }
+
+
+@dataclass(frozen=True)
+class Tagged:
+    """One GR(1) conjunct with its part and origin."""
+
+    part: Part
+    formula: F
+    origin: Origin
+
+    @property
+    def text(self) -> str:
+        return to_text(self.formula)
+
+
+@dataclass(frozen=True)
+class VarInfo:
+    """A variable: owner, integer range (or bool) and value names for display."""
+
+    name: str
+    owner: Literal["env", "sys"]
+    kind: Literal["bool", "int"]
+    lo: int = 0
+    hi: int = 1
+    values: tuple[str, ...] = ()  # display names for lo..hi (ints only)
+    slot_of: str | None = None  # tree name, for slot variables
+
+    def show(self, v: int | bool) -> str:
+        if self.kind == "bool":
+            return "1" if v else "0"
+        assert isinstance(v, int)
+        if self.values and self.lo <= v <= self.hi:
+            return self.values[v - self.lo]
+        return str(v)
+
+
+@dataclass
+class GR1Spec:
+    """The neutral GR(1) specification that both engines consume."""
+
+    name: str
+    variant: Variant
+    variables: dict[str, VarInfo]
+    formulas: list[Tagged]
+    settings: Settings
+    spec: Spec
+    slots: dict[str, Tree] = field(default_factory=dict)
+
+    def part(self, part: Part) -> list[Tagged]:
+        return [t for t in self.formulas if t.part == part]
+
+    @property
+    def env_vars(self) -> list[str]:
+        return [v for v, i in self.variables.items() if i.owner == "env"]
+
+    @property
+    def sys_vars(self) -> list[str]:
+        return [v for v, i in self.variables.items() if i.owner == "sys"]
+
+    def bits(self) -> int:
+        """Number of BDD bits per (unprimed) state."""
+        total = 0
+        for info in self.variables.values():
+            total += 1 if info.kind == "bool" else max(1, (info.hi - info.lo).bit_length())
+        return total
+
+    def digest(self) -> str:
+        """SHA-256 of the emitted formulas, variables and settings."""
+        payload = {
+            "vars": {k: [v.owner, v.kind, v.lo, v.hi] for k, v in self.variables.items()},
+            "formulas": [[t.part, t.text] for t in self.formulas],
+            "settings": [self.settings.moore, self.settings.plus_one, self.settings.qinit],
+        }
+        return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
+
+
+# --- the translator ---------------------------------------------------------
+class _Ctx:
+    def __init__(self, spec: Spec, variant: Variant) -> None:
+        self.spec = spec
+        self.variant = variant
+        self.horizon_cells = spec.layout.cells_within(spec.perception.horizon)
+        self.cell_index = {c: i + 1 for i, c in enumerate(self.horizon_cells)}
+        self.dist = spec.layout.distance
+        self.slots: dict[str, Tree] = {s: t for t in spec.trees for s in t.slots()}
+        self.out: list[Tagged] = []
+
+    def add(self, part: Part, f: F, origin: Origin) -> None:
+        if f == TRUE:
+            return
+        self.out.append(Tagged(part, f, origin))
+
+    # cells with distance in [lo, hi]
+    def cells_at(self, lo: float, hi: float) -> list[int]:
+        return [
+            self.cell_index[c]
+            for c in self.horizon_cells
+            if lo - 1e-9 <= self.dist[c] <= hi + 1e-9
+        ]
+
+
+def translate(spec: Spec, variant: Variant = "incremental") -> GR1Spec:
+    """Return the GR(1) spec of `spec` for the incremental car or the baseline."""
+    ctx = _Ctx(spec, variant)
+    variables: dict[str, VarInfo] = {}
+    cell_names = ("none", *ctx.horizon_cells)
+    for slot, tree in ctx.slots.items():
+        variables[slot] = VarInfo(slot, "env", "int", 0, len(tree.nodes), ("none", *tree.nodes),
+                                  tree.name)
+        variables[f"{slot}_cell"] = VarInfo(f"{slot}_cell", "env", "int", 0,
+                                            len(ctx.horizon_cells), cell_names, tree.name)
+    for a in spec.actions.names:
+        variables[a] = VarInfo(a, "sys", "bool")
+    _domains(ctx, variables)
+    for slot, tree in ctx.slots.items():
+        _perception(ctx, slot, tree)
+    _actions(ctx)
+    for rule in spec.rules:
+        f = lower(ctx, rule.expr)
+        ctx.add(rule.part, f, Origin("rule", rule.name, rule.loc, rule.text))
+    return GR1Spec(spec.name, variant, variables, ctx.out, spec.settings, spec, ctx.slots)
+
+
+def _domains(ctx: _Ctx, variables: dict[str, VarInfo]) -> None:
+    for v in variables.values():
+        if v.kind != "int":
+            continue
+        rng = conj([eq(v.name, v.lo) if v.lo == v.hi else
+                    conj([_cmp(v.name, ">=", v.lo), _cmp(v.name, "<=", v.hi)])])
+        o = Origin("domain", v.name, None, f"{v.lo}..{v.hi}")
+        init: Part = "env_init" if v.owner == "env" else "sys_init"
+        safe: Part = "env_safety" if v.owner == "env" else "sys_safety"
+        ctx.add(init, rng, o)
+        ctx.add(safe, prime(rng), o)
+
+
+def _cmp(name: str, op: str, value: int, primed: bool = False) -> F:
+    from incsym.translate.formula import Cmp
+
+    return Cmp(name, op, value, primed)
+
+
+def visible_nodes(tree: Tree, variant: Variant) -> list[str]:
+    """Nodes the perception may report: every node, or only leaves (baseline)."""
+    return list(tree.nodes) if variant == "incremental" else list(tree.leaves)
+
+
+def admissible(spec: Spec, tree: Tree, variant: Variant, distance: float) -> list[str]:
+    """Nodes that may be the knowledge of an object at `distance`.
+
+    Deeper than resolvable is not possible; shallower than guaranteed is not
+    allowed unless the node is a leaf (nothing finer exists).
+    """
+    dmax = Perception.depth_at(spec.resolution(tree), distance)
+    dmin = Perception.depth_at(spec.guaranteed(tree), distance)
+    out = []
+    for n in visible_nodes(tree, variant):
+        d = tree.depth[n]
+        if d <= dmax and (d >= dmin or tree.is_leaf(n)):
+            out.append(n)
+    return out
+
+
+def may_appear(spec: Spec, tree: Tree, variant: Variant, cell: str, node: str) -> bool:
+    """Whether an object first perceived as `node` may first show up at `cell`.
+
+    It may if `cell` is at the horizon edge (a predecessor lies outside the
+    horizon, or there is none), or if at some predecessor it could still have
+    gone unseen (its first visible level was not guaranteed there).
+    """
+    lay = spec.layout
+    inside = set(lay.cells_within(spec.perception.horizon))
+    preds = lay.predecessors(cell)
+    if not preds or any(p not in inside for p in preds):
+        return True
+    first_visible = 0 if variant == "incremental" else tree.depth[node]
+    gua = spec.guaranteed(tree)
+    return any(Perception.depth_at(gua, lay.distance[p]) < first_visible for p in preds)
+
+
+def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
+    spec, variant = ctx.spec, ctx.variant
+    k, c = slot, f"{slot}_cell"
+    stationary = lower(ctx, spec.actions.stationary)
+    moving = neg(stationary)
+    idx = tree.index
+    tloc = tree.loc
+    # no object <-> no knowledge
+    ctx.add("env_safety", FIff(eq(c, 0, True), eq(k, 0, True)),
+            Origin("perception", slot, tloc, "no object perceived iff nothing known"))
+    # initial
+    if spec.perception.initial == "empty":
+        ctx.add("env_init", conj([eq(c, 0), eq(k, 0)]),
+                Origin("perception", slot, spec.perception.loc, "initially nothing perceived"))
+    else:
+        ctx.add("env_init", FIff(eq(c, 0), eq(k, 0)),
+                Origin("perception", slot, spec.perception.loc, "initial: any admissible"))
+        for cell in ctx.horizon_cells:
+            adm = [idx[n] for n in admissible(spec, tree, variant, ctx.dist[cell])]
+            ctx.add("env_init", imp(eq(c, ctx.cell_index[cell]), in_set(k, adm)),
+                    Origin("perception", slot, spec.perception.loc,
+                           f"initial knowledge resolvable at {cell}"))
+    # stationary: nothing changes, no new information
+    ctx.add("env_safety", imp(stationary, conj([_same(c), _same(k)])),
+            Origin("movement", slot, spec.actions.loc, "stationary: no new information"))
+    # appearance only when moving, only where allowed
+    appear: list[F] = [conj([eq(c, 0, True), eq(k, 0, True)])]
+    for cell in ctx.horizon_cells:
+        nodes = [idx[n] for n in admissible(spec, tree, variant, ctx.dist[cell])
+                 if may_appear(spec, tree, variant, cell, n)]
+        if nodes:
+            appear.append(conj([eq(c, ctx.cell_index[cell], True), in_set(k, nodes, True)]))
+    ctx.add("env_safety", imp(conj([moving, eq(c, 0)]), disj(appear)),
+            Origin("perception", slot, spec.perception.loc,
+                   "new objects appear only at the horizon edge (or where still unseen)"))
+    # motion along the layout when moving
+    lay = spec.layout
+    inside = set(ctx.horizon_cells)
+    for cell in ctx.horizon_cells:
+        i = ctx.cell_index[cell]
+        if cell == lay.target:
+            nxt = eq(c, 0, True)
+            detail = f"moving past the target {cell}: the object is passed"
+        else:
+            succ = [ctx.cell_index[s] for s in lay.successors(cell) if s in inside]
+            nxt = in_set(c, succ, True)
+            detail = f"moving from {cell}: the object gets one transition closer"
+        ctx.add("env_safety", imp(conj([moving, eq(c, i)]), nxt),
+                Origin("layout", cell, lay.loc, detail))
+    # persistence: knowledge stays or refines to a descendant
+    for n in tree.nodes:
+        lo, hi = tree.subtree(n)
+        ctx.add("env_safety",
+                imp(conj([moving, eq(k, idx[n]), neg(eq(c, 0, True))]),
+                    in_set(k, list(range(lo, hi + 1)), True)),
+                Origin("tree", tree.name, tloc, f"persistence: {n} stays or refines"))
+    # resolution by distance (deeper than resolvable impossible, guaranteed forced)
+    for cell in ctx.horizon_cells:
+        adm = [idx[n] for n in admissible(spec, tree, variant, ctx.dist[cell])]
+        ctx.add("env_safety", imp(eq(c, ctx.cell_index[cell], True), in_set(k, adm, True)),
+                Origin("perception", slot, spec.perception.loc,
+                       f"resolution at {cell} (distance {ctx.dist[cell]:g})"))
+
+
+def _same(name: str) -> F:
+    return Same(name)
+
+
+def _actions(ctx: _Ctx) -> None:
+    spec = ctx.spec
+    acts = spec.actions
+    names = [BVar(a) for a in acts.names]
+    o = Origin("actions", acts.exclusive, acts.loc, "exclusivity of actions")
+    if acts.exclusive in ("exactly_one", "at_most_one"):
+        pairs = [neg(conj([a, b])) for i, a in enumerate(names) for b in names[i + 1:]]
+        f = conj(pairs)
+        if acts.exclusive == "exactly_one":
+            f = conj([disj(names), f])
+        ctx.add("sys_init", f, o)
+        ctx.add("sys_safety", prime(f), o)
+    for r in acts.constraints:
+        f = lower(ctx, r.expr)
+        oc = Origin("actions", r.name, r.loc, r.text)
+        ctx.add("sys_init", f, oc)
+        ctx.add("sys_safety", prime(f), oc)
+
+
+def lower(ctx: _Ctx, e: Expr, primed: bool = False) -> F:
+    """Lower a rule expression to a formula over the spec's variables."""
+    spec = ctx.spec
+    match e:
+        case Const(value):
+            return TRUE if value else FALSE
+        case Not(arg):
+            return neg(lower(ctx, arg, primed))
+        case Next(arg):
+            return lower(ctx, arg, True)
+        case And(args):
+            return conj([lower(ctx, a, primed) for a in args])
+        case Or(args):
+            return disj([lower(ctx, a, primed) for a in args])
+        case Implies(left, right):
+            return imp(lower(ctx, left, primed), lower(ctx, right, primed))
+        case Iff(left, right):
+            return FIff(lower(ctx, left, primed), lower(ctx, right, primed))
+        case Atom(name=name):
+            if name in spec.actions.names:
+                return BVar(name, primed)
+            if name == "stationary":
+                return lower(ctx, spec.actions.stationary, primed)
+            if name == "moving":
+                return neg(lower(ctx, spec.actions.stationary, primed))
+            return _symbol(ctx, e, primed)
+    raise AssertionError(e)
+
+
+def _symbol(ctx: _Ctx, a: Atom, primed: bool) -> F:
+    tree = ctx.spec.tree_of(a.name)
+    if a.exact:
+        values = [tree.index[a.name]]
+    else:
+        lo, hi = tree.subtree(a.name)
+        values = list(range(lo, hi + 1))
+    parts = []
+    for slot in tree.slots():
+        f = in_set(slot, values, primed)
+        if a.lo is not None:
+            assert a.hi is not None
+            f = conj([f, in_set(f"{slot}_cell", ctx.cells_at(a.lo, a.hi), primed)])
+        parts.append(f)
+    return disj(parts)

@@ -1,0 +1,78 @@
+"""Emit the neutral GR(1) spec as a `tulip.spec.GRSpec` and as plain text."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from incsym.model.spec import PARTS
+from incsym.synth.quiet import import_tulip
+from incsym.translate.gr1 import GR1Spec
+
+
+def to_grspec(gr1: GR1Spec) -> Any:
+    """Return the TuLiP `GRSpec` (settings moore, plus_one, qinit set explicitly)."""
+    tspec, _ = import_tulip()
+    env_vars: dict[str, Any] = {}
+    sys_vars: dict[str, Any] = {}
+    for name, info in gr1.variables.items():
+        dom: Any = "boolean" if info.kind == "bool" else (info.lo, info.hi)
+        (env_vars if info.owner == "env" else sys_vars)[name] = dom
+    parts = {p: [t.text for t in gr1.part(p)] for p in PARTS}
+    return tspec.GRSpec(
+        env_vars=env_vars,
+        sys_vars=sys_vars,
+        env_init=parts["env_init"],
+        env_safety=parts["env_safety"],
+        env_prog=parts["env_prog"],
+        sys_init=parts["sys_init"],
+        sys_safety=parts["sys_safety"],
+        sys_prog=parts["sys_prog"],
+        moore=gr1.settings.moore,
+        plus_one=gr1.settings.plus_one,
+        qinit=gr1.settings.qinit,
+    )
+
+
+def to_text(gr1: GR1Spec) -> str:
+    """Human-readable GR(1) spec: variables, settings, then each part with origins."""
+    s = gr1.settings
+    lines = [
+        f"-- incsym GR(1) spec: {gr1.name} ({gr1.variant})",
+        f"-- settings: moore={s.moore} plus_one={s.plus_one} qinit={s.qinit}",
+        "-- variables",
+    ]
+    for name, info in gr1.variables.items():
+        if info.kind == "bool":
+            lines.append(f"{info.owner} {name} : boolean")
+        else:
+            names = ", ".join(f"{i}={v}" for i, v in enumerate(info.values))
+            lines.append(f"{info.owner} {name} : {info.lo}..{info.hi}  -- {names}")
+    for p in PARTS:
+        items = gr1.part(p)
+        lines.append(f"-- {p} ({len(items)})")
+        for t in items:
+            lines.append(f"{t.text}")
+            lines.append(f"    -- {t.origin}")
+    return "\n".join(lines) + "\n"
+
+
+def to_json(gr1: GR1Spec) -> str:
+    """Machine-readable GR(1) spec with origins."""
+    s = gr1.settings
+    payload = {
+        "name": gr1.name,
+        "variant": gr1.variant,
+        "settings": {"moore": s.moore, "plus_one": s.plus_one, "qinit": s.qinit},
+        "variables": {
+            k: {"owner": v.owner, "type": v.kind, "lo": v.lo, "hi": v.hi,
+                "values": list(v.values)}
+            for k, v in gr1.variables.items()
+        },
+        "formulas": [
+            {"part": t.part, "formula": t.text, "origin": t.origin.to_json()}
+            for t in gr1.formulas
+        ],
+        "sha256": gr1.digest(),
+    }
+    return json.dumps(payload, indent=2) + "\n"
