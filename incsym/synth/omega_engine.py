@@ -16,6 +16,13 @@ from incsym.translate.gr1 import GR1Spec, Tagged
 
 GOAL = "_goal"
 
+# dd.cudd asserts, in the BDD manager's destructor, that no node is still
+# referenced. When Python's cycle collector frees a manager together with the
+# Functions that point at it, the order is arbitrary and the assertion fires
+# ("Still N nodes referenced upon shutdown"). Managers are therefore kept alive
+# for the life of the process; a CLI run builds only a few.
+_KEEP_ALIVE: list[Any] = []
+
 
 @dataclass
 class Game:
@@ -37,6 +44,7 @@ def build_game(gr1: GR1Spec) -> Game:
         from omega.symbolic import temporal as trl
 
         aut = trl.Automaton()
+    _KEEP_ALIVE.append(aut)
     decl: dict[str, Any] = {}
     for name, info in gr1.variables.items():
         decl[name] = "bool" if info.kind == "bool" else (info.lo, info.hi)
