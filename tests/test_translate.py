@@ -6,11 +6,10 @@ from pathlib import Path
 
 import pytest
 
+from helpers import ROOT, SPECS, game_of, holds, step_values
 from incsym.model import load_spec, load_spec_text
 from incsym.translate import translate
 from incsym.translate.tulip_out import to_text
-
-from helpers import ROOT, SPECS, game_of, holds, step_values
 
 STOP = (ROOT / "specs" / "stop_sign.yaml").read_text()
 # stop_sign: sign = 0 none, 1 sign_present, 2 sign_red, 3 sign_hexagonal, 4 stop_sign

@@ -87,9 +87,9 @@ def parse(text: str) -> Expr:
     try:
         tree = _parser().parse(text)
     except lark.exceptions.UnexpectedCharacters as exc:
+        pos = exc.pos_in_stream or 0
         raise ExprSyntaxError(
-            f'unexpected character "{text[exc.pos_in_stream]}" at column {exc.column}',
-            exc.column,
+            f'unexpected character "{text[pos]}" at column {exc.column}', exc.column
         ) from None
     except lark.exceptions.UnexpectedToken as exc:
         tok = exc.token

@@ -7,8 +7,11 @@ from __future__ import annotations
 
 import difflib
 import hashlib
+import itertools
+import math
 import re
 from collections.abc import Iterable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, cast
 
@@ -32,16 +35,19 @@ from incsym.model.yamlsrc import Node, load_located, load_located_text
 
 NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 RESERVED = {"X", "true", "false", "TRUE", "FALSE", "moving", "stationary", "exactly"}
-TOP_KEYS = ("name", "description", "trees", "perception", "layout", "actions", "rules", "synthesis")
+TOP_KEYS = ("name", "description", "trees", "perception", "layout", "actions", "define", "rules",
+            "synthesis")
 QINITS = ("\\A \\E", "\\E \\A", "\\A \\A", "\\E \\E")
+EXCLUSIVE = ("exactly_one", "at_most_one", "none")
 
 
 # --- small validators -------------------------------------------------------
 def _keys(node: Node, allowed: Iterable[str], required: Iterable[str] = ()) -> None:
     allowed = tuple(allowed)
+    required = tuple(required)
     if not node.is_map():
         raise SpecError(node.loc, f"expected a mapping with keys {', '.join(allowed)}; "
-                        f"got {_show(node.plain())}")
+                        f"got {_got(node)}")
     for key, _ in node.items():
         if key not in allowed:
             hint = difflib.get_close_matches(key, allowed, n=1)
@@ -50,8 +56,22 @@ def _keys(node: Node, allowed: Iterable[str], required: Iterable[str] = ()) -> N
                             f'unknown key "{key}"{extra}; valid keys: {", ".join(allowed)}')
     for key in required:
         if node.get(key) is None:
-            raise SpecError(node.loc if node.loc.path else Location(node.loc.file, node.loc.line,
-                            key), f'missing required key "{key}"')
+            _missing(node, key, f"required: {', '.join(required)}")
+
+
+def _missing(node: Node, key: str, note: str) -> None:
+    """Raise for `key` missing from mapping `node`, at the line of the mapping's key."""
+    where = "top-level " if not node.loc.path else ""
+    raise SpecError(node.head(), f'missing required {where}key "{key}" ({note})')
+
+
+def _got(node: Node) -> str:
+    """The value of `node` for a "got ..." clause; containers by kind only."""
+    if node.is_seq():
+        return "a list" if node.value else "an empty list"
+    if node.is_map():
+        return "a mapping" if node.value else "an empty mapping"
+    return _show(node.value)
 
 
 def _show(value: Any) -> str:
@@ -61,7 +81,7 @@ def _show(value: Any) -> str:
 
 def _str(node: Node, what: str = "a string") -> str:
     if node.kind != "scalar" or not isinstance(node.value, str):
-        raise SpecError(node.loc, f"expected {what}; got {_show(node.plain())}")
+        raise SpecError(node.loc, f"expected {what}; got {_got(node)}")
     return node.value
 
 
@@ -69,7 +89,7 @@ def _name(node: Node, what: str = "name") -> str:
     value = node.value if node.kind == "scalar" else None
     if isinstance(value, bool) or not isinstance(value, str) or not NAME_RE.match(value):
         raise SpecError(node.loc, f"{what} must be an identifier (letters, digits, _; not "
-                        f"starting with a digit); got {_show(node.plain())}")
+                        f"starting with a digit); got {_got(node)}")
     if value in RESERVED:
         raise SpecError(node.loc, f'"{value}" is a reserved word; reserved: '
                         f'{", ".join(sorted(RESERVED))}')
@@ -78,16 +98,17 @@ def _name(node: Node, what: str = "name") -> str:
 
 def _bool(node: Node) -> bool:
     if node.kind != "scalar" or not isinstance(node.value, bool):
-        raise SpecError(node.loc, f"expected true or false; got {_show(node.plain())}")
+        raise SpecError(node.loc, f"expected true or false; got {_got(node)}")
     return node.value
 
 
 def _number(node: Node, what: str = "a number", positive: bool = False) -> float:
     v = node.value if node.kind == "scalar" else None
+    valid = f"a finite number {'> 0' if positive else '>= 0'}"
     if isinstance(v, bool) or not isinstance(v, int | float):
-        raise SpecError(node.loc, f"expected {what}; got {_show(node.plain())}")
-    if v < 0 or (positive and v == 0):
-        raise SpecError(node.loc, f"expected {what} {'> 0' if positive else '>= 0'}; got {v}")
+        raise SpecError(node.loc, f"expected {what}, {valid}; got {_got(node)}")
+    if not math.isfinite(v) or v < 0 or (positive and v == 0):
+        raise SpecError(node.loc, f"expected {what}, {valid}; got {v}")
     return float(v)
 
 
@@ -95,13 +116,13 @@ def _int(node: Node, what: str, lo: int, hi: int | None = None) -> int:
     v = node.value if node.kind == "scalar" else None
     if isinstance(v, bool) or not isinstance(v, int) or v < lo or (hi is not None and v > hi):
         rng = f"{lo}..{hi}" if hi is not None else f">= {lo}"
-        raise SpecError(node.loc, f"{what} must be an integer {rng}; got {_show(node.plain())}")
+        raise SpecError(node.loc, f"{what} must be an integer {rng}; got {_got(node)}")
     return v
 
 
 def _seq(node: Node, what: str) -> list[Node]:
     if not node.is_seq():
-        raise SpecError(node.loc, f"expected a list of {what}; got {_show(node.plain())}")
+        raise SpecError(node.loc, f"expected a list of {what}; got {_got(node)}")
     return cast(list[Node], node.value)
 
 
@@ -122,7 +143,7 @@ def build_spec(root: Node, raw: bytes) -> Spec:
     """Validate the located YAML tree `root` into a `Spec`."""
     if not root.is_map():
         raise SpecError(root.loc, f"a spec must be a mapping with keys {', '.join(TOP_KEYS)}; "
-                        f"got {_show(root.plain())}")
+                        f"got {_got(root)}")
     _keys(root, TOP_KEYS, ("name", "trees", "perception", "actions", "rules"))
     name = _name(cast(Node, root.get("name")), "name")
     desc_node = root.get("description")
@@ -147,10 +168,16 @@ def build_spec(root: Node, raw: bytes) -> Spec:
                     raise SpecError(t.loc, f'tree "{t.name}" makes variable "{var}", which is '
                                     f"already a {taken[var]}; rename the tree or the symbol")
                 taken[var] = f'variable of tree "{t.name}"'
-    for a in actions.names:
+    actions_node = cast(Node, root.get("actions"))
+    for a, a_node in zip(actions.names, cast(Node, actions_node.get("names")).value, strict=True):
         if a in taken:
-            raise SpecError(actions.loc, f'action "{a}" is already a {taken[a]}')
+            raise SpecError(a_node.loc, f'action "{a}" is already a {taken[a]}; actions, tree '
+                            "symbols and tree variables need distinct names")
+    defines = _defines(root.get("define"), taken, set(actions.names))
     rules = _rules(root.get("rules"), root.child_loc("rules"))
+    rules = tuple(_expand_rule(r, defines) for r in rules)
+    actions = replace(actions, constraints=tuple(_expand_rule(r, defines)
+                                                 for r in actions.constraints))
     settings = _settings(root.get("synthesis"))
     spec = Spec(
         name=name,
@@ -167,8 +194,8 @@ def build_spec(root: Node, raw: bytes) -> Spec:
     )
     for rule in (*actions.constraints, *rules):
         _check_rule(spec, rule)
-    _check_expr_names(spec, actions.stationary, actions.loc, "actions.stationary",
-                      allow_env=False, allow_next=False)
+    st_loc = cast(Node, actions_node.get("stationary")).loc
+    _check_expr_names(spec, actions.stationary, st_loc, allow_env=False, allow_next=False)
     return spec
 
 
@@ -200,21 +227,24 @@ def _tree(item: Node, tname: str) -> Tree:
     if cnode is not None:
         if not cnode.is_map():
             raise SpecError(cnode.loc, "children must map each symbol to the list of its "
-                            f"refinements; got {_show(cnode.plain())}")
-        for parent, lst in cnode.items():
-            ploc = cnode.child_loc(parent)
-            if not NAME_RE.match(parent) or parent in RESERVED:
-                raise SpecError(ploc, f'symbol "{parent}" must be an identifier, not reserved')
+                            f"refinements; got {_got(cnode)}")
+        for pname, lst in cnode.items():
+            ploc = cnode.child_loc(pname)
+            if not NAME_RE.match(pname) or pname in RESERVED:
+                raise SpecError(ploc, f'symbol "{pname}" must be an identifier (letters, '
+                                "digits, _; not starting with a digit) and not one of the "
+                                f'reserved words {", ".join(sorted(RESERVED))}')
             if lst.kind == "scalar" and lst.value is None:
                 names: list[str] = []
             else:
                 names = [_name(x, "symbol") for x in _seq(lst, "symbols")]
-            dup = [n for n in names if names.count(n) > 1]
-            if dup:
-                raise SpecError(lst.loc, f'duplicate child "{dup[0]}" under "{parent}"')
-            kids[parent] = tuple(names)
-            kids_loc[parent] = ploc
-    # walk from the root: detect cycles, second parents, unreachable parents
+            for i, n in enumerate(names):
+                if n in names[:i]:
+                    raise SpecError(lst.value[i].loc, f'duplicate child "{n}" under "{pname}"; '
+                                    "list each refinement once")
+            kids[pname] = tuple(names)
+            kids_loc[pname] = ploc
+    # walk from the root: detect cycles, second pnames, unreachable pnames
     parent: dict[str, str | None] = {root: None}
     order: list[str] = []
     children: dict[str, tuple[str, ...]] = {}
@@ -254,10 +284,13 @@ def _tree(item: Node, tname: str) -> Tree:
     if lnode is not None:
         levels = tuple(_name(x, "level name") for x in _seq(lnode, "level names"))
         if len(levels) != height + 1:
-            raise SpecError(lnode.loc, f"levels names {len(levels)} depths but the tree has "
-                            f"{height + 1} (depths 0..{height})")
+            raise SpecError(lnode.loc, f"{len(levels)} level names ({', '.join(levels)}) but the "
+                            f"tree has {height + 1} depths (0..{height}); give one name per "
+                            "depth, root first")
         if len(set(levels)) != len(levels):
-            raise SpecError(lnode.loc, "level names must be distinct")
+            dup = next(lv for i, lv in enumerate(levels) if lv in levels[:i])
+            raise SpecError(lnode.loc, f'duplicate level name "{dup}"; level names must be '
+                            "distinct")
     else:
         levels = tuple(f"depth{i}" for i in range(height + 1))
     mo = item.get("max_objects")
@@ -285,25 +318,54 @@ def _find_cycle(kids: dict[str, tuple[str, ...]], start: str) -> list[str] | Non
 def _depth_table(node: Node, trees: tuple[Tree, ...]) -> tuple[tuple[float, int], ...]:
     if not node.is_map() or not node.value:
         raise SpecError(node.loc, "expected a mapping distance -> level (a level name or a depth "
-                        f"number), e.g. {{5: presence, 2: exact}}; got {_show(node.plain())}")
+                        f"number), e.g. {{5: presence, 2: exact}}; got {_got(node)}")
     out: list[tuple[float, int]] = []
+    locs: dict[float, Location] = {}
     for key, val in node.items():
         kloc = node.child_loc(key)
         try:
             dist = float(key)
         except ValueError:
-            raise SpecError(kloc, f'distance must be a number; got "{key}"') from None
+            dist = math.nan
+        if not math.isfinite(dist):
+            raise SpecError(kloc, f'distance must be a finite number >= 0; got "{key}"')
         if dist < 0:
             raise SpecError(kloc, f"distance must be >= 0; got {key}")
+        if dist in locs:
+            raise SpecError(kloc, f"distance {dist:g} is listed twice (first at line "
+                            f"{locs[dist].line})")
         depth = _level(val, trees)
         out.append((dist, depth))
+        locs[dist] = kloc
     out.sort(key=lambda e: -e[0])
     # resolution improves (weakly) as the object gets closer
-    for (d1, k1), (d2, k2) in zip(out, out[1:], strict=False):
+    for (d1, k1), (d2, k2) in itertools.pairwise(out):
         if k2 < k1:
-            raise SpecError(node.loc, f"resolution must not get coarser as the distance shrinks: "
-                            f"depth {k1} at distance {d1:g} but {k2} at {d2:g}")
+            raise SpecError(locs[d2], f"the level gets coarser as the distance shrinks: depth "
+                            f"{_depth_name(k1, trees)} at distance {d1:g} but "
+                            f"{_depth_name(k2, trees)} at {d2:g}; a nearer distance needs the "
+                            "same or a deeper level")
     return tuple(out)
+
+
+def _depth_name(depth: int, trees: tuple[Tree, ...]) -> str:
+    """`depth` with its level name when all `trees` agree on one, e.g. ``2 (shape)``."""
+    if depth < 0:
+        return f"{depth} (none)"
+    names = {t.levels[depth] if depth < len(t.levels) else None for t in trees}
+    name = names.pop() if len(names) == 1 else None
+    return f"{depth} ({name})" if name else str(depth)
+
+
+def _entry_loc(table: Node, dist: float) -> Location:
+    """Location of the entry for `dist` in the distance table `table`."""
+    for key, _ in table.items():
+        try:
+            if float(key) == dist:
+                return table.child_loc(key)
+        except ValueError:
+            continue
+    return table.loc
 
 
 def _level(val: Node, trees: tuple[Tree, ...]) -> int:
@@ -329,18 +391,18 @@ def _level(val: Node, trees: tuple[Tree, ...]) -> int:
         if found is None:
             raise SpecError(val.loc, f'unknown level "{v}"')
         return found
-    raise SpecError(val.loc, f"expected a level name or depth number; got {_show(val.plain())}")
+    raise SpecError(val.loc, f"expected a level name or depth number; got {_got(val)}")
 
 
 def _perception(node: Node, trees: tuple[Tree, ...]) -> Perception:
     _keys(node, ("horizon", "resolution", "guaranteed", "initial"), ("horizon",))
-    horizon = _number(cast(Node, node.get("horizon")), "a horizon in distance units", True)
+    horizon = _number(cast(Node, node.get("horizon")), "the horizon (in distance units)", True)
     plain_trees = tuple(t for t in trees if t.resolution is None)
     res_node = node.get("resolution")
     if res_node is None:
         if plain_trees:
-            raise SpecError(node.loc, f'missing required key "resolution" (tree '
-                            f'"{plain_trees[0].name}" has no resolution of its own)')
+            _missing(node, "resolution", f'tree "{plain_trees[0].name}" has no resolution of '
+                     "its own")
         res: tuple[tuple[float, int], ...] = ()
     else:
         res = _depth_table(res_node, plain_trees)
@@ -350,24 +412,28 @@ def _perception(node: Node, trees: tuple[Tree, ...]) -> Perception:
         for d, _ in table:
             if d > horizon + 1e-9:
                 assert tnode is not None
-                raise SpecError(tnode.loc, f"distance {d:g} lies beyond the horizon {horizon:g}")
+                raise SpecError(_entry_loc(tnode, d), f"distance {d:g} lies beyond the horizon "
+                                f"{horizon:g}; distances must be 0..{horizon:g}")
     for t in trees:
         tr = t.resolution if t.resolution is not None else res
         tg = t.guaranteed if t.guaranteed is not None else (t.resolution or gua)
         for d, _ in (*tr, *tg):
             if d > horizon + 1e-9:
                 raise SpecError(t.loc, f'tree "{t.name}": distance {d:g} lies beyond the horizon '
-                                f"{horizon:g}")
-        for d in {d for d, _ in (*tr, *tg)}:
-            if Perception.depth_at(tg, d) > Perception.depth_at(tr, d):
-                where = gua_node.loc if gua_node is not None else t.loc
-                raise SpecError(where, f'tree "{t.name}": guaranteed depth exceeds the resolvable '
-                                f"depth at distance {d:g}")
+                                f"{horizon:g}; distances must be 0..{horizon:g}")
+        for d in sorted({d for d, _ in (*tr, *tg)}, reverse=True):
+            dg, dr = Perception.depth_at(tg, d), Perception.depth_at(tr, d)
+            if dg > dr:
+                own = t.guaranteed is not None or t.resolution is not None
+                where = _entry_loc(gua_node, d) if gua_node is not None and not own else t.loc
+                raise SpecError(where, f'tree "{t.name}": guaranteed depth {_depth_name(dg, (t,))} '
+                                f"exceeds the resolvable depth {_depth_name(dr, (t,))} at "
+                                f"distance {d:g}; the guarantee may be at most the resolution")
     ini = node.get("initial")
     initial = _str(ini) if ini is not None else "empty"
     if initial not in ("empty", "any"):
         assert ini is not None
-        raise SpecError(ini.loc, f'initial must be "empty" or "any"; got "{initial}"')
+        raise SpecError(ini.loc, f'initial must be "empty" or "any"; got {_show(initial)}')
     return Perception(horizon, res, gua, cast(Any, initial), node.loc)
 
 
@@ -394,13 +460,15 @@ def _layout(node: Node | None, loc: Location, horizon: float) -> Layout:
         return Layout(straight_layout(n), "c0", True, node.loc)
     for key in ("cells", "edges", "target"):
         if node.get(key) is None:
-            raise SpecError(node.loc, f'missing required key "{key}" (or use straight: N)')
+            _missing(node, key, "a layout needs cells, edges and target, or straight: N")
     cells = [_name(x, "cell name") for x in _seq(cast(Node, node.get("cells")), "cell names")]
     dup = {c for c in cells if cells.count(c) > 1}
     if dup:
-        raise SpecError(cast(Node, node.get("cells")).loc, f'duplicate cell "{sorted(dup)[0]}"')
+        raise SpecError(cast(Node, node.get("cells")).loc, f'duplicate cell "{sorted(dup)[0]}"; '
+                        "cell names must be distinct")
     g = nx.DiGraph()
     g.add_nodes_from(cells)
+    edge_locs: dict[tuple[str, str], Location] = {}
     for e in _seq(cast(Node, node.get("edges")), "edges"):
         if e.is_seq() and len(e.value) in (2, 3):
             parts = e.value
@@ -414,7 +482,7 @@ def _layout(node: Node | None, loc: Location, horizon: float) -> Layout:
             w = _number(wn, "a weight", True) if wn is not None else 1.0
         else:
             raise SpecError(e.loc, f"an edge is [from, to] or [from, to, weight] or "
-                            f"{{from, to, weight}}; got {_show(e.plain())}")
+                            f"{{from, to, weight}}; got {_got(e)}")
         for c in (src, dst):
             if c not in g:
                 raise SpecError(e.loc, f'unknown cell "{c}"; cells: {", ".join(cells)}')
@@ -422,18 +490,21 @@ def _layout(node: Node | None, loc: Location, horizon: float) -> Layout:
             raise SpecError(e.loc, f'self-loop on "{src}": standing still is the stationary '
                             "action, not an edge")
         g.add_edge(src, dst, weight=w)
+        edge_locs.setdefault((src, dst), e.loc)
     tnode = cast(Node, node.get("target"))
     target = _name(tnode, "target cell")
     if target not in g:
         raise SpecError(tnode.loc, f'unknown target cell "{target}"; cells: {", ".join(cells)}')
-    if g.out_degree(target):
-        raise SpecError(tnode.loc, f'the target "{target}" must have no outgoing edges (the '
-                        "object is passed when the car moves on from it)")
+    for src, dst in g.out_edges(target):
+        raise SpecError(edge_locs[(src, dst)], f'edge {src} -> {dst} leaves the target '
+                        f'"{target}"; the target must have no outgoing edges (the object is '
+                        "passed when the car moves on from it)")
     lay = Layout(g, target, False, node.loc)
     dist = lay.distance
-    for c in cells:
+    for c, c_node in zip(cells, cast(Node, node.get("cells")).value, strict=True):
         if c not in dist:
-            raise SpecError(node.loc, f'cell "{c}" has no path to the target "{target}"')
+            raise SpecError(c_node.loc, f'cell "{c}" has no path to the target "{target}"; every '
+                            "cell needs a chain of edges that ends at the target")
     inside = set(lay.cells_within(horizon))
     for c in inside:
         if c != target and not any(s in inside for s in g.successors(c)):
@@ -449,23 +520,23 @@ def _actions(node: Node) -> Actions:
     names = [_name(x, "action name") for x in _seq(names_node, "action names")]
     if not names:
         raise SpecError(names_node.loc, "at least one action is needed")
-    dup = [n for n in names if names.count(n) > 1]
-    if dup:
-        raise SpecError(names_node.loc, f'duplicate action "{dup[0]}"')
+    for i, n in enumerate(names):
+        if n in names[:i]:
+            raise SpecError(names_node.value[i].loc, f'duplicate action "{n}" (first at '
+                            f"actions.names[{names.index(n)}]); action names must be distinct")
     ex = node.get("exclusive")
-    exclusive = _str(ex) if ex is not None else "exactly_one"
-    if exclusive not in ("exactly_one", "at_most_one", "none"):
-        assert ex is not None
-        raise SpecError(ex.loc, f'exclusive must be one of exactly_one, at_most_one, none; '
-                        f'got "{exclusive}"')
+    exclusive = ex.value if ex is not None else "exactly_one"
+    if ex is not None and (ex.kind != "scalar" or exclusive not in EXCLUSIVE):
+        raise SpecError(ex.loc, f"exclusive must be one of {', '.join(EXCLUSIVE)}; "
+                        f"got {_got(ex)}")
     st_node = cast(Node, node.get("stationary"))
     st_text = _str(st_node, "an expression over actions")
     st_expr = _parse(st_text, st_node.loc)
     cons: list[Rule] = []
     cn = node.get("constraints")
     if cn is not None:
-        for i, item in enumerate(_seq(cn, "constraints")):
-            cons.append(_rule(item, "sys_safety", i))
+        for item in _seq(cn, "constraints"):
+            cons.append(_rule(item, "sys_safety", "actions.constraints"))
     return Actions(tuple(names), cast(Any, exclusive), st_expr, st_text, tuple(cons), node.loc)
 
 
@@ -474,15 +545,26 @@ def _parse(text: str, loc: Location) -> Expr:
     try:
         return parse(text)
     except ExprSyntaxError as exc:
-        raise SpecError(loc, f'malformed expression "{text}": {exc}') from None
+        msg = str(exc).replace("expected one of: $END", "expected the end of the expression")
+        opened, closed = text.count("("), text.count(")")
+        if opened != closed:
+            msg += (f"; {opened} \"(\" but {closed} \")\": parentheses must balance")
+        raise SpecError(loc, f'malformed expression "{text}": {msg}') from None
 
 
-def _rule(item: Node, part: Part, _i: int) -> Rule:
+def _rule(item: Node, part: Part, prefix: str) -> Rule:
     _keys(item, ("name", "formula"), ("name", "formula"))
     name = _name(cast(Node, item.get("name")), "rule name")
     fnode = cast(Node, item.get("formula"))
     text = _str(fnode, "a formula string")
-    return Rule(name, part, text, _parse(text, fnode.loc), fnode.loc)
+    where = Location(fnode.loc.file, fnode.loc.line, f"{prefix}.{name}")
+    return Rule(name, part, text, _parse(text, where), fnode.loc)
+
+
+def _rule_where(rule: Rule) -> Location:
+    """``part.rule_name`` (``actions.constraints.name`` for constraints), at the formula."""
+    prefix = "actions.constraints" if rule.loc.path.startswith("actions.") else rule.part
+    return Location(rule.loc.file, rule.loc.line, f"{prefix}.{rule.name}")
 
 
 def _rules(node: Node | None, loc: Location) -> tuple[Rule, ...]:
@@ -494,14 +576,71 @@ def _rules(node: Node | None, loc: Location) -> tuple[Rule, ...]:
     for part, lst in node.items():
         if lst.kind == "scalar" and lst.value is None:
             continue
-        for i, item in enumerate(_seq(lst, "rules")):
-            r = _rule(item, cast(Part, part), i)
+        for item in _seq(lst, "rules"):
+            r = _rule(item, cast(Part, part), part)
             if r.name in names:
                 raise SpecError(item.child_loc("name"), f'duplicate rule name "{r.name}" (first '
                                 f"at line {names[r.name].line})")
             names[r.name] = item.child_loc("name")
             out.append(r)
     return tuple(out)
+
+
+def _defines(node: Node | None, taken: dict[str, str],
+             actions: set[str]) -> dict[str, tuple[Expr, Location]]:
+    """Named sub-formulas; each may use the ones defined above it."""
+    out: dict[str, tuple[Expr, Location]] = {}
+    if node is None:
+        return out
+    if not node.is_map():
+        raise SpecError(node.loc, "define must map names to formulas, e.g. "
+                        f'{{may_stop: "light & !green_light"}}; got {_got(node)}')
+    for name, val in node.items():
+        loc = node.child_loc(name)
+        if not NAME_RE.match(name) or name in RESERVED:
+            raise SpecError(loc, f'"{name}" is not a usable name (an identifier, not one of '
+                            f"{', '.join(sorted(RESERVED))})")
+        if name in taken or name in actions:
+            what = taken.get(name, "action")
+            raise SpecError(loc, f'"{name}" is already a {what}; a definition needs a new name')
+        text = _str(val, "a formula string")
+        where = Location(loc.file, val.loc.line, f"define.{name}")
+        expr = _substitute(_parse(text, where), out, where)
+        out[name] = (expr, where)
+    return out
+
+
+def _substitute(e: Expr, defs: dict[str, tuple[Expr, Location]], loc: Location) -> Expr:
+    from incsym.expr.ast import And, Const, Iff, Implies, Next, Not, Or
+
+    match e:
+        case Atom(name=name) if name in defs:
+            if e.lo is not None or e.exact:
+                raise SpecError(loc, f'"{e}": distances and exactly() apply to tree symbols, '
+                                f'not to the definition "{name}"; put the distance on a symbol '
+                                "inside it")
+            return defs[name][0]
+        case Atom() | Const():
+            return e
+        case Not(arg):
+            return Not(_substitute(arg, defs, loc))
+        case Next(arg):
+            return Next(_substitute(arg, defs, loc))
+        case And(args):
+            return And(tuple(_substitute(a, defs, loc) for a in args))
+        case Or(args):
+            return Or(tuple(_substitute(a, defs, loc) for a in args))
+        case Implies(left, right):
+            return Implies(_substitute(left, defs, loc), _substitute(right, defs, loc))
+        case Iff(left, right):
+            return Iff(_substitute(left, defs, loc), _substitute(right, defs, loc))
+    raise AssertionError(e)
+
+
+def _expand_rule(rule: Rule, defs: dict[str, tuple[Expr, Location]]) -> Rule:
+    if not defs:
+        return rule
+    return replace(rule, expr=_substitute(rule.expr, defs, _rule_where(rule)))
 
 
 def _settings(node: Node | None) -> Settings:
@@ -515,67 +654,83 @@ def _settings(node: Node | None) -> Settings:
     if (n := node.get("qinit")) is not None:
         qinit = _str(n)
         if qinit not in QINITS:
-            raise SpecError(n.loc, f'qinit must be one of {", ".join(QINITS)}; got "{qinit}"')
+            valid = ", ".join(f'"{q}"' for q in QINITS)
+            raise SpecError(n.loc, f"qinit must be one of {valid}; got {_show(qinit)}")
     return Settings(moore, plus_one, qinit)
 
 
 def _check_rule(spec: Spec, rule: Rule) -> None:
     part = rule.part
-    where = f"{part}.{rule.name}"
     allow_next = part in ("env_safety", "sys_safety")
-    allow_env = True
-    _check_expr_names(spec, rule.expr, rule.loc, where, allow_env=allow_env,
+    _check_expr_names(spec, rule.expr, _rule_where(rule), allow_env=True,
                       allow_next=allow_next, env_only_next=(part == "env_safety"))
 
 
-def _check_expr_names(spec: Spec, e: Expr, loc: Location, where: str, *, allow_env: bool,
+def _check_expr_names(spec: Spec, e: Expr, loc: Location, *, allow_env: bool,
                       allow_next: bool, env_only_next: bool = False) -> None:
+    """Check X, names and distances of `e`; `loc` names the formula (its path, its line)."""
     if not allow_next and has_next(e):
-        raise SpecError(loc, f"{where}: X (next) is not allowed here; only env_safety and "
+        raise SpecError(loc, "X (next) is not allowed here; only env_safety and "
                         "sys_safety may look one step ahead")
-    _check_nesting(e, loc, where, False, env_only_next, spec)
+    _check_nesting(e, loc, False, env_only_next, spec)
     actions = set(spec.actions.names)
-    known = sorted(actions | set(spec.symbols) | {"moving", "stationary"})
+    known = sorted(actions | {"moving", "stationary"} | (set(spec.symbols) if allow_env else set()))
     for a in atoms(e):
         if a.name in actions or a.name in ("moving", "stationary"):
             if a.lo is not None or a.exact:
-                raise SpecError(loc, f'{where}: "{a}": distances and exactly() apply to tree '
-                                "symbols, not actions")
+                raise SpecError(loc, f'"{a}": distances and exactly() apply to tree '
+                                f"symbols, not actions; tree symbols: {', '.join(spec.symbols)}")
             continue
         if a.name in spec.symbols:
             if not allow_env:
-                raise SpecError(loc, f'{where}: "{a.name}" is a perception symbol; only actions '
+                raise SpecError(loc, f'"{a.name}" is a perception symbol; only actions '
                                 f"are allowed here: {', '.join(spec.actions.names)}")
+            if a.lo is not None:
+                _check_distance(spec, a, loc)
             continue
         hint = difflib.get_close_matches(a.name, known, n=3)
         extra = f"; did you mean {', '.join(hint)}?" if hint else ""
-        tree_hint = ""
-        raise SpecError(loc, f'{where}: unknown symbol "{a.name}"{extra}{tree_hint}; known: '
-                        f"{', '.join(known)}")
+        raise SpecError(loc, f'unknown symbol "{a.name}"{extra}; known: {", ".join(known)}')
 
 
-def _check_nesting(e: Expr, loc: Location, where: str, under_next: bool, env_only: bool,
+def _check_distance(spec: Spec, a: Atom, loc: Location) -> None:
+    """A distance range must be ordered and contain a cell within the horizon."""
+    assert a.lo is not None and a.hi is not None
+    if a.lo > a.hi:
+        raise SpecError(loc, f'"{a}": the range {a.lo:g}..{a.hi:g} is empty; write the nearer '
+                        f"distance first, e.g. @{a.hi:g}..{a.lo:g}")
+    horizon = spec.perception.horizon
+    dist = spec.layout.distance
+    near = sorted({dist[c] for c in spec.layout.cells_within(horizon)})
+    if not any(a.lo - 1e-9 <= d <= a.hi + 1e-9 for d in near):
+        rng = f"{a.lo:g}" if a.lo == a.hi else f"{a.lo:g}..{a.hi:g}"
+        raise SpecError(loc, f'"{a}": no cell within the horizon {horizon:g} lies at distance '
+                        f"{rng}; cell distances: {', '.join(f'{d:g}' for d in near)}")
+
+
+def _check_nesting(e: Expr, loc: Location, under_next: bool, env_only: bool,
                    spec: Spec) -> None:
     from incsym.expr.ast import And, Iff, Implies, Next, Not, Or
 
     match e:
         case Next(arg):
             if under_next:
-                raise SpecError(loc, f"{where}: nested X(X(...)) is not GR(1); look at most one "
-                                "step ahead")
-            _check_nesting(arg, loc, where, True, env_only, spec)
+                raise SpecError(loc, "nested X(X(...)) is not GR(1); look at most one step "
+                                "ahead")
+            _check_nesting(arg, loc, True, env_only, spec)
         case Atom(name=name):
             if under_next and env_only and (name in spec.actions.names or
                                             name in ("moving", "stationary")):
-                raise SpecError(loc, f'{where}: env_safety may not use X of the action "{name}"'
-                                "; the environment moves before the system")
+                raise SpecError(loc, f'env_safety may not use X of the action "{name}"; the '
+                                "environment moves before the system, so assumptions may "
+                                "look ahead at perception symbols only")
         case Not(arg):
-            _check_nesting(arg, loc, where, under_next, env_only, spec)
+            _check_nesting(arg, loc, under_next, env_only, spec)
         case And(args) | Or(args):
             for a in args:
-                _check_nesting(a, loc, where, under_next, env_only, spec)
+                _check_nesting(a, loc, under_next, env_only, spec)
         case Implies(left, right) | Iff(left, right):
-            _check_nesting(left, loc, where, under_next, env_only, spec)
-            _check_nesting(right, loc, where, under_next, env_only, spec)
+            _check_nesting(left, loc, under_next, env_only, spec)
+            _check_nesting(right, loc, under_next, env_only, spec)
         case _:
             pass

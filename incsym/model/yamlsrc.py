@@ -25,6 +25,7 @@ class Node:
     loc: Location
     kind: str = "scalar"  # scalar | map | seq
     keys: dict[str, Location] = field(default_factory=dict)
+    key_line: int = 0  # line of the mapping key that holds this value (0: none)
 
     # --- mapping helpers -------------------------------------------------
     def is_map(self) -> bool:
@@ -48,6 +49,10 @@ class Node:
             return self.keys[key]
         return Location(self.loc.file, self.loc.line, _join(self.loc.path, key))
 
+    def head(self) -> Location:
+        """Where this value starts for a reader: the line of its key, else its own."""
+        return Location(self.loc.file, self.key_line or self.loc.line, self.loc.path)
+
     def plain(self) -> Any:
         """The value with Nodes stripped (for hashing and dumping)."""
         if self.kind == "map":
@@ -70,8 +75,14 @@ def load_located(path: Path, display: str | None = None) -> Node:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise SpecError(Location(name, 0, ""), "no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(Location(name, 0, ""), f"cannot read file: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raw = path.read_bytes()
+        line = raw[: exc.start].count(b"\n") + 1
+        raise SpecError(Location(name, line, ""), f"not UTF-8 text: byte "
+                        f"0x{raw[exc.start]:02x} cannot be decoded; save the file as "
+                        "UTF-8") from None
+    except OSError as exc:
+        raise SpecError(Location(name, 0, ""), f"cannot read file: {exc.strerror or exc}") from None
     return load_located_text(text, name)
 
 
@@ -80,13 +91,34 @@ def load_located_text(text: str, name: str) -> Node:
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else 0
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise SpecError(Location(name, line, ""), f"not valid YAML: {problem}") from None
+        line, message = _yaml_problem(exc)
+        raise SpecError(Location(name, line, ""), f"not valid YAML: {message}") from None
     if root is None:
         raise SpecError(Location(name, 1, ""), "the file is empty; expected a mapping")
     return _convert(root, name, "")
+
+
+def _yaml_problem(exc: yaml.YAMLError) -> tuple[int, str]:
+    """The 1-based line and a one-line description of a YAML parse error."""
+    mark = getattr(exc, "problem_mark", None)
+    line = mark.line + 1 if mark is not None else 0
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    context = getattr(exc, "context", None)
+    cmark = getattr(exc, "context_mark", None)
+    if context and problem.startswith("but "):
+        message = f"{context}, {problem}"
+    elif context:
+        at = f" at line {cmark.line + 1}" if cmark is not None and cmark.line + 1 != line else ""
+        message = f"{problem} ({context}{at})"
+    else:
+        message = problem
+    if "'\\t'" in problem:
+        message += "; indent with spaces, not tabs"
+    return line, " ".join(message.split())
+
+
+def _tag(tag: str) -> str:
+    return tag.replace("tag:yaml.org,2002:", "!!")
 
 
 def _convert(node: yaml.Node, name: str, path: str) -> Node:
@@ -95,14 +127,19 @@ def _convert(node: yaml.Node, name: str, path: str) -> Node:
         out: dict[str, Node] = {}
         keys: dict[str, Location] = {}
         for knode, vnode in node.value:
+            if not isinstance(knode, yaml.ScalarNode):
+                kind = "list" if isinstance(knode, yaml.SequenceNode) else "mapping"
+                raise SpecError(Location(name, knode.start_mark.line + 1, path),
+                                f"a {kind} is used as a mapping key; keys must be plain strings")
             key = str(knode.value)
             kloc = Location(name, knode.start_mark.line + 1, _join(path, key))
-            if not isinstance(knode, yaml.ScalarNode):
-                raise SpecError(kloc, "mapping keys must be plain strings")
             if key in out:
-                raise SpecError(kloc, f'duplicate key "{key}"')
+                raise SpecError(kloc, f'duplicate key "{key}" (first at line {keys[key].line}); '
+                                "each key may appear once")
             keys[key] = kloc
-            out[key] = _convert(vnode, name, _join(path, key))
+            child = _convert(vnode, name, _join(path, key))
+            child.key_line = kloc.line
+            out[key] = child
         return Node(out, loc, "map", keys)
     if isinstance(node, yaml.SequenceNode):
         items = [_convert(v, name, _join(path, i)) for i, v in enumerate(node.value)]
@@ -111,8 +148,11 @@ def _convert(node: yaml.Node, name: str, path: str) -> Node:
     loader = yaml.SafeLoader("")
     try:
         value = loader.construct_object(node, deep=True)
-    except yaml.YAMLError as exc:
-        raise SpecError(loc, f"bad scalar: {exc}") from None
+    except (yaml.YAMLError, ValueError, TypeError, OverflowError):
+        if node.tag not in yaml.SafeLoader.yaml_constructors:
+            raise SpecError(loc, f'unsupported tag "{_tag(node.tag)}"; write plain YAML values '
+                            "without tags") from None
+        raise SpecError(loc, f'"{node.value}" is not a valid {_tag(node.tag)} value') from None
     finally:
         loader.dispose()
     return Node(value, loc, "scalar")
