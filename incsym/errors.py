@@ -1,13 +1,15 @@
 """The one exception tree of incsym.
 
     IncsymError
-     +-- SpecError            bad input: YAML file, key, value (exit 2)
-     +-- TraceError           a play trace that is malformed (exit 2)
-     +-- AssumptionViolation  an environment move the assumptions forbid
+     +-- SpecError            bad input: YAML file, line, key, value (exit 2)
+     |    +-- TraceError       a play trace that does not fit the spec (exit 2)
+     |    +-- ScenarioError    a bad scenario, or one the spec's assumptions forbid
+     +-- ControllerFileError  a saved controller that does not fit the spec (exit 2)
+     +-- AssumptionViolation  an environment move the assumptions forbid (exit 1)
      +-- UnrealizableError    the GR(1) game has no winning controller (exit 1)
-     +-- VacuityError         realizable only because the environment is stuck
+     +-- VacuityError         realizable only because the environment is stuck (exit 1)
 
-The CLI turns each into one ``Error: ...`` line; nothing else escapes it.
+The CLI turns each into one ``Error: ...`` line with its exit code.
 """
 
 from __future__ import annotations
@@ -47,6 +49,16 @@ class SpecError(IncsymError):
 
 class TraceError(SpecError):
     """A play trace that does not fit the spec's variables."""
+
+
+class ScenarioError(SpecError):
+    """A scenario file that cannot be accepted, or whose perception the spec forbids."""
+
+
+class ControllerFileError(IncsymError):
+    """A controller file that cannot be used with this spec."""
+
+    exit_code = 2
 
 
 class AssumptionViolation(IncsymError):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -92,11 +93,22 @@ def specs(draw: Any) -> str:
     return yaml.safe_dump(doc, sort_keys=False)
 
 
+def _agree(text: str, variant: str) -> None:
+    gr1 = translate(load_spec_text(text, "<generated>"), variant)  # type: ignore[arg-type]
+    assert is_realizable(gr1) == tulip_engine.is_realizable(gr1)[0], text
+
+
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(specs(), st.sampled_from(["incremental", "baseline"]))
 def test_omega_and_tulip_engines_agree(text: str, variant: str) -> None:
-    gr1 = translate(load_spec_text(text, "<generated>"), variant)  # type: ignore[arg-type]
-    assert is_realizable(gr1) == tulip_engine.is_realizable(gr1)[0], text
+    _agree(text, variant)
+
+
+@pytest.mark.slow
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(specs(), st.sampled_from(["incremental", "baseline"]))
+def test_omega_and_tulip_engines_agree_many(text: str, variant: str) -> None:
+    _agree(text, variant)
 
 
 @settings(max_examples=40, deadline=None)

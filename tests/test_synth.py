@@ -163,7 +163,7 @@ def test_controller_save_and_reload_without_solving(tmp_path: Path) -> None:
 
 
 def test_reloading_for_another_variant_is_refused(tmp_path: Path) -> None:
-    from incsym.synth.controller import ControllerFileError
+    from incsym.errors import ControllerFileError
 
     sp = load_spec(ROOT / "specs" / "stop_sign.yaml")
     res = synthesize(translate(sp))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -160,6 +161,7 @@ def test_golden_spec_text(path: Path, variant: str) -> None:
     gr1 = translate(load_spec(path.relative_to(ROOT)), variant)  # type: ignore[arg-type]
     golden = ROOT / "tests" / "golden" / f"{path.stem}.{variant}.txt"
     text = to_text(gr1)
-    if not golden.exists():  # pragma: no cover - first run writes the file
+    if os.environ.get("INCSYM_UPDATE_GOLDEN") == "1":  # pragma: no cover - maintenance
         golden.write_text(text)
+    assert golden.exists(), f"missing {golden}; run with INCSYM_UPDATE_GOLDEN=1 to create it"
     assert text == golden.read_text()

@@ -37,7 +37,9 @@ NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 RESERVED = {"X", "true", "false", "TRUE", "FALSE", "moving", "stationary", "exactly"}
 TOP_KEYS = ("name", "description", "trees", "perception", "layout", "actions", "define", "rules",
             "synthesis")
-QINITS = ("\\A \\E", "\\E \\A", "\\A \\A", "\\E \\E")
+# '\A \A' and '\E \E' need an empty sys_init or env_init in omega; incsym always
+# emits domain bounds and perception facts there, so only these two apply.
+QINITS = ("\\A \\E", "\\E \\A")
 EXCLUSIVE = ("exactly_one", "at_most_one", "none")
 
 
@@ -195,7 +197,8 @@ def build_spec(root: Node, raw: bytes) -> Spec:
     for rule in (*actions.constraints, *rules):
         _check_rule(spec, rule)
     st_loc = cast(Node, actions_node.get("stationary")).loc
-    _check_expr_names(spec, actions.stationary, st_loc, allow_env=False, allow_next=False)
+    _check_expr_names(spec, actions.stationary, st_loc, allow_env=False, allow_next=False,
+                      allow_motion=False)
     return spec
 
 
@@ -244,7 +247,7 @@ def _tree(item: Node, tname: str) -> Tree:
                                     "list each refinement once")
             kids[pname] = tuple(names)
             kids_loc[pname] = ploc
-    # walk from the root: detect cycles, second pnames, unreachable pnames
+    # walk from the root: detect cycles, second parents, unreachable parents
     parent: dict[str, str | None] = {root: None}
     order: list[str] = []
     children: dict[str, tuple[str, ...]] = {}
@@ -276,9 +279,9 @@ def _tree(item: Node, tname: str) -> Tree:
     height = 0
     depth: dict[str, int] = {root: 0}
     for n in order[1:]:
-        p = parent[n]
-        assert p is not None
-        depth[n] = depth[p] + 1
+        up = parent[n]
+        assert up is not None
+        depth[n] = depth[up] + 1
         height = max(height, depth[n])
     lnode = item.get("levels")
     if lnode is not None:
@@ -661,17 +664,33 @@ def _settings(node: Node | None) -> Settings:
 
 def _check_rule(spec: Spec, rule: Rule) -> None:
     part = rule.part
-    allow_next = part in ("env_safety", "sys_safety")
+    constraint = rule.loc.path.startswith("actions.")
+    allow_next = part in ("env_safety", "sys_safety") and not constraint
+    if constraint and has_next(rule.expr):
+        raise SpecError(_rule_where(rule), "X (next) is not allowed in action constraints; "
+                        "they hold at every step, so write them over the current actions")
+    if part == "env_init":
+        for a in atoms(rule.expr):
+            if a.name in spec.actions.names or a.name in ("moving", "stationary"):
+                raise SpecError(_rule_where(rule), f'env_init may not use the action "{a.name}"'
+                                "; the environment's initial condition is over perception "
+                                "symbols (use sys_init for actions)")
     _check_expr_names(spec, rule.expr, _rule_where(rule), allow_env=True,
                       allow_next=allow_next, env_only_next=(part == "env_safety"))
 
 
 def _check_expr_names(spec: Spec, e: Expr, loc: Location, *, allow_env: bool,
-                      allow_next: bool, env_only_next: bool = False) -> None:
+                      allow_next: bool, env_only_next: bool = False,
+                      allow_motion: bool = True) -> None:
     """Check X, names and distances of `e`; `loc` names the formula (its path, its line)."""
     if not allow_next and has_next(e):
         raise SpecError(loc, "X (next) is not allowed here; only env_safety and "
                         "sys_safety may look one step ahead")
+    if not allow_motion:
+        for a in atoms(e):
+            if a.name in ("moving", "stationary"):
+                raise SpecError(loc, f'"{a.name}" is defined by actions.stationary itself; '
+                                f"write it over the actions: {', '.join(spec.actions.names)}")
     _check_nesting(e, loc, False, env_only_next, spec)
     actions = set(spec.actions.names)
     known = sorted(actions | {"moving", "stationary"} | (set(spec.symbols) if allow_env else set()))

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
 
-from incsym.errors import SpecError
+from incsym.errors import TraceError
 from incsym.model.yamlsrc import Node, load_located
 from incsym.synth.controller import Controller, State, show_slot
 from incsym.translate.gr1 import GR1Spec
@@ -34,11 +34,11 @@ def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:
     """Parse a trace file into one environment assignment per step."""
     root = load_located(path)
     if not root.is_map() or set(root.value) - {"steps", "description"}:
-        raise SpecError(root.loc, 'a trace is a mapping with key "steps" (and optional '
+        raise TraceError(root.loc, 'a trace is a mapping with key "steps" (and optional '
                         '"description")')
     steps_node = root.get("steps")
     if steps_node is None or not steps_node.is_seq() or not steps_node.value:
-        raise SpecError(root.loc if steps_node is None else steps_node.loc,
+        raise TraceError(root.loc if steps_node is None else steps_node.loc,
                         "steps: expected a non-empty list of perceptions")
     out = []
     for item in cast(list[Node], steps_node.value):
@@ -51,26 +51,26 @@ def _step(item: Node, gr1: GR1Spec) -> dict[str, int]:
     if item.kind == "scalar" and item.value is None:
         return env
     if not item.is_map():
-        raise SpecError(item.loc, "a step maps object slots to node@cell or none; got "
+        raise TraceError(item.loc, "a step maps object slots to node@cell or none; got "
                         f"{item.plain()!r}")
     slots = list(gr1.slots)
     for slot, val in item.items():
         loc = item.child_loc(slot)
         if slot not in gr1.slots:
-            raise SpecError(loc, f'unknown object slot "{slot}"; slots: {", ".join(slots)}')
+            raise TraceError(loc, f'unknown object slot "{slot}"; slots: {", ".join(slots)}')
         text = val.value if val.kind == "scalar" else None
         if not isinstance(text, str):
-            raise SpecError(loc, f'expected "node@cell" or "none"; got {val.plain()!r}')
+            raise TraceError(loc, f'expected "node@cell" or "none"; got {val.plain()!r}')
         if text == "none":
             continue
         node, _, cell = text.partition("@")
         kinfo = gr1.variables[slot]
         cinfo = gr1.variables[f"{slot}_cell"]
         if node not in kinfo.values[1:]:
-            raise SpecError(loc, f'unknown symbol "{node}" for slot "{slot}"; symbols: '
+            raise TraceError(loc, f'unknown symbol "{node}" for slot "{slot}"; symbols: '
                             f"{', '.join(kinfo.values[1:])}")
         if cell not in cinfo.values[1:]:
-            raise SpecError(loc, f'unknown cell "{cell}" (write node@cell); cells in the '
+            raise TraceError(loc, f'unknown cell "{cell}" (write node@cell); cells in the '
                             f"horizon: {', '.join(cinfo.values[1:])}")
         env[slot] = kinfo.values.index(node)
         env[f"{slot}_cell"] = cinfo.values.index(cell)

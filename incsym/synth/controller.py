@@ -17,19 +17,13 @@ from pathlib import Path
 from typing import Any
 
 from incsym import __version__
-from incsym.errors import AssumptionViolation, IncsymError
+from incsym.errors import AssumptionViolation, ControllerFileError, IncsymError
+from incsym.quiet import silenced
 from incsym.synth.omega_engine import GOAL, Game, Solution, build_game, make_transducer, solve
-from incsym.synth.quiet import silenced
 from incsym.translate.gr1 import GR1Spec
 
 State = dict[str, Any]
 FORMAT = "incsym-controller/1"
-
-
-class ControllerFileError(IncsymError):
-    """A controller file that cannot be used with this spec."""
-
-    exit_code = 2
 
 
 @dataclass
@@ -114,7 +108,8 @@ class Controller:
         if u == aut.false:
             raise IncsymError(
                 f"the controller has no answer to {self.show(env_next)} from {self.show(state)}"
-                " (dead end; run `incsym verify`)"
+                " (a dead end of the strategy: the perception is admissible, but the"
+                " controller was not built to answer it)"
             )
         primed = [f"{v}'" for v in [*self.sys_vars, GOAL]]
         pick = self._pick(u, primed)

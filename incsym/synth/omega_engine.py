@@ -10,7 +10,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
-from incsym.synth.quiet import silenced
+from incsym.quiet import silenced
 from incsym.translate.formula import to_bdd
 from incsym.translate.gr1 import GR1Spec, Tagged
 

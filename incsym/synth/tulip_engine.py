@@ -6,7 +6,7 @@ import threading
 import time
 from typing import Any
 
-from incsym.synth.quiet import deep_recursion, import_tulip, silenced
+from incsym.quiet import deep_recursion, import_tulip, silenced
 from incsym.translate.gr1 import GR1Spec
 
 

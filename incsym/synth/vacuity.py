@@ -16,8 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from incsym.quiet import silenced
 from incsym.synth.omega_engine import GOAL, Game
-from incsym.synth.quiet import silenced
 
 
 @dataclass(frozen=True)
@@ -25,7 +25,7 @@ class Finding:
     """One vacuity finding."""
 
     severity: str  # error | warning
-    kind: str  # env_init_unsat | env_dead_end | env_liveness_blockable
+    kind: str  # env_init_unsat | env_dead_end | env_liveness_blockable | env_liveness_blocked
     message: str
     origins: tuple[str, ...] = field(default_factory=tuple)
 

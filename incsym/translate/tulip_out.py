@@ -6,7 +6,7 @@ import json
 from typing import Any
 
 from incsym.model.spec import PARTS
-from incsym.synth.quiet import import_tulip
+from incsym.quiet import import_tulip
 from incsym.translate.gr1 import GR1Spec
 
 

@@ -1,0 +1,254 @@
+"""Load and validate scenario YAML: ground-truth distributions and resolution models.
+
+A scenario names a spec and says, for simulation only, how likely each ground
+symbol is and how likely each tree level is to be resolved by each distance.
+Synthesis never sees these numbers (Kamale et al., ICRA 2023, Sec. V-B).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import cast
+
+from incsym.errors import Location, ScenarioError
+from incsym.model import Spec, load_spec
+from incsym.model.spec import Tree
+from incsym.model.yamlsrc import Node, load_located
+
+ABSENT = "absent"
+KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth", "resolution",
+        "bad_actions")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario bound to its spec."""
+
+    name: str
+    file: str
+    description: str
+    spec_path: Path
+    spec: Spec
+    event: str  # tree name
+    trials: int
+    seed: int
+    ground_truth: dict[str, dict[str, float]]  # tree -> leaf|absent -> probability
+    resolution: dict[str, dict[int, tuple[tuple[float, float], ...]]]  # tree->depth->(d, p)
+    bad_actions: tuple[str, ...]
+
+    def p_resolved(self, tree: str, depth: int, distance: float) -> float:
+        """P(depth resolved by the time the object is `distance` away)."""
+        table = self.resolution[tree].get(depth, ())
+        best = 0.0
+        for d, p in table:  # step function: the last listed distance already passed
+            if d + 1e-9 >= distance:
+                best = max(best, p)
+        return best
+
+    def node_probability(self, tree: Tree) -> dict[str, float]:
+        """P(node) by total probability over the leaves below it (present objects)."""
+        gt = self.ground_truth[tree.name]
+        out: dict[str, float] = {}
+        for n in reversed(tree.nodes):
+            if tree.is_leaf(n):
+                out[n] = gt.get(n, 0.0)
+            else:
+                out[n] = sum(out[c] for c in tree.children[n])
+        return {n: out[n] for n in tree.nodes}
+
+
+def _err(loc: Location, msg: str) -> ScenarioError:
+    return ScenarioError(loc, msg)
+
+
+def _prob(node: Node) -> float:
+    v = node.value if node.kind == "scalar" else None
+    if isinstance(v, bool) or not isinstance(v, int | float) or not (0.0 <= v <= 1.0) or \
+            math.isnan(v):
+        raise _err(node.loc, f"expected a probability in [0, 1]; got {node.plain()!r}")
+    return float(v)
+
+
+def load_scenario(path: str | Path, trials: int | None = None,
+                  seed: int | None = None) -> Scenario:
+    """Load `path`, its spec, and validate the probabilities against the trees."""
+    p = Path(path)
+    root = load_located(p)
+    if not root.is_map():
+        raise _err(root.loc, f"a scenario is a mapping with keys {', '.join(KEYS)}")
+    for key, _ in root.items():
+        if key not in KEYS:
+            raise _err(root.child_loc(key), f'unknown key "{key}"; valid keys: '
+                       f"{', '.join(KEYS)}")
+    for key in ("name", "spec", "ground_truth"):
+        if root.get(key) is None:
+            raise _err(Location(root.loc.file, root.loc.line, key),
+                       f'missing required key "{key}"')
+    name_node = cast(Node, root.get("name"))
+    if not isinstance(name_node.value, str):
+        raise _err(name_node.loc, "name must be a string")
+    spec_node = cast(Node, root.get("spec"))
+    if not isinstance(spec_node.value, str):
+        raise _err(spec_node.loc, "spec must be the path of a spec file, relative to this file")
+    spec_path = (p.parent / spec_node.value)
+    if not spec_path.exists():
+        raise _err(spec_node.loc, f'spec file "{spec_node.value}" not found (looked at '
+                   f"{spec_path})")
+    spec = load_spec(spec_path, _display(spec_path))
+    trees = {t.name: t for t in spec.trees}
+    ev = root.get("event")
+    event = spec.trees[0].name if ev is None else str(ev.value)
+    if event not in trees:
+        assert ev is not None
+        raise _err(ev.loc, f'unknown event tree "{event}"; trees: {", ".join(trees)}')
+    n_trials = _int(root.get("trials"), 100, 1, 1_000_000)
+    n_seed = _int(root.get("seed"), 0, 0, 2**63 - 1)
+    gt = _ground_truth(cast(Node, root.get("ground_truth")), trees, event)
+    res = _resolution(root.get("resolution"), trees, spec)
+    bad = root.get("bad_actions")
+    if bad is None:
+        bad_actions = tuple(a for a in spec.actions.names if a in ("hard_stop", "infeasible"))
+    else:
+        if not bad.is_seq():
+            raise _err(bad.loc, "bad_actions must be a list of action names")
+        bad_actions = tuple(str(x.value) for x in bad.value)
+        for x in bad.value:
+            if x.value not in spec.actions.names:
+                raise _err(x.loc, f'unknown action "{x.value}"; actions: '
+                           f"{', '.join(spec.actions.names)}")
+    desc = root.get("description")
+    return Scenario(
+        name=str(name_node.value), file=str(p), description=str(desc.value) if desc else "",
+        spec_path=spec_path, spec=spec, event=event,
+        trials=trials if trials is not None else n_trials,
+        seed=seed if seed is not None else n_seed,
+        ground_truth=gt, resolution=res, bad_actions=bad_actions,
+    )
+
+
+def _display(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
+def _int(node: Node | None, default: int, lo: int, hi: int) -> int:
+    if node is None:
+        return default
+    v = node.value
+    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+        raise _err(node.loc, f"expected an integer {lo}..{hi}; got {node.plain()!r}")
+    return v
+
+
+def _ground_truth(node: Node, trees: dict[str, Tree], event: str) -> dict[str, dict[str, float]]:
+    if not node.is_map():
+        raise _err(node.loc, "ground_truth maps each tree to {leaf: probability}")
+    out: dict[str, dict[str, float]] = {}
+    for tname, dist in node.items():
+        loc = node.child_loc(tname)
+        if tname not in trees:
+            raise _err(loc, f'unknown tree "{tname}"; trees: {", ".join(trees)}')
+        tree = trees[tname]
+        if not dist.is_map():
+            raise _err(dist.loc, f"expected {{leaf: probability}}; leaves of {tname}: "
+                       f"{', '.join(tree.leaves)}")
+        probs: dict[str, float] = {}
+        for leaf, pnode in dist.items():
+            lloc = dist.child_loc(leaf)
+            if leaf != ABSENT and leaf not in tree.leaves:
+                hint = (f'"{leaf}" is a derived symbol; its probability follows from its '
+                        "leaves. " if leaf in tree.nodes else "")
+                raise _err(lloc, f'{hint}unknown ground symbol "{leaf}"; leaves of {tname}: '
+                           f"{', '.join(tree.leaves)} (or {ABSENT})")
+            probs[leaf] = _prob(pnode)
+        total = sum(probs.values())
+        if abs(total - 1.0) > 1e-9:
+            raise _err(dist.loc, f"probabilities of {tname} sum to {total:g}; they must sum "
+                       "to 1")
+        if tname == event and probs.get(ABSENT, 0.0) > 0:
+            raise _err(dist.child_loc(ABSENT), f'the event tree "{tname}" must have its object '
+                       "in every trial (absent must be 0)")
+        out[tname] = probs
+    for tname in trees:
+        if tname not in out:
+            raise _err(node.loc, f'ground_truth: missing tree "{tname}"; give its leaf '
+                       f"probabilities (or {{{ABSENT}: 1}})")
+    return out
+
+
+def _resolution(node: Node | None, trees: dict[str, Tree],
+                spec: Spec) -> dict[str, dict[int, tuple[tuple[float, float], ...]]]:
+    out: dict[str, dict[int, tuple[tuple[float, float], ...]]] = {}
+    given = {} if node is None else dict(node.items()) if node.is_map() else None
+    if given is None:
+        assert node is not None
+        raise _err(node.loc, "resolution maps each tree to {level: {distance: probability}}")
+    for tname in given:
+        if tname not in trees:
+            assert node is not None
+            raise _err(node.child_loc(tname), f'unknown tree "{tname}"; trees: '
+                       f"{', '.join(trees)}")
+    for tname, tree in trees.items():
+        if tname not in given:
+            # deterministic: each level is resolved where the spec says it can be
+            spec_table = spec.resolution(tree)
+            out[tname] = {j: tuple((d, 1.0) for d, dep in spec_table if dep >= j)
+                          for j in range(tree.height + 1)}
+            continue
+        tnode = given[tname]
+        if not tnode.is_map():
+            raise _err(tnode.loc, f"expected {{level: {{distance: probability}}}}; levels of "
+                       f"{tname}: {', '.join(tree.levels)}")
+        levels: dict[int, tuple[tuple[float, float], ...]] = {}
+        for lname, table in tnode.items():
+            lloc = tnode.child_loc(lname)
+            if lname in tree.levels:
+                depth = tree.levels.index(lname)
+            elif lname.isdigit() and int(lname) <= tree.height:
+                depth = int(lname)
+            else:
+                raise _err(lloc, f'unknown level "{lname}" of tree "{tname}"; levels: '
+                           f"{', '.join(tree.levels)}")
+            if not table.is_map():
+                raise _err(table.loc, "expected {distance: probability resolved by then}")
+            rows: list[tuple[float, float]] = []
+            for dkey, pnode in table.items():
+                try:
+                    dist = float(dkey)
+                except ValueError:
+                    raise _err(table.child_loc(dkey), f'distance must be a number; got "{dkey}"'
+                               ) from None
+                rows.append((dist, _prob(pnode)))
+            rows.sort(key=lambda r: -r[0])
+            for (d1, p1), (d2, p2) in itertools.pairwise(rows):
+                if p2 < p1:
+                    raise _err(table.loc, f"P(resolved) must not fall as the car gets closer "
+                               f"(persistence): {p1:g} at distance {d1:g} but {p2:g} at {d2:g}")
+            levels[depth] = tuple(rows)
+        for j in range(tree.height + 1):
+            levels.setdefault(j, ())
+        out[tname] = levels
+        # a deeper level cannot be more likely resolved than a shallower one
+        dists = sorted({d for rows in levels.values() for d, _ in rows}, reverse=True)
+        for d in dists:
+            for j in range(1, tree.height + 1):
+                pj = _step(levels[j], d)
+                pi = _step(levels[j - 1], d)
+                if pj > pi + 1e-12:
+                    raise _err(tnode.loc, f'tree "{tname}": level {tree.levels[j]} is more '
+                               f"likely resolved than {tree.levels[j - 1]} at distance {d:g} "
+                               f"({pj:g} > {pi:g})")
+    return out
+
+
+def _step(rows: tuple[tuple[float, float], ...], distance: float) -> float:
+    best = 0.0
+    for d, p in rows:
+        if d + 1e-9 >= distance:
+            best = max(best, p)
+    return best
