@@ -31,9 +31,8 @@ lint: $(STAMP) ## ruff and mypy
 	$(BIN)/ruff check incsym tests
 	$(BIN)/mypy incsym
 
-demo: $(STAMP) ## synthesize every shipped spec, then play the stop-sign trace
-	$(BIN)/incsym synth specs/stop_sign.yaml --out incsym-out
-	$(BIN)/incsym play specs/stop_sign.yaml --inputs specs/traces/stop_sign_approach.yaml
+demo: $(STAMP) ## the main job: incsym compare on the shipped default (case study II)
+	$(BIN)/incsym compare --out incsym-out
 
 bench: $(STAMP) ## time the pipeline on generated trees, write bench/results.md
 	$(BIN)/python -m incsym.bench --out bench/results.md

@@ -122,17 +122,35 @@ def spec(spec_file: str, baseline: bool, fmt: str) -> None:
 @SPEC
 @click.option("-o", "--output", type=click.Path(dir_okay=False),
               help="Write .dot, .svg or .png instead of printing DOT.")
+@click.option("--probabilities", "scenario_file", type=click.Path(dir_okay=False),
+              metavar="SC.yaml", help="Annotate nodes with P(node) from a scenario's ground "
+              "truth (total probability over the leaves).")
 @_errors
-def tree(spec_file: str, output: str | None) -> None:
+def tree(spec_file: str, output: str | None, scenario_file: str | None) -> None:
     """Draw the refinement tree(s) of SPEC.yaml."""
     from incsym.model import load_spec
     from incsym.render import tree_dot, write_tree
 
     sp = load_spec(spec_file)
+    probs: dict[str, float] | None = None
+    if scenario_file:
+        from incsym.scenario import load_scenario
+
+        sc = load_scenario(scenario_file)
+        probs = {}
+        for t in sc.spec.trees:
+            probs.update(sc.node_probability(t))
+        missing = [n for t in sp.trees for n in t.nodes if n not in probs]
+        if missing:
+            from incsym.errors import Location, ScenarioError
+
+            raise ScenarioError(Location(scenario_file, 0, "spec"),
+                                f'the scenario is for spec "{sc.spec.name}", which lacks '
+                                f'symbol "{missing[0]}" of {spec_file}')
     if output is None:
-        click.echo(tree_dot(sp), nl=False)
+        click.echo(tree_dot(sp, probs), nl=False)
     else:
-        write_tree(sp, Path(output))
+        write_tree(sp, Path(output), probs)
         click.echo(f"wrote {output}")
 
 
@@ -173,6 +191,97 @@ def play(spec_file: str, inputs: str, baseline: bool, ctrl_file: str | None,
         click.echo(json.dumps(steps_json(gr1, steps), indent=2))
     else:
         click.echo(format_steps(gr1, steps), nl=False)
+
+
+def _default_scenarios() -> list[Path]:
+    """The shipped default: both events of case study II."""
+    here = Path(__file__).resolve().parent.parent / "scenarios"
+    base = here if here.is_dir() else Path("scenarios")
+    return [base / "traffic_light.yaml", base / "yield_sign.yaml"]
+
+
+@main.command()
+@click.argument("scenarios", nargs=-1, metavar="[SCENARIO.yaml ...]",
+                type=click.Path(dir_okay=False))
+@click.option("--trials", type=click.IntRange(1, 1_000_000), help="Override the trial count.")
+@click.option("--seed", type=click.IntRange(0), help="Override the seed.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
+              show_default=True, help="Directory for results.json, trials.csv and figures.")
+@click.option("--json", "as_json", is_flag=True, help="Print results.json instead of the table.")
+@click.option("--quiet", is_flag=True, help="No progress bar, no report (files only).")
+@_errors
+def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, out_dir: str,
+            as_json: bool, quiet: bool) -> None:
+    """Compare the baseline and the incremental car on paired trials.
+
+    With no SCENARIO arguments, runs the shipped default: both events of the
+    paper's case study II (traffic light, yield sign), 100 trials each.
+    """
+    import time
+
+    from incsym.scenario import load_scenario
+    from incsym.sim.compare import report_text, results_json, run_compare
+
+    paths = [Path(p) for p in scenarios] or _default_scenarios()
+    t0 = time.perf_counter()
+    total = sum((trials or load_scenario(p).trials) for p in paths)
+    show_bar = not quiet and not as_json and sys.stderr.isatty()
+    with click.progressbar(length=total, label="trials", file=sys.stderr,
+                           hidden=not show_bar) as bar:
+        events, written = run_compare(paths, trials, seed, Path(out_dir), progress=bar.update)
+    if as_json:
+        click.echo(results_json(events, seed, trials), nl=False)
+        return
+    if quiet:
+        return
+    click.echo(report_text(events), nl=False)
+    click.echo(f"wrote {', '.join(str(p) for p in written)}")
+    click.echo(f"time {time.perf_counter() - t0:.2f}s")
+
+
+@main.command()
+@SPEC
+@click.option("--scenario", "scenario_file", required=True, type=click.Path(dir_okay=False),
+              metavar="SC.yaml")
+@BASELINE
+@click.option("--trials", type=click.IntRange(1, 1_000_000), help="Override the trial count.")
+@click.option("--seed", type=click.IntRange(0), help="Override the seed.")
+@click.option("--trace", "trace_file", type=click.Path(dir_okay=False),
+              help="Write every trial's steps (perception, actions) as JSON.")
+@_errors
+def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | None,
+             seed: int | None, trace_file: str | None) -> None:
+    """Simulate one system of SPEC.yaml on the worlds of SC.yaml."""
+    from collections import Counter
+
+    from incsym.errors import Location as Loc
+    from incsym.errors import ScenarioError
+    from incsym.scenario import load_scenario
+    from incsym.sim.compare import controller_for
+    from incsym.sim.simulate import Simulator, draw_worlds
+    from incsym.sim.stats import summary
+    from incsym.synth.controller import atomic_write_text
+
+    sc = load_scenario(scenario_file, trials, seed)
+    if Path(spec_file).resolve() != sc.spec_path.resolve():
+        raise ScenarioError(Loc(scenario_file, 0, "spec"),
+                            f'the scenario names spec "{sc.spec_path}", not "{spec_file}"')
+    variant = _variant(baseline)
+    sim = Simulator(sc, controller_for(sc, variant))
+    results = [sim.run(i, w, keep_steps=trace_file is not None)
+               for i, w in enumerate(draw_worlds(sc))]
+    counts = Counter(r.chosen for r in results)
+    stats = summary([float(r.s) for r in results if r.s is not None])
+    click.echo(f"{sc.name} ({variant}): {len(results)} trials, seed {sc.seed}")
+    for a, n in sorted(counts.items(), key=lambda x: -x[1]):
+        click.echo(f"  {a:<16}{n:>5}")
+    click.echo(f"  mean s {stats['mean_s']}  median s {stats['median_s']}  "
+               f"95% CI {stats['ci95_s']}")
+    if trace_file:
+        payload = [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
+                    "s": r.s, "chosen": r.chosen, "steps": r.steps} for r in results]
+        atomic_write_text(Path(trace_file), json.dumps(payload, indent=1) + "\n")
+        click.echo(f"wrote {trace_file}")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -10,15 +10,20 @@ from incsym.errors import Location, SpecError
 from incsym.model.spec import Spec, Tree
 
 
-def tree_dot(spec: Spec) -> str:
-    """DOT source with one cluster per tree, levels as ranks."""
+def _label(n: str, probs: dict[str, float] | None) -> str:
+    return n if probs is None else f"{n}\\nP={probs.get(n, 0.0):.3g}"
+
+
+def tree_dot(spec: Spec, probs: dict[str, float] | None = None) -> str:
+    """DOT source with one cluster per tree; with `probs`, P(node) on each node."""
     lines = [f'digraph "{spec.name}" {{', "  rankdir=TB;", "  node [shape=box, style=rounded];"]
     for t in spec.trees:
         lines.append(f'  subgraph "cluster_{t.name}" {{')
         lines.append(f'    label="{t.name} (max_objects={t.max_objects})";')
         for n in t.nodes:
             shape = "ellipse" if t.is_leaf(n) else "box"
-            lines.append(f'    "{n}" [shape={shape}, tooltip="{t.levels[t.depth[n]]}"];')
+            lines.append(f'    "{n}" [shape={shape}, label="{_label(n, probs)}", '
+                         f'tooltip="{t.levels[t.depth[n]]}"];')
         for n in t.nodes:
             for c in t.children[n]:
                 lines.append(f'    "{n}" -> "{c}";')
@@ -46,7 +51,7 @@ def _positions(t: Tree) -> dict[str, tuple[float, float]]:
     return pos
 
 
-def write_tree(spec: Spec, out: Path) -> None:
+def write_tree(spec: Spec, out: Path, probs: dict[str, float] | None = None) -> None:
     """Write the trees to `out` (.dot, .svg or .png), atomically."""
     ext = out.suffix.lower()
     if ext not in (".dot", ".svg", ".png"):
@@ -57,16 +62,16 @@ def write_tree(spec: Spec, out: Path) -> None:
     os.close(fd)
     try:
         if ext == ".dot":
-            Path(tmp).write_text(tree_dot(spec))
+            Path(tmp).write_text(tree_dot(spec, probs))
         else:
-            _draw(spec, Path(tmp), ext[1:])
+            _draw(spec, Path(tmp), ext[1:], probs)
         os.replace(tmp, out)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
 
 
-def _draw(spec: Spec, path: Path, fmt: str) -> None:
+def _draw(spec: Spec, path: Path, fmt: str, probs: dict[str, float] | None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -85,7 +90,10 @@ def _draw(spec: Spec, path: Path, fmt: str) -> None:
                 ax.annotate("", xy=(x1, y1 + 0.18), xytext=(x0, y0 - 0.18),
                             arrowprops={"arrowstyle": "->", "color": "0.3"})
         for a, (x, y) in pos.items():
-            ax.text(x, y, a.replace("_", " "), ha="center", va="center", fontsize=8,
+            text = a.replace("_", " ")
+            if probs is not None:
+                text += f"\nP={probs.get(a, 0.0):.3g}"
+            ax.text(x, y, text, ha="center", va="center", fontsize=8,
                     bbox={"boxstyle": "round", "fc": "#dbe9f6" if t.is_leaf(a) else "white",
                           "ec": "0.3"})
         for d, name in enumerate(t.levels):

@@ -48,7 +48,7 @@ rules:
     - name: first_seen_at_3
       formula: "X(may_stop & intersection@3) & !may_stop -> X(stop_in_3)"
     - name: first_seen_at_2
-      formula: "X(may_stop & intersection@2) & !may_stop -> X(stop_in_2 | hard_stop)"
+      formula: "X(may_stop & intersection@2 & !reduced_traction) & !may_stop -> X(stop_in_2)"
     - name: reduced_traction_needs_more_room
       formula: "X(may_stop & intersection@2 & reduced_traction) & !may_stop -> X(hard_stop)"
     - name: first_seen_at_1

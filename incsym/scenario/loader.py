@@ -38,6 +38,7 @@ class Scenario:
     ground_truth: dict[str, dict[str, float]]  # tree -> leaf|absent -> probability
     resolution: dict[str, dict[int, tuple[tuple[float, float], ...]]]  # tree->depth->(d, p)
     bad_actions: tuple[str, ...]
+    resolution_line: int = 0
 
     def p_resolved(self, tree: str, depth: int, distance: float) -> float:
         """P(depth resolved by the time the object is `distance` away)."""
@@ -126,6 +127,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
         trials=trials if trials is not None else n_trials,
         seed=seed if seed is not None else n_seed,
         ground_truth=gt, resolution=res, bad_actions=bad_actions,
+        resolution_line=root.child_loc("resolution").line if root.get("resolution") else 0,
     )
 
 

@@ -65,23 +65,24 @@ class Controller:
         return out
 
     def check_initial(self, env: dict[str, int]) -> None:
+        if self.aut.let(dict(env), self.aut.init["env"]) == self.aut.true:
+            return
         bad = self._violated("env_init", dict(env))
         if bad:
             raise AssumptionViolation(
-                f"initial perception {self.show(env)} violates the environment assumption "
-                f"{bad[0]}" + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")
-            )
+                f"initial perception {self.show(env)} violates the environment "
+                f"{_assumptions(bad)}")
 
     def check_step(self, state: State, env_next: dict[str, int]) -> None:
         vals = {k: v for k, v in state.items() if k != GOAL}
         vals.update({f"{k}'": v for k, v in env_next.items()})
+        if self.aut.let(vals, self.aut.action["env"]) == self.aut.true:
+            return
         bad = self._violated("env_safety", vals)
         if bad:
             raise AssumptionViolation(
                 f"perception {self.show(env_next)} after {self.show(state)} violates the "
-                f"environment assumption {bad[0]}"
-                + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")
-            )
+                f"environment {_assumptions(bad)}")
 
     # --- stepping ------------------------------------------------------
     def initial(self, env: dict[str, int]) -> State:
@@ -204,6 +205,14 @@ class Controller:
             game.aut.prime_varlists()
             roots = game.aut.bdd.load(str(path.parent / header["bdd_file"]))
         return cls(game, roots["impl"], roots["init"])
+
+
+def _assumptions(bad: list[str]) -> str:
+    """`assumption X` or `assumptions X; Y` (at most three named)."""
+    if len(bad) == 1:
+        return f"assumption {bad[0]}"
+    more = f"; and {len(bad) - 3} more" if len(bad) > 3 else ""
+    return f"assumptions {'; '.join(bad[:3])}{more}"
 
 
 def show_slot(gr1: GR1Spec, slot: str, values: dict[str, Any]) -> str:

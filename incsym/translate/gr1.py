@@ -310,6 +310,11 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
                        f"resolution at {cell} (distance {ctx.dist[cell]:g})"))
 
 
+def stationary_formula(spec: Spec) -> F:
+    """The formula (over current actions) of "the car stands still"."""
+    return lower(_Ctx(spec, "incremental"), spec.actions.stationary)
+
+
 def _same(name: str) -> F:
     return Same(name)
 

@@ -1,0 +1,1 @@
+"""Paired-trial simulation of the baseline and incremental controllers."""
