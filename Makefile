@@ -8,7 +8,7 @@ export PIP_BUILD_CONSTRAINT := $(CURDIR)/constraints.txt
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 
 .DEFAULT_GOAL := help
-.PHONY: help install test test-all lint demo bench clean
+.PHONY: help install test test-slow test-all lint demo bench clean
 
 help: ## list the tasks
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-9s %s\n", $$1, $$2}'
@@ -23,6 +23,9 @@ install: $(STAMP) ## create .venv and install incsym with dev tools (idempotent)
 
 test: $(STAMP) ## run the test suite (fast part; installs first if needed)
 	$(BIN)/python -m pytest -q -m "not slow"
+
+test-slow: $(STAMP) ## run only the slow property suites (CI runs them after `make test`)
+	$(BIN)/python -m pytest -q -m slow
 
 test-all: $(STAMP) ## run every test, the slow property suites included
 	$(BIN)/python -m pytest -q

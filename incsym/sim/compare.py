@@ -162,9 +162,11 @@ def report_text(events: list[EventResult]) -> str:
                 zip(e.trials["incremental"], e.trials["baseline"], strict=True)]
         lo, hi = ci95(diff)
         lines.append("paired difference (incremental - baseline): mean "
-                     f"{statistics.fmean(diff):.2f}  95% CI [{lo:.2f}, {hi:.2f}]; incremental ahead in "
-                     f"{sum(1 for d in diff if d > 0)}, equal in {sum(1 for d in diff if d == 0)},"
-                     f" behind in {sum(1 for d in diff if d < 0)} trials")
+                     f"{statistics.fmean(diff):.2f}  95% CI [{lo:.2f}, {hi:.2f}]; "
+                     "incremental ahead in "
+                     f"{sum(1 for d in diff if d > 0)}, equal in "
+                     f"{sum(1 for d in diff if d == 0)}, behind in "
+                     f"{sum(1 for d in diff if d < 0)} trials")
         bad = sc.bad_actions
         if bad:
             nbad = {v: sum(1 for t in e.trials[v] if t.chosen in bad) for v in SYSTEMS}
