@@ -53,53 +53,94 @@ def _variant(baseline: bool) -> Any:
 
 
 @main.command()
-@SPEC
+@click.argument("spec_files", nargs=-1, required=True, metavar="SPEC.yaml...",
+                type=click.Path(dir_okay=False))
 @BASELINE
 @click.option("--engine", type=click.Choice(["omega", "tulip"]), default="omega",
               show_default=True, help="omega: incsym's symbolic game and controller; "
               "tulip: tulip.synth on the emitted GRSpec (realizability only).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Directory for the saved controller.")
-@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+@click.option("--json", "as_json", is_flag=True, help="Print the report(s) as JSON.")
+@click.option("--mealy", "mealy_file", type=click.Path(dir_okay=False),
+              help="Also enumerate the controller as an explicit Mealy machine (DOT); only "
+              "for small controllers (one spec).")
+@click.option("--max-states", type=click.IntRange(1), default=500, show_default=True,
+              help="Refuse --mealy beyond this many machine states.")
 @_errors
-def synth(spec_file: str, baseline: bool, engine: str, out_dir: str, as_json: bool) -> None:
-    """Synthesize a controller for SPEC.yaml and save it.
+def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str,
+          as_json: bool, mealy_file: str | None, max_states: int) -> None:
+    """Synthesize a controller for each SPEC.yaml and save it.
 
-    Exit 0 realizable, 1 unrealizable or vacuous, 2 bad input.
+    Exit 0 if every spec is realizable, 1 if one is unrealizable or vacuous,
+    2 on bad input.
     """
+    from incsym.errors import IncsymError
     from incsym.synth.run import run_synth
 
-    rep = run_synth(spec_file, _variant(baseline), engine, Path(out_dir))
+    if mealy_file and len(spec_files) != 1:
+        raise click.UsageError("--mealy takes exactly one SPEC.yaml")
+    reports = []
+    worst = 0
+    for spec_file in spec_files:
+        rep = run_synth(spec_file, _variant(baseline), engine, Path(out_dir))
+        reports.append(rep)
+        if not as_json:
+            if len(spec_files) > 1 and len(reports) > 1:
+                click.echo("")
+            click.echo(_summary(spec_file, rep), nl=False)
+        if not rep.realizable:
+            click.echo(f"Error: {spec_file}: unrealizable ({_variant(baseline)}): no "
+                       "controller meets the guarantees against every admissible environment",
+                       err=True)
+            worst = max(worst, 1)
+        elif rep.vacuous:
+            first = next(f for f in rep.findings if f.severity == "error")
+            click.echo(f"Error: {spec_file}: realizable only vacuously: {first.message}",
+                       err=True)
+            worst = max(worst, 1)
+        elif mealy_file:
+            from incsym.synth.controller import atomic_write_text
+            from incsym.synth.mealy import MealyTooLarge, enumerate_mealy, mealy_dot
+
+            if rep.controller is None:
+                raise IncsymError("--mealy needs the omega engine")
+            try:
+                machine = enumerate_mealy(rep.controller, max_states)
+            except MealyTooLarge as exc:
+                raise IncsymError(str(exc)) from None
+            atomic_write_text(Path(mealy_file), mealy_dot(rep.controller, machine))
+            if not as_json:
+                click.echo(f"mealy       {len(machine.states)} states, "
+                           f"{len(machine.edges)} transitions -> {mealy_file}")
     if as_json:
-        click.echo(json.dumps(rep.to_json(), indent=2))
-    else:
-        g = rep.gr1
-        t = rep.timings
-        click.echo(f"spec        {g.name} ({g.variant})  {spec_file}")
-        click.echo(f"variables   env {len(g.env_vars)}: {', '.join(g.env_vars)}")
-        click.echo(f"            sys {len(g.sys_vars)}: {', '.join(g.sys_vars)}")
-        click.echo(f"bits        {g.bits()}   formulas {len(g.formulas)}")
-        s = g.settings
-        click.echo(f"semantics   moore={s.moore} plus_one={s.plus_one} qinit={s.qinit}")
-        click.echo(f"engine      {rep.engine}")
-        click.echo(f"realizable  {'yes' if rep.realizable else 'no'}")
-        if rep.strategy_nodes is not None:
-            click.echo(f"strategy    {rep.strategy_nodes} BDD nodes")
-        for f in rep.findings:
-            click.echo(f"vacuity     {f}")
-        if rep.engine == "omega" and not rep.findings:
-            click.echo("vacuity     no findings")
-        click.echo("time        " + "  ".join(f"{k} {v:.3f}s" for k, v in t.items()))
-        if rep.saved:
-            click.echo(f"saved       {rep.saved}")
-    if not rep.realizable:
-        click.echo(f"Error: {spec_file}: unrealizable ({_variant(baseline)}): no controller "
-                   "meets the guarantees against every admissible environment", err=True)
-        sys.exit(1)
-    if rep.vacuous:
-        first = next(f for f in rep.findings if f.severity == "error")
-        click.echo(f"Error: {spec_file}: realizable only vacuously: {first.message}", err=True)
-        sys.exit(1)
+        payload = [r.to_json() for r in reports]
+        click.echo(json.dumps(payload[0] if len(payload) == 1 else payload, indent=2))
+    if worst:
+        sys.exit(worst)
+
+
+def _summary(spec_file: str, rep: Any) -> str:
+    g = rep.gr1
+    s = g.settings
+    lines = [
+        f"spec        {g.name} ({g.variant})  {spec_file}",
+        f"variables   env {len(g.env_vars)}: {', '.join(g.env_vars)}",
+        f"            sys {len(g.sys_vars)}: {', '.join(g.sys_vars)}",
+        f"bits        {g.bits()}   formulas {len(g.formulas)}",
+        f"semantics   moore={s.moore} plus_one={s.plus_one} qinit={s.qinit}",
+        f"engine      {rep.engine}",
+        f"realizable  {'yes' if rep.realizable else 'no'}",
+    ]
+    if rep.strategy_nodes is not None:
+        lines.append(f"strategy    {rep.strategy_nodes} BDD nodes")
+    lines += [f"vacuity     {f}" for f in rep.findings]
+    if rep.engine == "omega" and not rep.findings:
+        lines.append("vacuity     no findings")
+    lines.append("time        " + "  ".join(f"{k} {v:.3f}s" for k, v in rep.timings.items()))
+    if rep.saved:
+        lines.append(f"saved       {rep.saved}")
+    return "\n".join(lines) + "\n"
 
 
 @main.command()

@@ -165,3 +165,20 @@ def test_golden_spec_text(path: Path, variant: str) -> None:
         golden.write_text(text)
     assert golden.exists(), f"missing {golden}; run with INCSYM_UPDATE_GOLDEN=1 to create it"
     assert text == golden.read_text()
+
+
+def test_two_objects_of_one_tree_are_tracked_independently() -> None:
+    game = game_of((ROOT / "specs" / "traffic_signs.yaml").read_text())
+    assert set(game.gr1.slots) == {"sign1", "sign2"}
+    vals = game.gr1.variables
+    unknown = vals["sign1"].values.index("unknown_sign")
+    regulatory = vals["sign1"].values.index("regulatory_sign")
+    blue_square = vals["sign1"].values.index("blue_square")
+    c5, c4, c3 = (vals["sign1_cell"].values.index(c) for c in ("c5", "c4", "c3"))
+    now = {"sign1": regulatory, "sign1_cell": c4, "sign2": 0, "sign2_cell": 0,
+           "slow_down": True}
+    # the first sign moves on and refines while a second one enters at the edge
+    nxt = {"sign1": blue_square, "sign1_cell": c3, "sign2": unknown, "sign2_cell": c5}
+    assert env_ok(game, now, nxt)
+    # but the first may not stay behind while the car moves
+    assert not env_ok(game, now, {**nxt, "sign1": regulatory, "sign1_cell": c4})

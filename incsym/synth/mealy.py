@@ -1,0 +1,92 @@
+"""Enumerate a symbolic controller into an explicit Mealy machine (small ones only).
+
+The machine is the controller as `incsym play` runs it: from each state, for
+every admissible perception, the one reaction `Controller.step` picks.
+Enumeration is refused past a state limit: large controllers stay BDDs.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any
+
+from incsym.errors import IncsymError
+from incsym.quiet import silenced
+from incsym.synth.controller import Controller, State
+
+Key = tuple[tuple[str, Any], ...]
+
+
+class MealyTooLarge(IncsymError):
+    """The explicit machine would exceed the requested number of states."""
+
+
+@dataclass
+class Mealy:
+    states: list[State] = field(default_factory=list)
+    initial: list[int] = field(default_factory=list)
+    edges: list[tuple[int, int]] = field(default_factory=list)
+
+
+def _key(state: State) -> Key:
+    return tuple(sorted(state.items()))
+
+
+def _perceptions(ctrl: Controller, constraint: Any) -> list[dict[str, int]]:
+    aut = ctrl.aut
+    with silenced():
+        picks = list(aut.pick_iter(constraint, care_vars=list(ctrl.env_vars)))
+    return [{k: int(v) for k, v in p.items()} for p in picks]
+
+
+def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
+    """Breadth-first enumeration of the closed loop of `ctrl` and the environment."""
+    aut = ctrl.aut
+    m = Mealy()
+    index: dict[Key, int] = {}
+    queue: deque[int] = deque()
+
+    def add(state: State) -> int:
+        k = _key(state)
+        if k not in index:
+            if len(m.states) >= max_states:
+                raise MealyTooLarge(f"the explicit Mealy machine has more than {max_states} "
+                                    "states; keep the controller symbolic (raise --max-states "
+                                    "to enumerate anyway)")
+            index[k] = len(m.states)
+            m.states.append(state)
+            queue.append(index[k])
+        return index[k]
+
+    env_vars = list(ctrl.env_vars)
+    init_env = aut.exist([v for v in aut.vars if v not in env_vars and not v.endswith("'")],
+                         aut.init["env"])
+    for env in sorted(_perceptions(ctrl, init_env), key=_key):
+        m.initial.append(add(ctrl.initial(env)))
+    while queue:
+        i = queue.popleft()
+        state = m.states[i]
+        vals = {k: v for k, v in state.items() if not k.startswith("_")}
+        succ = aut.let(vals, aut.action["env"])
+        primed = [f"{v}'" for v in env_vars]
+        with silenced():
+            nexts = [{k[:-1]: int(v) for k, v in p.items()}
+                     for p in aut.pick_iter(succ, care_vars=primed)]
+        for env in sorted(nexts, key=_key):
+            j = add(ctrl.step(state, env))
+            m.edges.append((i, j))
+    return m
+
+
+def mealy_dot(ctrl: Controller, m: Mealy) -> str:
+    """DOT text: one node per state (perception and actions), edges for reactions."""
+    lines = [f'digraph "{ctrl.gr1.name}_{ctrl.gr1.variant}_mealy" {{', "  rankdir=LR;",
+             '  node [shape=box, fontsize=9]; "init" [shape=point];']
+    for i, st in enumerate(m.states):
+        label = ctrl.show(st).strip("{}").replace(", do=", "\\n")
+        lines.append(f'  s{i} [label="{label}"];')
+    lines += [f'  "init" -> s{i};' for i in m.initial]
+    lines += [f"  s{i} -> s{j};" for i, j in m.edges]
+    lines.append("}")
+    return "\n".join(lines) + "\n"
