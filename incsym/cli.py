@@ -237,7 +237,9 @@ def play(spec_file: str, inputs: str, baseline: bool, ctrl_file: str | None,
 def _default_scenarios() -> list[Path]:
     """The shipped default: both events of case study II."""
     here = Path(__file__).resolve().parent.parent / "scenarios"
-    base = here if here.is_dir() else Path("scenarios")
+    base = Path("scenarios")
+    if not base.is_dir() and here.is_dir():
+        base = here
     return [base / "traffic_light.yaml", base / "yield_sign.yaml"]
 
 
@@ -265,11 +267,13 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
 
     paths = [Path(p) for p in scenarios] or _default_scenarios()
     t0 = time.perf_counter()
-    total = sum((trials or load_scenario(p).trials) for p in paths)
+    loaded = [load_scenario(p, trials, seed) for p in paths]
+    total = sum(sc.trials for sc in loaded)
     show_bar = not quiet and not as_json and sys.stderr.isatty()
     with click.progressbar(length=total, label="trials", file=sys.stderr,
                            hidden=not show_bar) as bar:
-        events, written = run_compare(paths, trials, seed, Path(out_dir), progress=bar.update)
+        events, written = run_compare(loaded, trials, seed, Path(out_dir),
+                                      progress=bar.update)
     if as_json:
         click.echo(results_json(events, seed, trials), nl=False)
         return
@@ -316,8 +320,9 @@ def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | N
     click.echo(f"{sc.name} ({variant}): {len(results)} trials, seed {sc.seed}")
     for a, n in sorted(counts.items(), key=lambda x: -x[1]):
         click.echo(f"  {a:<16}{n:>5}")
-    click.echo(f"  mean s {stats['mean_s']}  median s {stats['median_s']}  "
-               f"95% CI {stats['ci95_s']}")
+    lo, hi = stats["ci95_s"]  # type: ignore[misc]
+    click.echo(f"  mean s {stats['mean_s']:.2f}  median s {stats['median_s']:g}  "
+               f"95% CI [{lo:.2f}, {hi:.2f}]")
     if trace_file:
         payload = [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
                     "s": r.s, "chosen": r.chosen, "steps": r.steps} for r in results]

@@ -190,3 +190,22 @@ def test_results_json_is_stable_for_a_given_run(default_run) -> None:  # type: i
     events, out = default_run
     assert results_json(events, None, None) == (out / "results.json").read_text()
     assert trials_csv(events) == (out / "trials.csv").read_text()
+
+
+def test_listed_resolution_probabilities_are_marginals() -> None:
+    from incsym.sim.compare import controller_for
+    from incsym.sim.simulate import Simulator
+
+    sc = load_scenario("scenarios/yield_sign.yaml", trials=4000, seed=5)
+    sim = Simulator(sc, controller_for(sc, "incremental"))
+    tree = sc.spec.trees[0]
+    worlds = draw_worlds(sc)
+    for level, distance, listed in (("sign_type", 3, 0.55), ("sign_shape", 2, 0.50),
+                                    ("exact_sign", 1, 0.70)):
+        depth = tree.levels.index(level)
+        hits = 0
+        for w in worlds:
+            node = sim._knowledge(w, "sign", distance)
+            hits += node is not None and tree.depth[node] >= min(depth, tree.depth[
+                w.truth["sign"]])
+        assert abs(hits / len(worlds) - listed) < 0.03, level

@@ -122,12 +122,13 @@ def load_scenario(path: str | Path, trials: int | None = None,
                            f"{', '.join(spec.actions.names)}")
     desc = root.get("description")
     return Scenario(
-        name=str(name_node.value), file=str(p), description=str(desc.value) if desc else "",
+        name=str(name_node.value), file=_display(p), description=str(desc.value) if desc else "",
         spec_path=spec_path, spec=spec, event=event,
         trials=trials if trials is not None else n_trials,
         seed=seed if seed is not None else n_seed,
         ground_truth=gt, resolution=res, bad_actions=bad_actions,
-        resolution_line=root.child_loc("resolution").line if root.get("resolution") else 0,
+        resolution_line=(root.child_loc("resolution").line if root.get("resolution")
+                         else spec_node.loc.line),
     )
 
 

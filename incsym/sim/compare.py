@@ -107,10 +107,13 @@ def results_json(events: list[EventResult], seed: int | None, trials: int | None
             "bad_actions": bad,
             "bad_counts": {v: sum(1 for t in e.trials[v] if t.chosen in bad) for v in SYSTEMS},
         })
+    seeds = {e.scenario.seed for e in events}
+    counts = {e.scenario.trials for e in events}
     payload = {
         "incsym_version": __version__,
-        "seed": seed if seed is not None else (events[0].scenario.seed if events else None),
-        "trials": trials if trials is not None else (events[0].scenario.trials if events
+        # the run's seed and trial count; null when the events differ (see each event)
+        "seed": seed if seed is not None else (seeds.pop() if len(seeds) == 1 else None),
+        "trials": trials if trials is not None else (counts.pop() if len(counts) == 1
                                                      else None),
         "events": evs,
     }
@@ -226,12 +229,13 @@ def _num(x: float) -> str:
     return f"{x:.2f}".rstrip("0").rstrip(".")
 
 
-def run_compare(paths: list[Path], trials: int | None = None, seed: int | None = None,
-                out_dir: Path | None = None, figures: bool = True,
+def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
+                seed: int | None = None, out_dir: Path | None = None, figures: bool = True,
                 progress: Callable[[int], None] | None = None) -> tuple[list[EventResult],
                                                                            list[Path]]:
     """Run every scenario, write results.json, trials.csv and figures to `out_dir`."""
-    scenarios = [load_scenario(p, trials, seed) for p in paths]
+    scenarios = [p if isinstance(p, Scenario) else load_scenario(p, trials, seed)
+                 for p in paths]
     events = [run_event(sc, progress) for sc in scenarios]
     written: list[Path] = []
     if out_dir is not None:

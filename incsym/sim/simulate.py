@@ -1,9 +1,11 @@
 """Draw paired worlds, step the symbolic controllers through them, measure s.
 
 Each trial draws, once, the ground truth of every tree and one uniform number
-per tree level (the resolution path); both systems see that same draw (common
-random numbers). A level j is resolved at distance d when u_j <= P_j(d) for it
-and every shallower level, so knowledge only refines as the car approaches.
+u per tree (the resolution path); both systems see that same draw (common
+random numbers). Level j is resolved at distance d when u <= P_j(d). Because
+P_j(d) never falls as the car approaches and never exceeds P_{j-1}(d), the
+resolved levels form a prefix that only grows, and the chance that level j is
+resolved by distance d is exactly P_j(d), as the scenario states.
 The incremental car perceives the deepest resolved ancestor of the true leaf,
 the baseline only the leaf once it is resolved.
 
@@ -32,7 +34,7 @@ class World:
     """One trial's draw: the true leaf per tree and the resolution path."""
 
     truth: dict[str, str]  # tree -> leaf or "absent"
-    u: dict[str, tuple[float, ...]]  # tree -> one uniform per depth
+    u: dict[str, float]  # tree -> one uniform: the resolution path
 
 
 @dataclass
@@ -54,7 +56,7 @@ def draw_worlds(sc: Scenario) -> list[World]:
     worlds = []
     for _ in range(sc.trials):
         truth: dict[str, str] = {}
-        u: dict[str, tuple[float, ...]] = {}
+        u: dict[str, float] = {}
         for tree in sc.spec.trees:
             r = rng.random()
             acc = 0.0
@@ -69,7 +71,7 @@ def draw_worlds(sc: Scenario) -> list[World]:
                 if r < acc:
                     break
             truth[tree.name] = choice
-            u[tree.name] = tuple(rng.random() for _ in range(tree.height + 1))
+            u[tree.name] = rng.random()
         worlds.append(World(truth, u))
     return worlds
 
@@ -102,7 +104,7 @@ class Simulator:
             return None
         resolved = -1
         for j in range(tree.height + 1):
-            if world.u[tree_name][j] <= self.sc.p_resolved(tree_name, j, distance):
+            if world.u[tree_name] <= self.sc.p_resolved(tree_name, j, distance):
                 resolved = j
             else:
                 break

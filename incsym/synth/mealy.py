@@ -85,6 +85,8 @@ def mealy_dot(ctrl: Controller, m: Mealy) -> str:
              '  node [shape=box, fontsize=9]; "init" [shape=point];']
     for i, st in enumerate(m.states):
         label = ctrl.show(st).strip("{}").replace(", do=", "\\n")
+        if ctrl.aut.vars.get("_goal", {}).get("dom", (0, 0))[1] > 0:
+            label += f"\\ngoal {st.get('_goal', 0)}"
         lines.append(f'  s{i} [label="{label}"];')
     lines += [f'  "init" -> s{i};' for i in m.initial]
     lines += [f"  s{i} -> s{j};" for i, j in m.edges]

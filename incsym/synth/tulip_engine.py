@@ -16,15 +16,21 @@ def is_realizable(gr1: GR1Spec, solver: str = "omega") -> tuple[bool, float]:
     TuLiP joins each part into one string and parses it recursively, so this
     runs in a thread with a large stack and a raised recursion limit.
     """
+    from incsym.errors import IncsymError
     from incsym.translate.tulip_out import to_grspec
 
+    st = gr1.settings
+    if solver == "gr1py" and (st.moore or st.plus_one or st.qinit != "\\A \\E"):
+        raise IncsymError("gr1py (through tulip's gr1c translation) supports only moore=False, "
+                          f"plus_one=False, qinit='\\A \\E'; this spec sets moore={st.moore}, "
+                          f"plus_one={st.plus_one}, qinit='{st.qinit}'")
     _, tsynth = import_tulip()
     result: dict[str, Any] = {}
 
     def work() -> None:
         try:
             with deep_recursion(), silenced():
-                spec = to_grspec(gr1)
+                spec = to_grspec(gr1, expand_same=(solver == "gr1py"))
                 t0 = time.perf_counter()
                 result["ok"] = bool(tsynth.is_realizable(spec, solver=solver))
                 result["t"] = time.perf_counter() - t0

@@ -167,6 +167,27 @@ def prime(f: F) -> F:
     raise AssertionError(f)
 
 
+def expand_same(f: F, ranges: dict[str, tuple[int, int]]) -> F:
+    """Replace x' = x by a disjunction over x's domain (for tools without it, e.g. gr1py)."""
+    match f:
+        case Same(name):
+            lo, hi = ranges[name]
+            return disj([conj([eq(name, v), eq(name, v, True)]) for v in range(lo, hi + 1)])
+        case Lit() | BVar() | Cmp():
+            return f
+        case FNot(arg):
+            return FNot(expand_same(arg, ranges))
+        case FAnd(args):
+            return FAnd(tuple(expand_same(a, ranges) for a in args))
+        case FOr(args):
+            return FOr(tuple(expand_same(a, ranges) for a in args))
+        case FImp(left, right):
+            return FImp(expand_same(left, ranges), expand_same(right, ranges))
+        case FIff(left, right):
+            return FIff(expand_same(left, ranges), expand_same(right, ranges))
+    raise AssertionError(f)
+
+
 def variables(f: F) -> set[tuple[str, bool]]:
     """(name, primed) pairs that occur in `f`."""
     match f:

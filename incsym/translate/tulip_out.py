@@ -10,15 +10,28 @@ from incsym.quiet import import_tulip
 from incsym.translate.gr1 import GR1Spec
 
 
-def to_grspec(gr1: GR1Spec) -> Any:
-    """Return the TuLiP `GRSpec` (settings moore, plus_one, qinit set explicitly)."""
+def to_grspec(gr1: GR1Spec, expand_same: bool = False) -> Any:
+    """Return the TuLiP `GRSpec` (settings moore, plus_one, qinit set explicitly).
+
+    With `expand_same`, ``x' = x`` becomes a disjunction over x's values, for
+    back ends (gr1c, gr1py) whose grammar compares variables only to numbers.
+    """
+    from incsym.translate import formula
+
     tspec, _ = import_tulip()
     env_vars: dict[str, Any] = {}
     sys_vars: dict[str, Any] = {}
     for name, info in gr1.variables.items():
         dom: Any = "boolean" if info.kind == "bool" else (info.lo, info.hi)
         (env_vars if info.owner == "env" else sys_vars)[name] = dom
-    parts = {p: [t.text for t in gr1.part(p)] for p in PARTS}
+    ranges = {n: (v.lo, v.hi) for n, v in gr1.variables.items() if v.kind == "int"}
+
+    def text(t: Any) -> str:
+        if not expand_same:
+            return str(t.text)
+        return formula.to_text(formula.expand_same(t.formula, ranges))
+
+    parts = {p: [text(t) for t in gr1.part(p)] for p in PARTS}
     return tspec.GRSpec(
         env_vars=env_vars,
         sys_vars=sys_vars,
