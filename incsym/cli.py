@@ -7,7 +7,7 @@ import json
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
 import click
 
@@ -320,7 +320,8 @@ def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | N
     click.echo(f"{sc.name} ({variant}): {len(results)} trials, seed {sc.seed}")
     for a, n in sorted(counts.items(), key=lambda x: -x[1]):
         click.echo(f"  {a:<16}{n:>5}")
-    lo, hi = stats["ci95_s"]  # type: ignore[misc]
+    ci = cast(list[float], stats["ci95_s"])
+    lo, hi = ci[0], ci[1]
     click.echo(f"  mean s {stats['mean_s']:.2f}  median s {stats['median_s']:g}  "
                f"95% CI [{lo:.2f}, {hi:.2f}]")
     if trace_file:
