@@ -67,9 +67,11 @@ def _variant(baseline: bool) -> Any:
               "for small controllers (one spec).")
 @click.option("--max-states", type=click.IntRange(1), default=500, show_default=True,
               help="Refuse --mealy beyond this many machine states.")
+@click.option("--verify/--no-verify", "do_verify", default=True, show_default=True,
+              help="Check the controller independently after synthesis (incsym verify).")
 @_errors
 def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str,
-          as_json: bool, mealy_file: str | None, max_states: int) -> None:
+          as_json: bool, mealy_file: str | None, max_states: int, do_verify: bool) -> None:
     """Synthesize a controller for each SPEC.yaml and save it.
 
     Exit 0 if every spec is realizable, 1 if one is unrealizable or vacuous,
@@ -83,7 +85,7 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
     reports = []
     worst = 0
     for spec_file in spec_files:
-        rep = run_synth(spec_file, _variant(baseline), engine, Path(out_dir))
+        rep = run_synth(spec_file, _variant(baseline), engine, Path(out_dir), do_verify)
         reports.append(rep)
         if not as_json:
             if len(spec_files) > 1 and len(reports) > 1:
@@ -98,6 +100,10 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
             first = next(f for f in rep.findings if f.severity == "error")
             click.echo(f"Error: {spec_file}: realizable only vacuously: {first.message}",
                        err=True)
+            worst = max(worst, 1)
+        elif rep.verified is False:
+            click.echo(f"Error: {spec_file}: the synthesized controller fails verification: "
+                       f"{rep.verify_message}", err=True, nl=False)
             worst = max(worst, 1)
         elif mealy_file:
             from incsym.synth.controller import atomic_write_text
@@ -134,6 +140,9 @@ def _summary(spec_file: str, rep: Any) -> str:
     ]
     if rep.strategy_nodes is not None:
         lines.append(f"strategy    {rep.strategy_nodes} BDD nodes")
+    if rep.verified is not None:
+        lines.append(f"verified    {'yes' if rep.verified else 'NO'} (independent check of "
+                     "init, safety, dead ends, liveness)")
     lines += [f"vacuity     {f}" for f in rep.findings]
     if rep.engine == "omega" and not rep.findings:
         lines.append("vacuity     no findings")
@@ -232,6 +241,48 @@ def play(spec_file: str, inputs: str, baseline: bool, ctrl_file: str | None,
         click.echo(json.dumps(steps_json(gr1, steps), indent=2))
     else:
         click.echo(format_steps(gr1, steps), nl=False)
+
+
+@main.command()
+@SPEC
+@BASELINE
+@click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
+              help="A controller saved by `incsym synth` (default: the one in --out).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
+              show_default=True, help="Where `incsym synth` saved controllers.")
+@_errors
+def verify(spec_file: str, baseline: bool, ctrl_file: str | None, out_dir: str) -> None:
+    """Check a saved controller against SPEC.yaml, independently of the solver.
+
+    Checks the initial answers, every reachable step against the safety
+    guarantees, dead ends, and liveness (no fair cycle avoids a goal). Exit 0
+    verified, 1 with a counterexample, 2 bad input.
+    """
+    from incsym.errors import ControllerFileError
+    from incsym.model import load_spec
+    from incsym.synth.controller import Controller
+    from incsym.synth.run import controller_path
+    from incsym.translate import translate
+    from incsym.verify.check import format_counterexample
+    from incsym.verify.check import verify as verify_controller
+
+    gr1 = translate(load_spec(spec_file), _variant(baseline))
+    path = Path(ctrl_file) if ctrl_file else controller_path(Path(out_dir), gr1)
+    if not path.exists():
+        raise ControllerFileError(f"{path}: no such controller; run `incsym synth "
+                                  f"{spec_file}{' --baseline' if baseline else ''}` first")
+    ctrl = Controller.load(path, gr1)
+    rep = verify_controller(ctrl)
+    for name, ok in rep.checks.items():
+        click.echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
+    click.echo(f"reachable       {rep.reachable_states} closed-loop states")
+    click.echo(f"time            {rep.seconds:.3f}s")
+    if rep.counterexample is not None:
+        click.echo(f"counterexample  {rep.counterexample.kind}: {rep.counterexample.message}")
+        click.echo(format_counterexample(ctrl, rep.counterexample), nl=False)
+        click.echo(f"Error: {path}: the controller does not satisfy {spec_file}", err=True)
+        sys.exit(1)
+    click.echo(f"verified        {path} satisfies {spec_file} ({gr1.variant})")
 
 
 def _default_scenarios() -> list[Path]:

@@ -26,6 +26,8 @@ class SynthReport:
     controller: Controller | None = None
     saved: Path | None = None
     strategy_nodes: int | None = None
+    verified: bool | None = None
+    verify_message: str = ""
 
     @property
     def vacuous(self) -> bool:
@@ -49,6 +51,7 @@ class SynthReport:
             "findings": [{"severity": f.severity, "kind": f.kind, "message": f.message,
                           "origins": list(f.origins)} for f in self.findings],
             "controller": str(self.saved) if self.saved else None,
+            "verified": self.verified,
             "seconds": {k: round(v, 6) for k, v in self.timings.items()},
         }
 
@@ -58,8 +61,8 @@ def controller_path(out_dir: Path, gr1: GR1Spec) -> Path:
 
 
 def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: str = "omega",
-              out_dir: Path | None = None) -> SynthReport:
-    """Load, translate, solve and check a spec; save the controller if `out_dir`."""
+              out_dir: Path | None = None, verify: bool = True) -> SynthReport:
+    """Load, translate, solve and check a spec; verify and save the controller."""
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     spec = load_spec(spec_path)
@@ -84,7 +87,18 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
     timings["vacuity"] = time.perf_counter() - t0
     report = SynthReport(str(spec_path), gr1, engine, res.solution.realizable, timings,
                          findings, ctrl, None, ctrl.size() if ctrl else None)
-    if ctrl is not None and out_dir is not None and not report.vacuous:
+    if ctrl is not None and verify and not report.vacuous:
+        from incsym.verify.check import format_counterexample
+        from incsym.verify.check import verify as verify_controller
+
+        vrep = verify_controller(ctrl)
+        timings["verify"] = vrep.seconds
+        report.verified = vrep.ok
+        if vrep.counterexample is not None:
+            report.verify_message = (vrep.counterexample.message + "\n" +
+                                     format_counterexample(ctrl, vrep.counterexample))
+    if ctrl is not None and out_dir is not None and not report.vacuous and \
+            report.verified is not False:
         t0 = time.perf_counter()
         report.saved = controller_path(out_dir, gr1)
         ctrl.save(report.saved)

@@ -1,0 +1,329 @@
+"""Check a saved controller against the spec, independently of the solver.
+
+Nothing here uses omega's game fixpoints (omega.symbolic.fixpoint,
+omega.games.gr1): the closed loop of the environment assumptions and the
+controller relation is built from the spec's own BDDs, and checked with
+plain image computations:
+
+- init: every initial perception admitted by env_init has an initial answer,
+  and every initial answer satisfies sys_init;
+- safety: every reachable step on which the environment keeps its safety
+  assumption satisfies the system safety guarantees (with plus_one=True, also
+  steps on which it does not);
+- no dead end: from every reachable state, every admissible perception has
+  an answer;
+- liveness: no reachable fair cycle (every env_prog infinitely often) avoids
+  a sys_prog goal forever (Emerson-Lei fair-state fixpoint per goal).
+
+A failure comes with a concrete trace (or a lasso for liveness) in the spec's
+terms.
+
+References: Emerson and Lei, "Efficient model checking in fragments of the
+propositional mu-calculus", LICS 1986; Bloem et al., JCSS 2012.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from incsym.quiet import silenced
+from incsym.synth.controller import Controller, State
+from incsym.synth.omega_engine import GOAL
+
+
+@dataclass
+class Counterexample:
+    """A trace from an initial state; `cycle_start` marks a lasso's loop."""
+
+    kind: str  # init | safety | dead_end | liveness
+    message: str
+    trace: list[State] = field(default_factory=list)
+    cycle_start: int | None = None
+    violated: list[str] = field(default_factory=list)
+    next_env: dict[str, int] | None = None  # the perception that is not answered / violates
+
+
+@dataclass
+class VerifyReport:
+    """Outcome of `verify`."""
+
+    ok: bool
+    checks: dict[str, bool]
+    counterexample: Counterexample | None
+    reachable_states: int
+    seconds: float
+
+
+class _Loop:
+    """The closed loop over env vars, sys vars and the controller's goal counter."""
+
+    def __init__(self, ctrl: Controller, impl: Any, init: Any) -> None:
+        self.ctrl = ctrl
+        self.aut = ctrl.aut
+        self.impl = impl
+        self.init_c = init
+        gr1 = ctrl.gr1
+        self.env = list(gr1.env_vars)
+        self.sys = list(gr1.sys_vars)
+        self.mem = [*self.sys, GOAL]
+        self.names = [*self.env, *self.mem]
+        self.primed = [f"{v}'" for v in self.names]
+        self.env_p = [f"{v}'" for v in self.env]
+        self.mem_p = [f"{v}'" for v in self.mem]
+        aut = self.aut
+        self.env_init = aut.init["env"]
+        self.sys_init = aut.init["sys"]
+        self.env_act = aut.action["env"]
+        self.sys_act = aut.action["sys"]
+        self.trans = self.env_act & impl
+
+    # image and preimage over the closed loop
+    def post(self, s: Any) -> Any:
+        aut = self.aut
+        u = aut.exist(self.names, s & self.trans)
+        return aut.replace(u, {f"{v}'": v for v in self.names})
+
+    def pre(self, s: Any) -> Any:
+        aut = self.aut
+        sp = aut.replace(s, {v: f"{v}'" for v in self.names})
+        return aut.exist(self.primed, self.trans & sp)
+
+    def pick(self, u: Any) -> State:
+        with silenced():
+            d = self.aut.pick(u, care_vars=self.names)
+        assert d is not None
+        return {k: (bool(v) if self.aut.vars[k]["type"] == "bool" else int(v))
+                for k, v in d.items()}
+
+    def cube(self, st: State) -> Any:
+        aut = self.aut
+        parts = []
+        for k, v in st.items():
+            if aut.vars[k]["type"] == "bool":
+                parts.append(k if v else f"~ {k}")
+            else:
+                parts.append(f"({k} = {v})")
+        return aut.add_expr(" /\\ ".join(parts))
+
+    def reachable_layers(self, start: Any, within: Any | None = None) -> list[Any]:
+        layers = [start]
+        seen = start
+        while True:
+            nxt = self.post(layers[-1]) & ~seen
+            if within is not None:
+                nxt &= within
+            if nxt == self.aut.false:
+                return layers
+            layers.append(nxt)
+            seen |= nxt
+
+    def path(self, src: Any, target: Any, within: Any, min_steps: int = 0) -> list[State] | None:
+        """A shortest concrete path from state set `src` into `target`, inside `within`."""
+        aut = self.aut
+        layers = [src]
+        seen = src
+        k = 0
+        while True:
+            hit = layers[-1] & target
+            if k >= min_steps and hit != aut.false:
+                break
+            nxt = self.post(layers[-1]) & within
+            nxt = nxt & ~seen if k >= min_steps else nxt
+            if nxt == aut.false:
+                return None
+            layers.append(nxt)
+            seen |= nxt
+            k += 1
+        cur = self.pick(hit)
+        out = [cur]
+        for layer in reversed(layers[:-1]):
+            cand = layer & self.pre(self.cube(cur))
+            cur = self.pick(cand)
+            out.append(cur)
+        out.reverse()
+        return out
+
+
+def verify(ctrl: Controller) -> VerifyReport:
+    """Verify `ctrl` (its strategy relation and initial relation) against its spec."""
+    t0 = time.perf_counter()
+    lp = _Loop(ctrl, ctrl.impl, ctrl.init)
+    aut = lp.aut
+    checks: dict[str, bool] = {}
+
+    def done(cex: Counterexample | None, reach: Any = None) -> VerifyReport:
+        return VerifyReport(cex is None, checks, cex, _count(lp, reach),
+                            time.perf_counter() - t0)
+
+    # --- init ------------------------------------------------------------
+    no_answer = lp.env_init & ~aut.exist(lp.mem, lp.init_c)
+    no_answer = aut.exist(lp.mem, no_answer)
+    checks["init_answer"] = no_answer == aut.false
+    if not checks["init_answer"]:
+        env = {k: v for k, v in lp.pick(no_answer).items() if k in lp.env}
+        return done(Counterexample("init", f"no initial answer to the admissible initial "
+                                   f"perception {ctrl.show(env)}", [], None, [], env))
+    init = lp.env_init & lp.init_c
+    bad_init = init & ~lp.sys_init
+    checks["init_guarantee"] = bad_init == aut.false
+    if not checks["init_guarantee"]:
+        st = lp.pick(bad_init)
+        return done(Counterexample("init", f"initial state {ctrl.show(st)} violates sys_init",
+                                   [st], None, _violated(ctrl, "sys_init", st, None)))
+    layers = lp.reachable_layers(init)
+    reach = aut.false
+    for layer in layers:
+        reach |= layer
+    # --- safety ------------------------------------------------------------
+    if ctrl.gr1.settings.plus_one:
+        bad_step = reach & lp.impl & ~lp.sys_act
+    else:
+        bad_step = reach & lp.env_act & lp.impl & ~lp.sys_act
+    checks["safety"] = bad_step == aut.false
+    if not checks["safety"]:
+        src = aut.exist(lp.primed, bad_step)
+        trace = _trace_to(lp, layers, src)
+        last = trace[-1]
+        step = bad_step & lp.cube(last)
+        with silenced():
+            d = aut.pick(step, care_vars=lp.primed)
+        nxt = {k[:-1]: v for k, v in d.items() if k.endswith("'")}
+        trace.append(_typed(lp, nxt))
+        viol = _violated(ctrl, "sys_safety", last, trace[-1])
+        return done(Counterexample("safety", f"the controller breaks the guarantee "
+                                   f"{viol[0] if viol else 'sys_safety'} at step "
+                                   f"{len(trace) - 1}", trace, None, viol), reach)
+    # --- dead ends --------------------------------------------------------
+    answered = aut.exist(lp.mem_p, lp.impl)
+    dead = reach & aut.exist(lp.env_p, lp.env_act & ~answered)
+    checks["no_dead_end"] = dead == aut.false
+    if not checks["no_dead_end"]:
+        trace = _trace_to(lp, layers, dead)
+        last = trace[-1]
+        u = lp.cube(last) & lp.env_act & ~answered
+        with silenced():
+            d = aut.pick(u, care_vars=lp.env_p)
+        env = {k[:-1]: int(v) for k, v in d.items() if k.endswith("'")}
+        return done(Counterexample("dead_end", f"after step {len(trace) - 1} the controller "
+                                   f"has no answer to the admissible perception "
+                                   f"{ctrl.show(env)}", trace, None, [], env), reach)
+    # --- liveness ---------------------------------------------------------
+    env_goals = [u for _, u in ctrl.game.of_part("env_prog")] or [aut.true]
+    sys_goals = [(t, u) for t, u in ctrl.game.of_part("sys_prog")]
+    checks["liveness"] = True
+    for tagged, goal in sys_goals:
+        avoid = reach & ~goal
+        fair = _fair_states(lp, avoid, env_goals)
+        if fair != aut.false:
+            checks["liveness"] = False
+            trace, start = _lasso(lp, layers, fair, env_goals)
+            return done(Counterexample(
+                "liveness", f"a play that satisfies every environment liveness assumption "
+                f"but never again meets the guarantee {tagged.origin}", trace, start,
+                [str(tagged.origin)]), reach)
+    return done(None, reach)
+
+
+def _count(lp: _Loop, u: Any) -> int:
+    if u is None:
+        return 0
+    with silenced():
+        return int(lp.aut.count(u, care_vars=lp.names))
+
+
+def _typed(lp: _Loop, d: dict[str, Any]) -> State:
+    return {k: (bool(v) if lp.aut.vars[k]["type"] == "bool" else int(v)) for k, v in d.items()}
+
+
+def _violated(ctrl: Controller, part: str, st: State, nxt: State | None) -> list[str]:
+    aut = ctrl.aut
+    vals = {k: v for k, v in st.items() if k != GOAL}
+    if nxt is not None:
+        vals.update({f"{k}'": v for k, v in nxt.items() if k != GOAL})
+    return [str(t.origin) for t, u in ctrl.game.of_part(part) if aut.let(vals, u) == aut.false]
+
+
+def _trace_to(lp: _Loop, layers: list[Any], target: Any) -> list[State]:
+    """A concrete trace from an initial state to a state of `target`."""
+    aut = lp.aut
+    for k, layer in enumerate(layers):
+        hit = layer & target
+        if hit != aut.false:
+            cur = lp.pick(hit)
+            out = [cur]
+            for prev in reversed(layers[:k]):
+                cur = lp.pick(prev & lp.pre(lp.cube(cur)))
+                out.append(cur)
+            out.reverse()
+            return out
+    raise AssertionError("target not reachable")
+
+
+def _fair_states(lp: _Loop, within: Any, goals: list[Any]) -> Any:
+    """Emerson-Lei: states of `within` on an infinite path inside it visiting every goal."""
+    z = within
+    while True:
+        zold = z
+        for g in goals:
+            # E[within U (z & g)] then one step: EX of it
+            target = z & g
+            y = target
+            while True:
+                ynew = y | (within & lp.pre(y))
+                if ynew == y:
+                    break
+                y = ynew
+            z &= lp.pre(y)
+            z &= within
+        if z == zold:
+            return z
+
+
+def _lasso(lp: _Loop, layers: list[Any], fair: Any,
+           goals: list[Any]) -> tuple[list[State], int]:
+    """A prefix to a fair state and a cycle inside `fair` through every goal."""
+    prefix = _trace_to(lp, layers, fair)
+    start = prefix[-1]
+    for _ in range(64):
+        cycle: list[State] = [start]
+        cur = start
+        for g in goals:
+            seg = lp.path(lp.cube(cur), fair & g, fair, min_steps=1)
+            assert seg is not None, "fair states reach every goal"
+            cycle += seg[1:]
+            cur = cycle[-1]
+        back = lp.path(lp.cube(cur), lp.cube(start), fair, min_steps=1)
+        if back is not None:
+            cycle += back[1:]
+            trace = prefix[:-1] + cycle
+            return trace, len(prefix) - 1
+        # `start` is not on a fair cycle: continue from where we arrived
+        prefix = prefix + cycle[1:]
+        start = cur
+    raise AssertionError("no fair cycle found")  # pragma: no cover
+
+
+def format_counterexample(ctrl: Controller, cex: Counterexample) -> str:
+    """The counterexample as a step table in the spec's terms."""
+    from incsym.synth.controller import show_slot
+
+    gr1 = ctrl.gr1
+    slots = list(gr1.slots)
+    rows = [["step", *slots, "actions"]]
+    for i, st in enumerate(cex.trace):
+        mark = "*" if cex.cycle_start is not None and i == cex.cycle_start else ""
+        rows.append([f"{i}{mark}", *(show_slot(gr1, s, st) for s in slots),
+                     "+".join(a for a in gr1.sys_vars if st.get(a)) or "-"])
+    if cex.next_env is not None:
+        rows.append(["next", *(show_slot(gr1, s, cex.next_env) for s in slots), "(no answer)"])
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+             for r in rows]
+    if cex.cycle_start is not None:
+        lines.append(f"(steps {cex.cycle_start}* .. {len(cex.trace) - 1} repeat forever: "
+                     f"back to step {cex.cycle_start})")
+    for v in cex.violated:
+        lines.append(f"violated: {v}")
+    return "\n".join(lines) + "\n"
