@@ -69,9 +69,13 @@ def _variant(baseline: bool) -> Any:
               help="Refuse --mealy beyond this many machine states.")
 @click.option("--verify/--no-verify", "do_verify", default=True, show_default=True,
               help="Check the controller independently after synthesis (incsym verify).")
+@click.option("--cross-check", is_flag=True,
+              help="Also decide realizability with tulip and with gr1py (explicit-state: "
+              "small specs only) and fail on any disagreement.")
 @_errors
 def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str,
-          as_json: bool, mealy_file: str | None, max_states: int, do_verify: bool) -> None:
+          as_json: bool, mealy_file: str | None, max_states: int, do_verify: bool,
+          cross_check: bool) -> None:
     """Synthesize a controller for each SPEC.yaml and save it.
 
     Exit 0 if every spec is realizable, 1 if one is unrealizable or vacuous,
@@ -85,13 +89,28 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
     reports = []
     worst = 0
     for spec_file in spec_files:
-        rep = run_synth(spec_file, _variant(baseline), engine, Path(out_dir), do_verify)
+        if cross_check and engine != "omega":
+            raise click.UsageError("--cross-check compares against the omega engine; "
+                                   "drop --engine tulip")
+        rep = run_synth(spec_file, _variant(baseline), engine, Path(out_dir), do_verify,
+                        cross_check)
         reports.append(rep)
         if not as_json:
             if len(spec_files) > 1 and len(reports) > 1:
                 click.echo("")
             click.echo(_summary(spec_file, rep), nl=False)
-        if not rep.realizable:
+        if rep.disagreement:
+            assert rep.cross_check is not None
+            votes = ", ".join(f"{k}={'realizable' if v else 'unrealizable'}"
+                              for k, v in rep.cross_check.items())
+            click.echo(f"Error: {spec_file}: the solvers disagree on realizability: {votes}; "
+                       "please report this spec", err=True)
+            worst = max(worst, 1)
+        elif not rep.realizable:
+            if not as_json and rep.engine == "omega":
+                from incsym.explain.core import explain, format_explanation
+
+                click.echo(format_explanation(rep.gr1, explain(rep.gr1)), nl=False)
             click.echo(f"Error: {spec_file}: unrealizable ({_variant(baseline)}): no "
                        "controller meets the guarantees against every admissible environment",
                        err=True)
@@ -140,6 +159,10 @@ def _summary(spec_file: str, rep: Any) -> str:
     ]
     if rep.strategy_nodes is not None:
         lines.append(f"strategy    {rep.strategy_nodes} BDD nodes")
+    if rep.cross_check is not None:
+        votes = "  ".join(f"{k} {'yes' if v else 'no'}" for k, v in rep.cross_check.items())
+        lines.append(f"cross-check {votes}" + ("  DISAGREE" if rep.disagreement else
+                                               "  (agree)"))
     if rep.verified is not None:
         lines.append(f"verified    {'yes' if rep.verified else 'NO'} (independent check of "
                      "init, safety, dead ends, liveness)")
@@ -283,6 +306,92 @@ def verify(spec_file: str, baseline: bool, ctrl_file: str | None, out_dir: str) 
         click.echo(f"Error: {path}: the controller does not satisfy {spec_file}", err=True)
         sys.exit(1)
     click.echo(f"verified        {path} satisfies {spec_file} ({gr1.variant})")
+
+
+@main.command()
+@SPEC
+@BASELINE
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
+              show_default=True, help="Where to write the counter-play trace.")
+@_errors
+def explain(spec_file: str, baseline: bool, out_dir: str) -> None:
+    """Say why SPEC.yaml is unrealizable: a minimal core and a counter-play.
+
+    The core is the smallest set of named guarantees that is still
+    unrealizable (each with its file:line); the counter-play is a sequence of
+    perceptions by which the environment defeats every controller, written as
+    an `incsym play` trace. For a realizable spec, the vacuity findings.
+    Exit 1 unrealizable (explained), 0 realizable, 2 bad input.
+    """
+    from incsym.explain.core import explain as explain_spec
+    from incsym.explain.core import format_explanation, trace_yaml
+    from incsym.model import load_spec
+    from incsym.synth.controller import atomic_write_text, synthesize
+    from incsym.synth.vacuity import check_controller, check_game
+    from incsym.translate import translate
+
+    gr1 = translate(load_spec(spec_file), _variant(baseline))
+    res = synthesize(gr1)
+    if res.controller is not None:
+        findings = check_game(res.game) + check_controller(res.game, res.controller.impl,
+                                                           res.controller.init)
+        click.echo(f"{spec_file} is realizable ({gr1.variant}); nothing to explain")
+        for f in findings:
+            click.echo(f"vacuity     {f}")
+        if any(f.severity == "error" for f in findings):
+            sys.exit(1)
+        return
+    ex = explain_spec(gr1)
+    click.echo(format_explanation(gr1, ex), nl=False)
+    if ex.counter_play is not None:
+        path = Path(out_dir) / f"{gr1.name}.{gr1.variant}.counterplay.yaml"
+        atomic_write_text(path, trace_yaml(gr1, ex.counter_play))
+        click.echo(f"wrote {path}")
+    click.echo(f"Error: {spec_file}: unrealizable ({gr1.variant})", err=True)
+    sys.exit(1)
+
+
+@main.command()
+@click.argument("folders", nargs=-1, type=click.Path(file_okay=False, exists=True),
+                metavar="[DIR ...]")
+@click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@_errors
+def batch(folders: tuple[str, ...], as_json: bool) -> None:
+    """Synthesize every spec under DIR (default: specs/), both variants.
+
+    Specs under a folder named `unrealizable` are expected to be unrealizable;
+    every other spec is expected to be realizable, verified and free of
+    vacuity errors. Exit 0 when every outcome is as expected, 1 otherwise.
+    """
+    from incsym.synth.run import run_synth
+
+    roots = [Path(f) for f in folders] or [Path("specs")]
+    files = sorted({p for r in roots for p in r.rglob("*.yaml") if "traces" not in p.parts})
+    rows: list[dict[str, Any]] = []
+    ok_all = True
+    for f in files:
+        expect = "unrealizable" not in f.parts
+        for variant in ("incremental", "baseline"):
+            rep = run_synth(f, variant, "omega", None, verify=True)
+            good = rep.realizable and not rep.vacuous and rep.verified is not False
+            as_expected = good == expect
+            ok_all &= as_expected
+            rows.append({"spec": str(f), "variant": variant,
+                         "expected": "realizable" if expect else "unrealizable",
+                         "got": ("realizable" if good else "vacuous" if rep.vacuous else
+                                 "unverified" if rep.verified is False else "unrealizable"),
+                         "ok": as_expected,
+                         "seconds": round(sum(rep.timings.values()), 4)})
+    if as_json:
+        click.echo(json.dumps(rows, indent=2))
+    else:
+        w = max(len(r["spec"]) for r in rows) if rows else 4
+        for r in rows:
+            click.echo(f"{'ok  ' if r['ok'] else 'FAIL'}  {r['spec']:<{w}}  {r['variant']:<11}  "
+                       f"expected {r['expected']:<12}  got {r['got']:<12}  {r['seconds']:.3f}s")
+        click.echo(f"{sum(r['ok'] for r in rows)} of {len(rows)} as expected")
+    if not ok_all:
+        sys.exit(1)
 
 
 def _default_scenarios() -> list[Path]:

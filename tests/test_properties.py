@@ -6,7 +6,7 @@ from typing import Any
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from incsym.model import load_spec_text
@@ -95,7 +95,9 @@ def specs(draw: Any) -> str:
 
 def _agree(text: str, variant: str) -> None:
     gr1 = translate(load_spec_text(text, "<generated>"), variant)  # type: ignore[arg-type]
-    assert is_realizable(gr1) == tulip_engine.is_realizable(gr1)[0], text
+    omega = is_realizable(gr1)
+    event(f"realizable={omega}")
+    assert omega == tulip_engine.is_realizable(gr1)[0], text
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -132,3 +134,65 @@ def test_spec_text_is_deterministic(text: str) -> None:
     a = translate(load_spec_text(text, "<g>"))
     b = translate(load_spec_text(text, "<g>"))
     assert a.digest() == b.digest()
+
+
+@st.composite
+def tiny_specs(draw: Any) -> str:
+    """Specs small enough for gr1py's explicit-state solver (about 6-8 bits)."""
+    kids = draw(st.integers(0, 2))
+    children = {"a": [f"b{i}" for i in range(kids)]} if kids else {}
+    nodes = ["a", *children.get("a", [])]
+    horizon = draw(st.integers(1, 2))
+    res = {horizon: 0, **({horizon - 1: 1} if kids and draw(st.booleans()) else {})}
+    sym = st.sampled_from(nodes)
+    act = st.sampled_from(["go", "halt"])
+    templates = [
+        lambda s, a, d: f"X({s}@0..{d}) -> X({a})",
+        lambda s, a, d: f"X({s}@{d}) -> X(halt)",
+        lambda s, a, d: f"{s}@0 & {a} -> X(!{a})",
+        lambda s, a, d: f"X(halt) -> {a}",
+        lambda s, a, d: f"X(exactly({s})) -> X(go)",
+        lambda s, a, d: f"X({s}@{d}) & !{s} -> X(halt) & {a}",
+        lambda s, a, d: f"X({s}@0..{d}) -> X(go) & X(halt)",
+    ]
+    rules = []
+    for i in range(draw(st.integers(0, 3))):
+        t = draw(st.sampled_from(templates))
+        rules.append({"name": f"r{i}", "formula": t(draw(sym), draw(act),
+                                                      draw(st.integers(0, horizon)))})
+    doc: dict[str, Any] = {
+        "name": "tiny",
+        "trees": [{"name": "obj", "root": "a", "children": children}],
+        "perception": {"horizon": horizon, "resolution": res},
+        "actions": {"names": ["go", "halt"], "exclusive": "exactly_one", "stationary": "halt"},
+        "rules": {
+            "sys_safety": rules,
+            "sys_prog": [{"name": "progress", "formula": draw(st.sampled_from(
+                ["go", "!a", "halt", "go | halt"]))}],
+        },
+    }
+    if draw(st.booleans()):
+        doc["rules"]["env_prog"] = [{"name": "clear", "formula": f"!{draw(sym)}"}]
+    return yaml.safe_dump(doc, sort_keys=False)
+
+
+def _three_way(text: str, variant: str) -> None:
+    gr1 = translate(load_spec_text(text, "<tiny>"), variant)  # type: ignore[arg-type]
+    omega = is_realizable(gr1)
+    tulip = tulip_engine.is_realizable(gr1, "omega")[0]
+    gr1py = tulip_engine.is_realizable(gr1, "gr1py")[0]
+    event(f"realizable={omega}")
+    assert omega == tulip == gr1py, (omega, tulip, gr1py, text)
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(tiny_specs(), st.sampled_from(["incremental", "baseline"]))
+def test_omega_tulip_and_gr1py_agree(text: str, variant: str) -> None:
+    _three_way(text, variant)
+
+
+@pytest.mark.slow
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(tiny_specs(), st.sampled_from(["incremental", "baseline"]))
+def test_omega_tulip_and_gr1py_agree_many(text: str, variant: str) -> None:
+    _three_way(text, variant)

@@ -28,6 +28,11 @@ class SynthReport:
     strategy_nodes: int | None = None
     verified: bool | None = None
     verify_message: str = ""
+    cross_check: dict[str, bool] | None = None
+
+    @property
+    def disagreement(self) -> bool:
+        return self.cross_check is not None and len(set(self.cross_check.values())) > 1
 
     @property
     def vacuous(self) -> bool:
@@ -52,6 +57,7 @@ class SynthReport:
                           "origins": list(f.origins)} for f in self.findings],
             "controller": str(self.saved) if self.saved else None,
             "verified": self.verified,
+            "cross_check": self.cross_check,
             "seconds": {k: round(v, 6) for k, v in self.timings.items()},
         }
 
@@ -61,7 +67,8 @@ def controller_path(out_dir: Path, gr1: GR1Spec) -> Path:
 
 
 def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: str = "omega",
-              out_dir: Path | None = None, verify: bool = True) -> SynthReport:
+              out_dir: Path | None = None, verify: bool = True,
+              cross_check: bool = False) -> SynthReport:
     """Load, translate, solve and check a spec; verify and save the controller."""
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -87,6 +94,16 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
     timings["vacuity"] = time.perf_counter() - t0
     report = SynthReport(str(spec_path), gr1, engine, res.solution.realizable, timings,
                          findings, ctrl, None, ctrl.size() if ctrl else None)
+    if cross_check:
+        from incsym.synth import tulip_engine
+
+        t0 = time.perf_counter()
+        report.cross_check = {
+            "omega": res.solution.realizable,
+            "tulip": tulip_engine.is_realizable(gr1, "omega")[0],
+            "gr1py": tulip_engine.is_realizable(gr1, "gr1py")[0],
+        }
+        timings["cross_check"] = time.perf_counter() - t0
     if ctrl is not None and verify and not report.vacuous:
         from incsym.verify.check import format_counterexample
         from incsym.verify.check import verify as verify_controller
