@@ -394,6 +394,66 @@ def batch(folders: tuple[str, ...], as_json: bool) -> None:
         sys.exit(1)
 
 
+@main.command()
+@SPEC
+@BASELINE
+@click.option("--json", "as_json", is_flag=True, help="Print the rows as JSON.")
+@click.option("--limit", type=click.IntRange(1), default=2000, show_default=True,
+              help="Refuse more reachable perceptions than this.")
+@_errors
+def table(spec_file: str, baseline: bool, as_json: bool, limit: int) -> None:
+    """The actions that keep a win possible at each reachable knowledge state.
+
+    The most permissive safe choice (not the one the strategy picks): for each
+    reachable perception, the actions allowed in every context that reaches it,
+    and those allowed only in some contexts.
+    """
+    from incsym.analyze.table import format_table, permissive_table
+    from incsym.model import load_spec
+    from incsym.translate import translate
+
+    gr1 = translate(load_spec(spec_file), _variant(baseline))
+    rows = permissive_table(gr1, limit)
+    if as_json:
+        click.echo(json.dumps([{"perception": r.perception, "always": list(r.always),
+                                "sometimes": list(r.sometimes)} for r in rows], indent=2))
+    else:
+        click.echo(format_table(gr1, rows), nl=False)
+
+
+@main.command()
+@SPEC
+@BASELINE
+@click.option("-v", "--verbose", is_flag=True, help="List every candidate tried.")
+@click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@_errors
+def analyze(spec_file: str, baseline: bool, verbose: bool, as_json: bool) -> None:
+    """How good must perception be? Smallest horizon, coarsest resolution.
+
+    Searches, for the rule set and for the rule set without each sys_safety
+    rule, the smallest horizon and then the coarsest per-distance resolution at
+    which the spec stays realizable (and free of vacuity errors).
+    """
+    from incsym.analyze.depth import analyze as analyze_spec
+    from incsym.analyze.depth import drivers, format_analysis
+    from incsym.model import load_spec
+
+    sp = load_spec(spec_file)
+    results = analyze_spec(sp, _variant(baseline))
+    if as_json:
+        click.echo(json.dumps({
+            "spec": sp.name, "variant": _variant(baseline),
+            "results": [{"subject": a.subject, "realizable": a.realizable,
+                         "min_horizon": a.min_horizon,
+                         "coarsest_resolution": ([[d, k] for d, k in a.coarsest]
+                                                 if a.coarsest else None),
+                         "tried": [{"what": t.what, "realizable": t.realizable}
+                                   for t in a.attempts]} for a in results],
+            "drivers": drivers(results)}, indent=2))
+    else:
+        click.echo(format_analysis(sp, results, verbose), nl=False)
+
+
 def _default_scenarios() -> list[Path]:
     """The shipped default: both events of case study II."""
     here = Path(__file__).resolve().parent.parent / "scenarios"

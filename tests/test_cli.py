@@ -13,7 +13,8 @@ from click.testing import CliRunner
 from helpers import ROOT, SPECS
 from incsym.cli import main
 
-COMMANDS = ["synth", "spec", "tree", "play", "compare", "simulate"]
+COMMANDS = ["synth", "spec", "tree", "play", "compare", "simulate", "verify", "explain",
+            "batch", "table", "analyze"]
 
 
 @pytest.mark.parametrize("command", COMMANDS)

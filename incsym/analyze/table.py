@@ -1,0 +1,105 @@
+"""`incsym table`: the most permissive safe actions at each reachable knowledge state.
+
+For a perception x' reached from a reachable state (x, y), the actions y'
+that keep the car in the system's winning region Z are those with
+sys_action(x, y, x', y') and Z(x', y'). The table lists, per reachable
+perception, the actions allowed in every context that reaches it ("always")
+and those allowed only in some contexts ("sometimes"). This is the paper's
+Fig. 3 (Kamale et al., ICRA 2023) made exact: not one strategy's choice, but
+every choice that keeps a win possible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from incsym.errors import UnrealizableError
+from incsym.quiet import silenced
+from incsym.synth.controller import show_slot
+from incsym.synth.omega_engine import build_game, solve
+from incsym.translate.gr1 import GR1Spec
+
+
+@dataclass(frozen=True)
+class Row:
+    """One reachable perception and the actions that keep a win possible."""
+
+    perception: dict[str, str]  # slot -> node@cell | none
+    always: tuple[str, ...]
+    sometimes: tuple[str, ...]
+
+
+def _label(gr1: GR1Spec, assignment: dict[str, Any]) -> str:
+    acts = [a for a in gr1.sys_vars if assignment.get(a)]
+    return "+".join(acts) or "-"
+
+
+def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
+    """Rows for every reachable perception (at most `limit`)."""
+    game = build_game(gr1)
+    sol = solve(game)
+    if not sol.realizable:
+        raise UnrealizableError(f"{gr1.spec.file}: unrealizable ({gr1.variant}); there is no "
+                                "winning region to stay in (try incsym explain)")
+    aut = game.aut
+    z = sol.win
+    env, sys = list(gr1.env_vars), list(gr1.sys_vars)
+    names = [*env, *sys]
+    ren = {v: f"{v}'" for v in names}
+    unren = {f"{v}'": v for v in names}
+    env_p = [f"{v}'" for v in env]
+    sys_p = [f"{v}'" for v in sys]
+    zp = aut.replace(z, ren)
+    ok_step = aut.action["env"] & aut.action["sys"] & zp
+    init = aut.init["env"] & aut.init["sys"] & z
+    reach = init
+    while True:
+        nxt = reach | aut.replace(aut.exist(names, reach & ok_step), unren)
+        if nxt == reach:
+            break
+        reach = nxt
+    # perceptions that occur: initial ones and successors
+    seen_env = aut.exist(sys, reach)
+    with silenced():
+        percepts = list(aut.pick_iter(seen_env, care_vars=env))
+    if len(percepts) > limit:
+        raise UnrealizableError(f"{len(percepts)} reachable perceptions exceed --limit {limit}")
+    rows: list[Row] = []
+    for p in sorted(percepts, key=lambda d: sorted(d.items())):
+        xp = {f"{k}'": int(v) for k, v in p.items()}
+        # contexts reaching this perception, and the initial case
+        ctx = reach & aut.let(xp, aut.action["env"])
+        allowed_any = aut.exist(names, ctx & aut.let(xp, aut.action["sys"] & zp))
+        allowed_all = aut.forall(names, ~ctx | aut.let(xp, aut.action["sys"] & zp))
+        is_init = aut.let({k: int(v) for k, v in p.items()}, aut.init["env"]) == aut.true
+        if is_init and aut.let({k: int(v) for k, v in p.items()}, aut.exist(sys, init)) \
+                != aut.false:
+            first = aut.replace(aut.let({k: int(v) for k, v in p.items()},
+                                        aut.init["sys"] & z), ren)
+            allowed_any |= first
+            if ctx == aut.false:
+                allowed_all = first
+            else:
+                allowed_all &= first
+        with silenced():
+            anys = [_label(gr1, {k[:-1]: v for k, v in d.items()})
+                    for d in aut.pick_iter(allowed_any, care_vars=sys_p)]
+            alls = [_label(gr1, {k[:-1]: v for k, v in d.items()})
+                    for d in aut.pick_iter(allowed_all & allowed_any, care_vars=sys_p)]
+        percept = {s: show_slot(gr1, s, {k: int(v) for k, v in p.items()}) for s in gr1.slots}
+        rows.append(Row(percept, tuple(sorted(alls)),
+                        tuple(sorted(set(anys) - set(alls)))))
+    del env_p
+    return rows
+
+
+def format_table(gr1: GR1Spec, rows: list[Row]) -> str:
+    slots = list(gr1.slots)
+    out = [[*slots, "always allowed", "in some contexts"]]
+    for r in rows:
+        out.append([*(r.perception[s] for s in slots), ", ".join(r.always) or "-",
+                    ", ".join(r.sometimes) or "-"])
+    widths = [max(len(x[i]) for x in out) for i in range(len(out[0]))]
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(x, widths, strict=True)).rstrip()
+                     for x in out) + "\n"
