@@ -182,3 +182,20 @@ def test_two_objects_of_one_tree_are_tracked_independently() -> None:
     assert env_ok(game, now, nxt)
     # but the first may not stay behind while the car moves
     assert not env_ok(game, now, {**nxt, "sign1": regulatory, "sign1_cell": c4})
+
+
+def test_bit_level_comparisons_match_omegas_parser() -> None:
+    from omega.symbolic import temporal as trl
+
+    from incsym.translate.formula import Cmp, Same, to_bdd
+
+    aut = trl.Automaton()
+    aut.declare_variables(x=(0, 6), y=(0, 13))
+    for var, hi in (("x", 6), ("y", 13)):
+        for op in ("=", "<=", ">="):
+            for v in range(-1, hi + 3):
+                for primed in (False, True):
+                    name = f"{var}'" if primed else var
+                    mine = to_bdd(Cmp(var, op, v, primed), aut)
+                    assert mine == aut.add_expr(f"{name} {op} {v}"), (var, op, v, primed)
+        assert to_bdd(Same(var), aut) == aut.add_expr(f"{var}' = {var}")

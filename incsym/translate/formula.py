@@ -279,6 +279,33 @@ def _balanced(items: list[Any], op: Callable[[Any, Any], Any]) -> Any:
     return items[0]
 
 
+def _cmp_bdd(aut: Any, var: str, op: str, value: int) -> Any:
+    """`var op value` built from the unsigned bits directly (omega's parser is slow)."""
+    info = aut.vars.get(var, {})
+    if info.get("type") != "int" or info.get("signed"):
+        return aut.add_expr(f"{var} {op} {value}")
+    bits = [aut.bdd.var(b) for b in info["bitnames"]]  # least significant first
+    top = (1 << len(bits)) - 1
+    if op == "=":
+        if not 0 <= value <= top:
+            return aut.false
+        u = aut.true
+        for i, b in enumerate(bits):
+            u &= b if (value >> i) & 1 else ~b
+        return u
+    if op == ">=":
+        return ~_cmp_bdd(aut, var, "<=", value - 1)
+    assert op == "<=", op
+    if value < 0:
+        return aut.false
+    if value >= top:
+        return aut.true
+    u = aut.true  # comparison of the bits below i, built from the least significant up
+    for i, b in enumerate(bits):
+        u = (~b | u) if (value >> i) & 1 else (~b & u)
+    return u
+
+
 def _bdd(f: F, aut: Any, cache: dict[Any, Any]) -> Any:
     if f in cache:
         return cache[f]
@@ -288,9 +315,16 @@ def _bdd(f: F, aut: Any, cache: dict[Any, Any]) -> Any:
         case BVar(name, primed):
             u = aut.add_expr(f"{name}'" if primed else name)
         case Cmp(name, op, value, primed):
-            u = aut.add_expr(f"{name}{chr(39) if primed else ''} {op} {value}")
+            u = _cmp_bdd(aut, f"{name}'" if primed else name, op, value)
         case Same(name):
-            u = aut.add_expr(f"{name}' = {name}")
+            info = aut.vars.get(name, {})
+            if info.get("type") == "int" and not info.get("signed"):
+                u = aut.true
+                for b, bp in zip(info["bitnames"], aut.vars[f"{name}'"]["bitnames"],
+                                 strict=True):
+                    u &= aut.bdd.var(b).equiv(aut.bdd.var(bp))
+            else:
+                u = aut.add_expr(f"{name}' = {name}")
         case FNot(arg):
             u = ~_bdd(arg, aut, cache)
         case FAnd(args):

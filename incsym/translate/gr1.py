@@ -229,7 +229,8 @@ def admissible(spec: Spec, tree: Tree, variant: Variant, distance: float) -> lis
     return out
 
 
-def may_appear(spec: Spec, tree: Tree, variant: Variant, cell: str, node: str) -> bool:
+def may_appear(spec: Spec, tree: Tree, variant: Variant, cell: str, node: str,
+               inside: set[str] | None = None) -> bool:
     """Whether an object first perceived as `node` may first show up at `cell`.
 
     It may if `cell` is at the horizon edge (a predecessor lies outside the
@@ -237,7 +238,8 @@ def may_appear(spec: Spec, tree: Tree, variant: Variant, cell: str, node: str) -
     gone unseen (its first visible level was not guaranteed there).
     """
     lay = spec.layout
-    inside = set(lay.cells_within(spec.perception.horizon))
+    if inside is None:
+        inside = set(lay.cells_within(spec.perception.horizon))
     preds = lay.predecessors(cell)
     if not preds or any(p not in inside for p in preds):
         return True
@@ -273,9 +275,10 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
             Origin("movement", slot, spec.actions.loc, "stationary: no new information"))
     # appearance only when moving, only where allowed
     appear: list[F] = [conj([eq(c, 0, True), eq(k, 0, True)])]
+    horizon_set = set(ctx.horizon_cells)
     for cell in ctx.horizon_cells:
         nodes = [idx[n] for n in admissible(spec, tree, variant, ctx.dist[cell])
-                 if may_appear(spec, tree, variant, cell, n)]
+                 if may_appear(spec, tree, variant, cell, n, horizon_set)]
         if nodes:
             appear.append(conj([eq(c, ctx.cell_index[cell], True), in_set(k, nodes, True)]))
     ctx.add("env_safety", imp(conj([moving, eq(c, 0)]), disj(appear)),
