@@ -62,6 +62,20 @@ def _median(f: object, repeats: int) -> float:
 
 
 CASES = [(2, 2, 5), (3, 3, 5), (4, 3, 10), (5, 4, 40)]
+STAGES = ("translate", "build", "solve", "strategy", "verify")
+
+
+def _one_run(spec: object) -> dict[str, float]:
+    from incsym.verify.check import verify
+
+    t0 = time.perf_counter()
+    gr1 = translate(spec)  # type: ignore[arg-type]
+    out = {"translate": time.perf_counter() - t0}
+    res = synthesize(gr1)
+    out.update(res.timings)
+    if res.controller is not None:
+        out["verify"] = verify(res.controller).seconds
+    return out
 
 
 def run(repeats: int, tulip_limit: int) -> list[dict[str, object]]:
@@ -71,34 +85,37 @@ def run(repeats: int, tulip_limit: int) -> list[dict[str, object]]:
     synthesize(warm)
     tulip_engine.is_realizable(warm)
     for depth, branching, horizon in CASES:
-        text = generated_spec(depth, branching, horizon)
-        spec = load_spec_text(text, "<bench>")
-        t_tr = _median(lambda s=spec: translate(s), repeats)  # type: ignore[misc]
+        spec = load_spec_text(generated_spec(depth, branching, horizon), "<bench>")
         gr1 = translate(spec)
         res = synthesize(gr1)
-        t_syn = _median(lambda s=spec: synthesize(translate(s)), repeats)  # type: ignore[misc]
-        nodes = len(spec.trees[0].nodes)
+        runs = [_one_run(spec) for _ in range(repeats)]
+        med = {k: statistics.median(r.get(k, 0.0) for r in runs) for k in STAGES}
+        total = statistics.median(sum(r.get(k, 0.0) for k in STAGES if k != "verify")
+                                  for r in runs)
         row: dict[str, object] = {
-            "tree": f"d{depth} b{branching}", "nodes": nodes, "horizon": horizon,
-            "bits": gr1.bits(), "formulas": len(gr1.formulas),
+            "tree": f"d{depth} b{branching}", "nodes": len(spec.trees[0].nodes),
+            "horizon": horizon, "bits": gr1.bits(), "formulas": len(gr1.formulas),
             "realizable": res.solution.realizable,
             "strategy_nodes": res.controller.size() if res.controller else 0,
-            "translate_s": t_tr, "omega_s": t_syn,
+            **{f"{k}_s": v for k, v in med.items()}, "omega_s": total,
         }
-        if nodes <= tulip_limit:
+        if len(spec.trees[0].nodes) <= tulip_limit:
             t_tu = _median(lambda g=gr1: tulip_engine.is_realizable(g),  # type: ignore[misc]
                            max(1, repeats // 2))
             row["tulip_s"] = t_tu
-            row["ratio"] = t_tu / t_syn
+            row["ratio"] = t_tu / total
         rows.append(row)
     return rows
 
 
 def to_markdown(rows: list[dict[str, object]], repeats: int) -> str:
     head = ["tree", "nodes", "horizon", "bits", "formulas", "realizable", "strategy_nodes",
-            "translate_s", "omega_s", "tulip_s", "ratio"]
-    lines = [f"# incsym bench (median of {repeats} runs; omega_s = translate + build + solve +"
-             " strategy; tulip_s = tulip.synth.is_realizable on the emitted GRSpec)", "",
+            *[f"{k}_s" for k in STAGES], "omega_s", "tulip_s", "ratio"]
+    lines = [f"# incsym bench (median of {repeats} runs, seconds)", "",
+             "omega_s = translate + build + solve + strategy (incsym's path, controller "
+             "included); verify_s = the independent check; tulip_s = "
+             "tulip.synth.is_realizable on the emitted GRSpec (realizability only); "
+             "ratio = tulip_s / omega_s, measured side by side in one process.", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         cells = []
@@ -113,7 +130,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", default="bench/results.md")
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--tulip-limit", type=int, default=200,
+    ap.add_argument("--tulip-limit", type=int, default=150,
                     help="run the tulip reference only on trees up to this many nodes")
     args = ap.parse_args()
     rows = run(args.repeats, args.tulip_limit)

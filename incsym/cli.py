@@ -370,16 +370,14 @@ def batch(folders: tuple[str, ...], as_json: bool) -> None:
     rows: list[dict[str, Any]] = []
     ok_all = True
     for f in files:
-        expect = "unrealizable" not in f.parts
+        expect = "unrealizable" if "unrealizable" in f.parts else "realizable"
         for variant in ("incremental", "baseline"):
             rep = run_synth(f, variant, "omega", None, verify=True)
-            good = rep.realizable and not rep.vacuous and rep.verified is not False
-            as_expected = good == expect
+            got = ("unrealizable" if not rep.realizable else "vacuous" if rep.vacuous else
+                   "unverified" if rep.verified is False else "realizable")
+            as_expected = got == expect
             ok_all &= as_expected
-            rows.append({"spec": str(f), "variant": variant,
-                         "expected": "realizable" if expect else "unrealizable",
-                         "got": ("realizable" if good else "vacuous" if rep.vacuous else
-                                 "unverified" if rep.verified is False else "unrealizable"),
+            rows.append({"spec": str(f), "variant": variant, "expected": expect, "got": got,
                          "ok": as_expected,
                          "seconds": round(sum(rep.timings.values()), 4)})
     if as_json:
@@ -443,11 +441,11 @@ def analyze(spec_file: str, baseline: bool, verbose: bool, as_json: bool) -> Non
     if as_json:
         click.echo(json.dumps({
             "spec": sp.name, "variant": _variant(baseline),
-            "results": [{"subject": a.subject, "realizable": a.realizable,
+            "results": [{"subject": a.subject, "outcome": a.outcome,
                          "min_horizon": a.min_horizon,
                          "coarsest_resolution": ([[d, k] for d, k in a.coarsest]
                                                  if a.coarsest else None),
-                         "tried": [{"what": t.what, "realizable": t.realizable}
+                         "tried": [{"what": t.what, "outcome": t.outcome}
                                    for t in a.attempts]} for a in results],
             "drivers": drivers(results)}, indent=2))
     else:

@@ -98,7 +98,8 @@ def test_cli_explain_prints_core_and_writes_the_trace(tmp_path: Path) -> None:
     assert r.exit_code == 1
     assert "minimal unrealizable core (5 of 9 guarantees" in r.stdout
     assert f"{CONTRA}:41: sys_safety.never_brake_at_the_line" in r.stdout
-    assert "counter-play: perceptions that defeat every controller" in r.stdout
+    assert "counter-play: the environment's winning strategy, answering the controller" \
+        in r.stdout
     out = tmp_path / "stop_sign_contradiction.incremental.counterplay.yaml"
     assert out.exists()
     r2 = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--inputs", str(out)])

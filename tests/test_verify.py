@@ -142,3 +142,16 @@ def test_synth_verifies_by_default_and_can_skip(tmp_path: Path) -> None:
                                   "--no-verify"])
     d = json.loads(r.stdout)
     assert d["verified"] is None and "verify" not in d["seconds"]
+
+
+def test_other_semantics_verify_too(tmp_path: Path) -> None:
+    """Controllers under qinit '\\E \\A' and plus_one=True pass the independent check."""
+    from incsym.model import load_spec_text
+
+    text = Path("specs/work_zone.yaml").read_text()
+    for extra in ("synthesis: {qinit: '\\E \\A'}\n", "synthesis: {plus_one: true}\n"):
+        gr1 = translate(load_spec_text(text + extra, "<t>"))
+        ctrl = synthesize(gr1).controller
+        assert ctrl is not None, extra
+        rep = verify(ctrl)
+        assert rep.ok, (extra, rep.counterexample)

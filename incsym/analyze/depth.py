@@ -36,7 +36,11 @@ Table = tuple[tuple[float, int], ...]
 @dataclass
 class Attempt:
     what: str
-    realizable: bool
+    outcome: str  # realizable | vacuous | unrealizable
+
+    @property
+    def realizable(self) -> bool:
+        return self.outcome == "realizable"
 
 
 @dataclass
@@ -44,10 +48,14 @@ class Analysis:
     """Result for one rule set."""
 
     subject: str
-    realizable: bool
+    outcome: str
     min_horizon: float | None = None
     coarsest: Table | None = None
     attempts: list[Attempt] = field(default_factory=list)
+
+    @property
+    def realizable(self) -> bool:
+        return self.outcome == "realizable"
 
 
 def _cut(table: Table, horizon: float) -> Table:
@@ -66,22 +74,31 @@ def _with_perception(spec: Spec, horizon: float, res: Table, gua: Table) -> Spec
     per = replace(spec.perception, horizon=horizon,
                   resolution=_with_target(_cut(res, horizon), full),
                   guaranteed=_with_target(_cut(gua, horizon), full))
+    # trees with tables of their own: cut them at the horizon too (never coarsened)
+    trees = tuple(
+        t if t.resolution is None else replace(
+            t, resolution=_with_target(_cut(t.resolution, horizon), t.height),
+            guaranteed=(_with_target(_cut(t.guaranteed, horizon), t.height)
+                        if t.guaranteed is not None else None))
+        for t in spec.trees)
+    symbols = {n: t for t in trees for n in t.nodes}
+    spec = replace(spec, trees=trees, symbols=symbols)
     layout = spec.layout
     if layout.straight and float(horizon).is_integer():
         layout = Layout(straight_layout(int(horizon)), "c0", True, layout.loc)
     return replace(spec, perception=per, layout=layout)
 
 
-def _ok(spec: Spec, variant: Variant) -> bool:
+def _outcome(spec: Spec, variant: Variant) -> str:
     from incsym.synth.controller import synthesize
     from incsym.synth.vacuity import check_controller, check_game
 
     res = synthesize(translate(spec, variant))
     if res.controller is None:
-        return False
+        return "unrealizable"
     findings = check_game(res.game) + check_controller(res.game, res.controller.impl,
                                                        res.controller.init)
-    return not any(f.severity == "error" for f in findings)
+    return "vacuous" if any(f.severity == "error" for f in findings) else "realizable"
 
 
 def _table(t: Table) -> str:
@@ -95,18 +112,18 @@ def _clip(gua: Table, res: Table) -> Table:
 
 def analyze_rules(spec: Spec, variant: Variant, subject: str) -> Analysis:
     per = spec.perception
-    an = Analysis(subject, _ok(spec, variant))
+    an = Analysis(subject, _outcome(spec, variant))
     an.attempts.append(Attempt(f"as written: horizon {per.horizon:g}, resolution "
-                               f"{_table(per.resolution)}", an.realizable))
+                               f"{_table(per.resolution)}", an.outcome))
     if not an.realizable:
         return an
     best_h = per.horizon
     h = 1.0
     while h < per.horizon:
         cand = _with_perception(spec, h, per.resolution, per.guaranteed)
-        ok = bool(cand.perception.resolution) and _safe_ok(cand, variant)
-        an.attempts.append(Attempt(f"horizon {h:g}", ok))
-        if ok:
+        outcome = _safe_outcome(cand, variant)
+        an.attempts.append(Attempt(f"horizon {h:g}", outcome))
+        if outcome == "realizable":
             best_h = h
             break
         h += 1.0
@@ -124,20 +141,21 @@ def analyze_rules(spec: Spec, variant: Variant, subject: str) -> Analysis:
             t_res = tuple(trial)
             cand = replace(base, perception=replace(base.perception, resolution=t_res,
                                                     guaranteed=_clip(gua, t_res)))
-            ok = _safe_ok(cand, variant)
-            an.attempts.append(Attempt(f"horizon {best_h:g}, resolution {_table(t_res)}", ok))
-            if not ok:
+            outcome = _safe_outcome(cand, variant)
+            an.attempts.append(Attempt(f"horizon {best_h:g}, resolution {_table(t_res)}",
+                                       outcome))
+            if outcome != "realizable":
                 break
             res = trial
     an.coarsest = tuple(res)
     return an
 
 
-def _safe_ok(spec: Spec, variant: Variant) -> bool:
+def _safe_outcome(spec: Spec, variant: Variant) -> str:
     try:
-        return _ok(spec, variant)
-    except (ValueError, KeyError):  # a table the translator cannot use
-        return False
+        return _outcome(spec, variant)
+    except (ValueError, KeyError):  # pragma: no cover - a table the translator cannot use
+        return "unrealizable"
 
 
 def analyze(spec: Spec, variant: Variant = "incremental") -> list[Analysis]:
@@ -158,8 +176,10 @@ def drivers(results: list[Analysis]) -> list[str]:
         if not a.realizable or not base.realizable:
             continue
         assert a.min_horizon is not None and base.min_horizon is not None
-        finer = _depths(a.coarsest) < _depths(base.coarsest)
-        if a.min_horizon < base.min_horizon or finer:
+        mine, theirs = _depths(a.coarsest), _depths(base.coarsest)
+        coarser = len(mine) == len(theirs) and mine != theirs and all(
+            x <= y for x, y in zip(mine, theirs, strict=True))
+        if a.min_horizon < base.min_horizon or coarser:
             out.append(a.subject.removeprefix("without "))
     return out
 
@@ -186,12 +206,14 @@ def format_analysis(spec: Spec, results: list[Analysis], verbose: bool) -> str:
             lines.append(f"{a.subject}: same")
             continue
         if not a.realizable:
-            lines.append(f"{a.subject}: unrealizable as written")
+            lines.append(f"{a.subject}: {a.outcome} as written")
         else:
             lines.append(f"{a.subject}: smallest horizon {a.min_horizon:g}; coarsest "
                          f"resolution {show(a.coarsest)} ({len(a.attempts)} tried)")
         if verbose:
-            lines += [f"    {'ok ' if t.realizable else 'no '} {t.what}" for t in a.attempts]
+            lines += [f"    {'ok ' if t.realizable else 'no '} {t.what}"
+                      + ("" if t.outcome != "vacuous" else " (realizable only vacuously)")
+                      for t in a.attempts]
     ds = drivers(results)
     lines.append("rules that drive the requirement: " + (", ".join(ds) if ds else
                  "none singly (the requirement comes from rules together, or from none)"))

@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from incsym.errors import UnrealizableError
+from incsym.errors import IncsymError, UnrealizableError
 from incsym.quiet import silenced
 from incsym.synth.controller import show_slot
 from incsym.synth.omega_engine import build_game, solve
@@ -32,7 +32,7 @@ class Row:
 
 def _label(gr1: GR1Spec, assignment: dict[str, Any]) -> str:
     acts = [a for a in gr1.sys_vars if assignment.get(a)]
-    return "+".join(acts) or "-"
+    return "+".join(acts) or "(no action)"
 
 
 def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
@@ -64,7 +64,8 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
     with silenced():
         percepts = list(aut.pick_iter(seen_env, care_vars=env))
     if len(percepts) > limit:
-        raise UnrealizableError(f"{len(percepts)} reachable perceptions exceed --limit {limit}")
+        raise IncsymError(f"{len(percepts)} reachable perceptions exceed --limit {limit}; "
+                          "raise --limit to list them all")
     rows: list[Row] = []
     for p in sorted(percepts, key=lambda d: sorted(d.items())):
         xp = {f"{k}'": int(v) for k, v in p.items()}

@@ -4,7 +4,8 @@
   exclusivity and constraints) are deleted one at a time, in spec order; one
   whose deletion keeps the spec unrealizable is dropped for good. Since
   dropping guarantees only helps the system, every member of the result is
-  necessary: removing any one makes the spec realizable.
+  necessary: removing any one makes the core realizable (the whole spec
+  minus that one may still be unrealizable through another core).
 - A counter-play: the environment's winning strategy for "force the system
   into a step it cannot take legally" (an attractor over
   EPre(T) = \\E x': env_action /\\ \\A y': sys_action => T'), played against
@@ -324,7 +325,8 @@ def explain(gr1: GR1Spec) -> Explanation:
 def format_explanation(gr1: GR1Spec, ex: Explanation) -> str:
     """The explanation as the CLI prints it."""
     lines = [f"minimal unrealizable core ({len(ex.core)} of {len(guarantees(gr1))} guarantees, "
-             f"{ex.checks} realizability checks); removing any one makes the spec realizable:"]
+             f"{ex.checks} realizability checks); removing any one makes the core "
+             "realizable:"]
     lines += [f"  {g}" for g in ex.core]
     lines.append("  (with every environment assumption kept: trees, perception, layout and env "
                  "rules; dropping an assumption only makes a spec harder)")
@@ -332,8 +334,8 @@ def format_explanation(gr1: GR1Spec, ex: Explanation) -> str:
     if cp is None:
         lines.append(f"counter-play: {ex.note}")
         return "\n".join(lines) + "\n"
-    lines.append(f"counter-play: perceptions that defeat every controller, played against the "
-                 f"controller of the spec without {cp.weakened_by.label}:")
+    lines.append(f"counter-play: the environment's winning strategy, answering the controller "
+                 f"of the spec without {cp.weakened_by.label}:")
     slots = list(gr1.slots)
     rows = [["step", *slots, "actions"]]
     for i, st in enumerate(cp.steps):
@@ -357,9 +359,11 @@ def trace_yaml(gr1: GR1Spec, cp: CounterPlay) -> str:
 
     what = cp.violated[0] if cp.violated else "a guarantee"
     doc = {
-        "description": (f"Counter-play written by incsym explain: perceptions that defeat "
-                        f"every controller of {gr1.name} ({gr1.variant}). The controller of "
-                        f"the spec without {cp.weakened_by.label} breaks {what}."),
+        "description": (f"Counter-play written by incsym explain for {gr1.name} "
+                        f"({gr1.variant}): the perceptions the environment's winning strategy "
+                        f"chose against the controller of the spec without "
+                        f"{cp.weakened_by.label}, which then breaks {what}. Replay them "
+                        "against that controller with incsym play."),
         "steps": [{s: show_slot(gr1, s, st) for s in gr1.slots} for st in cp.steps],
     }
     return yaml.safe_dump(doc, sort_keys=False, width=100)

@@ -161,6 +161,14 @@ def verify(ctrl: Controller) -> VerifyReport:
     no_answer = lp.env_init & ~aut.exist(lp.mem, lp.init_c)
     no_answer = aut.exist(lp.mem, no_answer)
     checks["init_answer"] = no_answer == aut.false
+    if checks["init_answer"] and ctrl.gr1.settings.qinit == "\\E \\A":
+        # one initial answer must serve every admissible initial perception
+        common = aut.exist(lp.mem, aut.forall(lp.env, ~lp.env_init | lp.init_c))
+        checks["init_answer"] = common != aut.false
+        if not checks["init_answer"]:
+            return done(Counterexample("init", "qinit '\\E \\A' asks for one initial answer "
+                                       "for every initial perception, and the controller has "
+                                       "none", [], None, [], None))
     if not checks["init_answer"]:
         env = {k: v for k, v in lp.pick(no_answer).items() if k in lp.env}
         return done(Counterexample("init", f"no initial answer to the admissible initial "
@@ -296,7 +304,7 @@ def _lasso(lp: _Loop, layers: list[Any], fair: Any,
             cur = cycle[-1]
         back = lp.path(lp.cube(cur), lp.cube(start), fair, min_steps=1)
         if back is not None:
-            cycle += back[1:]
+            cycle += back[1:-1]  # the loop closes back to `start`; do not repeat it
             trace = prefix[:-1] + cycle
             return trace, len(prefix) - 1
         # `start` is not on a fair cycle: continue from where we arrived
