@@ -13,9 +13,10 @@ from pathlib import Path
 
 import yaml
 
+from incsym.atomic import atomic_write_text
 from incsym.model import load_spec_text
 from incsym.synth import tulip_engine
-from incsym.synth.controller import atomic_write_text, synthesize
+from incsym.synth.controller import synthesize
 from incsym.translate import translate
 
 

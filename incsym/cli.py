@@ -28,6 +28,10 @@ def _errors(fn: F) -> F:
         except IncsymError as exc:
             click.echo(f"Error: {exc}", err=True)
             sys.exit(exc.exit_code)
+        except OSError as exc:  # an output we cannot write (or an input we cannot read)
+            where = f"{exc.filename}: " if exc.filename else ""
+            click.echo(f"Error: {where}{exc.strerror or exc}", err=True)
+            sys.exit(2)
 
     return wrapper  # type: ignore[return-value]
 
@@ -125,7 +129,7 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
                        f"{rep.verify_message}", err=True, nl=False)
             worst = max(worst, 1)
         elif mealy_file:
-            from incsym.synth.controller import atomic_write_text
+            from incsym.atomic import atomic_write_text
             from incsym.synth.mealy import MealyTooLarge, enumerate_mealy, mealy_dot
 
             if rep.controller is None:
@@ -323,10 +327,11 @@ def explain(spec_file: str, baseline: bool, out_dir: str) -> None:
     an `incsym play` trace. For a realizable spec, the vacuity findings.
     Exit 1 unrealizable (explained), 0 realizable, 2 bad input.
     """
+    from incsym.atomic import atomic_write_text
     from incsym.explain.core import explain as explain_spec
     from incsym.explain.core import format_explanation, trace_yaml
     from incsym.model import load_spec
-    from incsym.synth.controller import atomic_write_text, synthesize
+    from incsym.synth.controller import synthesize
     from incsym.synth.vacuity import check_controller, check_game
     from incsym.translate import translate
 
@@ -517,13 +522,13 @@ def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | N
     """Simulate one system of SPEC.yaml on the worlds of SC.yaml."""
     from collections import Counter
 
+    from incsym.atomic import atomic_write_text
     from incsym.errors import Location as Loc
     from incsym.errors import ScenarioError
     from incsym.scenario import load_scenario
     from incsym.sim.compare import controller_for
     from incsym.sim.simulate import Simulator, draw_worlds
     from incsym.sim.stats import summary
-    from incsym.synth.controller import atomic_write_text
 
     sc = load_scenario(scenario_file, trials, seed)
     if Path(spec_file).resolve() != sc.spec_path.resolve():

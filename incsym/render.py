@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
+from incsym.atomic import atomic_path
 from incsym.errors import Location, SpecError
 from incsym.model.spec import Spec, Tree
 
@@ -57,18 +56,11 @@ def write_tree(spec: Spec, out: Path, probs: dict[str, float] | None = None) -> 
     if ext not in (".dot", ".svg", ".png"):
         raise SpecError(Location(str(out), 0, ""), f'unknown output type "{ext}"; '
                         "use .dot, .svg or .png")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=str(out.parent), suffix=ext)
-    os.close(fd)
-    try:
+    with atomic_path(out, suffix=ext) as tmp:
         if ext == ".dot":
-            Path(tmp).write_text(tree_dot(spec, probs))
+            tmp.write_text(tree_dot(spec, probs))
         else:
-            _draw(spec, Path(tmp), ext[1:], probs)
-        os.replace(tmp, out)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+            _draw(spec, tmp, ext[1:], probs)
 
 
 def _draw(spec: Spec, path: Path, fmt: str, probs: dict[str, float] | None) -> None:

@@ -182,8 +182,27 @@ def test_perception_the_spec_forbids_is_a_scenario_error(tmp_path: Path) -> None
     r = CliRunner().invoke(main, ["compare", str(p), "--trials", "3", "--out",
                                   str(tmp_path / "o")])
     assert r.exit_code == 2
-    assert "trial 0, step 2 (baseline): the sampled perception is not admitted" in r.stderr
-    assert "resolution at c3" in r.stderr
+    assert r.stderr.startswith(f"Error: {p}:9: resolution.sign.sign_shape: ")
+    assert ("P(sign_shape resolved by distance 3) = 1, but the spec (specs/yield_sign.yaml) "
+            "cannot resolve sign_shape at distance 3; it must be 0 there") in r.stderr
+
+
+def test_guaranteed_levels_must_be_certain_in_the_scenario(tmp_path: Path) -> None:
+    body = GT + ("resolution:\n  sign:\n    sign_present: {1: 1.0}\n    sign_type: {1: 1.0}\n"
+                 "    sign_shape: {1: 1.0}\n    exact_sign: {1: 0.7, 0: 0.9}\n")
+    p = _write_scenario(tmp_path, body)
+    with pytest.raises(ScenarioError, match="guarantees exact_sign at distance 0; it must be 1"):
+        load_scenario(p)
+
+
+@pytest.mark.parametrize(("name", "message"), [("../escaped", "name must be an identifier"),
+                                              ("''", "name must be an identifier")])
+def test_scenario_names_are_identifiers(tmp_path: Path, name: str, message: str) -> None:
+    p = tmp_path / "sc.yaml"
+    spec = Path("specs/yield_sign.yaml").resolve()
+    p.write_text(f"name: {name}\nspec: {spec}\n" + GT)
+    with pytest.raises(ScenarioError, match=message):
+        load_scenario(p)
 
 
 def test_results_json_is_stable_for_a_given_run(default_run) -> None:  # type: ignore[no-untyped-def]

@@ -102,10 +102,41 @@ def parse(text: str) -> Expr:
         ) from None
     except lark.exceptions.UnexpectedEOF:
         raise ExprSyntaxError("the expression ends too early", len(text) + 1) from None
-    result = _Build().transform(tree)
+    try:
+        result = _Build().transform(tree)
+    except RecursionError:
+        raise ExprSyntaxError(f"the expression is nested too deeply (more than "
+                              f"{MAX_DEPTH} levels)", 1) from None
     if isinstance(result, lark.Tree | tuple):  # pragma: no cover - grammar guarantees
         raise ExprSyntaxError("malformed expression", 1)
+    if _depth(result) > MAX_DEPTH:
+        raise ExprSyntaxError(f"the expression is nested too deeply (more than {MAX_DEPTH} "
+                              "levels)", 1)
     return result
+
+
+MAX_DEPTH = 100
+
+
+def _depth(e: Expr) -> int:
+    """Nesting depth of an AST, computed without recursion."""
+    from incsym.expr.ast import And, Iff, Implies, Next, Not, Or
+
+    best = 0
+    stack: list[tuple[Expr, int]] = [(e, 1)]
+    while stack:
+        node, d = stack.pop()
+        best = max(best, d)
+        match node:
+            case Not(arg) | Next(arg):
+                stack.append((arg, d + 1))
+            case And(args) | Or(args):
+                stack.extend((a, d + 1) for a in args)
+            case Implies(left, right) | Iff(left, right):
+                stack += [(left, d + 1), (right, d + 1)]
+            case _:
+                pass
+    return best
 
 
 _PRETTY = {

@@ -552,7 +552,8 @@ def _parse(text: str, loc: Location) -> Expr:
         opened, closed = text.count("("), text.count(")")
         if opened != closed:
             msg += (f"; {opened} \"(\" but {closed} \")\": parentheses must balance")
-        raise SpecError(loc, f'malformed expression "{text}": {msg}') from None
+        shown = text if len(text) <= 80 else text[:77] + "..."
+        raise SpecError(loc, f'malformed expression "{shown}": {msg}') from None
 
 
 def _rule(item: Node, part: Part, prefix: str) -> Rule:

@@ -90,12 +90,36 @@ def load_located_text(text: str, name: str) -> Node:
     """Parse YAML `text` (named `name` in messages) into a `Node` tree."""
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except RecursionError:
+        raise SpecError(Location(name, 0, ""), "not valid YAML: nested too deeply") from None
     except yaml.YAMLError as exc:
         line, message = _yaml_problem(exc)
         raise SpecError(Location(name, line, ""), f"not valid YAML: {message}") from None
     if root is None:
         raise SpecError(Location(name, 1, ""), "the file is empty; expected a mapping")
-    return _convert(root, name, "")
+    return _convert(root, name, "", _Guard())
+
+
+MAX_NODES = 200_000
+MAX_DEPTH = 100
+
+
+class _Guard:
+    """Stops recursive aliases, alias bombs and absurd nesting."""
+
+    def __init__(self) -> None:
+        self.count = 0
+        self.active: set[int] = set()
+
+    def enter(self, node: yaml.Node, loc: Location, depth: int) -> None:
+        self.count += 1
+        if id(node) in self.active:
+            raise SpecError(loc, "a YAML alias refers to itself (recursive anchor)")
+        if self.count > MAX_NODES:
+            raise SpecError(loc, f"the document expands to more than {MAX_NODES} values "
+                            "(an alias bomb?); write it out plainly")
+        if depth > MAX_DEPTH:
+            raise SpecError(loc, f"the document is nested more than {MAX_DEPTH} levels deep")
 
 
 def _yaml_problem(exc: yaml.YAMLError) -> tuple[int, str]:
@@ -121,8 +145,18 @@ def _tag(tag: str) -> str:
     return tag.replace("tag:yaml.org,2002:", "!!")
 
 
-def _convert(node: yaml.Node, name: str, path: str) -> Node:
+def _convert(node: yaml.Node, name: str, path: str, guard: _Guard, depth: int = 0) -> Node:
     loc = Location(name, node.start_mark.line + 1, path)
+    guard.enter(node, loc, depth)
+    guard.active.add(id(node))
+    try:
+        return _convert_node(node, name, path, guard, depth, loc)
+    finally:
+        guard.active.discard(id(node))
+
+
+def _convert_node(node: yaml.Node, name: str, path: str, guard: _Guard, depth: int,
+                  loc: Location) -> Node:
     if isinstance(node, yaml.MappingNode):
         out: dict[str, Node] = {}
         keys: dict[str, Location] = {}
@@ -137,12 +171,12 @@ def _convert(node: yaml.Node, name: str, path: str) -> Node:
                 raise SpecError(kloc, f'duplicate key "{key}" (first at line {keys[key].line}); '
                                 "each key may appear once")
             keys[key] = kloc
-            child = _convert(vnode, name, _join(path, key))
+            child = _convert(vnode, name, _join(path, key), guard, depth + 1)
             child.key_line = kloc.line
             out[key] = child
         return Node(out, loc, "map", keys)
     if isinstance(node, yaml.SequenceNode):
-        items = [_convert(v, name, _join(path, i)) for i, v in enumerate(node.value)]
+        items = [_convert(v, name, _join(path, i), guard, depth + 1) for i, v in enumerate(node.value)]
         return Node(items, loc, "seq")
     assert isinstance(node, yaml.ScalarNode)
     loader = yaml.SafeLoader("")

@@ -15,7 +15,7 @@ from typing import cast
 
 from incsym.errors import Location, ScenarioError
 from incsym.model import Spec, load_spec
-from incsym.model.spec import Tree
+from incsym.model.spec import Perception, Tree
 from incsym.model.yamlsrc import Node, load_located
 
 ABSENT = "absent"
@@ -89,8 +89,11 @@ def load_scenario(path: str | Path, trials: int | None = None,
             raise _err(Location(root.loc.file, root.loc.line, key),
                        f'missing required key "{key}"')
     name_node = cast(Node, root.get("name"))
-    if not isinstance(name_node.value, str):
-        raise _err(name_node.loc, "name must be a string")
+    from incsym.model.loader import NAME_RE
+
+    if not isinstance(name_node.value, str) or not NAME_RE.match(name_node.value):
+        raise _err(name_node.loc, "name must be an identifier (letters, digits, _; it names "
+                   f"the event's output files); got {name_node.plain()!r}")
     spec_node = cast(Node, root.get("spec"))
     if not isinstance(spec_node.value, str):
         raise _err(spec_node.loc, "spec must be the path of a spec file, relative to this file")
@@ -101,6 +104,8 @@ def load_scenario(path: str | Path, trials: int | None = None,
     spec = load_spec(spec_path, _display(spec_path))
     trees = {t.name: t for t in spec.trees}
     ev = root.get("event")
+    if ev is not None and not isinstance(ev.value, str):
+        raise _err(ev.loc, f"event must be a tree name; trees: {', '.join(trees)}")
     event = spec.trees[0].name if ev is None else str(ev.value)
     if event not in trees:
         assert ev is not None
@@ -121,6 +126,9 @@ def load_scenario(path: str | Path, trials: int | None = None,
                 raise _err(x.loc, f'unknown action "{x.value}"; actions: '
                            f"{', '.join(spec.actions.names)}")
     desc = root.get("description")
+    if desc is not None and not isinstance(desc.value, str):
+        raise _err(desc.loc, "description must be a string")
+    _check_against_spec(res, trees, spec, root.get("resolution"))
     return Scenario(
         name=str(name_node.value), file=_display(p), description=str(desc.value) if desc else "",
         spec_path=spec_path, spec=spec, event=event,
@@ -226,6 +234,9 @@ def _resolution(node: Node | None, trees: dict[str, Tree],
                 except ValueError:
                     raise _err(table.child_loc(dkey), f'distance must be a number; got "{dkey}"'
                                ) from None
+                if dist < 0 or dist > spec.perception.horizon + 1e-9:
+                    raise _err(table.child_loc(dkey), f"distance must be within 0.."
+                               f"{spec.perception.horizon:g} (the spec's horizon); got {dkey}")
                 rows.append((dist, _prob(pnode)))
             rows.sort(key=lambda r: -r[0])
             for (d1, p1), (d2, p2) in itertools.pairwise(rows):
@@ -255,3 +266,37 @@ def _step(rows: tuple[tuple[float, float], ...], distance: float) -> float:
         if d + 1e-9 >= distance:
             best = max(best, p)
     return best
+
+
+def _check_against_spec(res: dict[str, dict[int, tuple[tuple[float, float], ...]]],
+                        trees: dict[str, Tree], spec: Spec, node: Node | None) -> None:
+    """Probabilities must respect the spec: 0 where a level is not resolvable, 1 where
+    the spec guarantees it (otherwise sampled perceptions break its assumptions)."""
+    dists = sorted({spec.layout.distance[c]
+                    for c in spec.layout.cells_within(spec.perception.horizon)})
+    for tname, tree in trees.items():
+        rmax, rmin = spec.resolution(tree), spec.guaranteed(tree)
+        for j in range(tree.height + 1):
+            for d in dists:
+                p = _step(res[tname][j], d)
+                lvl = tree.levels[j]
+                where = _level_loc(node, tname, lvl, j)
+                if p > 0 and Perception.depth_at(rmax, d) < j:
+                    raise _err(where, f"P({lvl} resolved by distance {d:g}) = {p:g}, but the "
+                               f"spec ({spec.file}) cannot resolve {lvl} at distance {d:g}; "
+                               "it must be 0 there")
+                if p < 1 and Perception.depth_at(rmin, d) >= j:
+                    raise _err(where, f"P({lvl} resolved by distance {d:g}) = {p:g}, but the "
+                               f"spec ({spec.file}) guarantees {lvl} at distance {d:g}; it "
+                               "must be 1 there")
+
+
+def _level_loc(node: Node | None, tname: str, lvl: str, depth: int) -> Location:
+    if node is None or not node.is_map() or node.get(tname) is None:
+        base = node.loc if node is not None else Location("<scenario>", 0, "resolution")
+        return Location(base.file, base.line, f"resolution.{tname}")
+    tnode = cast(Node, node.get(tname))
+    for key in (lvl, str(depth)):
+        if tnode.is_map() and tnode.get(key) is not None:
+            return tnode.child_loc(key)
+    return Location(tnode.loc.file, tnode.loc.line, f"resolution.{tname}")

@@ -17,11 +17,12 @@ from pathlib import Path
 from typing import Any
 
 from incsym import __version__
+from incsym.atomic import atomic_path, atomic_write_text
 from incsym.errors import UnrealizableError, VacuityError
 from incsym.scenario.loader import Scenario, load_scenario
 from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds
 from incsym.sim.stats import ci95, summary
-from incsym.synth.controller import Controller, atomic_write_text, synthesize
+from incsym.synth.controller import Controller, synthesize
 from incsym.synth.vacuity import check_controller, check_game
 from incsym.translate.gr1 import Variant, translate
 
@@ -181,9 +182,6 @@ def report_text(events: list[EventResult]) -> str:
 
 def write_figure(e: EventResult, out_dir: Path) -> list[Path]:
     """Fig. 5 style bars: actions ordered by s; incremental blue, baseline hatched grey."""
-    import os
-    import tempfile
-
     import matplotlib
 
     matplotlib.use("Agg")
@@ -215,11 +213,9 @@ def write_figure(e: EventResult, out_dir: Path) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     for ext in ("png", "svg"):
         final = out_dir / f"{e.name}.{ext}"
-        fd, tmp = tempfile.mkstemp(dir=str(out_dir), suffix=f".{ext}")
-        os.close(fd)
         meta = {"Date": None} if ext == "svg" else {"Software": None}
-        fig.savefig(tmp, format=ext, dpi=150, metadata=meta)
-        os.replace(tmp, final)
+        with atomic_path(final, suffix=f".{ext}") as tmp:
+            fig.savefig(tmp, format=ext, dpi=150, metadata=meta)
         paths.append(final)
     plt.close(fig)
     return paths

@@ -9,14 +9,13 @@ Saved as a JSON header plus dd's JSON dump of the strategy BDDs.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from incsym import __version__
+from incsym.atomic import atomic_path, atomic_write_text
 from incsym.errors import AssumptionViolation, ControllerFileError, IncsymError
 from incsym.quiet import silenced
 from incsym.synth.omega_engine import GOAL, Game, Solution, build_game, make_transducer, solve
@@ -175,12 +174,8 @@ class Controller:
             "bdd_file": bdd_path.name,
             "strategy_nodes": self.size(),
         }
-        tmp_dir = str(path.parent)
-        fd, tmp_bdd = tempfile.mkstemp(dir=tmp_dir, suffix=".bdd.json")
-        os.close(fd)
-        with silenced():
-            self.aut.bdd.dump(tmp_bdd, roots={"impl": self.impl, "init": self.init})
-        os.replace(tmp_bdd, bdd_path)
+        with atomic_path(bdd_path, suffix=".json") as tmp_bdd, silenced():
+            self.aut.bdd.dump(str(tmp_bdd), roots={"impl": self.impl, "init": self.init})
         atomic_write_text(path, json.dumps(header, indent=2) + "\n")
 
     @classmethod
@@ -190,6 +185,9 @@ class Controller:
             header = json.loads(path.read_text())
         except (OSError, ValueError) as exc:
             raise ControllerFileError(f"{path}: cannot read controller: {exc}") from None
+        if not isinstance(header, dict):
+            raise ControllerFileError(f"{path}: not an incsym controller (expected a JSON "
+                                      "object)")
         if header.get("format") != FORMAT:
             raise ControllerFileError(f"{path}: not an incsym controller (format "
                                       f"{header.get('format')!r}, expected {FORMAT!r})")
@@ -197,14 +195,28 @@ class Controller:
             raise ControllerFileError(
                 f"{path}: was synthesized for a different spec or variant "
                 f"({header.get('spec')}, {header.get('variant')}); run `incsym synth` again")
+        try:
+            lo, hi = (int(x) for x in header["goal_range"])
+            bdd_file = path.parent / str(header["bdd_file"])
+        except (KeyError, TypeError, ValueError):
+            raise ControllerFileError(f"{path}: damaged controller header (goal_range, "
+                                      "bdd_file); run `incsym synth` again") from None
+        try:
+            json.loads(bdd_file.read_text())
+        except (OSError, ValueError) as exc:
+            raise ControllerFileError(f"{bdd_file}: cannot read the strategy BDD: {exc}; run "
+                                      "`incsym synth` again") from None
         game = build_game(gr1)
-        lo, hi = header["goal_range"]
         game.aut.declare_variables(**{GOAL: (lo, hi)})
         game.aut.varlist["impl"] = [*gr1.sys_vars, GOAL]
-        with silenced():
-            game.aut.prime_varlists()
-            roots = game.aut.bdd.load(str(path.parent / header["bdd_file"]))
-        return cls(game, roots["impl"], roots["init"])
+        try:
+            with silenced():
+                game.aut.prime_varlists()
+                roots = game.aut.bdd.load(str(bdd_file))
+            return cls(game, roots["impl"], roots["init"])
+        except Exception as exc:  # dd raises assorted errors on foreign dumps
+            raise ControllerFileError(f"{bdd_file}: not a strategy BDD of this spec ({exc}); "
+                                      "run `incsym synth` again") from None
 
 
 def _assumptions(bad: list[str]) -> str:
@@ -224,20 +236,6 @@ def show_slot(gr1: GR1Spec, slot: str, values: dict[str, Any]) -> str:
     node = gr1.variables[slot].show(k)
     cell = gr1.variables[f"{slot}_cell"].show(c)
     return f"{node}@{cell}"
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write `text` to `path` via a temporary file and rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=str(path.parent), prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 @dataclass
