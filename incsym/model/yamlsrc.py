@@ -176,7 +176,8 @@ def _convert_node(node: yaml.Node, name: str, path: str, guard: _Guard, depth: i
             out[key] = child
         return Node(out, loc, "map", keys)
     if isinstance(node, yaml.SequenceNode):
-        items = [_convert(v, name, _join(path, i), guard, depth + 1) for i, v in enumerate(node.value)]
+        items = [_convert(v, name, _join(path, i), guard, depth + 1)
+                 for i, v in enumerate(node.value)]
         return Node(items, loc, "seq")
     assert isinstance(node, yaml.ScalarNode)
     loader = yaml.SafeLoader("")
