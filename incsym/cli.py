@@ -66,7 +66,7 @@ def _variant(baseline: bool) -> Any:
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Directory for the saved controller.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report(s) as JSON.")
-@click.option("--mealy", "mealy_file", type=click.Path(dir_okay=False),
+@click.option("--mealy", "mealy_file", type=click.Path(dir_okay=False), metavar="FILE.dot",
               help="Also enumerate the controller as an explicit Mealy machine (DOT); only "
               "for small controllers (one spec).")
 @click.option("--max-states", type=click.IntRange(1), default=500, show_default=True,
@@ -90,6 +90,9 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
 
     if mealy_file and len(spec_files) != 1:
         raise click.UsageError("--mealy takes exactly one SPEC.yaml")
+    if mealy_file and not mealy_file.endswith(".dot"):
+        raise click.UsageError("--mealy writes DOT: give a FILE.dot (render it with "
+                               "graphviz, e.g. dot -Tsvg FILE.dot -o FILE.svg)")
     reports = []
     worst = 0
     for spec_file in spec_files:
@@ -368,16 +371,29 @@ def batch(folders: tuple[str, ...], as_json: bool) -> None:
     every other spec is expected to be realizable, verified and free of
     vacuity errors. Exit 0 when every outcome is as expected, 1 otherwise.
     """
+    from incsym.errors import IncsymError
     from incsym.synth.run import run_synth
 
     roots = [Path(f) for f in folders] or [Path("specs")]
+    for r in roots:
+        if not r.is_dir():
+            raise click.UsageError(f"{r}: no such folder (give the folders that hold specs)")
     files = sorted({p for r in roots for p in r.rglob("*.yaml") if "traces" not in p.parts})
+    if not files:
+        raise click.UsageError(f"no spec files (*.yaml) under {', '.join(map(str, roots))}")
     rows: list[dict[str, Any]] = []
     ok_all = True
     for f in files:
         expect = "unrealizable" if "unrealizable" in f.parts else "realizable"
         for variant in ("incremental", "baseline"):
-            rep = run_synth(f, variant, "omega", None, verify=True)
+            try:
+                rep = run_synth(f, variant, "omega", None, verify=True)
+            except IncsymError as exc:
+                ok_all = False
+                rows.append({"spec": str(f), "variant": variant, "expected": expect,
+                             "got": "error", "ok": False, "seconds": 0.0,
+                             "error": str(exc)})
+                continue
             got = ("unrealizable" if not rep.realizable else "vacuous" if rep.vacuous else
                    "unverified" if rep.verified is False else "realizable")
             as_expected = got == expect
@@ -388,11 +404,14 @@ def batch(folders: tuple[str, ...], as_json: bool) -> None:
     if as_json:
         click.echo(json.dumps(rows, indent=2))
     else:
-        w = max(len(r["spec"]) for r in rows) if rows else 4
-        for r in rows:
-            click.echo(f"{'ok  ' if r['ok'] else 'FAIL'}  {r['spec']:<{w}}  {r['variant']:<11}  "
-                       f"expected {r['expected']:<12}  got {r['got']:<12}  {r['seconds']:.3f}s")
-        click.echo(f"{sum(r['ok'] for r in rows)} of {len(rows)} as expected")
+        w = max(len(row["spec"]) for row in rows) if rows else 4
+        for row in rows:
+            click.echo(f"{'ok  ' if row['ok'] else 'FAIL'}  {row['spec']:<{w}}  "
+                       f"{row['variant']:<11}  expected {row['expected']:<12}  got "
+                       f"{row['got']:<12}  {row['seconds']:.3f}s")
+            if "error" in row:
+                click.echo(f"      Error: {row['error']}")
+        click.echo(f"{sum(row['ok'] for row in rows)} of {len(rows)} as expected")
     if not ok_all:
         sys.exit(1)
 
@@ -463,6 +482,10 @@ def _default_scenarios() -> list[Path]:
     base = Path("scenarios")
     if not base.is_dir() and here.is_dir():
         base = here
+    if not base.is_dir():
+        raise click.UsageError("the shipped default scenarios live in the incsym "
+                               "repository's scenarios/ folder; run from the repository, or "
+                               "name SCENARIO.yaml files")
     return [base / "traffic_light.yaml", base / "yield_sign.yaml"]
 
 

@@ -8,6 +8,7 @@
      +-- AssumptionViolation  an environment move the assumptions forbid (exit 1)
      +-- UnrealizableError    the GR(1) game has no winning controller (exit 1)
      +-- VacuityError         realizable only because the environment is stuck (exit 1)
+     +-- SimulationError      a simulated run that cannot finish, or an internal fault (exit 1)
 
 The CLI turns each into one ``Error: ...`` line with its exit code.
 """
@@ -75,5 +76,11 @@ class UnrealizableError(IncsymError):
 
 class VacuityError(IncsymError):
     """The specification is realizable only vacuously."""
+
+    exit_code = 1
+
+
+class SimulationError(IncsymError):
+    """A simulated trial that cannot finish (the car stands still) or breaks a guarantee."""
 
     exit_code = 1

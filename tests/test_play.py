@@ -67,7 +67,7 @@ def test_inadmissible_perceptions_are_rejected(tmp_path: Path, steps: str,
         run_trace(ctrl, load_trace(trace, gr1))
     r = CliRunner().invoke(main, ["play", str(STOP), "--inputs", str(trace)])
     assert r.exit_code == 1
-    assert r.stderr.startswith("Error: perception {sign=")
+    assert r.stderr.startswith("Error: step ") and "perception {sign=" in r.stderr
     assert "violates the environment assumption" in r.stderr
     assert "Traceback" not in r.output
 
@@ -78,7 +78,7 @@ def test_inadmissible_perceptions_are_rejected(tmp_path: Path, steps: str,
         ("steps: [{light: none}]", 'unknown object slot "light"; slots: sign'),
         ("steps: [{sign: octagon@c5}]", 'unknown symbol "octagon" for slot "sign"'),
         ("steps: [{sign: stop_sign@c9}]", 'unknown cell "c9"'),
-        ("steps: []", "steps: expected a non-empty list"),
+        ("steps: []", ":1: steps: expected a non-empty list"),
     ],
 )
 def test_malformed_traces_exit_2(tmp_path: Path, body: str, message: str) -> None:

@@ -196,6 +196,9 @@ def build_spec(root: Node, raw: bytes) -> Spec:
     )
     for rule in (*actions.constraints, *rules):
         _check_rule(spec, rule)
+    for dexpr, dloc in defines.values():
+        # every definition is checked, used or not: names, distances, X nesting
+        _check_expr_names(spec, dexpr, dloc, allow_env=True, allow_next=True)
     st_loc = cast(Node, actions_node.get("stationary")).loc
     _check_expr_names(spec, actions.stationary, st_loc, allow_env=False, allow_next=False,
                       allow_motion=False)
@@ -376,6 +379,11 @@ def _level(val: Node, trees: tuple[Tree, ...]) -> int:
     if isinstance(v, int) and not isinstance(v, bool):
         if v < -1:
             raise SpecError(val.loc, f"depth must be >= -1 (-1: nothing); got {v}")
+        deepest = max((t.height for t in trees), default=0)
+        if v > deepest:
+            raise SpecError(val.loc, f"depth {v} is deeper than the tree"
+                            f"{'s' if len(trees) > 1 else ''} ({deepest} is the deepest: "
+                            f"depths 0..{deepest}, or -1 for nothing)")
         return v
     if isinstance(v, str):
         if v == "none":
@@ -460,6 +468,10 @@ def _layout(node: Node | None, loc: Location, horizon: float) -> Layout:
         if node.get("cells") is not None or node.get("edges") is not None:
             raise SpecError(st.loc, "give either straight: N or cells/edges/target, not both")
         n = _int(st, "straight", 1, 1000)
+        if n < horizon:
+            raise SpecError(st.loc, f"straight: {n} is shorter than the horizon {horizon:g}: "
+                            f"cells at distance {n + 1}..{horizon:g} would not exist; use "
+                            f"straight: {horizon:g} (or more) or a smaller horizon")
         return Layout(straight_layout(n), "c0", True, node.loc)
     for key in ("cells", "edges", "target"):
         if node.get(key) is None:
@@ -492,6 +504,10 @@ def _layout(node: Node | None, loc: Location, horizon: float) -> Layout:
         if src == dst:
             raise SpecError(e.loc, f'self-loop on "{src}": standing still is the stationary '
                             "action, not an edge")
+        if g.has_edge(src, dst):
+            raise SpecError(e.loc, f"duplicate edge {src} -> {dst} (weight "
+                            f"{g.edges[src, dst]['weight']:g} already given); list each edge "
+                            "once")
         g.add_edge(src, dst, weight=w)
         edge_locs.setdefault((src, dst), e.loc)
     tnode = cast(Node, node.get("target"))
@@ -611,6 +627,7 @@ def _defines(node: Node | None, taken: dict[str, str],
         where = Location(loc.file, val.loc.line, f"define.{name}")
         expr = _substitute(_parse(text, where), out, where)
         out[name] = (expr, where)
+
     return out
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
 
-from incsym.errors import TraceError
+from incsym.errors import AssumptionViolation, TraceError
 from incsym.model.yamlsrc import Node, load_located
 from incsym.synth.controller import Controller, State, show_slot
 from incsym.translate.gr1 import GR1Spec
@@ -38,8 +38,9 @@ def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:
                         '"description")')
     steps_node = root.get("steps")
     if steps_node is None or not steps_node.is_seq() or not steps_node.value:
-        raise TraceError(root.loc if steps_node is None else steps_node.loc,
-                        "steps: expected a non-empty list of perceptions")
+        where = root.child_loc("steps") if steps_node is None else steps_node.loc
+        raise TraceError(where,
+                        "expected a non-empty list of perceptions")
     out = []
     for item in cast(list[Node], steps_node.value):
         out.append(_step(item, gr1))
@@ -80,10 +81,16 @@ def _step(item: Node, gr1: GR1Spec) -> dict[str, int]:
 def run_trace(ctrl: Controller, inputs: list[dict[str, int]]) -> list[Step]:
     """Step `ctrl` through `inputs`; raises AssumptionViolation on a bad input."""
     steps: list[Step] = []
-    state = ctrl.initial(inputs[0])
+    try:
+        state = ctrl.initial(inputs[0])
+    except AssumptionViolation as exc:
+        raise AssumptionViolation(f"step 0: {exc}") from None
     steps.append(Step(0, state))
     for i, env in enumerate(inputs[1:], start=1):
-        state = ctrl.step(state, env)
+        try:
+            state = ctrl.step(state, env)
+        except AssumptionViolation as exc:
+            raise AssumptionViolation(f"step {i}: {exc}") from None
         steps.append(Step(i, state))
     return steps
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import cast
@@ -97,7 +98,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
     spec_node = cast(Node, root.get("spec"))
     if not isinstance(spec_node.value, str):
         raise _err(spec_node.loc, "spec must be the path of a spec file, relative to this file")
-    spec_path = (p.parent / spec_node.value)
+    spec_path = Path(os.path.normpath(p.parent / spec_node.value))
     if not spec_path.exists():
         raise _err(spec_node.loc, f'spec file "{spec_node.value}" not found (looked at '
                    f"{spec_path})")
@@ -130,7 +131,8 @@ def load_scenario(path: str | Path, trials: int | None = None,
         raise _err(desc.loc, "description must be a string")
     _check_against_spec(res, trees, spec, root.get("resolution"))
     return Scenario(
-        name=str(name_node.value), file=_display(p), description=str(desc.value) if desc else "",
+        name=str(name_node.value), file=_display(Path(os.path.normpath(p))),
+        description=str(desc.value) if desc else "",
         spec_path=spec_path, spec=spec, event=event,
         trials=trials if trials is not None else n_trials,
         seed=seed if seed is not None else n_seed,

@@ -18,7 +18,7 @@ from typing import Any
 
 from incsym import __version__
 from incsym.atomic import atomic_path, atomic_write_text
-from incsym.errors import UnrealizableError, VacuityError
+from incsym.errors import Location, ScenarioError, UnrealizableError, VacuityError
 from incsym.scenario.loader import Scenario, load_scenario
 from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds
 from incsym.sim.stats import ci95, summary
@@ -232,6 +232,13 @@ def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
     """Run every scenario, write results.json, trials.csv and figures to `out_dir`."""
     scenarios = [p if isinstance(p, Scenario) else load_scenario(p, trials, seed)
                  for p in paths]
+    seen: dict[str, str] = {}
+    for sc in scenarios:
+        if sc.name in seen:
+            raise ScenarioError(Location(sc.file, 1, "name"), f'event name "{sc.name}" is '
+                                f"also the name of {seen[sc.name]}; each event needs its own "
+                                "name (it names the output files)")
+        seen[sc.name] = sc.file
     events = [run_event(sc, progress) for sc in scenarios]
     written: list[Path] = []
     if out_dir is not None:

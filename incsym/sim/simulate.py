@@ -22,7 +22,7 @@ from typing import Any
 
 import networkx as nx
 
-from incsym.errors import AssumptionViolation, IncsymError, ScenarioError
+from incsym.errors import AssumptionViolation, ScenarioError, SimulationError
 from incsym.scenario.loader import ABSENT, Scenario
 from incsym.synth.controller import Controller, State, show_slot
 from incsym.translate.formula import to_bdd
@@ -169,12 +169,12 @@ class Simulator:
                 cell = self.gr1.variables[f"{event_slot}_cell"].show(state[f"{event_slot}_cell"])
                 first = (cell, "+".join(a for a in self.gr1.sys_vars if state.get(a)) or "-")
         else:
-            raise IncsymError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car did "
+            raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car did "
                               f"not pass the target within {limit} steps (it stands still)")
         if first is None:
-            raise IncsymError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car never "
-                              "perceived the event; the spec must guarantee the exact symbol at "
-                              "the target")
+            raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car "
+                                  "never perceived the event; the spec must guarantee the "
+                                  "exact symbol at the target")
         cell, chosen = first
         s = float(self.sc.spec.layout.distance[cell])
         rows = [self._row(st) for st in steps] if keep_steps else []
@@ -207,5 +207,5 @@ class Simulator:
             return
         for tagged, u in game.of_part(part):
             if aut.let(vals, u) == aut.false:
-                raise IncsymError(f"internal error: trial {trial}, step {step}: the controller "
+                raise SimulationError(f"internal error: trial {trial}, step {step}: the controller "
                                   f"violated the guarantee {tagged.origin}")
