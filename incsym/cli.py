@@ -99,6 +99,14 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
         if cross_check and engine != "omega":
             raise click.UsageError("--cross-check compares against the omega engine; "
                                    "drop --engine tulip")
+        if cross_check:
+            from incsym.model import load_spec
+            from incsym.translate import translate
+
+            bits = translate(load_spec(spec_file), _variant(baseline)).bits()
+            if bits > 10:
+                click.echo(f"Warning: {spec_file}: {bits} state bits; gr1py is explicit-state "
+                           "and may take minutes (11 bits took about 260 s here)", err=True)
         rep = run_synth(spec_file, _variant(baseline), engine, Path(out_dir), do_verify,
                         cross_check)
         reports.append(rep)
@@ -114,10 +122,19 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
                        "please report this spec", err=True)
             worst = max(worst, 1)
         elif not rep.realizable:
-            if not as_json and rep.engine == "omega":
-                from incsym.explain.core import explain, format_explanation
+            if rep.engine == "omega":
+                from incsym.atomic import atomic_write_text
+                from incsym.explain.core import explain, format_explanation, trace_yaml
 
-                click.echo(format_explanation(rep.gr1, explain(rep.gr1)), nl=False)
+                rep.explanation = explain(rep.gr1)
+                cp = rep.explanation.counter_play
+                if cp is not None:
+                    path = Path(out_dir) / f"{rep.gr1.name}.{rep.gr1.variant}.counterplay.yaml"
+                    atomic_write_text(path, trace_yaml(rep.gr1, cp))
+                if not as_json:
+                    click.echo(format_explanation(rep.gr1, rep.explanation), nl=False)
+                    if cp is not None:
+                        click.echo(f"wrote {path}")
             click.echo(f"Error: {spec_file}: unrealizable ({_variant(baseline)}): no "
                        "controller meets the guarantees against every admissible environment",
                        err=True)
@@ -169,7 +186,8 @@ def _summary(spec_file: str, rep: Any) -> str:
     if rep.cross_check is not None:
         votes = "  ".join(f"{k} {'yes' if v else 'no'}" for k, v in rep.cross_check.items())
         lines.append(f"cross-check {votes}" + ("  DISAGREE" if rep.disagreement else
-                                               "  (agree)"))
+                                               "  (agree)")
+                     + (f"  ({rep.cross_check_note})" if rep.cross_check_note else ""))
     if rep.verified is not None:
         lines.append(f"verified    {'yes' if rep.verified else 'NO'} (independent check of "
                      "init, safety, dead ends, liveness)")

@@ -24,8 +24,10 @@ Every candidate tried is reported with its outcome. Both variants
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
+from incsym.expr.ast import atoms
 from incsym.model.loader import straight_layout
 from incsym.model.spec import Layout, Perception, Rule, Spec
 from incsym.translate.gr1 import Variant, translate
@@ -118,7 +120,12 @@ def analyze_rules(spec: Spec, variant: Variant, subject: str) -> Analysis:
     if not an.realizable:
         return an
     best_h = per.horizon
-    h = 1.0
+    # a shorter horizon must keep every distance a rule names (else the rule goes quiet)
+    named = [a.lo for r in spec.rules for a in atoms(r.expr) if a.lo is not None]
+    h = max(1.0, float(math.ceil(max(named, default=0.0))))
+    if h > 1.0:
+        an.attempts.append(Attempt(f"horizons below {h:g} skipped: rules name distance "
+                                   f"{max(named):g}", "unrealizable"))
     while h < per.horizon:
         cand = _with_perception(spec, h, per.resolution, per.guaranteed)
         outcome = _safe_outcome(cand, variant)

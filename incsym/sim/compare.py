@@ -144,6 +144,12 @@ def action_order(e: EventResult) -> list[tuple[str, float]]:
     return sorted(((a, statistics.fmean(s)) for a, s in by.items()), key=lambda x: (x[1], x[0]))
 
 
+def mean_s(e: EventResult, system: Variant, action: str) -> float | None:
+    """Mean s of one system's trials that chose `action` (None if it never did)."""
+    xs = [float(t.s) for t in e.trials[system] if t.chosen == action and t.s is not None]
+    return statistics.fmean(xs) if xs else None
+
+
 def report_text(events: list[EventResult]) -> str:
     """The terminal report: per event and system, counts, mean/median s with CI."""
     lines: list[str] = []
@@ -152,11 +158,15 @@ def report_text(events: list[EventResult]) -> str:
         lines.append(f"== {e.name}  ({sc.trials} paired trials, seed {sc.seed}; spec "
                      f"{sc.spec.file})")
         order = action_order(e)
-        head = f"{'action':<16}{'s':>6}" + "".join(f"{v:>13}" for v in SYSTEMS)
+        head = f"{'action':<16}" + "".join(f"{v:>13}{'s':>7}" for v in SYSTEMS)
         lines.append(head)
-        for a, s in order:
-            counts = [sum(1 for t in e.trials[v] if t.chosen == a) for v in SYSTEMS]
-            lines.append(f"{a:<16}{s:>6.2f}" + "".join(f"{c:>13}" for c in counts))
+        for a, _ in order:
+            cells = []
+            for v in SYSTEMS:
+                n = sum(1 for t in e.trials[v] if t.chosen == a)
+                m = mean_s(e, v, a)
+                cells.append(f"{n:>13}{'-' if m is None else f'{m:.2f}':>7}")
+            lines.append(f"{a:<16}" + "".join(cells))
         for v in SYSTEMS:
             xs = [float(t.s) for t in e.trials[v] if t.s is not None]
             lo, hi = ci95(xs)
@@ -189,7 +199,7 @@ def write_figure(e: EventResult, out_dir: Path) -> list[Path]:
 
     plt.rcParams["svg.hashsalt"] = "incsym"
     order = action_order(e)
-    labels = [f"{a}\n(s={_num(s)})" for a, s in order]
+    labels = [a for a, _ in order]
     xs = list(range(len(order)))
     w = 0.38
     inc = [sum(1 for t in e.trials["incremental"] if t.chosen == a) for a, _ in order]
@@ -203,10 +213,13 @@ def write_figure(e: EventResult, out_dir: Path) -> list[Path]:
     ax.set_xlabel("chosen action (performance s increases to the right)")
     ax.set_title(f"{e.name}: {e.scenario.trials} trials", fontsize=10)
     ax.legend(fontsize=8, frameon=False)
-    for side, vals in ((-w / 2, inc), (w / 2, base)):
-        for x, v in zip(xs, vals, strict=True):
-            if v:
-                ax.text(x + side, v, str(v), ha="center", va="bottom", fontsize=7)
+    for side, vals, system in ((-w / 2, inc, "incremental"), (w / 2, base, "baseline")):
+        for x, v, (a, _) in zip(xs, vals, order, strict=True):
+            m = mean_s(e, system, a)  # type: ignore[arg-type]
+            if v and m is not None:
+                ax.text(x + side, v, f"{v}\ns={_num(m)}", ha="center", va="bottom",
+                        fontsize=7)
+    ax.set_ylim(0, max([*inc, *base, 1]) * 1.2)
     ax.spines[["top", "right"]].set_visible(False)
     fig.tight_layout()
     paths = []

@@ -29,6 +29,8 @@ class SynthReport:
     verified: bool | None = None
     verify_message: str = ""
     cross_check: dict[str, bool] | None = None
+    cross_check_note: str = ""
+    explanation: Any = None
 
     @property
     def disagreement(self) -> bool:
@@ -58,6 +60,15 @@ class SynthReport:
             "controller": str(self.saved) if self.saved else None,
             "verified": self.verified,
             "cross_check": self.cross_check,
+            "explanation": None if self.explanation is None else {
+                "core": [{"label": g.label, "file": g.loc.file if g.loc else None,
+                          "line": g.loc.line if g.loc else None, "text": g.text}
+                         for g in self.explanation.core],
+                "counter_play": None if self.explanation.counter_play is None else {
+                    "weakened_by": self.explanation.counter_play.weakened_by.label,
+                    "violated": self.explanation.counter_play.violated,
+                    "steps": len(self.explanation.counter_play.steps)},
+                "note": self.explanation.note},
             "seconds": {k: round(v, 6) for k, v in self.timings.items()},
         }
 
@@ -101,8 +112,13 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
         report.cross_check = {
             "omega": res.solution.realizable,
             "tulip": tulip_engine.is_realizable(gr1, "omega")[0],
-            "gr1py": tulip_engine.is_realizable(gr1, "gr1py")[0],
         }
+        st = gr1.settings
+        if not st.moore and not st.plus_one and st.qinit == "\\A \\E":
+            report.cross_check["gr1py"] = tulip_engine.is_realizable(gr1, "gr1py")[0]
+        else:
+            report.cross_check_note = ("gr1py skipped: it supports only moore=False, "
+                                       "plus_one=False, qinit='\\A \\E'")
         timings["cross_check"] = time.perf_counter() - t0
     if ctrl is not None and verify and not report.vacuous:
         from incsym.verify.check import format_counterexample
