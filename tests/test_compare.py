@@ -228,3 +228,52 @@ def test_listed_resolution_probabilities_are_marginals() -> None:
             hits += node is not None and tree.depth[node] >= min(depth, tree.depth[
                 w.truth["sign"]])
         assert abs(hits / len(worlds) - listed) < 0.03, level
+
+
+def test_missed_detections_hide_the_object_until_the_spec_forces_it(tmp_path: Path) -> None:
+    p = _write_scenario(tmp_path, GT + "faults: {missed_detection: {sign: 0.5}}\n")
+    sc = load_scenario(p, trials=200, seed=4)
+    e = run_event(sc)
+    worlds = draw_worlds(sc)
+    missed = [w.missed["sign"] for w in worlds]
+    assert 0.4 < sum(missed) / len(missed) < 0.6
+    for w, inc, base in zip(worlds, e.trials["incremental"], e.trials["baseline"], strict=True):
+        assert inc.s is not None and base.s is not None and inc.s >= base.s
+        if w.missed["sign"]:
+            # yield_sign guarantees the sign only at the sign itself
+            assert inc.s == base.s == 0 and inc.chosen == "infeasible"
+
+
+def test_placement_puts_objects_one_behind_the_other(tmp_path: Path) -> None:
+    spec = Path("specs/traffic_light.yaml").resolve()
+    p = tmp_path / "sc.yaml"
+    p.write_text(f"name: later_traction\nspec: {spec}\nevent: light\n"
+                 "ground_truth:\n  light: {red_light: 1.0}\n  traction: {reduced_traction: 1.0}\n"
+                 "placement: {traction: 3}\n")
+    sc = load_scenario(p, trials=3)
+    from incsym.sim.compare import controller_for
+    from incsym.sim.simulate import Simulator
+
+    sim = Simulator(sc, controller_for(sc, "incremental"))
+    res = sim.run(0, draw_worlds(sc)[0], keep_steps=True)
+    cells = [(s["perception"]["light"], s["perception"]["traction"]) for s in res.steps]
+    assert ("red_light@c1", "reduced_traction@c4") in cells
+    assert res.first_cell == "c4" and res.chosen == "stop_in_4"
+
+
+def test_a_scenario_may_embed_its_spec(tmp_path: Path) -> None:
+    import yaml
+
+    spec = yaml.safe_load(Path("specs/yield_sign.yaml").read_text())
+    doc = {"name": "embedded", "spec": spec,
+           "ground_truth": {"sign": {"yield_sign": 1.0}}}
+    p = tmp_path / "sc.yaml"
+    p.write_text(yaml.safe_dump(doc, sort_keys=False))
+    sc = load_scenario(p, trials=5)
+    assert sc.spec.name == "yield_sign" and sc.spec.file == str(p)
+    assert all(t.s == 1.0 for t in run_event(sc).trials["baseline"])
+    bad = dict(doc, spec={**spec, "actions": {"names": ["go"]}})
+    p.write_text(yaml.safe_dump(bad, sort_keys=False))
+    with pytest.raises(ScenarioError.__mro__[1],
+                       match=r'spec\.actions: missing required key "stationary"'):
+        load_scenario(p)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import itertools
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import cast
 
@@ -21,6 +21,7 @@ from incsym.model.yamlsrc import Node, load_located
 
 ABSENT = "absent"
 KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth", "resolution",
+        "faults", "placement",
         "bad_actions")
 
 
@@ -39,6 +40,8 @@ class Scenario:
     ground_truth: dict[str, dict[str, float]]  # tree -> leaf|absent -> probability
     resolution: dict[str, dict[int, tuple[tuple[float, float], ...]]]  # tree->depth->(d, p)
     bad_actions: tuple[str, ...]
+    missed_detection: dict[str, float] = field(default_factory=dict)  # tree -> P(missed)
+    placement: dict[str, int] = field(default_factory=dict)  # tree -> cells behind the first
     resolution_line: int = 0
 
     def p_resolved(self, tree: str, depth: int, distance: float) -> float:
@@ -96,13 +99,21 @@ def load_scenario(path: str | Path, trials: int | None = None,
         raise _err(name_node.loc, "name must be an identifier (letters, digits, _; it names "
                    f"the event's output files); got {name_node.plain()!r}")
     spec_node = cast(Node, root.get("spec"))
-    if not isinstance(spec_node.value, str):
-        raise _err(spec_node.loc, "spec must be the path of a spec file, relative to this file")
-    spec_path = Path(os.path.normpath(p.parent / spec_node.value))
-    if not spec_path.exists():
-        raise _err(spec_node.loc, f'spec file "{spec_node.value}" not found (looked at '
-                   f"{spec_path})")
-    spec = load_spec(spec_path, _display(spec_path))
+    if spec_node.is_map():
+        # an embedded spec: validated like a spec file, located in this file
+        from incsym.model.loader import build_spec
+
+        spec = build_spec(spec_node, p.read_bytes())
+        spec_path = Path(os.path.normpath(p))
+    else:
+        if not isinstance(spec_node.value, str):
+            raise _err(spec_node.loc, "spec must be the path of a spec file (relative to this "
+                       "file) or an embedded spec mapping")
+        spec_path = Path(os.path.normpath(p.parent / spec_node.value))
+        if not spec_path.exists():
+            raise _err(spec_node.loc, f'spec file "{spec_node.value}" not found (looked at '
+                       f"{spec_path})")
+        spec = load_spec(spec_path, _display(spec_path))
     trees = {t.name: t for t in spec.trees}
     ev = root.get("event")
     if ev is not None and not isinstance(ev.value, str):
@@ -130,6 +141,8 @@ def load_scenario(path: str | Path, trials: int | None = None,
     if desc is not None and not isinstance(desc.value, str):
         raise _err(desc.loc, "description must be a string")
     _check_against_spec(res, trees, spec, root.get("resolution"))
+    missed = _faults(root.get("faults"), trees)
+    placement = _placement(root.get("placement"), trees)
     return Scenario(
         name=str(name_node.value), file=_display(Path(os.path.normpath(p))),
         description=str(desc.value) if desc else "",
@@ -137,6 +150,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
         trials=trials if trials is not None else n_trials,
         seed=seed if seed is not None else n_seed,
         ground_truth=gt, resolution=res, bad_actions=bad_actions,
+        missed_detection=missed, placement=placement,
         resolution_line=(root.child_loc("resolution").line if root.get("resolution")
                          else spec_node.loc.line),
     )
@@ -302,3 +316,43 @@ def _level_loc(node: Node | None, tname: str, lvl: str, depth: int) -> Location:
         if tnode.is_map() and tnode.get(key) is not None:
             return tnode.child_loc(key)
     return Location(tnode.loc.file, tnode.loc.line, f"resolution.{tname}")
+
+
+def _faults(node: Node | None, trees: dict[str, Tree]) -> dict[str, float]:
+    """`faults: {missed_detection: {tree: p}}`: per trial, with probability p the tree's
+    object goes unseen until the spec forces its perception."""
+    if node is None:
+        return {}
+    if not node.is_map():
+        raise _err(node.loc, "faults must be a mapping, e.g. {missed_detection: {light: 0.05}}")
+    out: dict[str, float] = {}
+    for key, val in node.items():
+        if key != "missed_detection":
+            raise _err(node.child_loc(key), f'unknown fault "{key}"; known: missed_detection')
+        if not val.is_map():
+            raise _err(val.loc, "missed_detection maps tree names to probabilities")
+        for tname, pnode in val.items():
+            if tname not in trees:
+                raise _err(val.child_loc(tname), f'unknown tree "{tname}"; trees: '
+                           f"{', '.join(trees)}")
+            out[tname] = _prob(pnode)
+    return out
+
+
+def _placement(node: Node | None, trees: dict[str, Tree]) -> dict[str, int]:
+    """`placement: {tree: k}`: the tree's object stands k cells behind the first one."""
+    if node is None:
+        return {}
+    if not node.is_map():
+        raise _err(node.loc, "placement maps tree names to a number of cells behind, "
+                   "e.g. {sign: 3}")
+    out: dict[str, int] = {}
+    for tname, val in node.items():
+        if tname not in trees:
+            raise _err(node.child_loc(tname), f'unknown tree "{tname}"; trees: '
+                       f"{', '.join(trees)}")
+        v = val.value
+        if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 1000:
+            raise _err(val.loc, f"expected a whole number of cells 0..1000; got {val.plain()!r}")
+        out[tname] = v
+    return out

@@ -23,6 +23,7 @@ from typing import Any
 import networkx as nx
 
 from incsym.errors import AssumptionViolation, ScenarioError, SimulationError
+from incsym.model.spec import Perception, Tree
 from incsym.scenario.loader import ABSENT, Scenario
 from incsym.synth.controller import Controller, State, show_slot
 from incsym.translate.formula import to_bdd
@@ -35,6 +36,7 @@ class World:
 
     truth: dict[str, str]  # tree -> leaf or "absent"
     u: dict[str, float]  # tree -> one uniform: the resolution path
+    missed: dict[str, bool] = field(default_factory=dict)  # tree -> a missed detection
 
 
 @dataclass
@@ -72,7 +74,11 @@ def draw_worlds(sc: Scenario) -> list[World]:
                     break
             truth[tree.name] = choice
             u[tree.name] = rng.random()
-        worlds.append(World(truth, u))
+        missed: dict[str, bool] = {}
+        for tname, p in sc.missed_detection.items():
+            if p > 0:  # drawn only when asked for, so other scenarios keep their stream
+                missed[tname] = rng.random() < p
+        worlds.append(World(truth, u, missed))
     return worlds
 
 
@@ -102,6 +108,8 @@ class Simulator:
         leaf = world.truth[tree_name]
         if leaf == ABSENT:
             return None
+        if world.missed.get(tree_name) and distance > self._forced(tree, leaf) + 1e-9:
+            return None  # a missed detection: unseen until the spec forces perception
         resolved = -1
         for j in range(tree.height + 1):
             if world.u[tree_name] <= self.sc.p_resolved(tree_name, j, distance):
@@ -115,13 +123,22 @@ class Simulator:
         chain = list(reversed(tree.ancestors(leaf)))  # root first
         return chain[min(resolved, len(chain) - 1)]
 
+    def _forced(self, tree: Tree, leaf: str) -> float:
+        """The farthest distance at which the spec forces this object to be perceived."""
+        need = 0 if self.gr1.variant == "incremental" else tree.depth[leaf]
+        gua = self.sc.spec.guaranteed(tree)
+        dists = [self.sc.spec.layout.distance[c] for c in self.path]
+        forced = [d for d in dists if Perception.depth_at(gua, d) >= need]
+        return max(forced, default=0.0)
+
     def _env(self, world: World, pos: int) -> dict[str, int]:
-        """Perception when every present object is at path position `pos`."""
+        """Perception when the first object is at path position `pos` (others behind it)."""
         env = {v: 0 for v in self.gr1.env_vars}
-        if 0 <= pos < len(self.path):
-            cell = self.path[pos]
-            distance = self.sc.spec.layout.distance[cell]
-            for tree in self.sc.spec.trees:
+        for tree in self.sc.spec.trees:
+            tpos = pos - self.sc.placement.get(tree.name, 0)
+            if 0 <= tpos < len(self.path):
+                cell = self.path[tpos]
+                distance = self.sc.spec.layout.distance[cell]
                 node = self._knowledge(world, tree.name, distance)
                 if node is None:
                     continue
@@ -143,7 +160,8 @@ class Simulator:
         ctrl = self.ctrl
         event_slot = next(t for t in self.sc.spec.trees if t.name == self.sc.event).slots()[0]
         pos = -1  # the objects start just beyond the horizon
-        limit = 4 * (len(self.path) + 2)
+        behind = max(self.sc.placement.values(), default=0)
+        limit = 4 * (len(self.path) + behind + 2)
         env = self._env(world, pos)
         try:
             state = ctrl.initial(env)
@@ -155,7 +173,7 @@ class Simulator:
         for k in range(1, limit + 1):
             if self._moving(state):
                 pos += 1
-            if pos >= len(self.path):
+            if pos >= len(self.path) + behind:
                 break
             env = self._env(world, pos)
             try:
