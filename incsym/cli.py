@@ -264,26 +264,16 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None) -> None:
 def play(spec_file: str, inputs: str, baseline: bool, ctrl_file: str | None,
          as_json: bool) -> None:
     """Run the controller of SPEC.yaml over the perceptions in TRACE.yaml."""
-    from incsym.errors import UnrealizableError, VacuityError
     from incsym.model import load_spec
     from incsym.play.trace import format_steps, load_trace, run_trace, steps_json
-    from incsym.synth.controller import Controller, synthesize
-    from incsym.synth.vacuity import check_controller, check_game
+    from incsym.synth.controller import Controller
+    from incsym.synth.run import checked_controller
     from incsym.translate import translate
 
     gr1 = translate(load_spec(spec_file), _variant(baseline))
     trace = load_trace(Path(inputs), gr1)
-    if ctrl_file:
-        ctrl = Controller.load(Path(ctrl_file), gr1)
-    else:
-        res = synthesize(gr1)
-        if res.controller is None:
-            raise UnrealizableError(f"{spec_file}: unrealizable; nothing to play")
-        ctrl = res.controller
-        bad = [f for f in check_game(res.game) + check_controller(res.game, ctrl.impl, ctrl.init)
-               if f.severity == "error"]
-        if bad:
-            raise VacuityError(f"{spec_file}: realizable only vacuously: {bad[0].message}")
+    ctrl = (Controller.load(Path(ctrl_file), gr1) if ctrl_file
+            else checked_controller(gr1, spec_file))
     steps = run_trace(ctrl, trace)
     if as_json:
         click.echo(json.dumps(steps_json(gr1, steps), indent=2))

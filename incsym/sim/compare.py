@@ -18,12 +18,12 @@ from typing import Any
 
 from incsym import __version__
 from incsym.atomic import atomic_path, atomic_write_text
-from incsym.errors import Location, ScenarioError, UnrealizableError, VacuityError
+from incsym.errors import Location, ScenarioError
 from incsym.scenario.loader import Scenario, load_scenario
 from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds
 from incsym.sim.stats import ci95, summary
-from incsym.synth.controller import Controller, synthesize
-from incsym.synth.vacuity import check_controller, check_game
+from incsym.synth.controller import Controller
+from incsym.synth.run import checked_controller
 from incsym.translate.gr1 import Variant, translate
 
 SYSTEMS: tuple[Variant, ...] = ("baseline", "incremental")
@@ -44,17 +44,7 @@ class EventResult:
 
 def controller_for(sc: Scenario, variant: Variant) -> Controller:
     """Synthesize (and vacuity-check) the controller of one system."""
-    gr1 = translate(sc.spec, variant)
-    res = synthesize(gr1)
-    if res.controller is None:
-        raise UnrealizableError(f"{sc.spec.file}: unrealizable ({variant}); cannot simulate")
-    ctrl = res.controller
-    bad = [f for f in check_game(res.game) + check_controller(res.game, ctrl.impl, ctrl.init)
-           if f.severity == "error"]
-    if bad:
-        raise VacuityError(f"{sc.spec.file} ({variant}): realizable only vacuously: "
-                           f"{bad[0].message}")
-    return ctrl
+    return checked_controller(translate(sc.spec, variant), sc.spec.file)
 
 
 def run_event(sc: Scenario, progress: Callable[[int], None] | None = None,

@@ -137,3 +137,22 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
         ctrl.save(report.saved)
         timings["save"] = time.perf_counter() - t0
     return report
+
+
+def checked_controller(gr1: GR1Spec, what: str) -> Controller:
+    """Synthesize `gr1`'s controller, refusing unrealizable and vacuous specs.
+
+    `what` names the spec in the error messages.
+    """
+    from incsym.errors import UnrealizableError, VacuityError
+
+    res = synthesize(gr1)
+    if res.controller is None:
+        raise UnrealizableError(f"{what}: unrealizable ({gr1.variant})")
+    ctrl = res.controller
+    bad = [f for f in check_game(res.game) + check_controller(res.game, ctrl.impl, ctrl.init)
+           if f.severity == "error"]
+    if bad:
+        raise VacuityError(f"{what} ({gr1.variant}): realizable only vacuously: "
+                           f"{bad[0].message}")
+    return ctrl
