@@ -19,7 +19,7 @@ from incsym.explain.core import (
 )
 from incsym.model import load_spec
 from incsym.play.trace import load_trace, run_trace
-from incsym.synth.controller import synthesize
+from incsym.synth.controller import Controller, synthesize
 from incsym.synth.omega_engine import build_game, is_realizable
 from incsym.translate import translate
 
@@ -77,8 +77,10 @@ def test_counter_play_defeats_the_weakened_controller(path: Path, variant: str,
     trace = tmp_path / "cp.yaml"
     trace.write_text(trace_yaml(gr1, cp))
     weak = weakened(gr1, cp.weakened_by.key)
-    ctrl = synthesize(weak).controller
-    assert ctrl is not None
+    fresh = synthesize(weak).controller
+    assert fresh is not None
+    fresh.save(tmp_path / "weak.json")  # the saved strategy of the weakened spec
+    ctrl = Controller.load(tmp_path / "weak.json", weak)
     steps = run_trace(ctrl, load_trace(trace, gr1))
     assert [s.state for s in steps] == cp.steps
     game = build_game(gr1)
