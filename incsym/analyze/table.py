@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from incsym.columns import columns
 from incsym.errors import IncsymError, UnrealizableError
 from incsym.quiet import silenced
 from incsym.synth.controller import show_slot
@@ -101,6 +102,4 @@ def format_table(gr1: GR1Spec, rows: list[Row]) -> str:
     for r in rows:
         out.append([*(r.perception[s] for s in slots), ", ".join(r.always) or "-",
                     ", ".join(r.sometimes) or "-"])
-    widths = [max(len(x[i]) for x in out) for i in range(len(out[0]))]
-    return "\n".join("  ".join(c.ljust(w) for c, w in zip(x, widths, strict=True)).rstrip()
-                     for x in out) + "\n"
+    return "\n".join(columns(out)) + "\n"

@@ -23,9 +23,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from incsym.columns import columns
 from incsym.errors import Location
 from incsym.quiet import silenced
-from incsym.synth.controller import Controller, State, show_slot, synthesize
+from incsym.synth.controller import (
+    Controller,
+    State,
+    show_slot,
+    step_header,
+    step_row,
+    synthesize,
+)
 from incsym.synth.omega_engine import Game, build_game
 from incsym.translate.gr1 import GR1Spec, Tagged
 
@@ -246,7 +254,7 @@ def _play(game: Game, z: Any, layers: list[Any], ctrl: Controller,
     state = ctrl.initial(first)
     steps = [state]
     seen = {_freeze(state): 0}
-    bad = _broken(game, "sys_init", {k: state[k] for k in names}, None)
+    bad = game.broken("sys_init", {k: state[k] for k in names})
     if bad:
         return steps, bad, None
     turn = 0
@@ -282,7 +290,7 @@ def _play(game: Game, z: Any, layers: list[Any], ctrl: Controller,
         state = ctrl.step(state, {k[:-1]: v for k, v in xp.items()})
         steps.append(state)
         nxt = {k: state[k] for k in names}
-        bad = _broken(game, "sys_safety", cur, nxt)
+        bad = game.broken("sys_safety", cur, nxt)
         if bad:
             return steps, bad, None
         if aut.let(nxt, env_goals[turn % len(env_goals)]) == aut.true:
@@ -307,14 +315,6 @@ def _freeze(state: State) -> tuple[tuple[str, Any], ...]:
     return tuple(sorted(state.items()))
 
 
-def _broken(game: Game, part: str, cur: dict[str, Any], nxt: dict[str, Any] | None) -> list[str]:
-    aut = game.aut
-    vals = dict(cur)
-    if nxt is not None:
-        vals.update({f"{k}'": v for k, v in nxt.items()})
-    return [str(t.origin) for t, u in game.of_part(part) if aut.let(vals, u) == aut.false]
-
-
 def explain(gr1: GR1Spec) -> Explanation:
     """Minimal core and counter-play for an unrealizable `gr1`."""
     core, calls = minimal_core(gr1)
@@ -336,14 +336,8 @@ def format_explanation(gr1: GR1Spec, ex: Explanation) -> str:
         return "\n".join(lines) + "\n"
     lines.append(f"counter-play: the environment's winning strategy, answering the controller "
                  f"of the spec without {cp.weakened_by.label}:")
-    slots = list(gr1.slots)
-    rows = [["step", *slots, "actions"]]
-    for i, st in enumerate(cp.steps):
-        rows.append([str(i), *(show_slot(gr1, s, st) for s in slots),
-                     "+".join(a for a in gr1.sys_vars if st.get(a)) or "-"])
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    lines += ["  " + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
-              for r in rows]
+    rows = [step_header(gr1), *(step_row(gr1, str(i), st) for i, st in enumerate(cp.steps))]
+    lines += columns(rows, indent="  ")
     if cp.loop_start is None:
         lines += [f"  broken at step {len(cp.steps) - 1}: {v}" for v in cp.violated]
     else:

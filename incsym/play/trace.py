@@ -13,9 +13,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
 
+from incsym.columns import columns
 from incsym.errors import AssumptionViolation, TraceError
 from incsym.model.yamlsrc import Node, load_located
-from incsym.synth.controller import Controller, State, show_slot
+from incsym.synth.controller import Controller, State, show_slot, step_header, step_row
 from incsym.translate.gr1 import GR1Spec
 
 
@@ -97,14 +98,8 @@ def run_trace(ctrl: Controller, inputs: list[dict[str, int]]) -> list[Step]:
 
 def format_steps(gr1: GR1Spec, steps: list[Step]) -> str:
     """A fixed-width table: step, each slot's knowledge, the actions."""
-    slots = list(gr1.slots)
-    rows = [["step", *slots, "actions"]]
-    for s in steps:
-        rows.append([str(s.index), *(show_slot(gr1, sl, s.state) for sl in slots),
-                     "+".join(s.actions(gr1)) or "-"])
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
-                     for r in rows) + "\n"
+    rows = [step_header(gr1), *(step_row(gr1, str(s.index), s.state) for s in steps)]
+    return "\n".join(columns(rows)) + "\n"
 
 
 def steps_json(gr1: GR1Spec, steps: list[Step]) -> list[dict[str, Any]]:

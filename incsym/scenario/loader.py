@@ -46,12 +46,7 @@ class Scenario:
 
     def p_resolved(self, tree: str, depth: int, distance: float) -> float:
         """P(depth resolved by the time the object is `distance` away)."""
-        table = self.resolution[tree].get(depth, ())
-        best = 0.0
-        for d, p in table:  # step function: the last listed distance already passed
-            if d + 1e-9 >= distance:
-                best = max(best, p)
-        return best
+        return _step(self.resolution[tree].get(depth, ()), distance)
 
     def node_probability(self, tree: Tree) -> dict[str, float]:
         """P(node) by total probability over the leaves below it (present objects)."""
@@ -277,6 +272,8 @@ def _resolution(node: Node | None, trees: dict[str, Tree],
 
 
 def _step(rows: tuple[tuple[float, float], ...], distance: float) -> float:
+    """Step function over listed distances: the largest value listed at `distance` or
+    farther (the last listed distance already passed), 0 beyond them all."""
     best = 0.0
     for d, p in rows:
         if d + 1e-9 >= distance:

@@ -214,16 +214,14 @@ class Simulator:
         game = self.ctrl.game
         aut = game.aut
         if state is None:
-            vals = {k: v for k, v in nxt.items() if not k.startswith("_")}
-            part = "sys_init"
+            part, now, after, whole = "sys_init", nxt, None, aut.init["sys"]
         else:
-            vals = {k: v for k, v in state.items() if not k.startswith("_")}
-            vals.update({f"{k}'": v for k, v in nxt.items() if not k.startswith("_")})
-            part = "sys_safety"
-        whole = aut.init["sys"] if part == "sys_init" else aut.action["sys"]
+            part, now, after, whole = "sys_safety", state, nxt, aut.action["sys"]
+        vals = {k: v for k, v in now.items() if not k.startswith("_")}
+        if after is not None:
+            vals.update({f"{k}'": v for k, v in after.items() if not k.startswith("_")})
         if aut.let(vals, whole) == aut.true:
             return
-        for tagged, u in game.of_part(part):
-            if aut.let(vals, u) == aut.false:
-                raise SimulationError(f"internal error: trial {trial}, step {step}: the controller "
-                                  f"violated the guarantee {tagged.origin}")
+        for origin in game.broken(part, now, after):
+            raise SimulationError(f"internal error: trial {trial}, step {step}: the controller "
+                                  f"violated the guarantee {origin}")

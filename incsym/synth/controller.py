@@ -54,19 +54,10 @@ class Controller:
         return int(self.impl.dag_size)
 
     # --- checks --------------------------------------------------------
-    def _violated(self, part: str, values: dict[str, Any]) -> list[str]:
-        out = []
-        aut = self.aut
-        for tagged, u in self.game.of_part(part):
-            r = aut.let(values, u)
-            if r == aut.false:
-                out.append(str(tagged.origin))
-        return out
-
     def check_initial(self, env: dict[str, int]) -> None:
         if self.aut.let(dict(env), self.aut.init["env"]) == self.aut.true:
             return
-        bad = self._violated("env_init", dict(env))
+        bad = self.game.broken("env_init", env)
         if bad:
             raise AssumptionViolation(
                 f"initial perception {self.show(env)} violates the environment "
@@ -77,7 +68,7 @@ class Controller:
         vals.update({f"{k}'": v for k, v in env_next.items()})
         if self.aut.let(vals, self.aut.action["env"]) == self.aut.true:
             return
-        bad = self._violated("env_safety", vals)
+        bad = self.game.broken("env_safety", state, env_next)
         if bad:
             raise AssumptionViolation(
                 f"perception {self.show(env_next)} after {self.show(state)} violates the "
@@ -225,6 +216,16 @@ def _assumptions(bad: list[str]) -> str:
         return f"assumption {bad[0]}"
     more = f"; and {len(bad) - 3} more" if len(bad) > 3 else ""
     return f"assumptions {'; '.join(bad[:3])}{more}"
+
+
+def step_row(gr1: GR1Spec, label: str, values: dict[str, Any]) -> list[str]:
+    """One step-table row: the label, each slot's `node@cell`, the actions (or -)."""
+    return [label, *(show_slot(gr1, s, values) for s in gr1.slots),
+            "+".join(a for a in gr1.sys_vars if values.get(a)) or "-"]
+
+
+def step_header(gr1: GR1Spec) -> list[str]:
+    return ["step", *gr1.slots, "actions"]
 
 
 def show_slot(gr1: GR1Spec, slot: str, values: dict[str, Any]) -> str:

@@ -36,6 +36,18 @@ class Game:
     def of_part(self, part: str) -> list[tuple[Tagged, Any]]:
         return [(t, u) for t, u in self.conjuncts if t.part == part]
 
+    def broken(self, part: str, now: dict[str, Any],
+               nxt: dict[str, Any] | None = None) -> list[str]:
+        """Origins of the `part` conjuncts that `now` (and primed `nxt`) falsify.
+
+        Controller memory (names starting with "_") is ignored.
+        """
+        vals = {k: v for k, v in now.items() if not k.startswith("_")}
+        if nxt is not None:
+            vals.update({f"{k}'": v for k, v in nxt.items() if not k.startswith("_")})
+        aut = self.aut
+        return [str(t.origin) for t, u in self.of_part(part) if aut.let(vals, u) == aut.false]
+
 
 def build_game(gr1: GR1Spec) -> Game:
     """Declare variables and build init/action/win BDDs, one BDD per conjunct."""

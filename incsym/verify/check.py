@@ -179,7 +179,7 @@ def verify(ctrl: Controller) -> VerifyReport:
     if not checks["init_guarantee"]:
         st = lp.pick(bad_init)
         return done(Counterexample("init", f"initial state {ctrl.show(st)} violates sys_init",
-                                   [st], None, _violated(ctrl, "sys_init", st, None)))
+                                   [st], None, ctrl.game.broken("sys_init", st)))
     layers = lp.reachable_layers(init)
     reach = aut.false
     for layer in layers:
@@ -199,7 +199,7 @@ def verify(ctrl: Controller) -> VerifyReport:
             d = aut.pick(step, care_vars=lp.primed)
         nxt = {k[:-1]: v for k, v in d.items() if k.endswith("'")}
         trace.append(_typed(lp, nxt))
-        viol = _violated(ctrl, "sys_safety", last, trace[-1])
+        viol = ctrl.game.broken("sys_safety", last, trace[-1])
         return done(Counterexample("safety", f"the controller breaks the guarantee "
                                    f"{viol[0] if viol else 'sys_safety'} at step "
                                    f"{len(trace) - 1}", trace, None, viol), reach)
@@ -243,14 +243,6 @@ def _count(lp: _Loop, u: Any) -> int:
 
 def _typed(lp: _Loop, d: dict[str, Any]) -> State:
     return {k: (bool(v) if lp.aut.vars[k]["type"] == "bool" else int(v)) for k, v in d.items()}
-
-
-def _violated(ctrl: Controller, part: str, st: State, nxt: State | None) -> list[str]:
-    aut = ctrl.aut
-    vals = {k: v for k, v in st.items() if k != GOAL}
-    if nxt is not None:
-        vals.update({f"{k}'": v for k, v in nxt.items() if k != GOAL})
-    return [str(t.origin) for t, u in ctrl.game.of_part(part) if aut.let(vals, u) == aut.false]
 
 
 def _trace_to(lp: _Loop, layers: list[Any], target: Any) -> list[State]:
@@ -315,20 +307,17 @@ def _lasso(lp: _Loop, layers: list[Any], fair: Any,
 
 def format_counterexample(ctrl: Controller, cex: Counterexample) -> str:
     """The counterexample as a step table in the spec's terms."""
-    from incsym.synth.controller import show_slot
+    from incsym.columns import columns
+    from incsym.synth.controller import step_header, step_row
 
     gr1 = ctrl.gr1
-    slots = list(gr1.slots)
-    rows = [["step", *slots, "actions"]]
+    rows = [step_header(gr1)]
     for i, st in enumerate(cex.trace):
         mark = "*" if cex.cycle_start is not None and i == cex.cycle_start else ""
-        rows.append([f"{i}{mark}", *(show_slot(gr1, s, st) for s in slots),
-                     "+".join(a for a in gr1.sys_vars if st.get(a)) or "-"])
+        rows.append(step_row(gr1, f"{i}{mark}", st))
     if cex.next_env is not None:
-        rows.append(["next", *(show_slot(gr1, s, cex.next_env) for s in slots), "(no answer)"])
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
-             for r in rows]
+        rows.append([*step_row(gr1, "next", cex.next_env)[:-1], "(no answer)"])
+    lines = columns(rows)
     if cex.cycle_start is not None:
         lines.append(f"(steps {cex.cycle_start}* .. {len(cex.trace) - 1} repeat forever: "
                      f"back to step {cex.cycle_start})")
