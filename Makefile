@@ -6,16 +6,19 @@ STAMP := $(VENV)/.installed
 export PIP_CONSTRAINT := $(CURDIR)/constraints.txt
 export PIP_BUILD_CONSTRAINT := $(CURDIR)/constraints.txt
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
+# The venv's own build tools, whatever it starts with (a new venv has pip 23.2
+# and setuptools 65.5): constraints.txt keeps setuptools in [70.1, 81).
+BOOTSTRAP := "pip>=25.3" "setuptools>=70.1,<81" wheel
 
 .DEFAULT_GOAL := help
-.PHONY: help install test test-slow test-all lint demo bench clean
+.PHONY: help install test test-slow test-all lint demo bench wheel clean
 
 help: ## list the tasks
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-9s %s\n", $$1, $$2}'
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
-	$(BIN)/python -m pip install -q "setuptools<81" wheel
+	$(BIN)/python -m pip install -q --upgrade $(BOOTSTRAP)
 	$(BIN)/python -m pip install -q -e ".[dev]"
 	touch $(STAMP)
 
@@ -40,5 +43,8 @@ demo: $(STAMP) ## the main job: incsym compare on the shipped default (case stud
 bench: $(STAMP) ## time the pipeline on generated trees, write bench/results.md
 	$(BIN)/python -m incsym.bench --out bench/results.md
 
+wheel: $(STAMP) ## build dist/incsym-<version>-py3-none-any.whl (install it with --build-constraint constraints.txt)
+	$(BIN)/python -m pip wheel -q --no-deps -w dist .
+
 clean: ## remove the venv, caches and outputs
-	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache incsym-out build *.egg-info
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache incsym-out build dist *.egg-info

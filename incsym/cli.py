@@ -373,16 +373,20 @@ def explain(spec_file: str, baseline: bool, out_dir: str) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
 @_errors
 def batch(folders: tuple[str, ...], as_json: bool) -> None:
-    """Synthesize every spec under DIR (default: specs/), both variants.
+    """Synthesize every spec under DIR, both variants.
 
-    Specs under a folder named `unrealizable` are expected to be unrealizable;
+    With no DIR: ./specs when it exists, else the shipped examples (see
+    `incsym examples`). Specs under a folder named `unrealizable` are expected
+    to be unrealizable;
     every other spec is expected to be realizable, verified and free of
     vacuity errors. Exit 0 when every outcome is as expected, 1 otherwise.
     """
     from incsym.errors import IncsymError
+    from incsym.examples import shipped_specs
     from incsym.synth.run import run_synth
 
-    roots = [Path(f) for f in folders] or [Path("specs")]
+    roots = [Path(f) for f in folders] or [Path("specs") if Path("specs").is_dir()
+                                           else shipped_specs()]
     for r in roots:
         if not r.is_dir():
             raise click.UsageError(f"{r}: no such folder (give the folders that hold specs)")
@@ -484,17 +488,48 @@ def analyze(spec_file: str, baseline: bool, verbose: bool, as_json: bool) -> Non
         click.echo(format_analysis(sp, results, verbose), nl=False)
 
 
-def _default_scenarios() -> list[Path]:
-    """The shipped default: both events of case study II."""
-    here = Path(__file__).resolve().parent.parent / "scenarios"
-    base = Path("scenarios")
-    if not base.is_dir() and here.is_dir():
-        base = here
-    if not base.is_dir():
-        raise click.UsageError("the shipped default scenarios live in the incsym "
-                               "repository's scenarios/ folder; run from the repository, or "
-                               "name SCENARIO.yaml files")
-    return [base / "traffic_light.yaml", base / "yield_sign.yaml"]
+@main.command()
+@click.argument("dest", required=False, metavar="[DIR]", type=click.Path(file_okay=False))
+@click.option("--force", is_flag=True, help="Overwrite files in DIR that differ from the "
+              "shipped ones.")
+@click.option("--json", "as_json", is_flag=True, help="Print the list (or what was copied) "
+              "as JSON.")
+@click.option("-q", "--quiet", is_flag=True, help="Print nothing (the files are still copied).")
+@_errors
+def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
+    """List the shipped specs, traces and scenarios, or copy them into DIR.
+
+    DIR gets specs/ (with unrealizable/ and traces/) and scenarios/, so every
+    README command runs on the copies from inside DIR. Files already in DIR
+    with other content are never overwritten without --force.
+
+    \b
+    Examples:
+      incsym examples                 # what is shipped, and where
+      incsym examples my-rulebook     # editable copies in my-rulebook/
+      cd my-rulebook && incsym synth specs/stop_sign.yaml
+    """
+    from incsym.examples import copy_examples, list_examples, root
+
+    items = list_examples()
+    if dest is None:
+        if as_json:
+            click.echo(json.dumps({"root": str(root()), "examples": [
+                {"kind": e.kind, "path": e.rel, "about": e.about} for e in items]}, indent=2))
+        elif not quiet:
+            w = max(len(e.rel) for e in items)
+            for e in items:
+                click.echo(f"{e.kind:<18} {e.rel:<{w}}  {e.about}")
+            click.echo(f"shipped in {root()}; `incsym examples DIR` copies them into DIR")
+        return
+    written, unchanged = copy_examples(Path(dest), force)
+    if as_json:
+        click.echo(json.dumps({"written": [str(p) for p in written],
+                               "unchanged": [str(p) for p in unchanged]}, indent=2))
+    elif not quiet:
+        click.echo(f"copied {len(written)} files into {dest}"
+                   + (f" ({len(unchanged)} already there, unchanged)" if unchanged else ""))
+        click.echo(f"next: cd {dest} && incsym synth specs/stop_sign.yaml")
 
 
 @main.command()
@@ -505,7 +540,7 @@ def _default_scenarios() -> list[Path]:
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Directory for results.json, trials.csv and figures.")
 @click.option("--json", "as_json", is_flag=True, help="Print results.json instead of the table.")
-@click.option("--quiet", is_flag=True, help="No progress bar, no report (files only).")
+@click.option("-q", "--quiet", is_flag=True, help="No progress bar, no report (files only).")
 @_errors
 def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, out_dir: str,
             as_json: bool, quiet: bool) -> None:
@@ -516,10 +551,11 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     """
     import time
 
+    from incsym.examples import default_scenarios
     from incsym.scenario import load_scenario
     from incsym.sim.compare import report_text, results_json, run_compare
 
-    paths = [Path(p) for p in scenarios] or _default_scenarios()
+    paths = [Path(p) for p in scenarios] or default_scenarios()
     t0 = time.perf_counter()
     loaded = [load_scenario(p, trials, seed) for p in paths]
     total = sum(sc.trials for sc in loaded)

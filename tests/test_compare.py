@@ -139,7 +139,7 @@ def test_cli_compare_report_and_files(tmp_path: Path) -> None:
 
 def _write_scenario(tmp_path: Path, body: str) -> Path:
     p = tmp_path / "sc.yaml"
-    spec = Path("specs/yield_sign.yaml").resolve()
+    spec = Path("specs/yield_sign.yaml").absolute()
     p.write_text(f"name: t\nspec: {spec}\n" + body)
     return p
 
@@ -199,7 +199,7 @@ def test_guaranteed_levels_must_be_certain_in_the_scenario(tmp_path: Path) -> No
                                               ("''", "name must be an identifier")])
 def test_scenario_names_are_identifiers(tmp_path: Path, name: str, message: str) -> None:
     p = tmp_path / "sc.yaml"
-    spec = Path("specs/yield_sign.yaml").resolve()
+    spec = Path("specs/yield_sign.yaml").absolute()
     p.write_text(f"name: {name}\nspec: {spec}\n" + GT)
     with pytest.raises(ScenarioError, match=message):
         load_scenario(p)
@@ -245,7 +245,7 @@ def test_missed_detections_hide_the_object_until_the_spec_forces_it(tmp_path: Pa
 
 
 def test_placement_puts_objects_one_behind_the_other(tmp_path: Path) -> None:
-    spec = Path("specs/traffic_light.yaml").resolve()
+    spec = Path("specs/traffic_light.yaml").absolute()
     p = tmp_path / "sc.yaml"
     p.write_text(f"name: later_traction\nspec: {spec}\nevent: light\n"
                  "ground_truth:\n  light: {red_light: 1.0}\n  traction: {reduced_traction: 1.0}\n"

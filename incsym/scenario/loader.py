@@ -152,10 +152,10 @@ def load_scenario(path: str | Path, trials: int | None = None,
 
 
 def _display(path: Path) -> str:
-    try:
-        return str(path.resolve().relative_to(Path.cwd().resolve()))
-    except ValueError:
-        return str(path)
+    """`path` relative to the working folder when inside it (links kept), else absolute."""
+    here = os.path.abspath(path)
+    rel = os.path.relpath(here, os.getcwd())
+    return here if rel.startswith("..") else rel
 
 
 def _int(node: Node | None, default: int, lo: int, hi: int) -> int:

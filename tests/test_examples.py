@@ -1,0 +1,125 @@
+"""Shipped examples are package data: listed, copied, and the defaults run from any folder."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from helpers import ROOT
+from incsym.cli import main
+from incsym.examples import default_scenarios, list_examples, root
+
+SHIPPED = sorted(p.relative_to(ROOT / "incsym" / "examples").as_posix()
+                 for p in (ROOT / "incsym" / "examples").rglob("*.yaml"))
+
+
+def test_the_examples_live_in_the_package_and_the_checkout_links_to_them() -> None:
+    assert root() == ROOT / "incsym" / "examples"
+    assert (ROOT / "specs").resolve() == root() / "specs"
+    assert (ROOT / "scenarios").resolve() == root() / "scenarios"
+    assert [e.rel for e in sorted(list_examples(), key=lambda e: e.rel)] == SHIPPED
+    assert len(SHIPPED) == 11
+    assert [p.name for p in default_scenarios()] == ["traffic_light.yaml", "yield_sign.yaml"]
+
+
+def test_examples_lists_kind_path_and_what_each_shows() -> None:
+    r = CliRunner().invoke(main, ["examples"])
+    assert r.exit_code == 0, r.output
+    lines = r.stdout.splitlines()
+    assert lines[0].split()[:2] == ["spec", "specs/stop_sign.yaml"]
+    assert lines[0].endswith("Approach a stop sign with incremental perception: attention "
+                             "on presence, slow down for red, prepare to stop for the hexagon, "
+                             "stop at the line, go")
+    kinds = [line.split("  ")[0].strip() for line in lines[:-1]]
+    assert kinds == ["spec"] * 5 + ["unrealizable spec"] * 2 + ["trace"] * 2 + ["scenario"] * 2
+    trace = next(line for line in lines if "stop_sign_baseline.yaml" in line)
+    assert trace.endswith("The same approach seen by the baseline: nothing until the exact "
+                          "sign is resolvable 2 cells ahead")
+    assert lines[-1] == (f"shipped in {root()}; `incsym examples DIR` copies them into DIR")
+    js = json.loads(CliRunner().invoke(main, ["examples", "--json"]).stdout)
+    assert sorted(e["path"] for e in js["examples"]) == SHIPPED
+
+
+def test_examples_dir_copies_everything_and_never_clobbers(tmp_path: Path) -> None:
+    dest = tmp_path / "rb"
+    r = CliRunner().invoke(main, ["examples", str(dest)])
+    assert r.exit_code == 0, r.output
+    assert r.stdout.splitlines() == [f"copied 11 files into {dest}",
+                                     f"next: cd {dest} && incsym synth specs/stop_sign.yaml"]
+    for rel in SHIPPED:
+        assert (dest / rel).read_bytes() == (root() / rel).read_bytes()
+    r = CliRunner().invoke(main, ["examples", str(dest)])
+    assert r.stdout.splitlines()[0] == f"copied 0 files into {dest} (11 already there, unchanged)"
+    edited = dest / "specs" / "stop_sign.yaml"
+    edited.write_text(edited.read_text() + "# my edit\n")
+    other = dest / "scenarios" / "yield_sign.yaml"
+    other.unlink()
+    r = CliRunner().invoke(main, ["examples", str(dest)])
+    assert r.exit_code == 2
+    assert r.stderr == (f"Error: {edited}: already exists with other content; nothing was "
+                        "copied (use --force to overwrite, or choose an empty folder)\n")
+    assert edited.read_text().endswith("# my edit\n") and not other.exists()
+    r = CliRunner().invoke(main, ["examples", str(dest), "--force", "--json"])
+    assert r.exit_code == 0
+    assert sorted(json.loads(r.stdout)["written"]) == sorted([str(edited), str(other)])
+    assert edited.read_bytes() == (root() / "specs/stop_sign.yaml").read_bytes()
+
+
+def test_readme_commands_run_on_the_copies(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+                                           ) -> None:
+    CliRunner().invoke(main, ["examples", str(tmp_path)])
+    monkeypatch.chdir(tmp_path)
+    # the copied spec prints exactly the golden text (same relative path, same lines)
+    r = CliRunner().invoke(main, ["spec", "specs/stop_sign.yaml"])
+    assert r.stdout == (ROOT / "tests/golden/stop_sign.incremental.txt").read_text()
+    r = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--inputs",
+                                  "specs/traces/stop_sign_approach.yaml"])
+    assert r.exit_code == 0, r.output
+    r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
+                                  "scenarios/yield_sign.yaml", "--trials", "5"])
+    assert r.exit_code == 0, r.output
+    assert r.stdout.startswith("yield_sign (incremental): 5 trials, seed 2023\n")
+
+
+def test_compare_and_batch_defaults_run_from_an_empty_folder(tmp_path: Path,
+                                                              monkeypatch: pytest.MonkeyPatch
+                                                              ) -> None:
+    monkeypatch.chdir(tmp_path)
+    r = CliRunner().invoke(main, ["compare", "--trials", "4", "--out", "out", "--quiet"])
+    assert r.exit_code == 0, r.output
+    res = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert [e["name"] for e in res["events"]] == ["traffic_light", "yield_sign"]
+    # relative `spec:` references of the shipped scenarios resolve inside the package
+    assert res["events"][0]["spec"] == str(root() / "specs" / "traffic_light.yaml")
+    assert res["events"][1]["scenario"] == str(root() / "scenarios" / "yield_sign.yaml")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+    r = CliRunner().invoke(main, ["batch", "--json"])
+    assert r.exit_code == 0, r.output
+    rows = json.loads(r.stdout)
+    assert len(rows) == 14 and all(row["ok"] for row in rows)
+    assert {Path(row["spec"]).parent for row in rows} == {root() / "specs",
+                                                           root() / "specs" / "unrealizable"}
+
+
+def test_the_wheel_carries_every_shipped_file(tmp_path: Path) -> None:
+    src = tmp_path / "src"
+    src.mkdir()
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(ROOT / name, src / name)
+    shutil.copytree(ROOT / "incsym", src / "incsym",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
+                    "--no-build-isolation", "-w", str(tmp_path / "dist"), str(src)],
+                   check=True, capture_output=True, timeout=300)
+    (wheel,) = (tmp_path / "dist").glob("incsym-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    for rel in SHIPPED:
+        assert f"incsym/examples/{rel}" in names
+    assert "incsym/expr/grammar.lark" in names and "incsym/py.typed" in names
