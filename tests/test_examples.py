@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -115,9 +116,12 @@ def test_the_wheel_carries_every_shipped_file(tmp_path: Path) -> None:
         shutil.copy(ROOT / name, src / name)
     shutil.copytree(ROOT / "incsym", src / "incsym",
                     ignore=shutil.ignore_patterns("__pycache__"))
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
-                    "--no-build-isolation", "-w", str(tmp_path / "dist"), str(src)],
-                   check=True, capture_output=True, timeout=300)
+    # pip refuses --build-constraint (the Makefile exports it) with --no-build-isolation
+    env = {k: v for k, v in os.environ.items() if k != "PIP_BUILD_CONSTRAINT"}
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
+                        "--no-build-isolation", "-w", str(tmp_path / "dist"), str(src)],
+                       capture_output=True, text=True, timeout=300, env=env, check=False)
+    assert r.returncode == 0, r.stderr
     (wheel,) = (tmp_path / "dist").glob("incsym-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
     for rel in SHIPPED:
