@@ -12,6 +12,9 @@ from typing import Any, TypeVar, cast
 import click
 
 from incsym import __version__
+from incsym.synth.engines import DEFAULT as DEFAULT_ENGINE
+from incsym.synth.engines import ENGINES
+from incsym.synth.engines import help_text as engine_help
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -60,9 +63,8 @@ def _variant(baseline: bool) -> Any:
 @click.argument("spec_files", nargs=-1, required=True, metavar="SPEC.yaml...",
                 type=click.Path(dir_okay=False))
 @BASELINE
-@click.option("--engine", type=click.Choice(["omega", "tulip"]), default="omega",
-              show_default=True, help="omega: incsym's symbolic game and controller; "
-              "tulip: tulip.synth on the emitted GRSpec (realizability only).")
+@click.option("--engine", type=click.Choice(list(ENGINES)), default=DEFAULT_ENGINE,
+              show_default=True, help=engine_help())
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Directory for the saved controller.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report(s) as JSON.")
@@ -96,9 +98,9 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
     reports = []
     worst = 0
     for spec_file in spec_files:
-        if cross_check and engine != "omega":
-            raise click.UsageError("--cross-check compares against the omega engine; "
-                                   "drop --engine tulip")
+        if cross_check and not ENGINES[engine].controllers:
+            raise click.UsageError(f"--cross-check compares the other solvers against a "
+                                   f"controller engine; drop --engine {engine}")
         if cross_check:
             from incsym.model import load_spec
             from incsym.translate import translate
@@ -122,7 +124,7 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
                        "please report this spec", err=True)
             worst = max(worst, 1)
         elif not rep.realizable:
-            if rep.engine == "omega":
+            if ENGINES[rep.engine].controllers:
                 from incsym.atomic import atomic_write_text
                 from incsym.explain.core import explain, format_explanation, trace_yaml
 
@@ -153,7 +155,8 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
             from incsym.synth.mealy import MealyTooLarge, enumerate_mealy, mealy_dot
 
             if rep.controller is None:
-                raise IncsymError("--mealy needs the omega engine")
+                raise IncsymError(f"--mealy needs a controller; the {rep.engine} engine "
+                                  "decides realizability only")
             try:
                 machine = enumerate_mealy(rep.controller, max_states)
             except MealyTooLarge as exc:
@@ -192,7 +195,7 @@ def _summary(spec_file: str, rep: Any) -> str:
         lines.append(f"verified    {'yes' if rep.verified else 'NO'} (independent check of "
                      "init, safety, dead ends, liveness)")
     lines += [f"vacuity     {f}" for f in rep.findings]
-    if rep.engine == "omega" and not rep.findings:
+    if ENGINES[rep.engine].controllers and not rep.findings:
         lines.append("vacuity     no findings")
     lines.append("time        " + "  ".join(f"{k} {v:.3f}s" for k, v in rep.timings.items()))
     if rep.saved:

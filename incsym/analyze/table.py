@@ -16,9 +16,9 @@ from typing import Any
 
 from incsym.columns import columns
 from incsym.errors import IncsymError, UnrealizableError
-from incsym.quiet import silenced
 from incsym.synth.controller import show_slot
-from incsym.synth.omega_engine import build_game, solve
+from incsym.synth.fixpoints import solve
+from incsym.synth.game import build_game
 from incsym.translate.gr1 import GR1Spec
 
 
@@ -44,55 +44,48 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
         raise UnrealizableError(f"{gr1.spec.file}: unrealizable ({gr1.variant}); there is no "
                                 "winning region to stay in (try incsym explain)")
     aut = game.aut
+    sp = game.space
     z = sol.win
     env, sys = list(gr1.env_vars), list(gr1.sys_vars)
     names = [*env, *sys]
-    ren = {v: f"{v}'" for v in names}
-    unren = {f"{v}'": v for v in names}
-    env_p = [f"{v}'" for v in env]
     sys_p = [f"{v}'" for v in sys]
-    zp = aut.replace(z, ren)
+    zp = sp.prime(z, names)
     ok_step = aut.action["env"] & aut.action["sys"] & zp
     init = aut.init["env"] & aut.init["sys"] & z
-    reach = init
-    while True:
-        nxt = reach | aut.replace(aut.exist(names, reach & ok_step), unren)
-        if nxt == reach:
-            break
-        reach = nxt
+    reach = frontier = init
+    while frontier != sp.false:
+        frontier = sp.image(frontier, ok_step, names) & ~reach
+        reach |= frontier
     # perceptions that occur: initial ones and successors
-    seen_env = aut.exist(sys, reach)
-    with silenced():
-        percepts = list(aut.pick_iter(seen_env, care_vars=env))
+    seen_env = sp.exist(sys, reach)
+    percepts = list(sp.pick_iter(seen_env, env))
     if len(percepts) > limit:
         raise IncsymError(f"{len(percepts)} reachable perceptions exceed --limit {limit}; "
                           "raise --limit to list them all")
     rows: list[Row] = []
+    sys_ok = aut.action["sys"] & zp
     for p in sorted(percepts, key=lambda d: sorted(d.items())):
-        xp = {f"{k}'": int(v) for k, v in p.items()}
+        now = {k: int(v) for k, v in p.items()}
+        xp = {f"{k}'": v for k, v in now.items()}
         # contexts reaching this perception, and the initial case
-        ctx = reach & aut.let(xp, aut.action["env"])
-        allowed_any = aut.exist(names, ctx & aut.let(xp, aut.action["sys"] & zp))
-        allowed_all = aut.forall(names, ~ctx | aut.let(xp, aut.action["sys"] & zp))
-        is_init = aut.let({k: int(v) for k, v in p.items()}, aut.init["env"]) == aut.true
-        if is_init and aut.let({k: int(v) for k, v in p.items()}, aut.exist(sys, init)) \
-                != aut.false:
-            first = aut.replace(aut.let({k: int(v) for k, v in p.items()},
-                                        aut.init["sys"] & z), ren)
+        ctx = reach & sp.let(xp, aut.action["env"])
+        allowed_any = sp.exist(names, ctx & sp.let(xp, sys_ok))
+        allowed_all = sp.forall(names, ~ctx | sp.let(xp, sys_ok))
+        is_init = sp.let(now, aut.init["env"]) == sp.true
+        if is_init and sp.let(now, sp.exist(sys, init)) != sp.false:
+            first = sp.prime(sp.let(now, aut.init["sys"] & z), names)
             allowed_any |= first
-            if ctx == aut.false:
+            if ctx == sp.false:
                 allowed_all = first
             else:
                 allowed_all &= first
-        with silenced():
-            anys = [_label(gr1, {k[:-1]: v for k, v in d.items()})
-                    for d in aut.pick_iter(allowed_any, care_vars=sys_p)]
-            alls = [_label(gr1, {k[:-1]: v for k, v in d.items()})
-                    for d in aut.pick_iter(allowed_all & allowed_any, care_vars=sys_p)]
-        percept = {s: show_slot(gr1, s, {k: int(v) for k, v in p.items()}) for s in gr1.slots}
+        anys = [_label(gr1, {k[:-1]: v for k, v in d.items()})
+                for d in sp.pick_iter(allowed_any, sys_p)]
+        alls = [_label(gr1, {k[:-1]: v for k, v in d.items()})
+                for d in sp.pick_iter(allowed_all & allowed_any, sys_p)]
+        percept = {s: show_slot(gr1, s, now) for s in gr1.slots}
         rows.append(Row(percept, tuple(sorted(alls)),
                         tuple(sorted(set(anys) - set(alls)))))
-    del env_p
     return rows
 
 

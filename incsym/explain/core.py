@@ -25,7 +25,6 @@ from typing import Any
 
 from incsym.columns import columns
 from incsym.errors import Location
-from incsym.quiet import silenced
 from incsym.synth.controller import (
     Controller,
     State,
@@ -34,7 +33,7 @@ from incsym.synth.controller import (
     step_row,
     synthesize,
 )
-from incsym.synth.omega_engine import Game, build_game
+from incsym.synth.game import Game, build_game
 from incsym.translate.gr1 import GR1Spec, Tagged
 
 Key = tuple[str, str]
@@ -103,7 +102,7 @@ def _key(t: Tagged) -> Key:
 
 def _realizable_with(game: Game, keep: set[Key]) -> bool:
     """Solve `game` with only the guarantees in `keep` (assumptions unchanged)."""
-    from omega.games import gr1 as ogr1
+    from incsym.synth import fixpoints
 
     aut = game.aut
     saved = (aut.init["sys"], aut.action["sys"], aut.win["[]<>"])
@@ -122,9 +121,7 @@ def _realizable_with(game: Game, keep: set[Key]) -> bool:
                 goals.append(u)
         aut.init["sys"], aut.action["sys"] = init, act
         aut.win["[]<>"] = goals or [aut.true]
-        with silenced():
-            z, _, _ = ogr1.solve_streett_game(aut)
-            return bool(ogr1.is_realizable(z, aut))
+        return fixpoints.solve(game).realizable
     finally:
         aut.init["sys"], aut.action["sys"], aut.win["[]<>"] = saved
 
@@ -153,32 +150,32 @@ def weakened(gr1: GR1Spec, drop: Key) -> GR1Spec:
 def _env_attractor(game: Game) -> list[Any]:
     """Layers of states from which the environment forces an illegal system step."""
     aut = game.aut
+    sp = game.space
     gr1 = game.gr1
     env_p = [f"{v}'" for v in gr1.env_vars]
     sys_p = [f"{v}'" for v in gr1.sys_vars]
     names = [*gr1.env_vars, *gr1.sys_vars]
 
     def epre(target: Any) -> Any:
-        t = aut.replace(target, {v: f"{v}'" for v in names})
-        return aut.exist(env_p, aut.action["env"] & aut.forall(sys_p, ~aut.action["sys"] | t))
+        t = sp.prime(target, names)
+        return sp.exist(env_p, aut.action["env"] & sp.forall(sys_p, ~aut.action["sys"] | t))
 
-    dead = aut.exist(env_p, aut.action["env"] & ~aut.exist(sys_p, aut.action["sys"]))
+    dead = sp.exist(env_p, aut.action["env"] & ~sp.exist(sys_p, aut.action["sys"]))
     layers = [dead]
     reach = dead
     while True:
         nxt = epre(reach) & ~reach
-        if nxt == aut.false:
+        if nxt == sp.false:
             return layers
         layers.append(nxt)
         reach |= nxt
 
 
-def _pick(aut: Any, u: Any, care: list[str]) -> dict[str, Any] | None:
-    with silenced():
-        d = aut.pick(u, care_vars=care)
+def _pick(game: Game, u: Any, care: list[str]) -> dict[str, Any] | None:
+    d = game.space.pick(u, care)
     if d is None:
         return None
-    return {k: (bool(v) if aut.vars[k.rstrip("'")]["type"] == "bool" else int(v))
+    return {k: (bool(v) if game.space.var(k).kind == "bool" else int(v))
             for k, v in d.items() if k in care}
 
 
@@ -193,16 +190,16 @@ def counter_play(gr1: GR1Spec, core: list[Guarantee]) -> tuple[CounterPlay | Non
     guarantee, or closes a cycle that meets every environment goal and misses
     a system goal for ever.
     """
-    from omega.games import gr1 as ogr1
+    from incsym.synth import fixpoints
 
     game = build_game(gr1)
     aut = game.aut
-    with silenced():
-        z, _, _ = ogr1.solve_streett_game(aut)
+    sp = game.space
+    z = fixpoints.solve(game).win
     layers = _env_attractor(game)
     sys = list(gr1.sys_vars)
-    x0 = aut.exist(sys, aut.init["env"] & aut.forall(sys, ~aut.init["sys"] | ~z))
-    if x0 == aut.false:
+    x0 = sp.exist(sys, aut.init["env"] & sp.forall(sys, ~aut.init["sys"] | ~z))
+    if x0 == sp.false:
         return None, "no initial perception is losing for the system"
     order = sorted(core, key=lambda g: (g.key[0] != "rule", g.label.startswith("sys_prog")))
     for g in order:
@@ -217,9 +214,10 @@ def counter_play(gr1: GR1Spec, core: list[Guarantee]) -> tuple[CounterPlay | Non
                   "environment's strategy within the step limit")
 
 
-def _rank(layers: list[Any], aut: Any, st: dict[str, Any]) -> int:
+def _rank(layers: list[Any], game: Game, st: dict[str, Any]) -> int:
+    sp = game.space
     for i, layer in enumerate(layers):
-        if aut.let(st, layer) == aut.true:
+        if sp.let(st, layer) == sp.true:
             return i
     return len(layers)
 
@@ -227,16 +225,16 @@ def _rank(layers: list[Any], aut: Any, st: dict[str, Any]) -> int:
 def _play(game: Game, z: Any, layers: list[Any], ctrl: Controller,
           x0: Any) -> tuple[list[State], list[str], int | None] | None:
     aut = game.aut
+    sp = game.space
     gr1 = game.gr1
     env, sys = list(gr1.env_vars), list(gr1.sys_vars)
     env_p = [f"{v}'" for v in env]
     sys_p = [f"{v}'" for v in sys]
     names = [*env, *sys]
-    ren = {v: f"{v}'" for v in names}
-    env_goals = [u for _, u in game.of_part("env_prog")] or [aut.true]
+    env_goals = [u for _, u in game.of_part("env_prog")] or [sp.true]
     sys_goals = [(t, u) for t, u in game.of_part("sys_prog")]
-    losing_p = aut.replace(~z, ren)
-    attr = aut.false
+    losing_p = sp.prime(~z, names)
+    attr = sp.false
     for layer in layers:
         attr |= layer
     # cooperative layers towards the attractor, inside the losing region
@@ -244,12 +242,12 @@ def _play(game: Game, z: Any, layers: list[Any], ctrl: Controller,
     coop = [attr]
     seen_c = attr
     while True:
-        pre = aut.exist([*env_p, *sys_p], arena & aut.replace(coop[-1], ren)) & ~z & ~seen_c
-        if pre == aut.false:
+        pre = sp.exist([*env_p, *sys_p], arena & sp.prime(coop[-1], names)) & ~z & ~seen_c
+        if pre == sp.false:
             break
         coop.append(pre)
         seen_c |= pre
-    first = _pick(aut, x0, env)
+    first = _pick(game, x0, env)
     assert first is not None
     state = ctrl.initial(first)
     steps = [state]
@@ -260,31 +258,31 @@ def _play(game: Game, z: Any, layers: list[Any], ctrl: Controller,
     turn = 0
     for _ in range(200):
         cur = {k: state[k] for k in names}
-        here = aut.let(cur, aut.action["env"])
-        sys_here = aut.let(cur, aut.action["sys"])
-        r = _rank(layers, aut, cur)
+        here = sp.let(cur, aut.action["env"])
+        sys_here = sp.let(cur, aut.action["sys"])
+        r = _rank(layers, game, cur)
         if r == 0:
-            choice = here & ~aut.exist(sys_p, sys_here)
+            choice = here & ~sp.exist(sys_p, sys_here)
         elif r < len(layers):
-            target = aut.false
+            target = sp.false
             for lower in layers[:r]:
-                target |= aut.replace(lower, ren)
-            choice = here & aut.forall(sys_p, ~sys_here | target)
+                target |= sp.prime(lower, names)
+            choice = here & sp.forall(sys_p, ~sys_here | target)
         else:
-            choice = here & aut.forall(sys_p, ~sys_here | losing_p)
+            choice = here & sp.forall(sys_p, ~sys_here | losing_p)
             toward = None
             for layer in coop:
                 # a perception after which some legal answer is closer to the attractor
-                near = choice & aut.exist(sys_p, sys_here & aut.replace(layer, ren))
-                if aut.exist(sys_p, near) != aut.false:
+                near = choice & sp.exist(sys_p, sys_here & sp.prime(layer, names))
+                if sp.exist(sys_p, near) != sp.false:
                     toward = near
                     break
-            preferred = choice & aut.replace(env_goals[turn % len(env_goals)], ren)
+            preferred = choice & sp.prime(env_goals[turn % len(env_goals)], names)
             if toward is not None:
                 choice = toward
-            elif aut.exist(sys_p, preferred) != aut.false:
+            elif sp.exist(sys_p, preferred) != sp.false:
                 choice = preferred
-        xp = _pick(aut, aut.exist(sys_p, choice), env_p)
+        xp = _pick(game, sp.exist(sys_p, choice), env_p)
         if xp is None:
             return None
         state = ctrl.step(state, {k[:-1]: v for k, v in xp.items()})
@@ -293,16 +291,16 @@ def _play(game: Game, z: Any, layers: list[Any], ctrl: Controller,
         bad = game.broken("sys_safety", cur, nxt)
         if bad:
             return steps, bad, None
-        if aut.let(nxt, env_goals[turn % len(env_goals)]) == aut.true:
+        if sp.let(nxt, env_goals[turn % len(env_goals)]) == sp.true:
             turn += 1
         key = _freeze(state)
         if key in seen:
             start = seen[key]
             cycle = steps[start:-1]
-            met_env = all(any(aut.let({k: s[k] for k in names}, g) == aut.true for s in cycle)
+            met_env = all(any(sp.let({k: s[k] for k in names}, g) == sp.true for s in cycle)
                           for g in env_goals)
             missed = [str(t.origin) for t, u in sys_goals
-                      if not any(aut.let({k: s[k] for k in names}, u) == aut.true
+                      if not any(sp.let({k: s[k] for k in names}, u) == sp.true
                                  for s in cycle)]
             if met_env and missed:
                 return steps[:-1], missed, start

@@ -100,7 +100,7 @@ class Simulator:
         self.ctrl = ctrl
         self.gr1 = ctrl.gr1
         self.path = approach_path(self.gr1)
-        self._stationary = to_bdd(stationary_formula(sc.spec), ctrl.aut)
+        self._stationary = to_bdd(stationary_formula(sc.spec), ctrl.game.space)
         self._moving_cache: dict[tuple[bool, ...], bool] = {}
 
     def _knowledge(self, world: World, tree_name: str, distance: float) -> str | None:
@@ -150,9 +150,9 @@ class Simulator:
     def _moving(self, state: State) -> bool:
         key = tuple(bool(state.get(a)) for a in self.gr1.sys_vars)
         if key not in self._moving_cache:
-            aut = self.ctrl.aut
-            r = aut.let({a: bool(state.get(a)) for a in self.gr1.sys_vars}, self._stationary)
-            self._moving_cache[key] = r == aut.false
+            sp = self.ctrl.game.space
+            r = sp.let({a: bool(state.get(a)) for a in self.gr1.sys_vars}, self._stationary)
+            self._moving_cache[key] = r == sp.false
         return self._moving_cache[key]
 
     def run(self, trial: int, world: World, keep_steps: bool = False) -> TrialResult:
@@ -220,7 +220,7 @@ class Simulator:
         vals = {k: v for k, v in now.items() if not k.startswith("_")}
         if after is not None:
             vals.update({f"{k}'": v for k, v in after.items() if not k.startswith("_")})
-        if aut.let(vals, whole) == aut.true:
+        if game.space.let(vals, whole) == game.space.true:
             return
         for origin in game.broken(part, now, after):
             raise SimulationError(f"internal error: trial {trial}, step {step}: the controller "

@@ -1,8 +1,17 @@
-"""The symbolic controller: omega's strategy BDD, stepped one reaction at a time.
+"""The symbolic controller: the strategy BDD, stepped one reaction at a time.
 
 A controller is never enumerated to run it. `Controller.initial` answers the
 first perception, `Controller.step` each next one; both first check the
 perception against the environment assumptions and name the violated one.
+The reaction is the least choice the strategy relation allows (actions and
+goal counter in declaration order, False before True, each integer as its
+bits least significant first): omega's `pick`.
+
+Stepping goes through `Stepper`, which holds the relations compiled into flat
+lists (`incsym.symbolic.Compiled`): the strategy conjoined with the
+environment assumption, so one walk both checks the perception and picks the
+reaction; only when it finds none does the step take the slow path that names
+the broken assumption (or reports a dead end of the strategy).
 Saved as a JSON header plus dd's JSON dump of the strategy BDDs.
 """
 
@@ -18,7 +27,7 @@ from incsym import __version__
 from incsym.atomic import atomic_path, atomic_write_text
 from incsym.errors import AssumptionViolation, ControllerFileError, IncsymError
 from incsym.quiet import silenced
-from incsym.synth.omega_engine import GOAL, Game, Solution, build_game, make_transducer, solve
+from incsym.synth.game import GOAL, Game, Solution, build_game
 from incsym.translate.gr1 import GR1Spec
 
 State = dict[str, Any]
@@ -32,6 +41,16 @@ class Controller:
     game: Game
     impl: Any
     init: Any
+
+    def __post_init__(self) -> None:
+        self._stepper: Stepper | None = None
+
+    @property
+    def stepper(self) -> Stepper:
+        """The compiled relations (built on first use)."""
+        if self._stepper is None:
+            self._stepper = Stepper(self)
+        return self._stepper
 
     @property
     def gr1(self) -> GR1Spec:
@@ -55,7 +74,8 @@ class Controller:
 
     # --- checks --------------------------------------------------------
     def check_initial(self, env: dict[str, int]) -> None:
-        if self.aut.let(dict(env), self.aut.init["env"]) == self.aut.true:
+        sp = self.game.space
+        if sp.let(dict(env), self.aut.init["env"]) == sp.true:
             return
         bad = self.game.broken("env_init", env)
         if bad:
@@ -66,7 +86,8 @@ class Controller:
     def check_step(self, state: State, env_next: dict[str, int]) -> None:
         vals = {k: v for k, v in state.items() if k != GOAL}
         vals.update({f"{k}'": v for k, v in env_next.items()})
-        if self.aut.let(vals, self.aut.action["env"]) == self.aut.true:
+        sp = self.game.space
+        if sp.let(vals, self.aut.action["env"]) == sp.true:
             return
         bad = self.game.broken("env_safety", state, env_next)
         if bad:
@@ -77,10 +98,20 @@ class Controller:
     # --- stepping ------------------------------------------------------
     def initial(self, env: dict[str, int]) -> State:
         """The controller's first reaction to the initial perception `env`."""
+        out = self.stepper.initial(env)
+        return out if out is not None else self.initial_slow(env)
+
+    def step(self, state: State, env_next: dict[str, int]) -> State:
+        """The reaction to perception `env_next` from `state`."""
+        out = self.stepper.step(state, env_next)
+        return out if out is not None else self.step_slow(state, env_next)
+
+    def initial_slow(self, env: dict[str, int]) -> State:
+        """`initial` through BDD operations (names the broken assumption)."""
         self.check_initial(env)
-        aut = self.aut
-        u = aut.let(dict(env), self.init)
-        if u == aut.false:
+        sp = self.game.space
+        u = sp.let(dict(env), self.init)
+        if u == sp.false:
             raise AssumptionViolation(
                 f"initial perception {self.show(env)} is outside the winning region"
             )
@@ -89,14 +120,14 @@ class Controller:
         state.update(pick)
         return state
 
-    def step(self, state: State, env_next: dict[str, int]) -> State:
-        """The reaction to perception `env_next` from `state` (omega strategy)."""
+    def step_slow(self, state: State, env_next: dict[str, int]) -> State:
+        """`step` through BDD operations (names the broken assumption)."""
         self.check_step(state, env_next)
-        aut = self.aut
+        sp = self.game.space
         vals = dict(state)
         vals.update({f"{k}'": v for k, v in env_next.items()})
-        u = aut.let(vals, self.impl)
-        if u == aut.false:
+        u = sp.let(vals, self.impl)
+        if u == sp.false:
             raise IncsymError(
                 f"the controller has no answer to {self.show(env_next)} from {self.show(state)}"
                 " (a dead end of the strategy: the perception is admissible, but the"
@@ -109,21 +140,17 @@ class Controller:
         return out
 
     def _pick(self, u: Any, care: list[str]) -> dict[str, Any]:
-        with silenced():
-            d = self.aut.pick(u, care_vars=care)
+        d = self.game.space.pick(u, care)
         assert d is not None
-        return {k: (bool(v) if self.aut.vars[k]["type"] == "bool" else int(v))
-                for k, v in d.items()}
+        return d
 
     def allowed_actions(self, state: State, env_next: dict[str, int]) -> list[dict[str, Any]]:
         """Every sys assignment the strategy relation allows (for tables and tests)."""
-        aut = self.aut
+        sp = self.game.space
         vals = dict(state)
         vals.update({f"{k}'": v for k, v in env_next.items()})
-        u = aut.let(vals, self.impl)
-        u = aut.exist([f"{GOAL}'"], u)
-        with silenced():
-            picks = list(aut.pick_iter(u, care_vars=[f"{v}'" for v in self.sys_vars]))
+        u = sp.exist([f"{GOAL}'"], sp.let(vals, self.impl))
+        picks = sp.pick_iter(u, [f"{v}'" for v in self.sys_vars])
         return [{k[:-1]: v for k, v in p.items()} for p in picks]
 
     # --- display -------------------------------------------------------
@@ -250,16 +277,88 @@ class SynthResult:
     timings: dict[str, float]
 
 
-def synthesize(gr1: GR1Spec) -> SynthResult:
+def synthesize(gr1: GR1Spec, engine: str = "native") -> SynthResult:
     """Build, solve and (if realizable) extract the symbolic controller."""
+    from incsym.synth.engines import engine as get_engine
+
+    eng = get_engine(engine)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     game = build_game(gr1)
     timings["build"] = time.perf_counter() - t0
-    sol = solve(game)
+    sol = eng.solve(game)
     timings["solve"] = sol.solve_seconds
     ctrl = None
     if sol.realizable:
-        timings["strategy"] = make_transducer(game, sol)
-        ctrl = Controller(game, game.aut.action["impl"], game.aut.init["impl"])
+        t0 = time.perf_counter()
+        impl, init = eng.strategy(game, sol)
+        timings["strategy"] = time.perf_counter() - t0
+        ctrl = Controller(game, impl, init)
     return SynthResult(gr1, game, sol, ctrl, timings)
+
+
+class Stepper:
+    """A controller's relations compiled for stepping on concrete values.
+
+    `initial` and `step` return None when the compiled walk finds no
+    reaction; the caller then takes the slow path, which raises the right
+    error. Integers are passed as ints, actions as bools.
+    """
+
+    def __init__(self, ctrl: Controller) -> None:
+        from incsym.symbolic.compiled import Compiled
+
+        game = ctrl.game
+        sp = game.space
+        aut = game.aut
+        env = list(ctrl.env_vars)
+        mem = [*ctrl.sys_vars, GOAL]
+        self.env = env
+        self.mem = mem
+        self.is_bool = [sp.var(v).kind == "bool" for v in mem]
+        env_bits = set(sp.bits(env))
+        # the environment assumption joins the walk when the known values decide it
+        env_init = aut.init["env"]
+        self.init_checked = sp.support(env_init) <= env_bits
+        init = ctrl.init & env_init if self.init_checked else ctrl.init
+        self.init_rel = Compiled(sp, init, [*env, *mem], free=mem)
+        env_act = aut.action["env"]
+        known = env_bits | set(sp.bits(mem)) | set(sp.bits([f"{v}'" for v in env]))
+        self.step_checked = sp.support(env_act) <= known
+        rel = ctrl.impl & env_act if self.step_checked else ctrl.impl
+        self.step_rel = Compiled(sp, rel, [*env, *mem, *(f"{v}'" for v in env),
+                                           *(f"{v}'" for v in mem)],
+                                 free=[f"{v}'" for v in mem])
+        self.ctrl = ctrl
+        self.n_env = len(env)
+        self.n_mem = len(mem)
+
+    def initial(self, env: dict[str, int]) -> State | None:
+        if not self.init_checked:
+            self.ctrl.check_initial(env)
+        try:
+            vals = [env[v] for v in self.env] + [0] * self.n_mem
+        except KeyError:
+            return None
+        if not self.init_rel.pick(vals):
+            return None
+        out: State = dict(env)
+        for k, b, v in zip(self.mem, self.is_bool, vals[self.n_env:], strict=True):
+            out[k] = bool(v) if b else v
+        return out
+
+    def step(self, state: State, env_next: dict[str, int]) -> State | None:
+        if not self.step_checked:
+            self.ctrl.check_step(state, env_next)
+        try:
+            vals = ([state[v] for v in self.env] + [state[v] for v in self.mem]
+                    + [env_next[v] for v in self.env] + [0] * self.n_mem)
+        except KeyError:
+            return None
+        if not self.step_rel.pick(vals):
+            return None
+        out: State = dict(env_next)
+        for k, b, v in zip(self.mem, self.is_bool, vals[2 * self.n_env + self.n_mem:],
+                           strict=True):
+            out[k] = bool(v) if b else v
+        return out

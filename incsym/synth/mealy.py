@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from incsym.errors import IncsymError
-from incsym.quiet import silenced
 from incsym.synth.controller import Controller, State
 
 Key = tuple[tuple[str, Any], ...]
@@ -34,9 +33,7 @@ def _key(state: State) -> Key:
 
 
 def _perceptions(ctrl: Controller, constraint: Any) -> list[dict[str, int]]:
-    aut = ctrl.aut
-    with silenced():
-        picks = list(aut.pick_iter(constraint, care_vars=list(ctrl.env_vars)))
+    picks = ctrl.game.space.pick_iter(constraint, list(ctrl.env_vars))
     return [{k: int(v) for k, v in p.items()} for p in picks]
 
 
@@ -59,20 +56,18 @@ def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
             queue.append(index[k])
         return index[k]
 
+    sp = ctrl.game.space
     env_vars = list(ctrl.env_vars)
-    init_env = aut.exist([v for v in aut.vars if v not in env_vars and not v.endswith("'")],
-                         aut.init["env"])
+    init_env = sp.exist([v for v in sp.vars if v not in env_vars], aut.init["env"])
     for env in sorted(_perceptions(ctrl, init_env), key=_key):
         m.initial.append(add(ctrl.initial(env)))
     while queue:
         i = queue.popleft()
         state = m.states[i]
         vals = {k: v for k, v in state.items() if not k.startswith("_")}
-        succ = aut.let(vals, aut.action["env"])
+        succ = sp.let(vals, aut.action["env"])
         primed = [f"{v}'" for v in env_vars]
-        with silenced():
-            nexts = [{k[:-1]: int(v) for k, v in p.items()}
-                     for p in aut.pick_iter(succ, care_vars=primed)]
+        nexts = [{k[:-1]: int(v) for k, v in p.items()} for p in sp.pick_iter(succ, primed)]
         for env in sorted(nexts, key=_key):
             j = add(ctrl.step(state, env))
             m.edges.append((i, j))

@@ -1,4 +1,14 @@
-"""Solve the GR(1) game with omega (dd.cudd backend) and build a symbolic controller.
+"""The ``omega`` engine: omega.games.gr1's solver and strategy on incsym's game.
+
+This is the reference implementation of the fixpoints that the default
+``native`` engine (`incsym.synth.fixpoints`) repeats step for step; both work
+on the same `Game` (`incsym.synth.game`), so their winning sets and strategy
+relations are the same BDDs. omega's strategy construction parses a few
+formulas about the goal counter, so the first call in a process pays for
+omega's parser tables.
+
+`Game`, `build_game`, `Solution` and `GOAL` are re-exported from
+`incsym.synth.game`, where they live.
 
 References: Bloem et al., "Synthesis of Reactive(1) Designs", JCSS 2012;
 omega.games.gr1 (solve_streett_game, make_streett_transducer).
@@ -7,98 +17,14 @@ omega.games.gr1 (solve_streett_game, make_streett_transducer).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 from typing import Any
 
 from incsym.quiet import silenced
-from incsym.translate.formula import to_bdd
-from incsym.translate.gr1 import GR1Spec, Tagged
+from incsym.synth.game import _KEEP_ALIVE, GOAL, Game, Solution, build_game
+from incsym.translate.gr1 import GR1Spec
 
-GOAL = "_goal"
-
-# dd.cudd asserts, in the BDD manager's destructor, that no node is still
-# referenced. When Python's cycle collector frees a manager together with the
-# Functions that point at it, the order is arbitrary and the assertion fires
-# ("Still N nodes referenced upon shutdown"). Managers are therefore kept alive
-# for the life of the process; a CLI run builds only a few.
-_KEEP_ALIVE: list[Any] = []
-
-
-@dataclass
-class Game:
-    """An omega automaton for a GR1Spec plus one BDD per tagged conjunct."""
-
-    gr1: GR1Spec
-    aut: Any
-    conjuncts: list[tuple[Tagged, Any]] = field(default_factory=list)
-    build_seconds: float = 0.0
-
-    def of_part(self, part: str) -> list[tuple[Tagged, Any]]:
-        return [(t, u) for t, u in self.conjuncts if t.part == part]
-
-    def broken(self, part: str, now: dict[str, Any],
-               nxt: dict[str, Any] | None = None) -> list[str]:
-        """Origins of the `part` conjuncts that `now` (and primed `nxt`) falsify.
-
-        Controller memory (names starting with "_") is ignored.
-        """
-        vals = {k: v for k, v in now.items() if not k.startswith("_")}
-        if nxt is not None:
-            vals.update({f"{k}'": v for k, v in nxt.items() if not k.startswith("_")})
-        aut = self.aut
-        return [str(t.origin) for t, u in self.of_part(part) if aut.let(vals, u) == aut.false]
-
-
-def build_game(gr1: GR1Spec) -> Game:
-    """Declare variables and build init/action/win BDDs, one BDD per conjunct."""
-    t0 = time.perf_counter()
-    with silenced():
-        from omega.symbolic import temporal as trl
-
-        aut = trl.Automaton()
-    _KEEP_ALIVE.append(aut)
-    decl: dict[str, Any] = {}
-    for name, info in gr1.variables.items():
-        decl[name] = "bool" if info.kind == "bool" else (info.lo, info.hi)
-    aut.declare_variables(**decl)
-    aut.varlist["env"] = gr1.env_vars
-    aut.varlist["sys"] = gr1.sys_vars
-    cache: dict[Any, Any] = {}
-    conjuncts: list[tuple[Tagged, Any]] = []
-    for t in gr1.formulas:
-        conjuncts.append((t, to_bdd(t.formula, aut, cache)))
-
-    def conj_of(part: str) -> Any:
-        items = [u for t, u in conjuncts if t.part == part]
-        out = aut.true
-        for u in items:
-            out &= u
-        return out
-
-    aut.init["env"] = conj_of("env_init")
-    aut.init["sys"] = conj_of("sys_init")
-    aut.action["env"] = conj_of("env_safety")
-    aut.action["sys"] = conj_of("sys_safety")
-    env_prog = [u for t, u in conjuncts if t.part == "env_prog"]
-    sys_prog = [u for t, u in conjuncts if t.part == "sys_prog"]
-    aut.win["<>[]"] = [~u for u in env_prog] if env_prog else [aut.false]
-    aut.win["[]<>"] = sys_prog if sys_prog else [aut.true]
-    aut.moore = gr1.settings.moore
-    aut.plus_one = gr1.settings.plus_one
-    aut.qinit = gr1.settings.qinit
-    with silenced():
-        aut.build()
-    return Game(gr1, aut, conjuncts, time.perf_counter() - t0)
-
-
-@dataclass
-class Solution:
-    """Outcome of solving: realizability, winning set and timings."""
-
-    realizable: bool
-    win: Any
-    iterates: tuple[Any, Any] | None
-    solve_seconds: float
+__all__ = ["GOAL", "_KEEP_ALIVE", "Game", "Solution", "build_game", "is_realizable",
+           "make_transducer", "solve", "strategy"]
 
 
 def solve(game: Game) -> Solution:
@@ -125,6 +51,12 @@ def make_transducer(game: Game, sol: Solution) -> float:
     return time.perf_counter() - t0
 
 
+def strategy(game: Game, sol: Solution) -> tuple[Any, Any]:
+    """omega's strategy relation and initial relation."""
+    make_transducer(game, sol)
+    return game.aut.action["impl"], game.aut.init["impl"]
+
+
 def is_realizable(gr1: GR1Spec) -> bool:
-    """Decide realizability with incsym's own omega automaton."""
+    """Decide realizability with omega's solver on incsym's game."""
     return solve(build_game(gr1)).realizable

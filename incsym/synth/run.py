@@ -9,6 +9,7 @@ from typing import Any
 
 from incsym.model import load_spec
 from incsym.synth.controller import Controller, synthesize
+from incsym.synth.engines import engine as get_engine
 from incsym.synth.vacuity import Finding, check_controller, check_game
 from incsym.translate.gr1 import GR1Spec, Variant, translate
 
@@ -77,7 +78,7 @@ def controller_path(out_dir: Path, gr1: GR1Spec) -> Path:
     return out_dir / f"{gr1.name}.{gr1.variant}.controller.json"
 
 
-def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: str = "omega",
+def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: str = "native",
               out_dir: Path | None = None, verify: bool = True,
               cross_check: bool = False) -> SynthReport:
     """Load, translate, solve and check a spec; verify and save the controller."""
@@ -88,14 +89,13 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
     t0 = time.perf_counter()
     gr1 = translate(spec, variant)
     timings["translate"] = time.perf_counter() - t0
-    if engine == "tulip":
-        from incsym.synth import tulip_engine
-
+    eng = get_engine(engine)
+    if not eng.controllers:
         t0 = time.perf_counter()
-        ok, _ = tulip_engine.is_realizable(gr1)
-        timings["tulip"] = time.perf_counter() - t0
+        ok = eng.realizable(gr1)
+        timings[engine] = time.perf_counter() - t0
         return SynthReport(str(spec_path), gr1, engine, ok, timings)
-    res = synthesize(gr1)
+    res = synthesize(gr1, engine)
     timings.update(res.timings)
     t0 = time.perf_counter()
     findings = check_game(res.game)
@@ -109,10 +109,11 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
         from incsym.synth import tulip_engine
 
         t0 = time.perf_counter()
-        report.cross_check = {
-            "omega": res.solution.realizable,
-            "tulip": tulip_engine.is_realizable(gr1, "omega")[0],
-        }
+        report.cross_check = {engine: res.solution.realizable}
+        for other in ("native", "omega"):
+            if other != engine:
+                report.cross_check[other] = get_engine(other).realizable(gr1)
+        report.cross_check["tulip"] = tulip_engine.is_realizable(gr1, "omega")[0]
         st = gr1.settings
         if not st.moore and not st.plus_one and st.qinit == "\\A \\E":
             report.cross_check["gr1py"] = tulip_engine.is_realizable(gr1, "gr1py")[0]

@@ -16,8 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from incsym.quiet import silenced
-from incsym.synth.omega_engine import GOAL, Game
+from incsym.synth.game import GOAL, Game
 
 
 @dataclass(frozen=True)
@@ -39,34 +38,26 @@ def _vars(game: Game, owner: str, primed: bool = False) -> list[str]:
     return [f"{v}'" for v in names] if primed else list(names)
 
 
-def _unprime(u: Any, aut: Any, names: list[str]) -> Any:
-    return aut.replace(u, {f"{v}'": v for v in names})
-
-
 def image(game: Game, states: Any, trans: Any, names: list[str]) -> Any:
     """Successors of `states` under `trans` (over `names` and their primes)."""
-    aut = game.aut
-    u = aut.exist(names, states & trans)
-    return _unprime(u, aut, names)
+    return game.space.image(states, trans, names)
 
 
 def reachable(game: Game, init: Any, trans: Any, names: list[str]) -> Any:
-    """Least fixpoint of `init` under `image`."""
-    r = init
-    while True:
-        nxt = r | image(game, r, trans, names)
-        if nxt == r:
-            return r
-        r = nxt
+    """Least fixpoint of `init` under `image` (images of the new states only)."""
+    sp = game.space
+    reach = frontier = init
+    while frontier != sp.false:
+        frontier = sp.image(frontier, trans, names) & ~reach
+        reach |= frontier
+    return reach
 
 
 def describe(game: Game, u: Any, extra: list[str] | None = None) -> str:
     """One state of `u`, in the spec's own terms."""
-    aut = game.aut
     gr1 = game.gr1
     care = [*gr1.env_vars, *gr1.sys_vars, *(extra or [])]
-    with silenced():
-        d = aut.pick(u, care_vars=care)
+    d = game.space.pick(u, care)
     if d is None:
         return "{}"
     parts = []
@@ -84,37 +75,59 @@ def describe(game: Game, u: Any, extra: list[str] | None = None) -> str:
 
 def _culprits(game: Game, part: str, state: Any, quantify: list[str]) -> tuple[str, ...]:
     """A minimal set of `part` conjuncts that, at `state`, leave no assignment."""
-    aut = game.aut
+    sp = game.space
     items = game.of_part(part)
     keep = list(items)
     for it in list(items):
         trial = [x for x in keep if x is not it]
-        u = state
-        for _, b in trial:
-            u &= b
-        if aut.exist(quantify, u) == aut.false:
+        u = sp.conj([state, *(b for _, b in trial)])
+        if sp.exist(quantify, u) == sp.false:
             keep = trial
     return tuple(str(t.origin) for t, _ in keep)
+
+
+class _EPre:
+    """The environment's controllable predecessor against a system relation.
+
+    ``EPre(T) = \\E x': env_action /\\ \\A y': rel => T'`` over the state
+    variables `names` (y' are the primed system variables in `mem_p`).
+    """
+
+    def __init__(self, game: Game, rel: Any, names: list[str], mem_p: list[str]) -> None:
+        self.sp = game.space
+        self.env_act = game.aut.action["env"]
+        self.rel = rel
+        self.names = names
+        self.mem_p = mem_p
+        self.env_p = _vars(game, "env", True)
+
+    def __call__(self, target: Any) -> Any:
+        sp = self.sp
+        # \A y': rel => T'  =  ~\E y': rel /\ ~T'
+        tp = sp.prime(target, self.names)
+        ok = ~sp.and_exist(self.rel, ~tp, self.mem_p)
+        return sp.and_exist(self.env_act, ok, self.env_p)
 
 
 def check_game(game: Game) -> list[Finding]:
     """Vacuity checks on the game arena (no controller needed)."""
     aut = game.aut
+    sp = game.space
     out: list[Finding] = []
     env, sys = _vars(game, "env"), _vars(game, "sys")
     env_p = _vars(game, "env", True)
     env_init, sys_init = aut.init["env"], aut.init["sys"]
-    if aut.exist(env + sys, env_init) == aut.false:
+    if sp.exist(env + sys, env_init) == sp.false:
         out.append(Finding("error", "env_init_unsat",
                            "the environment's initial condition can never hold, so every "
                            "controller wins vacuously",
-                           _culprits(game, "env_init", aut.true, env + sys)))
+                           _culprits(game, "env_init", sp.true, env + sys)))
         return out
-    dead = ~aut.exist(env_p, aut.action["env"])
+    dead = ~sp.exist(env_p, aut.action["env"])
     arena = aut.action["env"] & aut.action["sys"]
     reach = reachable(game, env_init & sys_init, arena, env + sys)
     bad = reach & dead
-    if bad != aut.false:
+    if bad != sp.false:
         one = _one(game, bad)
         out.append(Finding("warning", "env_dead_end",
                            f"the environment has no legal move in reachable state "
@@ -122,16 +135,10 @@ def check_game(game: Game) -> list[Finding]:
                            _culprits(game, "env_safety", one, env_p)))
     goals = game.of_part("env_prog")
     if goals:
-        sys_p = _vars(game, "sys", True)
-
-        def epre(target: Any) -> Any:
-            t = _prime(aut, target, env + sys)
-            u = aut.forall(sys_p, ~aut.action["sys"] | t)
-            return aut.exist(env_p, aut.action["env"] & u)
-
+        epre = _EPre(game, aut.action["sys"], env + sys, _vars(game, "sys", True))
         win = _env_buchi(game, [b for _, b in goals], epre)
         lost = reach & ~win
-        if lost != aut.false:
+        if lost != sp.false:
             one = _one(game, lost)
             out.append(Finding("warning", "env_liveness_blockable",
                                f"from reachable state {describe(game, one)} the system, "
@@ -145,6 +152,7 @@ def check_game(game: Game) -> list[Finding]:
 def check_controller(game: Game, impl: Any, init: Any) -> list[Finding]:
     """Vacuity checks on the closed loop of the environment and the controller."""
     aut = game.aut
+    sp = game.space
     out: list[Finding] = []
     env, sys = _vars(game, "env"), [*_vars(game, "sys"), GOAL]
     env_p = _vars(game, "env", True)
@@ -152,9 +160,9 @@ def check_controller(game: Game, impl: Any, init: Any) -> list[Finding]:
     names = env + sys
     loop = aut.action["env"] & impl
     reach = reachable(game, init & aut.init["env"], loop, names)
-    dead = ~aut.exist(env_p, aut.action["env"])
+    dead = ~sp.exist(env_p, aut.action["env"])
     bad = reach & dead
-    if bad != aut.false:
+    if bad != sp.false:
         one = _one(game, bad)
         out.append(Finding("error", "env_dead_end",
                            f"the controller reaches state {describe(game, one)}, where the "
@@ -162,15 +170,10 @@ def check_controller(game: Game, impl: Any, init: Any) -> list[Finding]:
                            _culprits(game, "env_safety", one, env_p)))
     goals = game.of_part("env_prog")
     if goals:
-
-        def epre(target: Any) -> Any:
-            t = _prime(aut, target, names)
-            u = aut.forall(sys_p, ~impl | t)
-            return aut.exist(env_p, aut.action["env"] & u)
-
+        epre = _EPre(game, impl, names, sys_p)
         win = _env_buchi(game, [b for _, b in goals], epre)
         lost = reach & ~win
-        if lost != aut.false:
+        if lost != sp.false:
             one = _one(game, lost)
             out.append(Finding("error", "env_liveness_blocked",
                                f"from reachable state {describe(game, one)} the controller "
@@ -180,38 +183,25 @@ def check_controller(game: Game, impl: Any, init: Any) -> list[Finding]:
     return out
 
 
-def _prime(aut: Any, u: Any, names: list[str]) -> Any:
-    return aut.replace(u, {v: f"{v}'" for v in names})
-
-
 def _one(game: Game, u: Any) -> Any:
     """A single state (over unprimed variables) of the state set `u`."""
-    aut = game.aut
-    care = [*game.gr1.env_vars, *game.gr1.sys_vars]
-    if GOAL in aut.vars:
-        care.append(GOAL)
-    with silenced():
-        d = aut.pick(u, care_vars=care)
+    sp = game.space
+    care = [*game.gr1.env_vars, *game.gr1.sys_vars, GOAL]
+    d = sp.pick(u, care)
     if not d:
         return u
-    return u & aut.add_expr(" /\\ ".join(_lit(aut, k, v) for k, v in d.items()))
-
-
-def _lit(aut: Any, k: str, v: Any) -> str:
-    if aut.vars[k]["type"] == "bool":
-        return k if v else f"~ {k}"
-    return f"({k} = {v})"
+    return u & sp.cube(d)
 
 
 def _env_buchi(game: Game, goals: list[Any], epre: Any) -> Any:
     """States from which the environment can visit every goal infinitely often."""
-    aut = game.aut
-    z = aut.true
+    sp = game.space
+    z = sp.true
     while True:
         zold = z
         for g in goals:
             target = g & epre(z)
-            y = aut.false
+            y = sp.false
             while True:
                 ynew = target | epre(y)
                 if ynew == y:

@@ -2,12 +2,12 @@
 
 The translator lowers rule expressions and generated assumptions to this AST;
 `to_text` prints TuLiP syntax (``X`` for next), `to_bdd` builds one BDD per node
-in omega's automaton (balanced, so long conjunctions never recurse deeply).
+in the symbolic core (balanced, so long conjunctions never recurse deeply).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -264,77 +264,39 @@ def _chain(op: str, parts: list[str], chunk: int) -> str:
 
 
 # --- BDDs -------------------------------------------------------------------
-def to_bdd(f: F, aut: Any, cache: dict[Any, Any] | None = None) -> Any:
-    """Build the BDD of `f` in omega automaton `aut`, leaves via `add_expr`."""
+def to_bdd(f: F, space: Any, cache: dict[Any, Any] | None = None) -> Any:
+    """Build the BDD of `f` in `space` (an `incsym.symbolic.Space`, or an omega
+    automaton, which is then viewed as one), leaves from the bits directly."""
+    from incsym.symbolic.core import Space
+
+    if not isinstance(space, Space):
+        space = Space(space)
     cache = {} if cache is None else cache
-    return _bdd(f, aut, cache)
+    return _bdd(f, space, cache)
 
 
-def _balanced(items: list[Any], op: Callable[[Any, Any], Any]) -> Any:
-    while len(items) > 1:
-        nxt = [op(items[i], items[i + 1]) for i in range(0, len(items) - 1, 2)]
-        if len(items) % 2:
-            nxt.append(items[-1])
-        items = nxt
-    return items[0]
-
-
-def _cmp_bdd(aut: Any, var: str, op: str, value: int) -> Any:
-    """`var op value` built from the unsigned bits directly (omega's parser is slow)."""
-    info = aut.vars.get(var, {})
-    if info.get("type") != "int" or info.get("signed"):
-        return aut.add_expr(f"{var} {op} {value}")
-    bits = [aut.bdd.var(b) for b in info["bitnames"]]  # least significant first
-    top = (1 << len(bits)) - 1
-    if op == "=":
-        if not 0 <= value <= top:
-            return aut.false
-        u = aut.true
-        for i, b in enumerate(bits):
-            u &= b if (value >> i) & 1 else ~b
-        return u
-    if op == ">=":
-        return ~_cmp_bdd(aut, var, "<=", value - 1)
-    assert op == "<=", op
-    if value < 0:
-        return aut.false
-    if value >= top:
-        return aut.true
-    u = aut.true  # comparison of the bits below i, built from the least significant up
-    for i, b in enumerate(bits):
-        u = (~b | u) if (value >> i) & 1 else (~b & u)
-    return u
-
-
-def _bdd(f: F, aut: Any, cache: dict[Any, Any]) -> Any:
+def _bdd(f: F, sp: Any, cache: dict[Any, Any]) -> Any:
     if f in cache:
         return cache[f]
     match f:
         case Lit(value):
-            u = aut.true if value else aut.false
+            u = sp.true if value else sp.false
         case BVar(name, primed):
-            u = aut.add_expr(f"{name}'" if primed else name)
+            u = sp.boolean(name, primed)
         case Cmp(name, op, value, primed):
-            u = _cmp_bdd(aut, f"{name}'" if primed else name, op, value)
+            u = sp.cmp(name, op, value, primed)
         case Same(name):
-            info = aut.vars.get(name, {})
-            if info.get("type") == "int" and not info.get("signed"):
-                u = aut.true
-                for b, bp in zip(info["bitnames"], aut.vars[f"{name}'"]["bitnames"],
-                                 strict=True):
-                    u &= aut.bdd.var(b).equiv(aut.bdd.var(bp))
-            else:
-                u = aut.add_expr(f"{name}' = {name}")
+            u = sp.same(name)
         case FNot(arg):
-            u = ~_bdd(arg, aut, cache)
+            u = ~_bdd(arg, sp, cache)
         case FAnd(args):
-            u = _balanced([_bdd(a, aut, cache) for a in args], lambda a, b: a & b)
+            u = sp.conj([_bdd(a, sp, cache) for a in args])
         case FOr(args):
-            u = _balanced([_bdd(a, aut, cache) for a in args], lambda a, b: a | b)
+            u = sp.disj([_bdd(a, sp, cache) for a in args])
         case FImp(left, right):
-            u = ~_bdd(left, aut, cache) | _bdd(right, aut, cache)
+            u = ~_bdd(left, sp, cache) | _bdd(right, sp, cache)
         case FIff(left, right):
-            u = _bdd(left, aut, cache).equiv(_bdd(right, aut, cache))
+            u = _bdd(left, sp, cache).equiv(_bdd(right, sp, cache))
         case _:
             raise AssertionError(f)
     cache[f] = u

@@ -1,9 +1,11 @@
 """Check a saved controller against the spec, independently of the solver.
 
-Nothing here uses omega's game fixpoints (omega.symbolic.fixpoint,
-omega.games.gr1): the closed loop of the environment assumptions and the
-controller relation is built from the spec's own BDDs, and checked with
-plain image computations:
+Nothing here uses a game solver's fixpoints (neither incsym.synth.fixpoints
+nor omega.symbolic.fixpoint or omega.games.gr1): the closed loop of the
+environment assumptions and the controller relation is built from the spec's
+own BDDs, and checked with this module's own image computations and
+fixpoints. From the symbolic core (incsym.symbolic) it takes only the
+encoding: cubes, picks, counts, quantification and renaming of bits.
 
 - init: every initial perception admitted by env_init has an initial answer,
   and every initial answer satisfies sys_init;
@@ -28,9 +30,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
-from incsym.quiet import silenced
 from incsym.synth.controller import Controller, State
-from incsym.synth.omega_engine import GOAL
+from incsym.synth.game import GOAL
 
 
 @dataclass
@@ -62,6 +63,7 @@ class _Loop:
     def __init__(self, ctrl: Controller, impl: Any, init: Any) -> None:
         self.ctrl = ctrl
         self.aut = ctrl.aut
+        self.sp = ctrl.game.space
         self.impl = impl
         self.init_c = init
         gr1 = ctrl.gr1
@@ -73,6 +75,7 @@ class _Loop:
         self.env_p = [f"{v}'" for v in self.env]
         self.mem_p = [f"{v}'" for v in self.mem]
         aut = self.aut
+        self.false = self.sp.false
         self.env_init = aut.init["env"]
         self.sys_init = aut.init["sys"]
         self.env_act = aut.action["env"]
@@ -81,31 +84,20 @@ class _Loop:
 
     # image and preimage over the closed loop
     def post(self, s: Any) -> Any:
-        aut = self.aut
-        u = aut.exist(self.names, s & self.trans)
-        return aut.replace(u, {f"{v}'": v for v in self.names})
+        sp = self.sp
+        return sp.unprime(sp.and_exist(s, self.trans, self.names), self.names)
 
     def pre(self, s: Any) -> Any:
-        aut = self.aut
-        sp = aut.replace(s, {v: f"{v}'" for v in self.names})
-        return aut.exist(self.primed, self.trans & sp)
+        sp = self.sp
+        return sp.and_exist(self.trans, sp.prime(s, self.names), self.primed)
 
     def pick(self, u: Any) -> State:
-        with silenced():
-            d = self.aut.pick(u, care_vars=self.names)
+        d = self.sp.pick(u, self.names)
         assert d is not None
-        return {k: (bool(v) if self.aut.vars[k]["type"] == "bool" else int(v))
-                for k, v in d.items()}
+        return d
 
     def cube(self, st: State) -> Any:
-        aut = self.aut
-        parts = []
-        for k, v in st.items():
-            if aut.vars[k]["type"] == "bool":
-                parts.append(k if v else f"~ {k}")
-            else:
-                parts.append(f"({k} = {v})")
-        return aut.add_expr(" /\\ ".join(parts))
+        return self.sp.cube(st)
 
     def reachable_layers(self, start: Any, within: Any | None = None) -> list[Any]:
         layers = [start]
@@ -114,24 +106,24 @@ class _Loop:
             nxt = self.post(layers[-1]) & ~seen
             if within is not None:
                 nxt &= within
-            if nxt == self.aut.false:
+            if nxt == self.false:
                 return layers
             layers.append(nxt)
             seen |= nxt
 
     def path(self, src: Any, target: Any, within: Any, min_steps: int = 0) -> list[State] | None:
         """A shortest concrete path from state set `src` into `target`, inside `within`."""
-        aut = self.aut
+        false = self.false
         layers = [src]
         seen = src
         k = 0
         while True:
             hit = layers[-1] & target
-            if k >= min_steps and hit != aut.false:
+            if k >= min_steps and hit != false:
                 break
             nxt = self.post(layers[-1]) & within
             nxt = nxt & ~seen if k >= min_steps else nxt
-            if nxt == aut.false:
+            if nxt == false:
                 return None
             layers.append(nxt)
             seen |= nxt
@@ -150,7 +142,7 @@ def verify(ctrl: Controller) -> VerifyReport:
     """Verify `ctrl` (its strategy relation and initial relation) against its spec."""
     t0 = time.perf_counter()
     lp = _Loop(ctrl, ctrl.impl, ctrl.init)
-    aut = lp.aut
+    sp = lp.sp
     checks: dict[str, bool] = {}
 
     def done(cex: Counterexample | None, reach: Any = None) -> VerifyReport:
@@ -158,13 +150,13 @@ def verify(ctrl: Controller) -> VerifyReport:
                             time.perf_counter() - t0)
 
     # --- init ------------------------------------------------------------
-    no_answer = lp.env_init & ~aut.exist(lp.mem, lp.init_c)
-    no_answer = aut.exist(lp.mem, no_answer)
-    checks["init_answer"] = no_answer == aut.false
+    no_answer = lp.env_init & ~sp.exist(lp.mem, lp.init_c)
+    no_answer = sp.exist(lp.mem, no_answer)
+    checks["init_answer"] = no_answer == sp.false
     if checks["init_answer"] and ctrl.gr1.settings.qinit == "\\E \\A":
         # one initial answer must serve every admissible initial perception
-        common = aut.exist(lp.mem, aut.forall(lp.env, ~lp.env_init | lp.init_c))
-        checks["init_answer"] = common != aut.false
+        common = sp.exist(lp.mem, sp.forall(lp.env, ~lp.env_init | lp.init_c))
+        checks["init_answer"] = common != sp.false
         if not checks["init_answer"]:
             return done(Counterexample("init", "qinit '\\E \\A' asks for one initial answer "
                                        "for every initial perception, and the controller has "
@@ -175,13 +167,13 @@ def verify(ctrl: Controller) -> VerifyReport:
                                    f"perception {ctrl.show(env)}", [], None, [], env))
     init = lp.env_init & lp.init_c
     bad_init = init & ~lp.sys_init
-    checks["init_guarantee"] = bad_init == aut.false
+    checks["init_guarantee"] = bad_init == sp.false
     if not checks["init_guarantee"]:
         st = lp.pick(bad_init)
         return done(Counterexample("init", f"initial state {ctrl.show(st)} violates sys_init",
                                    [st], None, ctrl.game.broken("sys_init", st)))
     layers = lp.reachable_layers(init)
-    reach = aut.false
+    reach = sp.false
     for layer in layers:
         reach |= layer
     # --- safety ------------------------------------------------------------
@@ -189,14 +181,14 @@ def verify(ctrl: Controller) -> VerifyReport:
         bad_step = reach & lp.impl & ~lp.sys_act
     else:
         bad_step = reach & lp.env_act & lp.impl & ~lp.sys_act
-    checks["safety"] = bad_step == aut.false
+    checks["safety"] = bad_step == sp.false
     if not checks["safety"]:
-        src = aut.exist(lp.primed, bad_step)
+        src = sp.exist(lp.primed, bad_step)
         trace = _trace_to(lp, layers, src)
         last = trace[-1]
         step = bad_step & lp.cube(last)
-        with silenced():
-            d = aut.pick(step, care_vars=lp.primed)
+        d = sp.pick(step, lp.primed)
+        assert d is not None
         nxt = {k[:-1]: v for k, v in d.items() if k.endswith("'")}
         trace.append(_typed(lp, nxt))
         viol = ctrl.game.broken("sys_safety", last, trace[-1])
@@ -204,27 +196,27 @@ def verify(ctrl: Controller) -> VerifyReport:
                                    f"{viol[0] if viol else 'sys_safety'} at step "
                                    f"{len(trace) - 1}", trace, None, viol), reach)
     # --- dead ends --------------------------------------------------------
-    answered = aut.exist(lp.mem_p, lp.impl)
-    dead = reach & aut.exist(lp.env_p, lp.env_act & ~answered)
-    checks["no_dead_end"] = dead == aut.false
+    answered = sp.exist(lp.mem_p, lp.impl)
+    dead = reach & sp.exist(lp.env_p, lp.env_act & ~answered)
+    checks["no_dead_end"] = dead == sp.false
     if not checks["no_dead_end"]:
         trace = _trace_to(lp, layers, dead)
         last = trace[-1]
         u = lp.cube(last) & lp.env_act & ~answered
-        with silenced():
-            d = aut.pick(u, care_vars=lp.env_p)
+        d = sp.pick(u, lp.env_p)
+        assert d is not None
         env = {k[:-1]: int(v) for k, v in d.items() if k.endswith("'")}
         return done(Counterexample("dead_end", f"after step {len(trace) - 1} the controller "
                                    f"has no answer to the admissible perception "
                                    f"{ctrl.show(env)}", trace, None, [], env), reach)
     # --- liveness ---------------------------------------------------------
-    env_goals = [u for _, u in ctrl.game.of_part("env_prog")] or [aut.true]
+    env_goals = [u for _, u in ctrl.game.of_part("env_prog")] or [sp.true]
     sys_goals = [(t, u) for t, u in ctrl.game.of_part("sys_prog")]
     checks["liveness"] = True
     for tagged, goal in sys_goals:
         avoid = reach & ~goal
         fair = _fair_states(lp, avoid, env_goals)
-        if fair != aut.false:
+        if fair != sp.false:
             checks["liveness"] = False
             trace, start = _lasso(lp, layers, fair, env_goals)
             return done(Counterexample(
@@ -237,20 +229,18 @@ def verify(ctrl: Controller) -> VerifyReport:
 def _count(lp: _Loop, u: Any) -> int:
     if u is None:
         return 0
-    with silenced():
-        return int(lp.aut.count(u, care_vars=lp.names))
+    return lp.sp.count(u, lp.names)
 
 
 def _typed(lp: _Loop, d: dict[str, Any]) -> State:
-    return {k: (bool(v) if lp.aut.vars[k]["type"] == "bool" else int(v)) for k, v in d.items()}
+    return {k: (bool(v) if lp.sp.var(k).kind == "bool" else int(v)) for k, v in d.items()}
 
 
 def _trace_to(lp: _Loop, layers: list[Any], target: Any) -> list[State]:
     """A concrete trace from an initial state to a state of `target`."""
-    aut = lp.aut
     for k, layer in enumerate(layers):
         hit = layer & target
-        if hit != aut.false:
+        if hit != lp.false:
             cur = lp.pick(hit)
             out = [cur]
             for prev in reversed(layers[:k]):

@@ -1,0 +1,116 @@
+"""The GR(1) game of a `GR1Spec`: its variables in the symbolic core, one BDD per conjunct.
+
+`build_game` declares the spec's variables and the goal counter ``_goal`` in a
+`Space` (incsym.symbolic), builds one BDD per tagged conjunct, conjoins them
+into the automaton's ``init``/``action`` for env and sys and sets its ``win``
+lists and settings. The automaton is an omega ``Automaton`` so that omega's
+own solver (the ``omega`` engine) and dd's dump and load work on it unchanged;
+nothing here uses omega's parser.
+
+References: Bloem et al., "Synthesis of Reactive(1) Designs", JCSS 78(3), 2012.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from incsym.symbolic.core import Space
+from incsym.translate.formula import to_bdd
+from incsym.translate.gr1 import GR1Spec, Tagged
+
+GOAL = "_goal"
+
+# dd.cudd asserts, in the BDD manager's destructor, that no node is still
+# referenced. When Python's cycle collector frees a manager together with the
+# Functions that point at it, the order is arbitrary and the assertion fires
+# ("Still N nodes referenced upon shutdown"). Managers are therefore kept alive
+# for the life of the process; a CLI run builds only a few.
+_KEEP_ALIVE: list[Any] = []
+
+
+@dataclass
+class Game:
+    """An automaton for a GR1Spec plus one BDD per tagged conjunct."""
+
+    gr1: GR1Spec
+    aut: Any
+    conjuncts: list[tuple[Tagged, Any]] = field(default_factory=list)
+    build_seconds: float = 0.0
+    space: Space = field(default=None)  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        if self.space is None:
+            self.space = Space(self.aut)
+
+    def of_part(self, part: str) -> list[tuple[Tagged, Any]]:
+        return [(t, u) for t, u in self.conjuncts if t.part == part]
+
+    @property
+    def env_vars(self) -> list[str]:
+        return self.gr1.env_vars
+
+    @property
+    def sys_vars(self) -> list[str]:
+        return self.gr1.sys_vars
+
+    def broken(self, part: str, now: dict[str, Any],
+               nxt: dict[str, Any] | None = None) -> list[str]:
+        """Origins of the `part` conjuncts that `now` (and primed `nxt`) falsify.
+
+        Controller memory (names starting with "_") is ignored.
+        """
+        vals = {k: v for k, v in now.items() if not k.startswith("_")}
+        if nxt is not None:
+            vals.update({f"{k}'": v for k, v in nxt.items() if not k.startswith("_")})
+        sp = self.space
+        return [str(t.origin) for t, u in self.of_part(part) if sp.let(vals, u) == sp.false]
+
+
+def goal_count(gr1: GR1Spec) -> int:
+    """Values of the goal counter: one per sys_prog conjunct (one if there is none)."""
+    return max(1, len(gr1.part("sys_prog")))
+
+
+def build_game(gr1: GR1Spec) -> Game:
+    """Declare variables and build init/action/win BDDs, one BDD per conjunct."""
+    t0 = time.perf_counter()
+    decl = [(name, info.kind, info.lo, info.hi, info.owner == "env")
+            for name, info in gr1.variables.items()]
+    decl.append((GOAL, "int", 0, goal_count(gr1) - 1, False))
+    space = Space.declare(decl)
+    aut = space.aut
+    _KEEP_ALIVE.append(aut)
+    aut.varlist["env"] = gr1.env_vars
+    aut.varlist["sys"] = gr1.sys_vars
+    cache: dict[Any, Any] = {}
+    conjuncts: list[tuple[Tagged, Any]] = [(t, to_bdd(t.formula, space, cache))
+                                           for t in gr1.formulas]
+
+    def conj_of(part: str) -> Any:
+        return space.conj([u for t, u in conjuncts if t.part == part])
+
+    aut.init["env"] = conj_of("env_init")
+    aut.init["sys"] = conj_of("sys_init")
+    aut.action["env"] = conj_of("env_safety")
+    aut.action["sys"] = conj_of("sys_safety")
+    env_prog = [u for t, u in conjuncts if t.part == "env_prog"]
+    sys_prog = [u for t, u in conjuncts if t.part == "sys_prog"]
+    aut.win["<>[]"] = [~u for u in env_prog] if env_prog else [aut.false]
+    aut.win["[]<>"] = sys_prog if sys_prog else [aut.true]
+    aut.moore = gr1.settings.moore
+    aut.plus_one = gr1.settings.plus_one
+    aut.qinit = gr1.settings.qinit
+    aut.build()  # omega: the primed variable lists env' and sys'
+    return Game(gr1, aut, conjuncts, time.perf_counter() - t0, space)
+
+
+@dataclass
+class Solution:
+    """Outcome of solving: realizability, winning set, iterates and timings."""
+
+    realizable: bool
+    win: Any
+    iterates: tuple[Any, Any] | None
+    solve_seconds: float
