@@ -81,11 +81,15 @@ class Space:
 
     # --- declaration ---------------------------------------------------------
     @classmethod
-    def declare(cls, variables: Sequence[tuple[str, str, int, int, bool]]) -> Space:
+    def declare(cls, variables: Sequence[tuple[str, str, int, int, bool]],
+                levels: Sequence[str] | None = None) -> Space:
         """A new manager with `variables` as (name, kind, lo, hi, msb_first).
 
-        `msb_first` puts an integer's most significant bit highest in the
-        level order (environment integers); otherwise least significant first.
+        The variables are declared (canonical order) in the order given; the
+        level order takes them in the order of `levels` (default: the same),
+        each bit followed by its next-state copy. `msb_first` puts an
+        integer's most significant bit highest (environment integers);
+        otherwise least significant first.
         """
         import dd.cudd as cudd
 
@@ -102,7 +106,12 @@ class Space:
         bdd = aut.bdd
         canonical = [bdd.var_at_level(i) for i in range(len(bdd.vars))]
         order: list[str] = []
-        for name, kind, _, _, msb in variables:
+        by_name = {v[0]: v for v in variables}
+        names = list(levels) if levels is not None else [v[0] for v in variables]
+        if sorted(names) != sorted(by_name):
+            raise ValueError("levels must list every declared variable once")
+        for name in names:
+            _, kind, _, _, msb = by_name[name]
             if kind == "bool":
                 order += [name, f"{name}'"]
                 continue

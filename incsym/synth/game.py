@@ -73,13 +73,33 @@ def goal_count(gr1: GR1Spec) -> int:
     return max(1, len(gr1.part("sys_prog")))
 
 
+def level_order(gr1: GR1Spec) -> list[str]:
+    """The variables in BDD level order: each object slot's cell before its
+    knowledge, then the other environment variables, the system variables and
+    the goal counter.
+
+    The cell comes first because the relations are decided mostly by where an
+    object is: a set of states a few cells wide then restricts a relation
+    near its top (measured: the vacuity checks on the H128 L5 b3 family ran
+    about 8x faster than with the knowledge first).
+    """
+    env = list(gr1.env_vars)
+    first: list[str] = []
+    for slot in gr1.slots:
+        for v in (f"{slot}_cell", slot):
+            if v in gr1.variables and v not in first:
+                first.append(v)
+    rest = [v for v in env if v not in first]
+    return [*first, *rest, *gr1.sys_vars, GOAL]
+
+
 def build_game(gr1: GR1Spec) -> Game:
     """Declare variables and build init/action/win BDDs, one BDD per conjunct."""
     t0 = time.perf_counter()
     decl = [(name, info.kind, info.lo, info.hi, info.owner == "env")
             for name, info in gr1.variables.items()]
     decl.append((GOAL, "int", 0, goal_count(gr1) - 1, False))
-    space = Space.declare(decl)
+    space = Space.declare(decl, level_order(gr1))
     aut = space.aut
     _KEEP_ALIVE.append(aut)
     aut.varlist["env"] = gr1.env_vars

@@ -152,6 +152,38 @@ class _Ctx:
         self.dist = spec.layout.distance
         self.slots: dict[str, Tree] = {s: t for t in spec.trees for s in t.slots()}
         self.out: list[Tagged] = []
+        self.inside = set(self.horizon_cells)
+        # admissible knowledge depends only on the two depths at a distance
+        self._adm: dict[tuple[str, int, int], tuple[int, ...]] = {}
+
+    def admissible_index(self, tree: Tree, distance: float) -> tuple[int, ...]:
+        """Pre-order indices of `admissible(spec, tree, variant, distance)`."""
+        dmax = Perception.depth_at(self.spec.resolution(tree), distance)
+        dmin = Perception.depth_at(self.spec.guaranteed(tree), distance)
+        key = (tree.name, dmax, dmin)
+        out = self._adm.get(key)
+        if out is None:
+            idx = tree.index
+            out = tuple(idx[n] for n in admissible(self.spec, tree, self.variant, distance))
+            self._adm[key] = out
+        return out
+
+    def appear_index(self, tree: Tree, cell: str) -> tuple[int, ...]:
+        """Indices of the admissible nodes at `cell` that `may_appear` there."""
+        adm = self.admissible_index(tree, self.dist[cell])
+        lay = self.spec.layout
+        preds = lay.predecessors(cell)
+        if not preds or any(p not in self.inside for p in preds):
+            return adm
+        # may_appear: some predecessor's guaranteed depth is below the first visible level
+        gua = self.spec.guaranteed(tree)
+        low = min(Perception.depth_at(gua, lay.distance[p]) for p in preds)
+        if self.variant == "incremental":
+            return adm if low < 0 else ()
+        nodes = visible_nodes(tree, self.variant)
+        depth = tree.depth
+        ok = {tree.index[n] for n in nodes if depth[n] > low}
+        return tuple(i for i in adm if i in ok)
 
     def add(self, part: Part, f: F, origin: Origin) -> None:
         if f == TRUE:
@@ -266,7 +298,7 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
         ctx.add("env_init", FIff(eq(c, 0), eq(k, 0)),
                 Origin("perception", slot, spec.perception.loc, "initial: any admissible"))
         for cell in ctx.horizon_cells:
-            adm = [idx[n] for n in admissible(spec, tree, variant, ctx.dist[cell])]
+            adm = ctx.admissible_index(tree, ctx.dist[cell])
             ctx.add("env_init", imp(eq(c, ctx.cell_index[cell]), in_set(k, adm)),
                     Origin("perception", slot, spec.perception.loc,
                            f"initial knowledge resolvable at {cell}"))
@@ -275,10 +307,8 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
             Origin("movement", slot, spec.actions.loc, "stationary: no new information"))
     # appearance only when moving, only where allowed
     appear: list[F] = [conj([eq(c, 0, True), eq(k, 0, True)])]
-    horizon_set = set(ctx.horizon_cells)
     for cell in ctx.horizon_cells:
-        nodes = [idx[n] for n in admissible(spec, tree, variant, ctx.dist[cell])
-                 if may_appear(spec, tree, variant, cell, n, horizon_set)]
+        nodes = ctx.appear_index(tree, cell)
         if nodes:
             appear.append(conj([eq(c, ctx.cell_index[cell], True), in_set(k, nodes, True)]))
     ctx.add("env_safety", imp(conj([moving, eq(c, 0)]), disj(appear)),
@@ -307,7 +337,7 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
                 Origin("tree", tree.name, tloc, f"persistence: {n} stays or refines"))
     # resolution by distance (deeper than resolvable impossible, guaranteed forced)
     for cell in ctx.horizon_cells:
-        adm = [idx[n] for n in admissible(spec, tree, variant, ctx.dist[cell])]
+        adm = ctx.admissible_index(tree, ctx.dist[cell])
         ctx.add("env_safety", imp(eq(c, ctx.cell_index[cell], True), in_set(k, adm, True)),
                 Origin("perception", slot, spec.perception.loc,
                        f"resolution at {cell} (distance {ctx.dist[cell]:g})"))
