@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import hashlib
 from functools import cache
 from importlib import resources
 
 import lark
 
+from incsym.cache import entry, publishing
 from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
 
 
@@ -20,8 +22,25 @@ class ExprSyntaxError(ValueError):
 
 @cache
 def _parser() -> lark.Lark:
+    """The LALR parser, from incsym's cache when built before (see incsym.cache)."""
     text = resources.files("incsym.expr").joinpath("grammar.lark").read_text()
-    return lark.Lark(text, parser="lalr", propagate_positions=True)
+    options = {"parser": "lalr", "propagate_positions": True}
+    key = hashlib.sha256(f"{lark.__version__}\n{sorted(options.items())}\n{text}".encode())
+    where = entry("lark", f"expr-{key.hexdigest()[:24]}")
+    if where is not None:
+        try:
+            with open(where / "parser.pickle", "rb") as f:
+                return lark.Lark.load(f)
+        except Exception:  # absent, damaged or foreign: build it again
+            pass
+    parser = lark.Lark(text, **options)  # type: ignore[arg-type]
+    if where is not None:
+        try:
+            with publishing(where) as tmp, open(tmp / "parser.pickle", "wb") as f:
+                parser.save(f)
+        except OSError:
+            pass
+    return parser
 
 
 def _num(tok: lark.Token) -> float:

@@ -16,6 +16,7 @@ sensed to the target cell.
 
 from __future__ import annotations
 
+import bisect
 import random
 from dataclasses import dataclass, field
 from typing import Any
@@ -26,6 +27,7 @@ from incsym.errors import AssumptionViolation, ScenarioError, SimulationError
 from incsym.model.spec import Perception, Tree
 from incsym.scenario.loader import ABSENT, Scenario
 from incsym.synth.controller import Controller, State, show_slot
+from incsym.synth.game import GOAL
 from incsym.translate.formula import to_bdd
 from incsym.translate.gr1 import GR1Spec, Variant, stationary_formula
 
@@ -93,18 +95,76 @@ def approach_path(gr1: GR1Spec) -> list[str]:
 
 
 class Simulator:
-    """Steps one controller through worlds of one scenario."""
+    """Steps one controller through worlds of one scenario.
 
-    def __init__(self, sc: Scenario, ctrl: Controller) -> None:
+    Speed: the controller is stepped through its compiled relation
+    (`incsym.synth.controller.Stepper`), and exact memos keep the work per
+    distinct case:
+
+    - a world's perceptions depend on it only through each tree's true leaf,
+      its missed-detection flag and which resolution thresholds its uniform
+      `u` lies below, so they are computed once per such *profile*;
+    - the controller is deterministic (its reaction is a function of the
+      state and the perception) and the run is a function of the perceptions,
+      so a trial with a profile met before repeats that trial's run exactly;
+    - within runs, (state, perception) -> reaction, and the guarantee check of
+      that transition, are kept per distinct transition.
+
+    The first time a transition occurs it is stepped and checked; a memo only
+    ever returns what stepping would. `memo=False` steps and checks every
+    move of every trial.
+    """
+
+    def __init__(self, sc: Scenario, ctrl: Controller, memo: bool = True) -> None:
+        from incsym.symbolic.compiled import Compiled
+
         self.sc = sc
         self.ctrl = ctrl
         self.gr1 = ctrl.gr1
         self.path = approach_path(self.gr1)
-        self._stationary = to_bdd(stationary_formula(sc.spec), ctrl.game.space)
-        self._moving_cache: dict[tuple[bool, ...], bool] = {}
+        game = ctrl.game
+        sp = game.space
+        aut = game.aut
+        self.env_vars = list(self.gr1.env_vars)
+        self.sys_vars = list(self.gr1.sys_vars)
+        self.mem_vars = [*self.sys_vars, GOAL]
+        self.n_sys = len(self.sys_vars)
+        env_p = [f"{v}'" for v in self.env_vars]
+        sys_p = [f"{v}'" for v in self.sys_vars]
+        self._stationary = to_bdd(stationary_formula(sc.spec), sp)
+        # the guarantees themselves (the spec's sys_init and sys_safety), never the
+        # controller's strategy: an independent check of every move
+        self._sys_init = Compiled(sp, aut.init["sys"], [*self.env_vars, *self.sys_vars])
+        self._sys_safety = Compiled(sp, aut.action["sys"],
+                                    [*self.env_vars, *self.sys_vars, *env_p, *sys_p])
+        self._moving_cache: dict[tuple[int, ...], bool] = {}
+        self._memo: dict[tuple[tuple[int, ...], ...], tuple[int, ...]] | None = \
+            {} if memo else None
+        self._init_memo: dict[tuple[int, ...], tuple[int, ...]] | None = {} if memo else None
+        lay = sc.spec.layout
+        self._dist = [float(lay.distance[c]) for c in self.path]
+        self._trees = list(sc.spec.trees)
+        self._slot_pos: list[tuple[int, int, list[int]]] = []
+        for tree in self._trees:
+            slot = tree.slots()[0]
+            cells = self.gr1.variables[f"{slot}_cell"].values
+            self._slot_pos.append((self.env_vars.index(slot),
+                                   self.env_vars.index(f"{slot}_cell"),
+                                   [cells.index(c) for c in self.path]))
+        self._thresholds = {
+            tree.name: [[sc.p_resolved(tree.name, j, d) for d in self._dist]
+                        for j in range(tree.height + 1)] for tree in self._trees}
+        self._forced_cache: dict[tuple[str, str], float] = {}
+        # the distinct thresholds of each tree: u's place among them fixes its resolution
+        self._cuts = {t.name: sorted({p for ps in self._thresholds[t.name] for p in ps})
+                      for t in self._trees}
+        self._runs: dict[tuple[Any, ...], tuple[str, float, str, list[dict[str, Any]]]] | None \
+            = {} if memo else None
+        self._event_slot = next(t for t in sc.spec.trees if t.name == sc.event).slots()[0]
 
     def _knowledge(self, world: World, tree_name: str, distance: float) -> str | None:
-        tree = next(t for t in self.sc.spec.trees if t.name == tree_name)
+        """What the system perceives of the tree's object at `distance` (None: nothing)."""
+        tree = next(t for t in self._trees if t.name == tree_name)
         leaf = world.truth[tree_name]
         if leaf == ABSENT:
             return None
@@ -123,79 +183,155 @@ class Simulator:
         chain = list(reversed(tree.ancestors(leaf)))  # root first
         return chain[min(resolved, len(chain) - 1)]
 
+    def _knowledge_along(self, world: World, tree: Tree) -> list[int]:
+        """The tree's knowledge (pre-order index, 0 = nothing) at each path position."""
+        out = []
+        for d in self._dist:
+            node = self._knowledge(world, tree.name, d)
+            out.append(0 if node is None else tree.index[node])
+        return out
+
     def _forced(self, tree: Tree, leaf: str) -> float:
         """The farthest distance at which the spec forces this object to be perceived."""
-        need = 0 if self.gr1.variant == "incremental" else tree.depth[leaf]
-        gua = self.sc.spec.guaranteed(tree)
-        dists = [self.sc.spec.layout.distance[c] for c in self.path]
-        forced = [d for d in dists if Perception.depth_at(gua, d) >= need]
-        return max(forced, default=0.0)
+        key = (tree.name, leaf)
+        if key not in self._forced_cache:
+            need = 0 if self.gr1.variant == "incremental" else tree.depth[leaf]
+            gua = self.sc.spec.guaranteed(tree)
+            forced = [d for d in self._dist if Perception.depth_at(gua, d) >= need]
+            self._forced_cache[key] = max(forced, default=0.0)
+        return self._forced_cache[key]
 
-    def _env(self, world: World, pos: int) -> dict[str, int]:
-        """Perception when the first object is at path position `pos` (others behind it)."""
-        env = {v: 0 for v in self.gr1.env_vars}
-        for tree in self.sc.spec.trees:
-            tpos = pos - self.sc.placement.get(tree.name, 0)
-            if 0 <= tpos < len(self.path):
-                cell = self.path[tpos]
-                distance = self.sc.spec.layout.distance[cell]
-                node = self._knowledge(world, tree.name, distance)
-                if node is None:
-                    continue
-                slot = tree.slots()[0]
-                env[slot] = tree.index[node]
-                env[f"{slot}_cell"] = self.gr1.variables[f"{slot}_cell"].values.index(cell)
-        return env
+    def _perceptions(self, world: World) -> tuple[list[tuple[int, ...]], int]:
+        """The perception at every position -1 .. end, and the number of positions."""
+        behind = max(self.sc.placement.values(), default=0)
+        n = len(self.path)
+        along = [self._knowledge_along(world, t) for t in self._trees]
+        envs = []
+        for pos in range(-1, n + behind):
+            env = [0] * len(self.env_vars)
+            for tree, kn, (ik, ic, cells) in zip(self._trees, along, self._slot_pos,
+                                                 strict=True):
+                tpos = pos - self.sc.placement.get(tree.name, 0)
+                if 0 <= tpos < n and kn[tpos]:
+                    env[ik] = kn[tpos]
+                    env[ic] = cells[tpos]
+            envs.append(tuple(env))
+        return envs, n + behind
 
-    def _moving(self, state: State) -> bool:
-        key = tuple(bool(state.get(a)) for a in self.gr1.sys_vars)
-        if key not in self._moving_cache:
+    def _moving(self, sys_vals: tuple[int, ...]) -> bool:
+        if sys_vals not in self._moving_cache:
             sp = self.ctrl.game.space
-            r = sp.let({a: bool(state.get(a)) for a in self.gr1.sys_vars}, self._stationary)
-            self._moving_cache[key] = r == sp.false
-        return self._moving_cache[key]
+            r = sp.let({a: bool(v) for a, v in zip(self.sys_vars, sys_vals, strict=True)},
+                       self._stationary)
+            self._moving_cache[sys_vals] = r == sp.false
+        return self._moving_cache[sys_vals]
+
+    def _state(self, env: tuple[int, ...], mem: tuple[int, ...]) -> State:
+        st: State = dict(zip(self.env_vars, env, strict=True))
+        for k, v in zip(self.mem_vars, mem, strict=True):
+            st[k] = bool(v) if k != GOAL else v
+        return st
+
+    def _first(self, env: tuple[int, ...], trial: int, world: World) -> tuple[int, ...]:
+        memo = self._init_memo
+        if memo is not None and env in memo:
+            return memo[env]
+        stepper = self.ctrl.stepper
+        out = stepper.initial_vec(list(env))
+        if out is None:
+            try:
+                st = self.ctrl.initial(dict(zip(self.env_vars, env, strict=True)))
+            except AssumptionViolation as exc:
+                raise self._scenario_error(trial, 0, exc) from None
+            out = [int(st[k]) for k in self.mem_vars]
+        mem = tuple(out)
+        self._check_sys(None, env, mem, trial, 0)
+        if memo is not None:
+            memo[env] = mem
+        return mem
+
+    def _next(self, env: tuple[int, ...], mem: tuple[int, ...], nenv: tuple[int, ...],
+              trial: int, k: int) -> tuple[int, ...]:
+        memo = self._memo
+        key = (env, mem, nenv)
+        if memo is not None:
+            hit = memo.get(key)
+            if hit is not None:
+                return hit
+        out = self.ctrl.stepper.step_vec(list(env), list(mem), list(nenv))
+        if out is None:
+            try:
+                st = self.ctrl.step(self._state(env, mem),
+                                    dict(zip(self.env_vars, nenv, strict=True)))
+            except AssumptionViolation as exc:
+                raise self._scenario_error(trial, k, exc) from None
+            out = [int(st[v]) for v in self.mem_vars]
+        nmem = tuple(out)
+        self._check_sys((env, mem), nenv, nmem, trial, k)
+        if memo is not None:
+            memo[key] = nmem
+        return nmem
+
+    def profile(self, world: World) -> tuple[Any, ...]:
+        """What the run on `world` depends on: per tree, the leaf, the missed
+        detection and the number of resolution thresholds below u."""
+        out: list[Any] = []
+        for t in self._trees:
+            u = world.u[t.name]
+            out += [world.truth[t.name], bool(world.missed.get(t.name)),
+                    bisect.bisect_left(self._cuts[t.name], u)]
+        return tuple(out)
 
     def run(self, trial: int, world: World, keep_steps: bool = False) -> TrialResult:
         """Run one trial until every object has passed the target."""
-        ctrl = self.ctrl
-        event_slot = next(t for t in self.sc.spec.trees if t.name == self.sc.event).slots()[0]
+        runs = self._runs
+        key = (self.profile(world), keep_steps)
+        if runs is not None and key in runs:
+            cell, s, chosen, rows = runs[key]
+            return TrialResult(trial, self.gr1.variant, dict(world.truth), cell, s, chosen,
+                               [dict(r) for r in rows])
+        result = self._run(trial, world, keep_steps)
+        if runs is not None:
+            assert result.first_cell is not None and result.s is not None
+            runs[key] = (result.first_cell, result.s, result.chosen,
+                         [dict(r) for r in result.steps])
+        return result
+
+    def _run(self, trial: int, world: World, keep_steps: bool) -> TrialResult:
+        envs, end = self._perceptions(world)
+        ev = self.env_vars.index(self._event_slot)
+        evc = self.env_vars.index(f"{self._event_slot}_cell")
+        n_sys = self.n_sys
         pos = -1  # the objects start just beyond the horizon
         behind = max(self.sc.placement.values(), default=0)
         limit = 4 * (len(self.path) + behind + 2)
-        env = self._env(world, pos)
-        try:
-            state = ctrl.initial(env)
-        except AssumptionViolation as exc:
-            raise self._scenario_error(trial, 0, exc) from None
-        self._check_sys(None, state, trial, 0)
-        steps = [state]
-        first: tuple[str, str] | None = None
+        env = envs[0]
+        mem = self._first(env, trial, world)
+        steps = [(env, mem)] if keep_steps else []
+        first: tuple[int, tuple[int, ...]] | None = None
         for k in range(1, limit + 1):
-            if self._moving(state):
+            if self._moving(mem[:n_sys]):
                 pos += 1
-            if pos >= len(self.path) + behind:
+            if pos >= end:
                 break
-            env = self._env(world, pos)
-            try:
-                nxt = ctrl.step(state, env)
-            except AssumptionViolation as exc:
-                raise self._scenario_error(trial, k, exc) from None
-            self._check_sys(state, nxt, trial, k)
-            state = nxt
-            steps.append(state)
-            if first is None and state.get(event_slot):
-                cell = self.gr1.variables[f"{event_slot}_cell"].show(state[f"{event_slot}_cell"])
-                first = (cell, "+".join(a for a in self.gr1.sys_vars if state.get(a)) or "-")
+            nenv = envs[pos + 1]
+            mem = self._next(env, mem, nenv, trial, k)
+            env = nenv
+            if keep_steps:
+                steps.append((env, mem))
+            if first is None and env[ev]:
+                first = (env[evc], mem[:n_sys])
         else:
             raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car did "
-                              f"not pass the target within {limit} steps (it stands still)")
+                                  f"not pass the target within {limit} steps (it stands still)")
         if first is None:
             raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car "
                                   "never perceived the event; the spec must guarantee the "
                                   "exact symbol at the target")
-        cell, chosen = first
+        cell = self.gr1.variables[f"{self._event_slot}_cell"].show(first[0])
+        chosen = "+".join(a for a, v in zip(self.sys_vars, first[1], strict=True) if v) or "-"
         s = float(self.sc.spec.layout.distance[cell])
-        rows = [self._row(st) for st in steps] if keep_steps else []
+        rows = [self._row(self._state(e, m)) for e, m in steps] if keep_steps else []
         return TrialResult(trial, self.gr1.variant, dict(world.truth), cell, s, chosen, rows)
 
     def _row(self, state: State) -> dict[str, Any]:
@@ -209,19 +345,26 @@ class Simulator:
                              f"trial {trial}, step {step} ({self.gr1.variant}): the sampled "
                              f"perception is not admitted by the spec: {exc}")
 
-    def _check_sys(self, state: State | None, nxt: State, trial: int, step: int) -> None:
-        """Independent check of the controller's move against the guarantees."""
-        game = self.ctrl.game
-        aut = game.aut
-        if state is None:
-            part, now, after, whole = "sys_init", nxt, None, aut.init["sys"]
+    def _check_sys(self, before: tuple[tuple[int, ...], tuple[int, ...]] | None,
+                   env: tuple[int, ...], mem: tuple[int, ...], trial: int, step: int) -> None:
+        """Independent check of the controller's move against the guarantees.
+
+        It evaluates the spec's own sys_init / sys_safety BDDs (compiled), not
+        the controller's strategy relation.
+        """
+        n_sys = self.n_sys
+        if before is None:
+            ok = self._sys_init([*env, *mem[:n_sys]])
         else:
-            part, now, after, whole = "sys_safety", state, nxt, aut.action["sys"]
-        vals = {k: v for k, v in now.items() if not k.startswith("_")}
-        if after is not None:
-            vals.update({f"{k}'": v for k, v in after.items() if not k.startswith("_")})
-        if game.space.let(vals, whole) == game.space.true:
+            ok = self._sys_safety([*before[0], *before[1][:n_sys], *env, *mem[:n_sys]])
+        if ok:
             return
-        for origin in game.broken(part, now, after):
+        game = self.ctrl.game
+        nxt = self._state(env, mem)
+        if before is None:
+            bad = game.broken("sys_init", nxt)
+        else:
+            bad = game.broken("sys_safety", self._state(*before), nxt)
+        for origin in bad or ["(the conjunction of the guarantees)"]:
             raise SimulationError(f"internal error: trial {trial}, step {step}: the controller "
                                   f"violated the guarantee {origin}")

@@ -333,6 +333,23 @@ class Stepper:
         self.n_env = len(env)
         self.n_mem = len(mem)
 
+    def initial_vec(self, env: list[int]) -> list[int] | None:
+        """The reaction (system values, then the goal counter) to the initial
+        perception `env` (values in `env_vars` order), or None (take the slow path)."""
+        if not self.init_checked:
+            return None
+        vals = [*env, *([0] * self.n_mem)]
+        return vals[self.n_env:] if self.init_rel.pick(vals) else None
+
+    def step_vec(self, env: list[int], mem: list[int], env_next: list[int]) -> list[int] | None:
+        """The reaction to `env_next` from (`env`, `mem`), or None (take the slow path)."""
+        if not self.step_checked:
+            return None
+        vals = [*env, *mem, *env_next, *([0] * self.n_mem)]
+        if not self.step_rel.pick(vals):
+            return None
+        return vals[2 * self.n_env + self.n_mem:]
+
     def initial(self, env: dict[str, int]) -> State | None:
         if not self.init_checked:
             self.ctrl.check_initial(env)

@@ -23,11 +23,22 @@ from incsym.translate.gr1 import GR1Spec, Tagged
 GOAL = "_goal"
 
 # dd.cudd asserts, in the BDD manager's destructor, that no node is still
-# referenced. When Python's cycle collector frees a manager together with the
-# Functions that point at it, the order is arbitrary and the assertion fires
+# referenced. When Python's cycle collector (or the interpreter's shutdown)
+# frees a manager before the Functions that point at it, the assertion fires
 # ("Still N nodes referenced upon shutdown"). Managers are therefore kept alive
-# for the life of the process; a CLI run builds only a few.
+# for the life of the process: listed here, and given one reference that is
+# never returned, so that not even the teardown of this module's globals at
+# exit frees them (the operating system reclaims the memory). A CLI run
+# builds only a few.
 _KEEP_ALIVE: list[Any] = []
+
+
+def keep_alive(aut: Any) -> None:
+    """Never free `aut` (and its BDD manager) before the process ends."""
+    import ctypes
+
+    _KEEP_ALIVE.append(aut)
+    ctypes.pythonapi.Py_IncRef(ctypes.py_object(aut))
 
 
 @dataclass
@@ -101,7 +112,7 @@ def build_game(gr1: GR1Spec) -> Game:
     decl.append((GOAL, "int", 0, goal_count(gr1) - 1, False))
     space = Space.declare(decl, level_order(gr1))
     aut = space.aut
-    _KEEP_ALIVE.append(aut)
+    keep_alive(aut)
     aut.varlist["env"] = gr1.env_vars
     aut.varlist["sys"] = gr1.sys_vars
     cache: dict[Any, Any] = {}

@@ -281,7 +281,7 @@ def may_appear(spec: Spec, tree: Tree, variant: Variant, cell: str, node: str,
 
 
 def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
-    spec, variant = ctx.spec, ctx.variant
+    spec = ctx.spec
     k, c = slot, f"{slot}_cell"
     stationary = lower(ctx, spec.actions.stationary)
     moving = neg(stationary)
