@@ -55,6 +55,21 @@ BASELINE = click.option("--baseline", is_flag=True,
                         help="Perception exposes only exact (ground) symbols.")
 
 
+NO_CACHE = click.option("--no-cache", "no_cache", is_flag=True,
+                        help="Synthesize the controller even if incsym's cache holds it, and "
+                        "do not store it (cache: $INCSYM_CACHE_DIR, else "
+                        "$XDG_CACHE_HOME/incsym or ~/.cache/incsym).")
+JOBS = click.option("--jobs", "-j", type=click.IntRange(1), default=None, metavar="N",
+                    help="Worker processes for the trials (default: all cores; runs of "
+                    "fewer than 1000 trials use one). Results do not depend on N.")
+
+
+def _jobs(jobs: int | None) -> int:
+    from incsym.sim.simulate import available_cores
+
+    return available_cores() if jobs is None else jobs
+
+
 def _variant(baseline: bool) -> Any:
     return "baseline" if baseline else "incremental"
 
@@ -263,9 +278,10 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None) -> None:
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="A controller saved by `incsym synth` (else synthesize now).")
 @click.option("--json", "as_json", is_flag=True, help="Print the steps as JSON.")
+@NO_CACHE
 @_errors
 def play(spec_file: str, inputs: str, baseline: bool, ctrl_file: str | None,
-         as_json: bool) -> None:
+         as_json: bool, no_cache: bool) -> None:
     """Run the controller of SPEC.yaml over the perceptions in TRACE.yaml."""
     from incsym.model import load_spec
     from incsym.play.trace import format_steps, load_trace, run_trace, steps_json
@@ -276,7 +292,7 @@ def play(spec_file: str, inputs: str, baseline: bool, ctrl_file: str | None,
     gr1 = translate(load_spec(spec_file), _variant(baseline))
     trace = load_trace(Path(inputs), gr1)
     ctrl = (Controller.load(Path(ctrl_file), gr1) if ctrl_file
-            else checked_controller(gr1, spec_file))
+            else checked_controller(gr1, spec_file, cache=not no_cache))
     steps = run_trace(ctrl, trace)
     if as_json:
         click.echo(json.dumps(steps_json(gr1, steps), indent=2))
@@ -544,9 +560,11 @@ def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
               show_default=True, help="Directory for results.json, trials.csv and figures.")
 @click.option("--json", "as_json", is_flag=True, help="Print results.json instead of the table.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no report (files only).")
+@JOBS
+@NO_CACHE
 @_errors
 def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, out_dir: str,
-            as_json: bool, quiet: bool) -> None:
+            as_json: bool, quiet: bool, jobs: int | None, no_cache: bool) -> None:
     """Compare the baseline and the incremental car on paired trials.
 
     With no SCENARIO arguments, runs the shipped default: both events of the
@@ -566,7 +584,8 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     with click.progressbar(length=total, label="trials", file=sys.stderr,
                            hidden=not show_bar) as bar:
         events, written = run_compare(loaded, trials, seed, Path(out_dir),
-                                      progress=bar.update)
+                                      progress=bar.update, jobs=_jobs(jobs),
+                                      cache=not no_cache)
     if as_json:
         click.echo(results_json(events, seed, trials), nl=False)
         return
@@ -586,9 +605,12 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
 @click.option("--seed", type=click.IntRange(0), help="Override the seed.")
 @click.option("--trace", "trace_file", type=click.Path(dir_okay=False),
               help="Write every trial's steps (perception, actions) as JSON.")
+@JOBS
+@NO_CACHE
 @_errors
 def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | None,
-             seed: int | None, trace_file: str | None) -> None:
+             seed: int | None, trace_file: str | None, jobs: int | None,
+             no_cache: bool) -> None:
     """Simulate one system of SPEC.yaml on the worlds of SC.yaml."""
     from collections import Counter
 
@@ -597,7 +619,7 @@ def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | N
     from incsym.errors import ScenarioError
     from incsym.scenario import load_scenario
     from incsym.sim.compare import controller_for
-    from incsym.sim.simulate import Simulator, draw_worlds
+    from incsym.sim.simulate import Simulator, draw_worlds, run_trials
     from incsym.sim.stats import summary
 
     sc = load_scenario(scenario_file, trials, seed)
@@ -605,9 +627,9 @@ def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | N
         raise ScenarioError(Loc(scenario_file, 0, "spec"),
                             f'the scenario names spec "{sc.spec_path}", not "{spec_file}"')
     variant = _variant(baseline)
-    sim = Simulator(sc, controller_for(sc, variant))
-    results = [sim.run(i, w, keep_steps=trace_file is not None)
-               for i, w in enumerate(draw_worlds(sc))]
+    sim = Simulator(sc, controller_for(sc, variant, cache=not no_cache))
+    results = run_trials({variant: sim}, draw_worlds(sc), trace_file is not None,
+                         _jobs(jobs))[variant]
     counts = Counter(r.chosen for r in results)
     stats = summary([float(r.s) for r in results if r.s is not None])
     click.echo(f"{sc.name} ({variant}): {len(results)} trials, seed {sc.seed}")

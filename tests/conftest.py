@@ -1,6 +1,11 @@
-"""Run every test from the repo root, so relative spec paths resolve."""
+"""Run every test from the repo root, so relative spec paths resolve; keep incsym's
+disk cache (controllers, parser tables) in a temporary folder, never the user's."""
 
 from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
@@ -10,3 +15,16 @@ from helpers import ROOT
 @pytest.fixture(autouse=True)
 def _chdir_root(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _private_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    """INCSYM_CACHE_DIR for the session (subprocesses inherit it)."""
+    path = tmp_path_factory.mktemp("incsym-cache")
+    old = os.environ.get("INCSYM_CACHE_DIR")
+    os.environ["INCSYM_CACHE_DIR"] = str(path)
+    yield path
+    if old is None:
+        del os.environ["INCSYM_CACHE_DIR"]
+    else:
+        os.environ["INCSYM_CACHE_DIR"] = old

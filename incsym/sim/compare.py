@@ -20,7 +20,7 @@ from incsym import __version__
 from incsym.atomic import atomic_path, atomic_write_text
 from incsym.errors import Location, ScenarioError
 from incsym.scenario.loader import Scenario, load_scenario
-from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds
+from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds, run_trials
 from incsym.sim.stats import ci95, summary
 from incsym.synth.controller import Controller
 from incsym.synth.run import checked_controller
@@ -42,22 +42,24 @@ class EventResult:
         return self.scenario.name
 
 
-def controller_for(sc: Scenario, variant: Variant) -> Controller:
-    """Synthesize (and vacuity-check) the controller of one system."""
-    return checked_controller(translate(sc.spec, variant), sc.spec.file)
+def controller_for(sc: Scenario, variant: Variant, cache: bool = True) -> Controller:
+    """Synthesize (and vacuity-check) the controller of one system, or load it
+    from the controller cache (`cache`)."""
+    return checked_controller(translate(sc.spec, variant), sc.spec.file, cache)
 
 
 def run_event(sc: Scenario, progress: Callable[[int], None] | None = None,
-              keep_steps: bool = False) -> EventResult:
-    """Run every paired trial of `sc` (same worlds for both systems)."""
+              keep_steps: bool = False, jobs: int = 1, cache: bool = True) -> EventResult:
+    """Run every paired trial of `sc` (same worlds for both systems).
+
+    The worlds are drawn once, in trial order, from the scenario's seed; the
+    trials may run on up to `jobs` processes (`run_trials`) and come back in
+    trial order, so the result does not depend on `jobs`.
+    """
     worlds = draw_worlds(sc)
-    sims = {v: Simulator(sc, controller_for(sc, v)) for v in SYSTEMS}
-    out: dict[Variant, list[TrialResult]] = {v: [] for v in SYSTEMS}
-    for i, w in enumerate(worlds):
-        for v in SYSTEMS:
-            out[v].append(sims[v].run(i, w, keep_steps))
-        if progress is not None:
-            progress(1)
+    sims = {v: Simulator(sc, controller_for(sc, v, cache)) for v in SYSTEMS}
+    trials = run_trials(sims, worlds, keep_steps, jobs, progress)
+    out: dict[Variant, list[TrialResult]] = {v: trials[v] for v in SYSTEMS}
     return EventResult(sc, worlds, out)
 
 
@@ -230,8 +232,8 @@ def _num(x: float) -> str:
 
 def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
                 seed: int | None = None, out_dir: Path | None = None, figures: bool = True,
-                progress: Callable[[int], None] | None = None) -> tuple[list[EventResult],
-                                                                           list[Path]]:
+                progress: Callable[[int], None] | None = None, jobs: int = 1,
+                cache: bool = True) -> tuple[list[EventResult], list[Path]]:
     """Run every scenario, write results.json, trials.csv and figures to `out_dir`."""
     scenarios = [p if isinstance(p, Scenario) else load_scenario(p, trials, seed)
                  for p in paths]
@@ -242,7 +244,7 @@ def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
                                 f"also the name of {seen[sc.name]}; each event needs its own "
                                 "name (it names the output files)")
         seen[sc.name] = sc.file
-    events = [run_event(sc, progress) for sc in scenarios]
+    events = [run_event(sc, progress, jobs=jobs, cache=cache) for sc in scenarios]
     written: list[Path] = []
     if out_dir is not None:
         atomic_write_text(out_dir / "results.json", results_json(events, seed, trials))

@@ -18,8 +18,9 @@ from __future__ import annotations
 
 import bisect
 import random
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import networkx as nx
 
@@ -368,3 +369,91 @@ class Simulator:
         for origin in bad or ["(the conjunction of the guarantees)"]:
             raise SimulationError(f"internal error: trial {trial}, step {step}: the controller "
                                   f"violated the guarantee {origin}")
+
+
+# --- many trials, on several processes -------------------------------------------
+MIN_CHUNK = 500  # trials per task: fewer are not worth a process
+PARALLEL_SECONDS = 0.5  # split only work estimated to take longer than this in one process
+
+
+def available_cores() -> int:
+    """Cores this process may run on."""
+    import os
+
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+K = TypeVar("K")
+_WORK: tuple[dict[Any, Simulator], list[World], bool] | None = None
+
+
+def _chunk(bounds: tuple[int, int]) -> tuple[int, dict[Any, list[TrialResult]] | None]:
+    """Run trials lo..hi-1 of the forked parent's work; None if one fails."""
+    assert _WORK is not None
+    sims, worlds, keep = _WORK
+    lo, hi = bounds
+    try:
+        return lo, {v: [sim.run(i, worlds[i], keep) for i in range(lo, hi)]
+                    for v, sim in sims.items()}
+    except Exception:  # the parent runs this chunk again itself, to raise the same error
+        return lo, None
+
+
+def run_trials(sims: dict[K, Simulator], worlds: list[World], keep_steps: bool = False,
+               jobs: int = 1, progress: Callable[[int], None] | None = None
+               ) -> dict[K, list[TrialResult]]:
+    """Every system's trial on every world, in trial order, on up to `jobs` processes.
+
+    The worlds are drawn beforehand (in trial order, from one seed), each
+    trial's run depends on its world alone, and the results are put back in
+    trial order: the outcome is the same for every `jobs`. The first
+    `MIN_CHUNK` trials run here (which also fills the simulators' memos); the
+    rest is split into chunks for forked workers only if, at that pace, it
+    would take longer than `PARALLEL_SECONDS`; otherwise, with `jobs=1`, or
+    on a platform without ``fork``, everything runs in this process. A chunk
+    in which a trial fails is run again here, so the error is the one a
+    single process raises.
+    """
+    import multiprocessing as mp
+    import time
+
+    global _WORK
+    n = len(worlds)
+    out: dict[K, list[TrialResult]] = {v: [] for v in sims}
+
+    def sequential(lo: int, hi: int) -> None:
+        for i in range(lo, hi):
+            for v, sim in sims.items():
+                out[v].append(sim.run(i, worlds[i], keep_steps))
+            if progress is not None:
+                progress(1)
+
+    first = min(n, MIN_CHUNK)
+    t0 = time.perf_counter()
+    sequential(0, first)
+    pace = (time.perf_counter() - t0) / max(1, first)
+    rest = n - first
+    jobs = max(1, min(jobs, rest // MIN_CHUNK))
+    if jobs == 1 or pace * rest < PARALLEL_SECONDS or "fork" not in mp.get_all_start_methods():
+        sequential(first, n)
+        return out
+    size = max(MIN_CHUNK, -(-rest // (jobs * 4)))
+    bounds = [(lo, min(n, lo + size)) for lo in range(first, n, size)]
+    _WORK = (dict(sims), worlds, keep_steps)
+    try:
+        with mp.get_context("fork").Pool(jobs) as pool:
+            for lo, part in pool.imap(_chunk, bounds):
+                hi = min(n, lo + size)
+                if part is None:
+                    sequential(lo, hi)  # raises the chunk's first error
+                    continue
+                for v in sims:
+                    out[v].extend(part[v])
+                if progress is not None:
+                    progress(hi - lo)
+    finally:
+        _WORK = None
+    return out

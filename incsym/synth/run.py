@@ -140,13 +140,41 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
     return report
 
 
-def checked_controller(gr1: GR1Spec, what: str) -> Controller:
+CACHE_FORMAT = "incsym-controller-cache/1"
+
+
+def cache_key(gr1: GR1Spec, engine: str = "native") -> str:
+    """The controller cache's key for `gr1`: a content hash of the emitted spec.
+
+    `GR1Spec.digest` covers the variables, every formula (so the spec's trees,
+    perception, layout, rules and the variant) and the semantics settings;
+    the incsym version and the engine are added, so an upgrade never reuses
+    an entry.
+    """
+    import hashlib
+
+    from incsym import __version__
+
+    text = f"{CACHE_FORMAT}\n{__version__}\n{engine}\n{gr1.digest()}"
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def checked_controller(gr1: GR1Spec, what: str, cache: bool = True) -> Controller:
     """Synthesize `gr1`'s controller, refusing unrealizable and vacuous specs.
 
-    `what` names the spec in the error messages.
+    `what` names the spec in the error messages. With `cache` (the default),
+    a controller that passed these checks before is loaded from incsym's
+    cache (`incsym.cache`) instead, and a new one is stored there.
     """
-    from incsym.errors import UnrealizableError, VacuityError
+    from incsym.cache import entry, publishing
+    from incsym.errors import IncsymError, UnrealizableError, VacuityError
 
+    where = entry("controllers", cache_key(gr1)) if cache else None
+    if where is not None and (where / "controller.json").is_file():
+        try:
+            return Controller.load(where / "controller.json", gr1)
+        except IncsymError:  # damaged or foreign: synthesize again
+            pass
     res = synthesize(gr1)
     if res.controller is None:
         raise UnrealizableError(f"{what}: unrealizable ({gr1.variant})")
@@ -156,4 +184,10 @@ def checked_controller(gr1: GR1Spec, what: str) -> Controller:
     if bad:
         raise VacuityError(f"{what} ({gr1.variant}): realizable only vacuously: "
                            f"{bad[0].message}")
+    if where is not None:
+        try:
+            with publishing(where) as tmp:
+                ctrl.save(tmp / "controller.json")
+        except OSError:  # an unwritable cache is no error: the controller is still used
+            pass
     return ctrl
