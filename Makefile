@@ -40,8 +40,8 @@ lint: $(STAMP) ## ruff and mypy
 demo: $(STAMP) ## the main job: incsym compare on the shipped default (case study II)
 	$(BIN)/incsym compare --out incsym-out
 
-bench: $(STAMP) ## time the pipeline on generated trees, write bench/results.md
-	$(BIN)/python -m incsym.bench --out bench/results.md
+bench: $(STAMP) ## measure the targets (incsym bench): bench/results.json, RESULTS.md, plot
+	$(BIN)/incsym bench --out bench
 
 wheel: $(STAMP) ## build dist/incsym-<version>-py3-none-any.whl (install it with --build-constraint constraints.txt)
 	$(BIN)/python -m pip wheel -q --no-deps -w dist .

@@ -93,35 +93,37 @@ class Space:
         """
         import dd.cudd as cudd
 
-        from incsym.quiet import silenced
-
-        with silenced():
-            from omega.symbolic import temporal as trl
-
-            aut = trl.Automaton()
-        decl: dict[str, Any] = {}
-        for name, kind, lo, hi, _ in variables:
-            decl[name] = "bool" if kind == "bool" else (lo, hi)
-        aut.declare_variables(**decl)
-        bdd = aut.bdd
-        canonical = [bdd.var_at_level(i) for i in range(len(bdd.vars))]
-        order: list[str] = []
+        bdd = cudd.BDD(initial_cache_size=INITIAL_CACHE)
         by_name = {v[0]: v for v in variables}
         names = list(levels) if levels is not None else [v[0] for v in variables]
         if sorted(names) != sorted(by_name):
             raise ValueError("levels must list every declared variable once")
+        order: list[str] = []
         for name in names:
-            _, kind, _, _, msb = by_name[name]
+            _, kind, _, hi, msb = by_name[name]
             if kind == "bool":
                 order += [name, f"{name}'"]
                 continue
-            pairs = list(zip(aut.vars[name]["bitnames"], aut.vars[f"{name}'"]["bitnames"],
-                             strict=True))
+            width = max(1, int(hi).bit_length())  # omega's unsigned encoding
+            idx = list(range(width))
             if msb:
-                pairs.reverse()
-            for b, bp in pairs:
-                order += [b, bp]
-        cudd.reorder(bdd, {b: i for i, b in enumerate(order)})
+                idx.reverse()
+            for i in idx:
+                order += [f"{name}_{i}", f"{name}_{i}'"]
+        # declared here first, in the level order; omega's declaration below then
+        # finds every bit already there (and adds none)
+        for b in order:
+            bdd.add_var(b)
+        aut = _automaton(bdd)
+        decl: dict[str, Any] = {}
+        for name, kind, lo, hi, _ in variables:
+            decl[name] = "bool" if kind == "bool" else (lo, hi)
+        aut.declare_variables(**decl)
+        from omega.logic import bitvector as bv
+
+        canonical = list(bv.bit_table(aut.vars, aut.vars))
+        if len(bdd.vars) != len(order) or sorted(canonical) != sorted(order):
+            cudd.reorder(bdd, {b: i for i, b in enumerate(order)})
         bdd.configure(reordering=False)
         return cls(aut, canonical)
 
@@ -340,6 +342,30 @@ class Space:
 
     def disj(self, items: Sequence[Any]) -> Any:
         return _balanced(list(items), self.false, lambda a, b: a | b)
+
+
+# CUDD's computed table starts this small and grows on demand (dd's default,
+# 2**18 entries, costs about 8 ms to allocate per manager, which is most of the
+# time of a small spec's whole synthesis).
+INITIAL_CACHE = 2 ** 14
+
+
+def _automaton(bdd: Any) -> Any:
+    """An omega `Automaton` whose manager is `bdd` (omega would allocate its own)."""
+    import types
+
+    from incsym.quiet import silenced
+
+    with silenced():
+        from omega.symbolic import fol
+        from omega.symbolic import temporal as trl
+
+    real = fol._bdd
+    fol._bdd = types.SimpleNamespace(BDD=lambda: bdd)  # what Context.__init__ calls
+    try:
+        return trl.Automaton()
+    finally:
+        fol._bdd = real
 
 
 def _balanced(items: list[Any], unit: Any, op: Any) -> Any:

@@ -1,0 +1,466 @@
+"""`incsym bench`: measure what users run, against the targets of issue 9.
+
+Everything is measured side by side in one run on this machine: in-process
+stage times (a fresh worker process per case, one warm-up, then medians),
+`incsym` commands in new processes (wall, CPU, peak RSS), controller step
+times on distinct inputs, paired trials on one and on all cores, TuLiP's
+enumerated path under a time cap and, when a ``slugs`` binary is on PATH and
+a slugsin export exists, slugs' symbolic strategy on the same emitted spec.
+Each family member is checked first (realizable, no vacuity error,
+verified); the bench refuses to time one that is not.
+
+Commands run with a private ``INCSYM_CACHE_DIR`` inside the bench's
+temporary folder, warmed by one untimed run, so they see the rule parser's
+cached tables as users do after their first run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from incsym import __version__
+from incsym.bench.family import family_name, family_spec
+from incsym.bench.measure import (
+    STAGES,
+    SYNTHESIS,
+    BenchError,
+    cli,
+    fit_exponent,
+    median_of,
+    run_process,
+)
+
+Params = tuple[int, int, int, int]
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What to measure, and how often."""
+
+    cases: tuple[Params, ...]
+    h_series: tuple[int, ...]
+    h_family: tuple[int, int, int] = (5, 3, 1)  # depth, branching, objects
+    l_series: tuple[int, ...] = (3, 4, 5, 6, 7)
+    l_family: tuple[int, int, int] = (32, 3, 1)  # horizon, branching, objects
+    repeats: int = 5  # in-process runs per case
+    cli_repeats: int = 5  # new processes per command
+    series_repeats: int = 3
+    tulip_cap: float = 60.0  # seconds; 0: no TuLiP column
+    tulip_cases: tuple[Params, ...] = ()
+    step_inputs: int = 2000
+    step_specs: tuple[str, ...] = ("stop_sign.yaml", "traffic_light.yaml", "yield_sign.yaml")
+    step_cases: tuple[Params, ...] = ((128, 5, 4, 1),)
+    compare_trials: tuple[int, ...] = (100, 10000)
+    compare_repeats: int = 3
+    plain_trials: int = 10000
+    play_steps: int = 9000
+    shipped: bool = True
+    name: str = "full"
+
+
+MAIN = ((32, 4, 3, 1), (64, 5, 3, 1), (128, 5, 4, 1), (8, 3, 2, 2), (16, 3, 3, 2))
+FULL = Plan(cases=MAIN, h_series=(16, 32, 64, 128, 256, 512),
+            tulip_cases=((16, 3, 2, 1), (16, 3, 3, 1), *MAIN))
+QUICK = Plan(cases=((32, 4, 3, 1), (8, 3, 2, 2)), h_series=(16, 32, 64), l_series=(3, 4),
+             repeats=2, cli_repeats=2, series_repeats=1, tulip_cap=10.0,
+             tulip_cases=((16, 3, 2, 1), (32, 4, 3, 1)), step_inputs=300,
+             step_cases=((32, 4, 3, 1),), compare_trials=(100, 1000), compare_repeats=1,
+             plain_trials=2000, play_steps=900, name="quick")
+
+
+@dataclass
+class Bench:
+    """The running measurement: a temporary folder, the environment, results."""
+
+    plan: Plan
+    tmp: Path
+    log: Callable[[str], None]
+    env: dict[str, str] = field(default_factory=dict)
+    out: dict[str, Any] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+    def spec_file(self, p: Params) -> Path:
+        path = self.tmp / "specs" / f"{family_name(*p)}.yaml"
+        if not path.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(family_spec(*p))
+        return path
+
+    def worker(self, *args: str, timeout: float | None = None) -> dict[str, Any]:
+        cmd = [sys.executable, "-m", "incsym.bench.worker", *args]
+        r = subprocess.run(cmd, capture_output=True, text=True, env=self.env, timeout=timeout,
+                           check=False)
+        if r.returncode != 0:
+            last = (r.stderr.strip().splitlines() or ["(no message)"])[-1]
+            raise BenchError(f"bench worker {' '.join(args)}: {last}")
+        data: dict[str, Any] = json.loads(r.stdout)
+        return data
+
+
+def _examples() -> Path:
+    from incsym.examples import root
+
+    return Path(str(root()))
+
+
+def run_bench(plan: Plan = FULL, log: Callable[[str], None] = lambda s: None) -> dict[str, Any]:
+    """Run `plan`; return the results (the content of results.json)."""
+    tmp = Path(tempfile.mkdtemp(prefix="incsym-bench-"))
+    try:
+        env = dict(os.environ)
+        env["INCSYM_CACHE_DIR"] = str(tmp / "cache")
+        b = Bench(plan, tmp, log, env)
+        b.out = {"incsym_version": __version__, "plan": plan.name, "machine": _machine(),
+                 "started": time.strftime("%Y-%m-%d %H:%M:%S")}
+        _startup(b)
+        if plan.shipped:
+            _shipped(b)
+        b.out["cases"] = [_case(b, p, plan.repeats, plan.cli_repeats) for p in plan.cases]
+        _tulip_rows(b)
+        _series(b)
+        _steps(b)
+        _trials(b)
+        _play(b)
+        _compare(b)
+        b.out["machine"]["load_average_end"] = list(os.getloadavg())
+        b.out["notes"] = b.notes
+        b.out["targets"] = targets(b.out)
+        return b.out
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _machine() -> dict[str, Any]:
+    from incsym.sim.simulate import available_cores
+
+    return {"cores": available_cores(), "python": platform.python_version(),
+            "platform": platform.platform(), "load_average_start": list(os.getloadavg())}
+
+
+def _startup(b: Bench) -> None:
+    b.log("startup: incsym --help, imports")
+    t, _ = cli(["--help"], b.plan.cli_repeats, env=b.env)
+    code = "import incsym.synth.run, incsym.verify.check, omega.symbolic.temporal"
+    samples = []
+    for _ in range(b.plan.cli_repeats):
+        p = run_process([sys.executable, "-c", code], env=b.env)
+        samples.append((p.wall, p.cpu))
+    b.out["startup"] = {"help": t.to_json(), "imports": median_of(samples).to_json()}
+
+
+def _shipped(b: Bench) -> None:
+    b.log("shipped specs: incsym synth in new processes")
+    specs = _examples() / "specs"
+    rows = []
+    for path in sorted([*specs.glob("*.yaml"), *(specs / "unrealizable").glob("*.yaml")]):
+        rel = path.relative_to(specs.parent)
+        args = ["synth", str(path), "--out", str(b.tmp / "out")]
+        expect = (1,) if "unrealizable" in path.parts else (0,)
+        cli(args, 1, env=b.env, ok=expect)  # warm-up: the parser tables
+        t, rss = cli(args, b.plan.cli_repeats, env=b.env, ok=expect)
+        rows.append({"spec": str(rel), "exit": expect[0], "cli": t.to_json(),
+                     "peak_rss_mb": round(rss / 1024, 1)})
+    b.out["shipped"] = rows
+
+
+def _case(b: Bench, p: Params, repeats: int, cli_repeats: int) -> dict[str, Any]:
+    name = family_name(*p)
+    b.log(f"{name}: in process ({repeats}), incsym synth ({cli_repeats})")
+    path = b.spec_file(p)
+    data = b.worker("stages", str(path), str(b.tmp / "out"), str(repeats))
+    wall = {s: _med([r[s] for r in data["wall"]]) for s in STAGES}
+    cpu = {s: _med([r[s] for r in data["cpu"]]) for s in STAGES}
+    synth = (_med([sum(r[s] for s in SYNTHESIS) for r in data["wall"]]),
+             _med([sum(r[s] for s in SYNTHESIS) for r in data["cpu"]]))
+    checks = (_med([r["vacuity"] + r["verify"] for r in data["wall"]]),
+              _med([r["vacuity"] + r["verify"] for r in data["cpu"]]))
+    args = ["synth", str(path), "--out", str(b.tmp / "out")]
+    cli(args, 1, env=b.env)
+    t, rss = cli(args, cli_repeats, env=b.env)
+    row: dict[str, Any] = {
+        "name": name, "params": dict(zip(("H", "L", "b", "K"), p, strict=True)),
+        **data["facts"],
+        "stages": {s: {"wall_s": round(wall[s], 6), "cpu_s": round(cpu[s], 6)} for s in STAGES},
+        "synthesis": {"wall_s": round(synth[0], 6), "cpu_s": round(synth[1], 6)},
+        "checks": {"wall_s": round(checks[0], 6), "cpu_s": round(checks[1], 6)},
+        "cli": t.to_json(), "peak_rss_mb": round(rss / 1024, 1),
+        "slugs": _slugs(b, path),
+    }
+    return row
+
+
+def _med(xs: list[float]) -> float:
+    import statistics
+
+    return float(statistics.median(xs))
+
+
+def _slugs(b: Bench, path: Path) -> dict[str, Any] | None:
+    exe = shutil.which("slugs")
+    if exe is None:
+        _note(b, "slugs: no `slugs` binary on PATH; the slugs column is left out")
+        return None
+    try:
+        from incsym.interchange.slugsin import to_slugsin  # type: ignore[import-not-found]
+    except ImportError:
+        _note(b, "slugs: incsym.interchange.slugsin (issue 11) is not in this incsym; "
+              "the slugs column is left out")
+        return None
+    from incsym.model import load_spec
+    from incsym.translate import translate
+
+    gr1 = translate(load_spec(path))
+    src = b.tmp / f"{path.stem}.slugsin"
+    src.write_text(to_slugsin(gr1))
+    samples = []
+    answer = ""
+    for _ in range(b.plan.cli_repeats):
+        p = run_process([exe, "--symbolicStrategy", str(src), str(b.tmp / "slugs.bdd")])
+        samples.append((p.wall, p.cpu))
+        answer = "realizable" if "is realizable" in p.stdout else p.stdout.strip()[-80:]
+    t = median_of(samples)
+    return {**t.to_json(), "result": answer}
+
+
+def _note(b: Bench, text: str) -> None:
+    if text not in b.notes:
+        b.notes.append(text)
+
+
+def _tulip_rows(b: Bench) -> None:
+    """TuLiP's enumerated path beside incsym's in-process synthesis, under a cap."""
+    rows: list[dict[str, Any]] = []
+    if b.plan.tulip_cap <= 0:
+        b.out["tulip"] = rows
+        return
+    cases = {c["name"]: c for c in b.out["cases"]}
+    for p in b.plan.tulip_cases:
+        name = family_name(*p)
+        path = b.spec_file(p)
+        if name in cases:
+            synth = cases[name]["synthesis"]["wall_s"]
+        else:
+            data = b.worker("stages", str(path), str(b.tmp / "out"), str(b.plan.repeats))
+            synth = _med([sum(r[s] for s in SYNTHESIS) for r in data["wall"]])
+        b.log(f"{name}: TuLiP's enumerated path (cap {b.plan.tulip_cap:g} s)")
+        row: dict[str, Any] = {"name": name, "incsym_synthesis_s": round(synth, 6),
+                               "cap_s": b.plan.tulip_cap}
+        try:
+            r = b.worker("tulip", str(path), timeout=b.plan.tulip_cap + 15)
+        except subprocess.TimeoutExpired:
+            r = {}
+        if "wall_s" in r and r["wall_s"] <= b.plan.tulip_cap:
+            row.update(finished=True, wall_s=round(r["wall_s"], 3), cpu_s=round(r["cpu_s"], 3),
+                       mealy_states=r["mealy_states"], ratio=round(r["wall_s"] / synth, 1))
+        else:
+            row.update(finished=False, error=r.get("error"),
+                       ratio_at_least=round(b.plan.tulip_cap / synth, 1))
+        rows.append(row)
+    b.out["tulip"] = rows
+
+
+def _series(b: Bench) -> None:
+    pl = b.plan
+    d, br, k = pl.h_family
+    rows = [_case(b, (h, d, br, k), pl.series_repeats, pl.series_repeats)
+            for h in pl.h_series]
+    keys = [*STAGES, "synthesis", "checks", "cli"]
+    exps = {key: fit_exponent([r["params"]["H"] for r in rows], [_t(r, key) for r in rows])
+            for key in keys}
+    b.out["h_series"] = {"family": {"L": d, "b": br, "K": k}, "rows": rows,
+                         "exponents": {k2: (round(v, 3) if v is not None else None)
+                                       for k2, v in exps.items()}}
+    h, br, k = pl.l_family
+    lrows = [_case(b, (h, d2, br, k), pl.series_repeats, pl.series_repeats)
+             for d2 in pl.l_series]
+    b.out["l_series"] = {"family": {"H": h, "b": br, "K": k}, "rows": lrows}
+
+
+def _t(row: dict[str, Any], key: str) -> float:
+    if key in ("synthesis", "checks"):
+        return float(row[key]["wall_s"])
+    if key == "cli":
+        return float(row["cli"]["wall_s"])
+    return float(row["stages"][key]["wall_s"])
+
+
+def _steps(b: Bench) -> None:
+    b.log("controller steps on distinct inputs")
+    rows = []
+    for spec in b.plan.step_specs:
+        path = _examples() / "specs" / spec
+        r = b.worker("steps", str(path), str(b.plan.step_inputs))
+        rows.append({"controller": f"{Path(spec).stem} (incremental)", **r})
+    for p in b.plan.step_cases:
+        r = b.worker("steps", str(b.spec_file(p)), str(b.plan.step_inputs))
+        rows.append({"controller": family_name(*p), **r})
+    b.out["steps"] = rows
+
+
+def _trials(b: Bench) -> None:
+    from incsym.sim.simulate import available_cores
+
+    b.log("paired trials in process: plain stepping on 1 and all cores, memoised")
+    sc = _examples() / "scenarios" / "traffic_light.yaml"
+    b.out["trials"] = {"scenario": "scenarios/traffic_light.yaml",
+                       **b.worker("trials", str(sc), str(b.plan.plain_trials),
+                                  str(available_cores()))}
+
+
+def _play(b: Bench) -> None:
+    import yaml
+
+    b.log(f"incsym play of a {b.plan.play_steps}-step trace")
+    src = _examples() / "specs" / "traces" / "stop_sign_approach.yaml"
+    steps = yaml.safe_load(src.read_text())["steps"]
+    reps = -(-b.plan.play_steps // len(steps))
+    trace = b.tmp / "long_trace.yaml"
+    trace.write_text(yaml.safe_dump({"steps": (steps * reps)[:b.plan.play_steps]}))
+    args = ["play", str(_examples() / "specs" / "stop_sign.yaml"), "--inputs", str(trace)]
+    cli(args, 1, env=b.env)
+    t, _ = cli(args, b.plan.cli_repeats, env=b.env)
+    b.out["play"] = {"steps": b.plan.play_steps, "cli": t.to_json()}
+
+
+def _compare(b: Bench) -> None:
+    from incsym.sim.simulate import available_cores
+
+    cores = available_cores()
+    rows: list[dict[str, Any]] = []
+    digests: dict[int, set[str]] = {}
+    for n in b.plan.compare_trials:
+        for jobs in sorted({1, cores}):
+            b.log(f"incsym compare --trials {n} --jobs {jobs}")
+            out = b.tmp / f"compare_{n}_{jobs}"
+            args = ["compare", "--trials", str(n), "--jobs", str(jobs), "--out", str(out), "-q"]
+            cli(args, 1, env=b.env)  # warm: parser tables and the controller cache
+            t, rss = cli(args, b.plan.compare_repeats, env=b.env)
+            sha = hashlib.sha256((out / "results.json").read_bytes()).hexdigest()
+            digests.setdefault(n, set()).add(sha)
+            rows.append({"trials": n, "jobs": jobs, "cli": t.to_json(),
+                         "peak_rss_mb": round(rss / 1024, 1), "results_sha256": sha})
+        out = b.tmp / f"compare_{n}_nocache"
+        t, _ = cli(["compare", "--trials", str(n), "--jobs", "1", "--out", str(out), "-q",
+                    "--no-cache"], b.plan.compare_repeats, env=b.env)
+        sha = hashlib.sha256((out / "results.json").read_bytes()).hexdigest()
+        rows.append({"trials": n, "jobs": 1, "no_cache": True, "cli": t.to_json(),
+                     "results_sha256": sha})
+        digests[n].add(sha)
+    cache = Path(b.env["INCSYM_CACHE_DIR"]) / "controllers"
+    b.out["compare"] = {"rows": rows,
+                        "identical_for_every_jobs": all(len(v) == 1 for v in digests.values()),
+                        "cached_controllers": len(list(cache.glob("*"))) if cache.exists()
+                        else 0}
+
+
+# --- targets -------------------------------------------------------------------
+def targets(r: dict[str, Any]) -> list[dict[str, Any]]:
+    """Each target of issue 9 with what was measured and whether it is met."""
+    out: list[dict[str, Any]] = []
+
+    def add(tid: str, what: str, measured: str, met: bool | None) -> None:
+        out.append({"id": tid, "target": what, "measured": measured, "met": met})
+
+    cases = {c["name"]: c for c in r.get("cases", [])}
+    big = cases.get(family_name(128, 5, 4, 1))
+    if big:
+        add("1a", "incsym synth CLI wall on P(128,5,4,1) <= 1.0 s",
+            f"{big['cli']['wall_s']:.3f} s wall, {big['cli']['cpu_s']:.3f} s CPU",
+            big["cli"]["wall_s"] <= 1.0)
+    if r.get("shipped"):
+        worst = max(r["shipped"], key=lambda s: s["cli"]["wall_s"])
+        add("1b", "every shipped spec: incsym synth CLI wall <= 0.35 s",
+            f"slowest {worst['spec']} {worst['cli']['wall_s']:.3f} s wall "
+            f"({worst['cli']['cpu_s']:.3f} s CPU)",
+            all(s["cli"]["wall_s"] <= 0.35 for s in r["shipped"]))
+    h = r["startup"]["help"]
+    add("1c", "incsym --help <= 0.1 s", f"{h['wall_s']:.3f} s wall, {h['cpu_s']:.3f} s CPU",
+        h["wall_s"] <= 0.1)
+    if big:
+        s = big["synthesis"]["wall_s"]
+        sl = big.get("slugs")
+        if sl:
+            add("2", "in-process synthesis on P(128,5,4,1) <= 2x slugs --symbolicStrategy "
+                "(and <= 0.4 s)", f"{s:.3f} s vs slugs {sl['wall_s']:.3f} s "
+                f"(ratio {s / sl['wall_s']:.2f})", s <= 2 * sl["wall_s"] and s <= 0.4)
+        else:
+            add("2", "in-process synthesis on P(128,5,4,1) <= 2x slugs (and <= 0.4 s)",
+                f"{s:.3f} s; slugs not measured (see notes)", None if s <= 0.4 else False)
+    rows = [*r.get("cases", []), *r.get("h_series", {}).get("rows", []),
+            *r.get("l_series", {}).get("rows", [])]
+    if rows:
+        worst = max(rows, key=lambda c: c["checks"]["wall_s"] / max(1e-9,
+                                                                     c["synthesis"]["wall_s"]))
+        add("3a", "vacuity + verify <= synthesis (every family member)",
+            f"worst {worst['name']}: checks {worst['checks']['wall_s']:.3f} s vs synthesis "
+            f"{worst['synthesis']['wall_s']:.3f} s",
+            all(c["checks"]["wall_s"] <= c["synthesis"]["wall_s"] for c in rows))
+    exps = r.get("h_series", {}).get("exponents", {})
+    stage_exps = {k: v for k, v in exps.items() if k in STAGES and v is not None}
+    if stage_exps:
+        top = max(stage_exps, key=lambda k: stage_exps[k])
+        add("3b", "every stage's fitted exponent in H <= 1.1 (H series)",
+            ", ".join(f"{k} {v:.2f}" for k, v in stage_exps.items()) + f" (max: {top})",
+            all(v <= 1.1 for v in stage_exps.values()))
+    if r.get("steps"):
+        worst = max(r["steps"], key=lambda s: s["median_us"])
+        add("4a", "Controller.step <= 10 us median in process (distinct inputs)",
+            f"worst {worst['controller']}: median {worst['median_us']:.1f} us, p99 "
+            f"{worst['p99_us']:.1f} us", all(s["median_us"] <= 10 for s in r["steps"]))
+    if r.get("play"):
+        p = r["play"]
+        add("4b", f"incsym play of a {p['steps']}-step trace <= 1.0 s",
+            f"{p['cli']['wall_s']:.3f} s wall, {p['cli']['cpu_s']:.3f} s CPU",
+            p["cli"]["wall_s"] <= 1.0 if p["steps"] >= 9000 else None)
+    cmp_rows = r.get("compare", {}).get("rows", [])
+    big_cmp = [x for x in cmp_rows if x["trials"] >= 10000 and not x.get("no_cache")]
+    if big_cmp:
+        allc = max(big_cmp, key=lambda x: x["jobs"])
+        add("5a", "incsym compare --trials 10000 <= 10 s wall with --jobs all cores",
+            f"{allc['cli']['wall_s']:.2f} s wall ({allc['cli']['cpu_s']:.2f} s CPU) with "
+            f"--jobs {allc['jobs']}", allc["cli"]["wall_s"] <= 10)
+    if cmp_rows:
+        same = r["compare"]["identical_for_every_jobs"]
+        add("5b", "results.json byte-identical for every --jobs (and with --no-cache)",
+            "identical" if same else "DIFFERENT", same)
+        add("6", "controller cache: compare, play, simulate reuse checked controllers",
+            f"{r['compare']['cached_controllers']} controllers cached",
+            r["compare"]["cached_controllers"] > 0)
+    if big:
+        add("7", "peak RSS on P(128,5,4,1) <= 300 MB", f"{big['peak_rss_mb']:.1f} MB",
+            big["peak_rss_mb"] <= 300)
+    finished = [c for c in r.get("tulip", []) if c["finished"]]
+    capped = [c for c in r.get("tulip", []) if not c["finished"]]
+    if finished or capped:
+        add("8", "where TuLiP's enumerated path finishes under the cap, incsym >= 300x faster",
+            "; ".join(f"{c['name']} {c['wall_s']:.1f} s = {c['ratio']:g}x" for c in finished)
+            + (f"; {len(capped)} over the {capped[0]['cap_s']:g} s cap (ratios above "
+               f"{min(c['ratio_at_least'] for c in capped):g}x)" if capped else ""),
+            all(c["ratio"] >= 300 for c in finished) if finished else None)
+    return out
+
+
+def write_outputs(results: dict[str, Any], out_dir: Path) -> list[Path]:
+    """results.json, RESULTS.md and the plot in `out_dir`, each written atomically."""
+    from incsym.atomic import atomic_path, atomic_write_text
+    from incsym.bench.report import markdown, plot
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [out_dir / "results.json", out_dir / "RESULTS.md", out_dir / "time_vs_states.png"]
+    with atomic_path(paths[2], suffix=".png") as tmp:
+        plot(results, tmp)
+    atomic_write_text(paths[1], markdown(results, paths[2].name))
+    atomic_write_text(paths[0], json.dumps(results, indent=1) + "\n")
+    return paths
