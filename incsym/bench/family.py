@@ -21,7 +21,8 @@ system's is "move infinitely often". Every member with H >= 1 is realizable
 in the incremental variant, without vacuity findings, and its controller
 verifies (the bench checks each one before timing it; the tests check small
 ones). The baseline variant, which sees only exact signs, is unrealizable by
-design: with only presence guaranteed, the sign may first be seen at the line.
+design once the tree has depth >= 1: with only presence guaranteed, the sign
+may first be seen at the line, too late to prepare.
 """
 
 from __future__ import annotations

@@ -403,8 +403,8 @@ def _chunk(bounds: tuple[int, int]) -> tuple[int, dict[Any, list[TrialResult]] |
 
 
 def run_trials(sims: dict[K, Simulator], worlds: list[World], keep_steps: bool = False,
-               jobs: int = 1, progress: Callable[[int], None] | None = None
-               ) -> dict[K, list[TrialResult]]:
+               jobs: int = 1, progress: Callable[[int], None] | None = None,
+               parallel_seconds: float = PARALLEL_SECONDS) -> dict[K, list[TrialResult]]:
     """Every system's trial on every world, in trial order, on up to `jobs` processes.
 
     The worlds are drawn beforehand (in trial order, from one seed), each
@@ -412,7 +412,7 @@ def run_trials(sims: dict[K, Simulator], worlds: list[World], keep_steps: bool =
     trial order: the outcome is the same for every `jobs`. The first
     `MIN_CHUNK` trials run here (which also fills the simulators' memos); the
     rest is split into chunks for forked workers only if, at that pace, it
-    would take longer than `PARALLEL_SECONDS`; otherwise, with `jobs=1`, or
+    would take longer than `parallel_seconds`; otherwise, with `jobs=1`, or
     on a platform without ``fork``, everything runs in this process. A chunk
     in which a trial fails is run again here, so the error is the one a
     single process raises.
@@ -437,7 +437,7 @@ def run_trials(sims: dict[K, Simulator], worlds: list[World], keep_steps: bool =
     pace = (time.perf_counter() - t0) / max(1, first)
     rest = n - first
     jobs = max(1, min(jobs, rest // MIN_CHUNK))
-    if jobs == 1 or pace * rest < PARALLEL_SECONDS or "fork" not in mp.get_all_start_methods():
+    if jobs == 1 or pace * rest < parallel_seconds or "fork" not in mp.get_all_start_methods():
         sequential(first, n)
         return out
     size = max(MIN_CHUNK, -(-rest // (jobs * 4)))

@@ -1,0 +1,136 @@
+"""The benchmark: its family is realizable, its report says what it measured."""
+
+from __future__ import annotations
+
+import itertools
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+from click.testing import CliRunner
+
+from incsym.bench.family import family_name, family_spec, nodes
+from incsym.bench.run import Plan, run_bench, targets, write_outputs
+from incsym.cli import main
+from incsym.model import load_spec_text
+from incsym.synth.controller import synthesize
+from incsym.synth.vacuity import check_controller, check_game
+from incsym.translate import translate
+from incsym.verify.check import verify
+
+
+@pytest.mark.parametrize(("horizon", "depth", "branching", "objects"),
+                         list(itertools.product((1, 2, 4), (0, 1, 2), (1, 2), (1, 2))))
+def test_family_members_are_realizable_non_vacuous_and_verified(
+        horizon: int, depth: int, branching: int, objects: int) -> None:
+    text = family_spec(horizon, depth, branching, objects)
+    spec = load_spec_text(text, "<family>")
+    assert spec.name == family_name(horizon, depth, branching, objects)
+    assert len(spec.trees[0].nodes) == nodes(depth, branching)
+    res = synthesize(translate(spec))
+    assert res.controller is not None
+    assert check_game(res.game) == []
+    assert check_controller(res.game, res.controller.impl, res.controller.init) == []
+    assert verify(res.controller).ok
+
+
+def test_generate_writes_ordinary_spec_yaml(tmp_path: Path) -> None:
+    out = tmp_path / "p.yaml"
+    r = CliRunner().invoke(main, ["bench", "generate", "--horizon", "6", "--depth", "2",
+                                  "--branching", "3", "--objects", "2", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert r.stdout == f"wrote {out}\n"
+    r = CliRunner().invoke(main, ["synth", str(out), "--out", str(tmp_path / "o")])
+    assert r.exit_code == 0, r.output
+    assert "vacuity     no findings" in r.stdout and "verified    yes" in r.stdout
+    printed = CliRunner().invoke(main, ["bench", "generate", "-H", "6", "-L", "2", "-b", "3",
+                                        "-K", "2"])
+    assert printed.stdout == out.read_text()
+
+
+def test_generate_refuses_bad_sizes() -> None:
+    r = CliRunner().invoke(main, ["bench", "generate", "--horizon", "0", "--depth", "1",
+                                  "--branching", "2"])
+    assert r.exit_code == 2 and "--horizon" in r.stderr
+    r = CliRunner().invoke(main, ["bench", "generate", "--horizon", "4", "--depth", "9",
+                                  "--branching", "5"])
+    assert r.exit_code == 2
+    assert r.stderr.startswith("Error: P(4, 9, 5, 1): 2441406 tree nodes, more than 50000")
+
+
+def _result(**over: Any) -> dict[str, Any]:
+    """A results dict shaped like run_bench's, for the target logic."""
+    t = {"wall_s": 0.5, "cpu_s": 0.4}
+    case = {"name": family_name(128, 5, 4, 1), "cli": t, "peak_rss_mb": 90.0,
+            "synthesis": {"wall_s": 0.2, "cpu_s": 0.2}, "checks": {"wall_s": 0.1, "cpu_s": 0.1},
+            "slugs": {"wall_s": 0.19, "cpu_s": 0.06}}
+    r: dict[str, Any] = {
+        "cases": [case], "shipped": [{"spec": "specs/a.yaml", "cli": {"wall_s": 0.3,
+                                                                       "cpu_s": 0.2}}],
+        "startup": {"help": {"wall_s": 0.05, "cpu_s": 0.04}},
+        "h_series": {"rows": [], "exponents": {"load": 0.2, "vacuity": 1.05}},
+        "steps": [{"controller": "x", "median_us": 7.0, "p99_us": 20.0}],
+        "play": {"steps": 9000, "cli": {"wall_s": 0.6, "cpu_s": 0.5}},
+        "compare": {"rows": [{"trials": 10000, "jobs": 2, "cli": {"wall_s": 3.0, "cpu_s": 2.0}}],
+                    "identical_for_every_jobs": True, "cached_controllers": 4},
+        "tulip": [{"name": "p", "finished": True, "wall_s": 25.0, "ratio": 900.0, "cap_s": 60},
+                  {"name": "q", "finished": False, "ratio_at_least": 400.0, "cap_s": 60}],
+    }
+    for k, v in over.items():
+        if k == "cli":
+            case["cli"] = v
+        else:
+            r[k] = v
+    return r
+
+
+def test_targets_say_which_are_met() -> None:
+    met = {t["id"]: t["met"] for t in targets(_result())}
+    assert met == {"1a": True, "1b": True, "1c": True, "2": True, "3a": True, "3b": True,
+                   "4a": True, "4b": True, "5a": True, "5b": True, "6": True, "7": True,
+                   "8": True}
+    slow = {t["id"]: t for t in targets(_result(cli={"wall_s": 1.4, "cpu_s": 1.1}))}
+    assert slow["1a"]["met"] is False and "1.400 s wall, 1.100 s CPU" in slow["1a"]["measured"]
+    steep = {t["id"]: t for t in targets(_result(h_series={"rows": [], "exponents": {
+        "load": 0.2, "vacuity": 1.4}}))}
+    assert steep["3b"]["met"] is False and "max: vacuity" in steep["3b"]["measured"]
+
+
+TINY = Plan(cases=((4, 1, 2, 1),), h_series=(2, 4), l_series=(1, 2), l_family=(4, 2, 1),
+            repeats=1, cli_repeats=1, series_repeats=1, tulip_cap=20.0,
+            tulip_cases=((2, 0, 1, 1),), step_inputs=40, step_specs=("work_zone.yaml",),
+            step_cases=((4, 1, 2, 1),), compare_trials=(12,), compare_repeats=1,
+            plain_trials=600, play_steps=20, shipped=False, name="tiny")
+
+
+@pytest.mark.slow
+def test_a_tiny_plan_runs_and_reports_what_it_measured(tmp_path: Path) -> None:
+    results = run_bench(TINY)
+    paths = write_outputs(results, tmp_path)
+    data = json.loads(paths[0].read_text())
+    assert data["plan"] == "tiny"
+    case = data["cases"][0]
+    assert case["name"] == "p_h4_l1_b2_k1" and case["reachable_states"] > 0
+    assert set(case["stages"]) == {"load", "translate", "build", "solve", "strategy",
+                                   "vacuity", "verify", "save"}
+    assert case["cli"]["wall_s"] > 0 and case["peak_rss_mb"] > 0
+    assert [r["params"]["H"] for r in data["h_series"]["rows"]] == [2, 4]
+    assert "vacuity" in data["h_series"]["exponents"]
+    assert data["tulip"][0]["name"] == "p_h2_l0_b1_k1"
+    assert {s["controller"] for s in data["steps"]} == {"work_zone (incremental)",
+                                                        "p_h4_l1_b2_k1"}
+    assert data["trials"]["same_results"] is True
+    assert data["compare"]["identical_for_every_jobs"] is True
+    text = paths[1].read_text()
+    assert "## Targets (issue 9)" in text and "p_h4_l1_b2_k1" in text
+    assert paths[2].read_bytes().startswith(b"\x89PNG")
+    ids = {t["id"] for t in data["targets"]}
+    assert {"1c", "3a", "3b", "4a", "5b", "6"} <= ids
+
+
+def test_bench_commands_have_help_with_examples() -> None:
+    assert "  bench " in CliRunner().invoke(main, ["--help"]).stdout
+    for args in (["bench", "--help"], ["bench", "generate", "--help"]):
+        r = CliRunner().invoke(main, args)
+        assert r.exit_code == 0 and "Examples:" in r.stdout

@@ -1,0 +1,136 @@
+"""incsym's disk cache: checked controllers and the rule parser's tables."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import pytest
+from click.testing import CliRunner
+
+from incsym import cache
+from incsym.cli import main
+from incsym.model import load_spec, load_spec_text
+from incsym.synth import run as synth_run
+from incsym.synth.run import cache_key, checked_controller
+from incsym.translate import translate
+
+STOP = Path("specs/stop_sign.yaml")
+TRACE = "specs/traces/stop_sign_approach.yaml"
+
+
+@pytest.fixture
+def private(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    monkeypatch.setenv("INCSYM_CACHE_DIR", str(tmp_path / "c"))
+    return tmp_path / "c"
+
+
+def _no_synthesis(monkeypatch: pytest.MonkeyPatch) -> None:
+    def refuse(*_: Any, **__: Any) -> Any:
+        raise AssertionError("synthesized although the controller is cached")
+
+    monkeypatch.setattr(synth_run, "synthesize", refuse)
+
+
+def test_location_is_documented_and_overridable(monkeypatch: pytest.MonkeyPatch,
+                                                tmp_path: Path) -> None:
+    monkeypatch.delenv("INCSYM_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert cache.cache_dir() == tmp_path / "xdg" / "incsym"
+    monkeypatch.delenv("XDG_CACHE_HOME")
+    assert cache.cache_dir() == Path.home() / ".cache" / "incsym"
+    monkeypatch.setenv("INCSYM_CACHE_DIR", str(tmp_path / "mine"))
+    assert cache.cache_dir() == tmp_path / "mine"
+    monkeypatch.setenv("INCSYM_CACHE_DIR", "")
+    assert cache.cache_dir() is None and cache.entry("controllers", "k") is None
+
+
+def test_a_checked_controller_is_stored_then_loaded(private: Path,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    gr1 = translate(load_spec(STOP))
+    first = checked_controller(gr1, str(STOP))
+    entry = private / "controllers" / cache_key(gr1)
+    assert (entry / "controller.json").is_file()
+    assert [p.name for p in private.glob("controllers/.*")] == [], "no temporary left"
+    _no_synthesis(monkeypatch)
+    again = checked_controller(translate(load_spec(STOP)), str(STOP))
+    env = {"sign": 1, "sign_cell": 1}
+    s0 = first.initial({"sign": 0, "sign_cell": 0})
+    assert again.step(s0, env) == first.step(s0, env)
+
+
+def test_no_cache_synthesizes_and_stores_nothing(private: Path) -> None:
+    gr1 = translate(load_spec(STOP), "baseline")
+    checked_controller(gr1, str(STOP), cache=False)
+    assert not private.exists()
+
+
+def test_the_key_follows_variant_semantics_and_version(monkeypatch: pytest.MonkeyPatch) -> None:
+    text = STOP.read_text()
+    keys = {cache_key(translate(load_spec_text(text, "a"))),
+            cache_key(translate(load_spec_text(text, "a"), "baseline")),
+            cache_key(translate(load_spec_text(text + "synthesis: {qinit: '\\E \\A'}\n",
+                                               "a"))),
+            cache_key(translate(load_spec_text(text, "a")), engine="omega")}
+    assert len(keys) == 4
+    same = cache_key(translate(load_spec_text(text.replace("# Case study", "# case"), "b")))
+    assert same in keys, "comments do not change the emitted spec"
+    import incsym
+
+    monkeypatch.setattr(incsym, "__version__", "99.0")
+    assert cache_key(translate(load_spec_text(text, "a"))) not in keys
+
+
+def test_a_damaged_entry_is_rebuilt(private: Path) -> None:
+    gr1 = translate(load_spec(STOP))
+    checked_controller(gr1, str(STOP))
+    entry = private / "controllers" / cache_key(gr1)
+    for f in entry.iterdir():
+        f.write_text("{ not json")
+    ctrl = checked_controller(translate(load_spec(STOP)), str(STOP))
+    assert ctrl.initial({"sign": 0, "sign_cell": 0})["move"] is True
+
+
+def test_concurrent_publishers_both_succeed(tmp_path: Path) -> None:
+    final = tmp_path / "kind" / "key"
+    with cache.publishing(final) as a, cache.publishing(final) as b:
+        (a / "x").write_text("first")
+        (b / "x").write_text("second")
+    assert (final / "x").read_text() in ("first", "second")
+    assert sorted(p.name for p in final.parent.iterdir()) == ["key"]
+
+
+def test_play_and_simulate_reuse_the_cache(private: Path,
+                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    runner = CliRunner()
+    fresh = runner.invoke(main, ["play", str(STOP), "--inputs", TRACE, "--no-cache"])
+    assert fresh.exit_code == 0 and not private.exists()
+    first = runner.invoke(main, ["play", str(STOP), "--inputs", TRACE])
+    assert first.stdout == fresh.stdout
+    sim = ["simulate", "specs/yield_sign.yaml", "--scenario", "scenarios/yield_sign.yaml",
+           "--trials", "20"]
+    sim_first = runner.invoke(main, sim)
+    assert sim_first.exit_code == 0, sim_first.output
+    _no_synthesis(monkeypatch)
+    again = runner.invoke(main, ["play", str(STOP), "--inputs", TRACE])
+    assert again.exit_code == 0 and again.stdout == fresh.stdout
+    sim_again = runner.invoke(main, sim)
+    assert sim_again.exit_code == 0 and sim_again.stdout == sim_first.stdout
+
+
+def test_the_rule_parser_tables_are_cached(private: Path) -> None:
+    import subprocess
+    import sys
+
+    code = "from incsym.expr.parser import parse; print(repr(parse('X(a) & !b -> c@1..2')))"
+    env = dict(os.environ)
+    out = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=env, check=True).stdout for _ in range(2)]
+    assert out[0] == out[1] and "Implies" in out[0]
+    tables = list(private.glob("lark/*/parser.pickle"))
+    assert len(tables) == 1
+    tables[0].write_bytes(b"damaged")
+    again = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           env=env, check=True)
+    assert again.stdout == out[0] and again.stderr == ""

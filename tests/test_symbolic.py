@@ -1,0 +1,156 @@
+"""The symbolic core: encoding, picks in omega's order, compiled evaluation."""
+
+from __future__ import annotations
+
+import itertools
+import random
+from typing import Any
+
+import pytest
+
+from helpers import ROOT, SPECS
+from incsym.model import load_spec
+from incsym.symbolic.compiled import Compiled
+from incsym.symbolic.core import Space
+from incsym.synth.game import build_game
+from incsym.translate import translate
+
+DECL = [("k", "int", 0, 5, True), ("c", "int", 0, 3, True), ("a", "bool", 0, 1, False),
+        ("b", "bool", 0, 1, False), ("_goal", "int", 0, 2, False)]
+
+
+def _omega_twin() -> Any:
+    """The same variables declared by omega alone (never reordered)."""
+    from omega.symbolic import temporal as trl
+
+    aut = trl.Automaton()
+    aut.declare_variables(**{n: "bool" if k == "bool" else (lo, hi)
+                             for n, k, lo, hi, _ in DECL})
+    return aut
+
+
+def _random_bdd(sp: Space, rng: random.Random, names: list[str]) -> Any:
+    """A random union of a few random cubes over `names` (and primes)."""
+    u = sp.false
+    for _ in range(rng.randint(1, 5)):
+        vals: dict[str, Any] = {}
+        for n in names:
+            if rng.random() < 0.6:
+                v = sp.var(n)
+                vals[n] = rng.random() < 0.5 if v.kind == "bool" else rng.randint(0, v.hi)
+        u |= sp.cube(vals)
+    return u
+
+
+def test_level_order_interleaves_next_values_and_puts_env_msb_first() -> None:
+    sp = Space.declare(DECL, ["c", "k", "a", "b", "_goal"])
+    levels = [sp.bdd.var_at_level(i) for i in range(len(sp.bdd.vars))]
+    assert levels[:4] == ["c_1", "c_1'", "c_0", "c_0'"]
+    assert levels[-4:] == ["_goal_0", "_goal_0'", "_goal_1", "_goal_1'"]
+    assert sp.bdd.configure()["reordering"] is False
+    # the canonical order is omega's own declaration order
+    aut = _omega_twin()
+    assert sp.canonical == [aut.bdd.var_at_level(i) for i in range(len(aut.bdd.vars))]
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_pick_and_pick_iter_agree_with_omega_on_an_unreordered_manager(seed: int) -> None:
+    """Whatever the level order, picks are omega's (canonical) picks."""
+    rng = random.Random(seed)
+    sp = Space.declare(DECL, ["c", "k", "_goal", "a", "b"])
+    aut = _omega_twin()
+    names = ["k", "c", "a", "b", "_goal", "k'", "a'"]
+    u = _random_bdd(sp, rng, names)
+    # the same function in omega's manager, through assignments
+    twin = aut.false
+    care = ["k", "c", "a", "b", "_goal", "k'", "a'"]
+    for d in sp.pick_iter(u, care):
+        twin |= aut.add_expr(" /\\ ".join(
+            (k if v else f"~ {k}") if isinstance(v, bool) else f"({k} = {v})"
+            for k, v in d.items()))
+    for subset in (care, ["k", "a"], ["c", "_goal"]):
+        mine = sp.pick(u, subset)
+        theirs = aut.pick(twin, care_vars=subset)
+        assert mine is not None and theirs is not None
+        assert {k: mine[k] for k in subset} == {k: theirs[k] for k in subset}
+    assert sorted(map(sorted, (d.items() for d in sp.pick_iter(u, care)))) == \
+        sorted(map(sorted, (d.items() for d in aut.pick_iter(twin, care_vars=care))))
+    assert sp.count(u, care) == len(list(sp.pick_iter(u, care)))
+
+
+def test_pick_iter_lists_in_canonical_order() -> None:
+    sp = Space.declare(DECL)
+    u = sp.cmp("k", "<=", 2) & sp.cmp("c", "=", 1)
+    got = [d["k"] for d in sp.pick_iter(u, ["k"])]
+    # k's bits least significant first: 0 (000), 2 (010), 1 (100)
+    assert got == [0, 2, 1]
+
+
+def test_prime_unprime_image_and_preimage() -> None:
+    sp = Space.declare(DECL)
+    s = sp.cmp("k", "=", 2)
+    trans = sp.cmp("k", "<=", 4) & (sp.cmp("k", "=", 2) | sp.cmp("k", "=", 3)) & \
+        sp.cmp("k", "=", 3, True) & sp.same("c")
+    assert sp.unprime(sp.prime(s, ["k"]), ["k"]) == s
+    post = sp.image(s, trans, ["k", "c"])
+    assert post == sp.cmp("k", "=", 3)
+    pre = sp.preimage(sp.cmp("k", "=", 3), trans, ["k", "c"])
+    assert pre == sp.cmp("k", "=", 2) | sp.cmp("k", "=", 3)
+
+
+def test_compiled_evaluation_equals_the_bdd_everywhere() -> None:
+    rng = random.Random(7)
+    sp = Space.declare(DECL, ["c", "k", "a", "b", "_goal"])
+    slots = ["k", "c", "a", "b", "k'", "a'"]
+    for _ in range(10):
+        u = _random_bdd(sp, rng, slots)
+        comp = Compiled(sp, u, slots)
+        doms = [range(sp.var(n).hi + 1) if sp.var(n).kind == "int" else (0, 1)
+                for n in slots]
+        for vals in itertools.product(*doms):
+            assert comp(list(vals)) == sp.holds(
+                u, {n: (bool(v) if sp.var(n).kind == "bool" else v)
+                    for n, v in zip(slots, vals, strict=True)})
+
+
+def test_compiled_pick_is_the_least_choice_of_the_free_slots() -> None:
+    rng = random.Random(3)
+    sp = Space.declare(DECL, ["c", "k", "a", "b", "_goal"])
+    slots = ["k", "c", "a", "b", "a'", "b'", "_goal'"]
+    free = ["a'", "b'", "_goal'"]
+    for _ in range(20):
+        u = _random_bdd(sp, rng, slots)
+        comp = Compiled(sp, u, slots, free)
+        for k, c in itertools.product(range(6), range(4)):
+            known = {"k": k, "c": c, "a": rng.random() < 0.5, "b": False}
+            vals = [int(known[n]) if n in known else 0 for n in slots]
+            expect = sp.pick(sp.let(known, u), free)
+            if expect is None:
+                assert not comp.pick(vals)
+                continue
+            assert comp.pick(vals)
+            got = dict(zip(slots, vals, strict=True))
+            assert {n: got[n] for n in free} == {n: int(expect[n]) for n in free}
+
+
+def test_compiled_refuses_free_bits_out_of_canonical_order() -> None:
+    sp = Space.declare(DECL, ["c", "k", "a", "b", "_goal"])
+    u = sp.cmp("k", ">=", 1, True)
+    with pytest.raises(ValueError, match="canonical order"):
+        Compiled(sp, u, ["k'"], ["k'"])  # k is most significant bit first
+
+
+@pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
+def test_games_use_every_declared_bit_once(path: Any) -> None:
+    game = build_game(translate(load_spec(path)))
+    sp = game.space
+    assert len(sp.canonical) == len(sp.bdd.vars) == len(set(sp.canonical))
+    assert sp.canonical == [b for v in sp.vars.values() for b in (*v.bits, *v.pbits)]
+
+
+def test_to_bdd_on_a_plain_omega_automaton_still_works() -> None:
+    from incsym.translate.formula import Cmp, to_bdd
+
+    aut = _omega_twin()
+    assert to_bdd(Cmp("k", "<=", 3), aut) == aut.add_expr("k <= 3")
+    assert ROOT.exists()
