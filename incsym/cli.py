@@ -657,10 +657,13 @@ def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | N
 @click.option("-q", "--quiet", is_flag=True, help="No progress lines (the files are still "
               "written).")
 @click.option("-v", "--verbose", is_flag=True, help="Print RESULTS.md in full at the end.")
+@click.option("--slugsin", "slugsin_dir", type=click.Path(file_okay=False, exists=True),
+              metavar="DIR", help="Read <case>.slugsin for slugs from DIR when this incsym "
+              "cannot export slugsin itself.")
 @click.pass_context
 @_errors
 def bench(ctx: click.Context, quick: bool, out_dir: str, as_json: bool, quiet: bool,
-          verbose: bool) -> None:
+          verbose: bool, slugsin_dir: str | None) -> None:
     """Measure incsym against the targets of its performance issue; write the report.
 
     Runs the benchmark family P(H, L, b, K) (see `incsym bench generate`), the
@@ -689,7 +692,8 @@ def bench(ctx: click.Context, quick: bool, out_dir: str, as_json: bool, quiet: b
             click.echo(msg, err=True)
 
     try:
-        results = run_bench(QUICK if quick else FULL, log)
+        results = run_bench(QUICK if quick else FULL, log,
+                            Path(slugsin_dir) if slugsin_dir else None)
     except BenchError as exc:
         raise IncsymError(str(exc)) from None
     paths = write_outputs(results, Path(out_dir))

@@ -90,6 +90,7 @@ class Bench:
     env: dict[str, str] = field(default_factory=dict)
     out: dict[str, Any] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    slugsin_dir: Path | None = None
 
     def spec_file(self, p: Params) -> Path:
         path = self.tmp / "specs" / f"{family_name(*p)}.yaml"
@@ -115,13 +116,18 @@ def _examples() -> Path:
     return Path(str(root()))
 
 
-def run_bench(plan: Plan = FULL, log: Callable[[str], None] = lambda s: None) -> dict[str, Any]:
-    """Run `plan`; return the results (the content of results.json)."""
+def run_bench(plan: Plan = FULL, log: Callable[[str], None] = lambda s: None,
+              slugsin_dir: Path | None = None) -> dict[str, Any]:
+    """Run `plan`; return the results (the content of results.json).
+
+    `slugsin_dir` holds ``<case>.slugsin`` files for slugs when this incsym
+    cannot export slugsin itself (`incsym.interchange.slugsin`).
+    """
     tmp = Path(tempfile.mkdtemp(prefix="incsym-bench-"))
     try:
         env = dict(os.environ)
         env["INCSYM_CACHE_DIR"] = str(tmp / "cache")
-        b = Bench(plan, tmp, log, env)
+        b = Bench(plan, tmp, log, env, slugsin_dir=slugsin_dir)
         b.out = {"incsym_version": __version__, "plan": plan.name, "machine": _machine(),
                  "started": time.strftime("%Y-%m-%d %H:%M:%S")}
         _startup(b)
@@ -212,18 +218,28 @@ def _slugs(b: Bench, path: Path) -> dict[str, Any] | None:
     if exe is None:
         _note(b, "slugs: no `slugs` binary on PATH; the slugs column is left out")
         return None
-    try:
-        from incsym.interchange.slugsin import to_slugsin  # type: ignore[import-not-found]
-    except ImportError:
-        _note(b, "slugs: incsym.interchange.slugsin (issue 11) is not in this incsym; "
-              "the slugs column is left out")
-        return None
     from incsym.model import load_spec
     from incsym.translate import translate
 
     gr1 = translate(load_spec(path))
     src = b.tmp / f"{path.stem}.slugsin"
-    src.write_text(to_slugsin(gr1))
+    try:
+        from incsym.interchange.slugsin import to_slugsin  # type: ignore[import-not-found]
+    except ImportError:
+        given = b.slugsin_dir / f"{path.stem}.slugsin" if b.slugsin_dir else None
+        if given is None or not given.is_file():
+            _note(b, "slugs: incsym.interchange.slugsin (issue 11) is not in this incsym and "
+                  "no --slugsin file was given; the slugs column is left out")
+            return None
+        text = given.read_text()
+        _note(b, f"slugs: slugsin files read from {b.slugsin_dir} (this incsym cannot "
+              "export slugsin); each is checked to declare the spec's bits")
+        if _slugs_bits(text) != sum(1 if v.kind == "bool" else (v.hi - v.lo).bit_length()
+                                    for v in gr1.variables.values()):
+            raise BenchError(f"{given}: its variables are not those of {path.name}") from None
+    else:
+        text = to_slugsin(gr1)
+    src.write_text(text)
     samples = []
     answer = ""
     for _ in range(b.plan.cli_repeats):
@@ -232,6 +248,19 @@ def _slugs(b: Bench, path: Path) -> dict[str, Any] | None:
         answer = "realizable" if "is realizable" in p.stdout else p.stdout.strip()[-80:]
     t = median_of(samples)
     return {**t.to_json(), "result": answer}
+
+
+def _slugs_bits(text: str) -> int:
+    """Number of variables the [INPUT] and [OUTPUT] sections of a slugsin declare."""
+    n = 0
+    section = ""
+    for line in text.splitlines():
+        line = line.strip()
+        if line.startswith("["):
+            section = line
+        elif line and not line.startswith("#") and section in ("[INPUT]", "[OUTPUT]"):
+            n += 1
+    return n
 
 
 def _note(b: Bench, text: str) -> None:

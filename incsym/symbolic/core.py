@@ -169,15 +169,13 @@ class Space:
 
     def cmp(self, name: str, op: str, value: int, primed: bool = False) -> Any:
         """`name op value` (op one of =, <=, >=) on the unsigned bits."""
-        bits = [self.lit(b) for b in self.bits_of(f"{name}'" if primed else name)]
-        top = (1 << len(bits)) - 1
+        names = self.bits_of(f"{name}'" if primed else name)
+        top = (1 << len(names)) - 1
         if op == "=":
             if not 0 <= value <= top:
                 return self.false
-            u = self.true
-            for i, b in enumerate(bits):
-                u &= b if (value >> i) & 1 else ~b
-            return u
+            return self.bdd.cube({b: bool((value >> i) & 1) for i, b in enumerate(names)})
+        bits = [self.lit(b) for b in names]
         if op == ">=":
             return ~self.cmp(name, "<=", value - 1, primed)
         if op != "<=":

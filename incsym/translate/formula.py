@@ -275,9 +275,15 @@ def to_bdd(f: F, space: Any, cache: dict[Any, Any] | None = None) -> Any:
     return _bdd(f, space, cache)
 
 
+_COMPOSITE = (FNot, FAnd, FOr, FImp, FIff)
+
+
 def _bdd(f: F, sp: Any, cache: dict[Any, Any]) -> Any:
-    if f in cache:
-        return cache[f]
+    # composite nodes by identity (a frozen dataclass hashes its whole subtree on
+    # every lookup); leaves by value, so equal comparisons are built once
+    key: Any = id(f) if isinstance(f, _COMPOSITE) else f
+    if key in cache:
+        return cache[key][0]
     match f:
         case Lit(value):
             u = sp.true if value else sp.false
@@ -299,5 +305,5 @@ def _bdd(f: F, sp: Any, cache: dict[Any, Any]) -> Any:
             u = _bdd(left, sp, cache).equiv(_bdd(right, sp, cache))
         case _:
             raise AssertionError(f)
-    cache[f] = u
+    cache[key] = (u, f)  # f kept alive with its id
     return u
