@@ -88,15 +88,18 @@ class Compiled:
         self.slot, self.shift, self.lo, self.hi = slot, shift, lo, hi
         self.is_free = free_flag
         self.size = len(slot) - 1
+        # for the walk: children at 2*i (bit 0) and 2*i + 1 (bit 1), bit masks
+        self.kids = [e for pair in zip(lo, hi, strict=True) for e in pair]
+        self.mask = [1 << k for k in shift]
 
     def __call__(self, values: Sequence[int]) -> bool:
         """The BDD's value at `values` (one value per slot; free slots unused)."""
         e = self.root
         neg = e & 1
         i = e >> 1
-        slot, shift, lo, hi = self.slot, self.shift, self.lo, self.hi
+        slot, mask, kids = self.slot, self.mask, self.kids
         while i:
-            e = hi[i] if (values[slot[i]] >> shift[i]) & 1 else lo[i]
+            e = kids[2 * i + 1] if values[slot[i]] & mask[i] else kids[2 * i]
             neg ^= e & 1
             i = e >> 1
         return not neg
@@ -107,40 +110,43 @@ class Compiled:
         Returns False (and leaves `values` alone) when no choice satisfies the
         BDD at the known slots.
         """
-        slot, shift, lo, hi, is_free = self.slot, self.shift, self.lo, self.hi, self.is_free
+        slot, mask, kids, is_free = self.slot, self.mask, self.kids, self.is_free
         # depth first, low before high at free nodes, known bits followed; an
-        # edge found unsatisfiable under the known bits is remembered as dead
+        # edge of a free node found unsatisfiable under the known bits is
+        # remembered as dead
         dead: set[int] = set()
-        frames: list[tuple[int, int]] = []  # (edge, 0 low tried | 1 high tried | 2 known)
+        frames: list[int] = []  # edges of the free nodes on the path, low branch
+        chosen: list[int] = []  # 0 low, 1 high, for each of those
         e = self.root
         while True:
             i = e >> 1
-            if i == 0:
-                if not e & 1:
-                    break  # reached True
-            elif e not in dead:
+            if i:
                 if is_free[i]:
-                    frames.append((e, 0))
-                    e = lo[i] ^ (e & 1)
+                    if e not in dead:
+                        frames.append(e)
+                        chosen.append(0)
+                        e = kids[2 * i] ^ (e & 1)
+                        continue
                 else:
-                    frames.append((e, 2))
-                    e = (hi[i] if (values[slot[i]] >> shift[i]) & 1 else lo[i]) ^ (e & 1)
-                continue
-            # the edge `e` is unsatisfiable: back up to the last untried high branch
+                    e = (kids[2 * i + 1] if values[slot[i]] & mask[i] else kids[2 * i]) ^ (e & 1)
+                    continue
+            elif not e & 1:
+                break  # reached True
+            # a dead end: back up to the last free node whose high branch is untried
             while True:
-                dead.add(e)
                 if not frames:
                     return False
-                pe, stage = frames.pop()
-                if stage == 0:
-                    frames.append((pe, 1))
-                    e = hi[pe >> 1] ^ (pe & 1)
+                if chosen[-1] == 0:
+                    chosen[-1] = 1
+                    fe = frames[-1]
+                    e = kids[2 * (fe >> 1) + 1] ^ (fe & 1)
                     break
-                e = pe
+                dead.add(frames.pop())
+                chosen.pop()
         for k in self.free_slots:
             values[k] = 0
-        for pe, stage in frames:
-            if stage == 1:
-                j = pe >> 1
-                values[slot[j]] |= 1 << shift[j]
+        for fe, c in zip(frames, chosen, strict=True):
+            if c:
+                j = fe >> 1
+                values[slot[j]] |= mask[j]
         return True

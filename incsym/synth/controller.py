@@ -332,6 +332,23 @@ class Stepper:
         self.ctrl = ctrl
         self.n_env = len(env)
         self.n_mem = len(mem)
+        self._env_of = _getter(env)
+        self._mem_of = _getter(mem)
+        self._zeros = [0] * len(mem)
+        self._bools = [k for k, b in zip(mem, self.is_bool, strict=True) if b]
+        self._ints = [k for k, b in zip(mem, self.is_bool, strict=True) if not b]
+        self._all_bool_first = self.is_bool == sorted(self.is_bool, reverse=True)
+
+    def _reaction(self, base: dict[str, int], picked: list[int]) -> State:
+        out: State = dict(base)
+        if self._all_bool_first:  # the usual layout: Boolean actions, then _goal
+            nb = len(self._bools)
+            out.update(zip(self._bools, map(bool, picked[:nb]), strict=True))
+            out.update(zip(self._ints, picked[nb:], strict=True))
+        else:
+            for k, b, v in zip(self.mem, self.is_bool, picked, strict=True):
+                out[k] = bool(v) if b else v
+        return out
 
     def initial_vec(self, env: list[int]) -> list[int] | None:
         """The reaction (system values, then the goal counter) to the initial
@@ -354,28 +371,33 @@ class Stepper:
         if not self.init_checked:
             self.ctrl.check_initial(env)
         try:
-            vals = [env[v] for v in self.env] + [0] * self.n_mem
+            vals = [*self._env_of(env), *self._zeros]
         except KeyError:
             return None
         if not self.init_rel.pick(vals):
             return None
-        out: State = dict(env)
-        for k, b, v in zip(self.mem, self.is_bool, vals[self.n_env:], strict=True):
-            out[k] = bool(v) if b else v
-        return out
+        return self._reaction(env, vals[self.n_env:])
 
     def step(self, state: State, env_next: dict[str, int]) -> State | None:
         if not self.step_checked:
             self.ctrl.check_step(state, env_next)
         try:
-            vals = ([state[v] for v in self.env] + [state[v] for v in self.mem]
-                    + [env_next[v] for v in self.env] + [0] * self.n_mem)
+            vals = [*self._env_of(state), *self._mem_of(state), *self._env_of(env_next),
+                    *self._zeros]
         except KeyError:
             return None
         if not self.step_rel.pick(vals):
             return None
-        out: State = dict(env_next)
-        for k, b, v in zip(self.mem, self.is_bool, vals[2 * self.n_env + self.n_mem:],
-                           strict=True):
-            out[k] = bool(v) if b else v
-        return out
+        return self._reaction(env_next, vals[2 * self.n_env + self.n_mem:])
+
+
+def _getter(names: list[str]) -> Any:
+    """A function returning the values of `names` of a dict, as a tuple."""
+    from operator import itemgetter
+
+    if not names:
+        return lambda d: ()
+    if len(names) == 1:
+        name = names[0]
+        return lambda d: (d[name],)
+    return itemgetter(*names)

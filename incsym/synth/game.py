@@ -50,6 +50,9 @@ class Game:
     conjuncts: list[tuple[Tagged, Any]] = field(default_factory=list)
     build_seconds: float = 0.0
     space: Space = field(default=None)  # type: ignore[assignment]
+    # results one check leaves for a later one (vacuity: the arena's reachable
+    # states and the environment's winning states there)
+    facts: dict[str, Any] = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
         if self.space is None:

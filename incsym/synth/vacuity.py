@@ -91,22 +91,38 @@ class _EPre:
 
     ``EPre(T) = \\E x': env_action /\\ \\A y': rel => T'`` over the state
     variables `names` (y' are the primed system variables in `mem_p`).
+
+    With `within` (a set of states closed under the steps of env_action /\\
+    rel), the result is intersected with it, and the relations are first
+    simplified on it (Coudert's restrict): at a state of `within` they are
+    unchanged, and its successors lie in `within`, so EPre there depends on
+    T only inside `within`. The checks below need the fixpoint only on the
+    reachable states, which are such a set.
     """
 
-    def __init__(self, game: Game, rel: Any, names: list[str], mem_p: list[str]) -> None:
+    def __init__(self, game: Game, rel: Any, names: list[str], mem_p: list[str],
+                 within: Any = None) -> None:
         self.sp = game.space
-        self.env_act = game.aut.action["env"]
+        env_act = game.aut.action["env"]
+        if within is not None:
+            import dd.cudd as cudd
+
+            env_act = cudd.restrict(env_act, within)
+            rel = cudd.restrict(rel, within)
+        self.env_act = env_act
         self.rel = rel
+        self.within = within
         self.names = names
         self.mem_p = mem_p
         self.env_p = _vars(game, "env", True)
 
     def __call__(self, target: Any) -> Any:
         sp = self.sp
-        # \A y': rel => T'  =  ~\E y': rel /\ ~T'
+        # \\A y': rel => T'  =  ~\\E y': rel /\\ ~T'
         tp = sp.prime(target, self.names)
         ok = ~sp.and_exist(self.rel, ~tp, self.mem_p)
-        return sp.and_exist(self.env_act, ok, self.env_p)
+        out = sp.and_exist(self.env_act, ok, self.env_p)
+        return out if self.within is None else out & self.within
 
 
 def check_game(game: Game) -> list[Finding]:
@@ -135,8 +151,9 @@ def check_game(game: Game) -> list[Finding]:
                            _culprits(game, "env_safety", one, env_p)))
     goals = game.of_part("env_prog")
     if goals:
-        epre = _EPre(game, aut.action["sys"], env + sys, _vars(game, "sys", True))
-        win = _env_buchi(game, [b for _, b in goals], epre)
+        epre = _EPre(game, aut.action["sys"], env + sys, _vars(game, "sys", True), reach)
+        win = _env_buchi(game, [b for _, b in goals], epre, reach)
+        game.facts["arena_win"] = (reach, win)
         lost = reach & ~win
         if lost != sp.false:
             one = _one(game, lost)
@@ -169,9 +186,9 @@ def check_controller(game: Game, impl: Any, init: Any) -> list[Finding]:
                            "environment has no legal move: it wins vacuously",
                            _culprits(game, "env_safety", one, env_p)))
     goals = game.of_part("env_prog")
-    if goals:
-        epre = _EPre(game, impl, names, sys_p)
-        win = _env_buchi(game, [b for _, b in goals], epre)
+    if goals and not _arena_covers(game, reach, impl):
+        epre = _EPre(game, impl, names, sys_p, reach)
+        win = _env_buchi(game, [b for _, b in goals], epre, reach)
         lost = reach & ~win
         if lost != sp.false:
             one = _one(game, lost)
@@ -181,6 +198,32 @@ def check_controller(game: Game, impl: Any, init: Any) -> list[Finding]:
                                "again: it wins by blocking the environment",
                                tuple(str(t.origin) for t, _ in goals)))
     return out
+
+
+def _arena_covers(game: Game, reach: Any, impl: Any) -> bool:
+    """Whether the arena's result (from `check_game`) already shows that the
+    controller cannot block the environment's liveness.
+
+    It does when (1) every closed-loop step from a reachable state on which
+    the environment keeps its safety keeps the system's safety, so the
+    controller's choices are among the safe ones; (2) the closed loop's
+    reachable states lie in the arena's; and (3) the environment wins from
+    all of them against every safe system. Then it wins against this
+    controller too (its predecessor operator only grows when the system's
+    choices shrink), and the closed-loop fixpoint would find nothing.
+    """
+    known = game.facts.get("arena_win")
+    if known is None:
+        return False
+    arena_reach, win = known
+    sp = game.space
+    aut = game.aut
+    if reach & ~win != sp.false:
+        return False
+    if sp.exist([GOAL], reach) & ~arena_reach != sp.false:
+        return False
+    steps = reach & aut.action["env"] & impl
+    return bool(steps & ~aut.action["sys"] == sp.false)
 
 
 def _one(game: Game, u: Any) -> Any:
@@ -193,20 +236,30 @@ def _one(game: Game, u: Any) -> Any:
     return u & sp.cube(d)
 
 
-def _env_buchi(game: Game, goals: list[Any], epre: Any) -> Any:
-    """States from which the environment can visit every goal infinitely often."""
+def _env_buchi(game: Game, goals: list[Any], epre: Any, within: Any = None) -> Any:
+    """States (of `within`, if given) from which the environment can visit every
+    goal infinitely often: nu Z. /\\_J mu Y. (J /\\ EPre(Z)) \\/ EPre(Y).
+
+    A sweep whose target ``J /\\ EPre(Z)`` for a goal equals the one of the
+    previous sweep has the same least fixpoint Y, which is then reused.
+    """
     sp = game.space
-    z = sp.true
+    z = sp.true if within is None else within
+    last: dict[int, tuple[Any, Any]] = {}
     while True:
         zold = z
-        for g in goals:
+        for i, g in enumerate(goals):
             target = g & epre(z)
-            y = sp.false
-            while True:
-                ynew = target | epre(y)
-                if ynew == y:
-                    break
-                y = ynew
+            if i in last and last[i][0] == target:
+                y = last[i][1]
+            else:
+                y = sp.false
+                while True:
+                    ynew = target | epre(y)
+                    if ynew == y:
+                        break
+                    y = ynew
+                last[i] = (target, y)
             z &= y
         if z == zold:
             return z
