@@ -154,3 +154,35 @@ def test_to_bdd_on_a_plain_omega_automaton_still_works() -> None:
     aut = _omega_twin()
     assert to_bdd(Cmp("k", "<=", 3), aut) == aut.add_expr("k <= 3")
     assert ROOT.exists()
+
+
+def test_the_automaton_has_omegas_table_and_delegates_the_rest() -> None:
+    from omega.symbolic import temporal as trl
+
+    from incsym.symbolic.automaton import Automaton
+
+    sp = Space.declare(DECL)
+    aut = sp.aut
+    assert isinstance(aut, Automaton)
+    ref = trl.Automaton()
+    ref.declare_variables(**{n: "bool" if k == "bool" else (lo, hi) for n, k, lo, hi, _ in DECL})
+    assert aut.vars == ref.vars
+    # omega's own methods work on the same table and manager
+    assert aut.add_expr("k <= 3 /\\ a") == sp.cmp("k", "<=", 3) & sp.boolean("a")
+    assert aut.let({"k": 2}, sp.cmp("k", "=", 2)) == sp.true
+    aut.declare_variables(k=(0, 5))  # the same again: nothing happens
+    with pytest.raises(ValueError, match="redeclare"):
+        aut.declare_variables(k=(0, 6))
+
+
+def test_synthesis_and_saving_do_not_import_omega(tmp_path: Any) -> None:
+    import subprocess
+    import sys
+
+    code = ("import sys; from pathlib import Path; from incsym.synth.run import run_synth; "
+            f"r = run_synth('specs/stop_sign.yaml', out_dir=Path({str(tmp_path)!r})); "
+            "assert r.verified and r.saved; "
+            "print(sorted(m for m in sys.modules if m.startswith('omega')))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       cwd=ROOT, check=True)
+    assert p.stdout.strip() == "[]"

@@ -232,8 +232,8 @@ def _slugs(b: Bench, path: Path) -> dict[str, Any] | None:
                   "no --slugsin file was given; the slugs column is left out")
             return None
         text = given.read_text()
-        _note(b, f"slugs: slugsin files read from {b.slugsin_dir} (this incsym cannot "
-              "export slugsin); each is checked to declare the spec's bits")
+        _note(b, "slugs: slugsin files read from the --slugsin folder (this incsym cannot "
+              "export slugsin itself); each is checked to declare the spec's bits")
         if _slugs_bits(text) != sum(1 if v.kind == "bool" else (v.hi - v.lo).bit_length()
                                     for v in gr1.variables.values()):
             raise BenchError(f"{given}: its variables are not those of {path.name}") from None

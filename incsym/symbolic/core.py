@@ -1,8 +1,9 @@
 """`Space`: the bit encoding of a spec's variables in one CUDD manager.
 
 Every variable is declared twice, current (``x``) and next (``x'``), in an
-omega `Automaton` (its variable table and BDD manager; omega's parser is never
-used here). An integer ``x`` in ``lo..hi`` (``lo >= 0``) is stored as the
+`incsym.symbolic.automaton.Automaton` (the variable table and BDD manager in
+omega's shape; omega itself is imported only when something asks for omega's
+own methods, and omega's parser is never used here). An integer ``x`` in ``lo..hi`` (``lo >= 0``) is stored as the
 unsigned binary number ``x`` in ``max(1, hi.bit_length())`` bits named
 ``x_0`` (least significant) ... and ``x_0'`` ... for ``x'``; a Boolean is one
 bit named after the variable. Bit patterns above ``hi`` exist: the translator
@@ -110,20 +111,22 @@ class Space:
                 idx.reverse()
             for i in idx:
                 order += [f"{name}_{i}", f"{name}_{i}'"]
-        # declared here first, in the level order; omega's declaration below then
+        # declared here first, in the level order; the declaration below then
         # finds every bit already there (and adds none)
         for b in order:
             bdd.add_var(b)
-        aut = _automaton(bdd)
+        from incsym.symbolic.automaton import Automaton
+
+        aut = Automaton(bdd)
         decl: dict[str, Any] = {}
         for name, kind, lo, hi, _ in variables:
             decl[name] = "bool" if kind == "bool" else (lo, hi)
         aut.declare_variables(**decl)
-        from omega.logic import bitvector as bv
-
-        canonical = list(bv.bit_table(aut.vars, aut.vars))
+        # omega's declaration order: each variable's bits, then those of its prime
+        canonical = [b for name in decl for v in (name, f"{name}'")
+                     for b in aut.vars[v].get("bitnames", [v])]
         if len(bdd.vars) != len(order) or sorted(canonical) != sorted(order):
-            cudd.reorder(bdd, {b: i for i, b in enumerate(order)})
+            raise AssertionError("the declared bits differ from the level order's")
         bdd.configure(reordering=False)
         return cls(aut, canonical)
 

@@ -27,10 +27,16 @@ __all__ = ["GOAL", "_KEEP_ALIVE", "Game", "Solution", "build_game", "is_realizab
            "make_transducer", "solve", "strategy"]
 
 
+def _gr1() -> Any:
+    """omega.games.gr1, imported quietly (omega's parser warns at import)."""
+    with silenced():
+        from omega.games import gr1 as ogr1
+    return ogr1
+
+
 def solve(game: Game) -> Solution:
     """Compute the winning set and decide realizability (initial condition included)."""
-    from omega.games import gr1 as ogr1
-
+    ogr1 = _gr1()
     aut = game.aut
     t0 = time.perf_counter()
     with silenced():
@@ -41,8 +47,7 @@ def solve(game: Game) -> Solution:
 
 def make_transducer(game: Game, sol: Solution) -> float:
     """Add omega's strategy (`action['impl']`, `init['impl']`) to the automaton."""
-    from omega.games import gr1 as ogr1
-
+    ogr1 = _gr1()
     assert sol.realizable and sol.iterates is not None
     t0 = time.perf_counter()
     yij, xijk = sol.iterates
