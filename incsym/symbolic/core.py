@@ -6,8 +6,9 @@ omega's shape; omega itself is imported only when something asks for omega's
 own methods, and omega's parser is never used here). An integer ``x`` in
 ``lo..hi`` (``lo >= 0``) is stored as the unsigned binary number ``x`` in
 ``max(1, hi.bit_length())`` bits named ``x_0`` (least significant) ... and
-``x_0'`` ... for ``x'``; a Boolean is one bit named after the variable. Bit patterns above ``hi`` exist: the translator
-bounds every integer with domain conjuncts.
+``x_0'`` ... for ``x'``; a Boolean is one bit named after the variable. Bit
+patterns above ``hi`` exist: the translator bounds every integer with domain
+conjuncts.
 
 Two orders matter:
 
