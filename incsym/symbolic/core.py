@@ -95,7 +95,7 @@ class Space:
         """
         import dd.cudd as cudd
 
-        bdd = cudd.BDD(initial_cache_size=INITIAL_CACHE)
+        bdd = cudd.BDD(memory_estimate=MEMORY_TARGET, initial_cache_size=INITIAL_CACHE)
         by_name = {v[0]: v for v in variables}
         names = list(levels) if levels is not None else [v[0] for v in variables]
         if sorted(names) != sorted(by_name):
@@ -350,6 +350,12 @@ class Space:
 # 2**18 entries, costs about 8 ms to allocate per manager, which is most of the
 # time of a small spec's whole synthesis).
 INITIAL_CACHE = 2 ** 14
+# CUDD's *soft* memory target (dd's default: 1 GiB): it sizes the reserve CUDD
+# sets aside at start, the unique tables' fast growth and when garbage
+# collection turns eager; it is not a limit (CUDD's hard limit stays
+# unlimited). With 1 GiB a manager costs about 3 ms to create, with 128 MiB
+# about 0.4 ms (measured here); the largest bench spec peaks at under 100 MB.
+MEMORY_TARGET = 2 ** 27
 
 
 def _automaton(bdd: Any) -> Any:
