@@ -593,9 +593,9 @@ def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | N
     from incsym.errors import Location as Loc
     from incsym.errors import ScenarioError
     from incsym.scenario import load_scenario
-    from incsym.sim.compare import controller_for
+    from incsym.sim.compare import controller_for, s_range
     from incsym.sim.simulate import Simulator, draw_worlds
-    from incsym.sim.stats import summary
+    from incsym.sim.stats import small_sample_warning, summary
 
     sc = load_scenario(scenario_file, trials, seed)
     if Path(spec_file).resolve() != sc.spec_path.resolve():
@@ -606,8 +606,11 @@ def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | N
     results = [sim.run(i, w, keep_steps=trace_file is not None)
                for i, w in enumerate(draw_worlds(sc))]
     counts = Counter(r.chosen for r in results)
-    stats = summary([float(r.s) for r in results if r.s is not None])
+    stats = summary([float(r.s) for r in results if r.s is not None], s_range(sc))
     click.echo(f"{sc.name} ({variant}): {len(results)} trials, seed {sc.seed}")
+    warning = small_sample_warning(len(results))
+    if warning:
+        click.echo(f"warning: {warning}")
     for a, n in sorted(counts.items(), key=lambda x: -x[1]):
         click.echo(f"  {a:<16}{n:>5}")
     ci = cast(list[float], stats["ci95_s"])

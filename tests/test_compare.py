@@ -5,6 +5,8 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
+import re
 from pathlib import Path
 
 import pytest
@@ -15,10 +17,67 @@ from hypothesis import strategies as st
 from incsym.cli import main
 from incsym.errors import ScenarioError
 from incsym.scenario import load_scenario
-from incsym.sim.compare import results_json, run_compare, run_event, trials_csv
+from incsym.sim.compare import (
+    action_order,
+    event_figure,
+    report_text,
+    run_compare,
+    run_event,
+    save_figure,
+)
 from incsym.sim.simulate import draw_worlds
 
 SCENARIOS = [Path("scenarios/traffic_light.yaml"), Path("scenarios/yield_sign.yaml")]
+
+# `incsym compare` on the shipped default (100 paired trials, seed 2023), as measured
+DEFAULT_REPORT = """\
+== traffic_light  (100 paired trials, seed 2023; spec specs/traffic_light.yaml)
+action               baseline      s  incremental      s
+infeasible                 11   0.00            0      -
+hard_stop                  37   1.43            0      -
+proceed                    46   1.46            0      -
+stop_in_2                   6   2.00            0      -
+stop_in_3                   0      -           21   3.00
+stop_in_4                   0      -           79   4.00
+baseline     mean s 1.32  median 1  95% CI [1.15, 1.49]
+incremental  mean s 3.79  median 4  95% CI [3.71, 3.87]
+paired difference (incremental - baseline): mean 2.47  95% CI [2.35, 2.59]; incremental \
+ahead in 100, equal in 0, behind in 0 trials
+hard_stop / infeasible: baseline 48, incremental 0
+
+== yield_sign  (100 paired trials, seed 2023; spec specs/yield_sign.yaml)
+action               baseline      s  incremental      s
+infeasible                 33   0.00            0      -
+proceed                    18   0.83            0      -
+yield_in_1                 49   1.00            0      -
+yield_in_2                  0      -           21   2.00
+yield_in_3                  0      -           26   3.00
+yield_in_4                  0      -           53   4.00
+baseline     mean s 0.64  median 1  95% CI [0.54, 0.74]
+incremental  mean s 3.32  median 4  95% CI [3.16, 3.48]
+paired difference (incremental - baseline): mean 2.68  95% CI [2.59, 2.77]; incremental \
+ahead in 100, equal in 0, behind in 0 trials
+yield_in_1 / infeasible: baseline 82, incremental 0
+"""
+
+# results.json of that run: per event and system the counts, mean, median and interval
+DEFAULT_SUMMARY = {
+    "traffic_light": {
+        "baseline": ({"proceed": 46, "stop_in_2": 6, "hard_stop": 37, "infeasible": 11},
+                     1.32, 1.0, [1.153438, 1.486562]),
+        "incremental": ({"stop_in_4": 79, "stop_in_3": 21}, 3.79, 4.0, [3.708774, 3.871226]),
+        "paired_difference": {"mean": 2.47, "ci95": [2.352173, 2.587827]},
+        "bad_counts": {"baseline": 48, "incremental": 0},
+    },
+    "yield_sign": {
+        "baseline": ({"proceed": 18, "yield_in_1": 49, "infeasible": 33}, 0.64, 1.0,
+                     [0.544278, 0.735722]),
+        "incremental": ({"yield_in_4": 53, "yield_in_3": 26, "yield_in_2": 21}, 3.32, 4.0,
+                        [3.160762, 3.479238]),
+        "paired_difference": {"mean": 2.68, "ci95": [2.586975, 2.773025]},
+        "bad_counts": {"baseline": 82, "incremental": 0},
+    },
+}
 
 
 @pytest.fixture(scope="module")
@@ -52,6 +111,63 @@ def test_shipped_case_study_shows_the_incremental_car_ahead(default_run) -> None
     assert light["systems"]["incremental"]["actions"].get("stop_in_4", 0) > 50
 
 
+def test_the_default_report_prints_exactly_these_numbers(default_run) -> None:  # type: ignore[no-untyped-def]
+    events, _ = default_run
+    assert report_text(events) == DEFAULT_REPORT
+
+
+def test_the_default_results_json_holds_exactly_these_numbers(default_run) -> None:  # type: ignore[no-untyped-def]
+    _, out = default_run
+    data = json.loads((out / "results.json").read_text())
+    for ev in data["events"]:
+        want = DEFAULT_SUMMARY[ev["name"]]
+        for v in ("baseline", "incremental"):
+            sysd = ev["systems"][v]
+            assert (sysd["actions"], sysd["mean_s"], sysd["median_s"], sysd["ci95_s"]) == want[v]
+        assert ev["paired_difference"] == want["paired_difference"]
+        assert ev["bad_counts"] == want["bad_counts"]
+        assert ev["s_range"] == [0.0, 4.0] and ev["warnings"] == []
+
+
+def test_results_json_intervals_are_student_t_intervals_of_the_listed_s(default_run) -> None:  # type: ignore[no-untyped-def]
+    stats = pytest.importorskip("scipy.stats")
+    _, out = default_run
+    for ev in json.loads((out / "results.json").read_text())["events"]:
+        lo_s, hi_s = ev["s_range"]
+        inc, base = (ev["systems"][v]["s"] for v in ("incremental", "baseline"))
+        samples = [(ev["systems"]["baseline"]["ci95_s"], base, lo_s, hi_s),
+                   (ev["systems"]["incremental"]["ci95_s"], inc, lo_s, hi_s),
+                   (ev["paired_difference"]["ci95"], [a - b for a, b in zip(inc, base,
+                                                                            strict=True)],
+                    -hi_s, hi_s)]
+        for got, xs, lo, hi in samples:
+            n, m = len(xs), sum(xs) / len(xs)
+            sd = math.sqrt(sum((x - m) ** 2 for x in xs) / (n - 1))
+            a, b = stats.t.interval(0.95, n - 1, loc=m, scale=sd / math.sqrt(n))
+            assert got == pytest.approx([max(lo, a), min(hi, b)], abs=1e-6)
+
+
+def test_fewer_than_30_trials_warn_and_keep_intervals_within_the_range_of_s(
+        tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["compare", "--trials", "3", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    lines = r.stdout.splitlines()
+    warning = ("warning: only 3 trials (fewer than 30): the 95% intervals assume a roughly "
+               "normal mean and are approximate; use --trials 30 or more")
+    assert lines[1] == warning and lines.count(warning) == 2
+    # the normal approximation printed [-0.13, 2.13] here (issue 12)
+    assert "baseline     mean s 1.00  median 1  95% CI [0.00, 3.48]" in lines
+    data = json.loads((tmp_path / "results.json").read_text())
+    for ev in data["events"]:
+        assert ev["warnings"] == [warning.removeprefix("warning: ")]
+        for sysd in ev["systems"].values():
+            assert 0.0 <= sysd["ci95_s"][0] <= sysd["mean_s"] <= sysd["ci95_s"][1] <= 4.0
+    r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
+                                  "scenarios/yield_sign.yaml", "--trials", "4", "--baseline"])
+    assert r.stdout.splitlines()[1] == warning.replace("3 trials", "4 trials")
+    assert r.stdout.splitlines()[-1] == "  mean s 0.75  median s 1  95% CI [0.00, 1.55]"
+
+
 def test_results_json_contract(default_run) -> None:  # type: ignore[no-untyped-def]
     _, out = default_run
     data = json.loads((out / "results.json").read_text())
@@ -83,11 +199,69 @@ def test_trials_csv_has_one_row_per_trial_and_system(default_run) -> None:  # ty
     assert [r["chosen"] for r in inc_rows] == light["chosen"]
 
 
-def test_figures_are_written(default_run) -> None:  # type: ignore[no-untyped-def]
-    _, out = default_run
-    for name in ("traffic_light", "yield_sign"):
-        assert (out / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-        assert "<svg" in (out / f"{name}.svg").read_text()
+@pytest.mark.parametrize("index", [0, 1], ids=["traffic_light", "yield_sign"])
+def test_figure_bars_show_the_counts_of_results_json(default_run, index: int) -> None:  # type: ignore[no-untyped-def]
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import to_rgba
+
+    events, out = default_run
+    e = events[index]
+    ev = json.loads((out / "results.json").read_text())["events"][index]
+    fig = event_figure(e)
+    try:
+        (ax,) = fig.axes
+        order = [a for a, _ in action_order(e)]
+        assert [t.get_text() for t in ax.get_xticklabels()] == order
+        assert ax.get_title() == f"{e.name}: 100 trials"
+        assert [t.get_text() for t in ax.get_legend().get_texts()] == ["incremental (ours)",
+                                                                      "baseline"]
+        bars = {p.get_gid(): p for p in ax.patches if (p.get_gid() or "").startswith("bar-")}
+        assert len(bars) == 2 * len(order)
+        texts = {t.get_gid(): t for t in ax.texts}
+        for v in ("incremental", "baseline"):
+            counts = ev["systems"][v]["actions"]
+            for x, a in enumerate(order):
+                bar = bars[f"bar-{v}-{a}"]
+                n = counts.get(a, 0)
+                assert bar.get_height() == n, (v, a)
+                centre = bar.get_x() + bar.get_width() / 2
+                assert (centre < x) == (v == "incremental"), "incremental on the left"
+                if v == "incremental":
+                    assert bar.get_facecolor() == to_rgba("#1f77b4") and not bar.get_hatch()
+                else:
+                    assert bar.get_facecolor() == to_rgba("white") and bar.get_hatch() == "///"
+                label = texts.get(f"label-{v}-{a}")
+                if n == 0:
+                    assert label is None
+                    continue
+                assert label is not None
+                xs = [s_ for s_, c in zip(ev["systems"][v]["s"], ev["systems"][v]["chosen"],
+                                          strict=True) if c == a]
+                mean = f"{sum(xs) / len(xs):.2f}".rstrip("0").rstrip(".")
+                assert label.get_text() == f"{n}\ns={mean}"
+                assert label.get_position() == pytest.approx((centre, n))
+    finally:
+        plt.close(fig)
+
+
+def test_the_written_figures_are_that_figure(default_run, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    import matplotlib.pyplot as plt
+
+    events, out = default_run
+    for e in events:
+        assert (out / f"{e.name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        svg = (out / f"{e.name}.svg").read_text()
+        for v in ("incremental", "baseline"):
+            for a, _ in action_order(e):
+                assert f'<g id="bar-{v}-{a}">' in svg
+        fig = event_figure(e)
+        try:
+            for ext in ("png", "svg"):
+                save_figure(fig, tmp_path / f"again.{ext}")
+                assert (tmp_path / f"again.{ext}").read_bytes() == \
+                    (out / f"{e.name}.{ext}").read_bytes()
+        finally:
+            plt.close(fig)
 
 
 def test_same_seed_gives_byte_identical_files(tmp_path: Path) -> None:
@@ -205,10 +379,20 @@ def test_scenario_names_are_identifiers(tmp_path: Path, name: str, message: str)
         load_scenario(p)
 
 
-def test_results_json_is_stable_for_a_given_run(default_run) -> None:  # type: ignore[no-untyped-def]
-    events, out = default_run
-    assert results_json(events, None, None) == (out / "results.json").read_text()
-    assert trials_csv(events) == (out / "trials.csv").read_text()
+def test_a_second_run_from_the_cli_writes_the_same_bytes(default_run, tmp_path: Path  # type: ignore[no-untyped-def]
+                                                         ) -> None:
+    _events, out = default_run
+    r = CliRunner().invoke(main, ["compare", *map(str, SCENARIOS), "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    names = ["results.json", "trials.csv", "traffic_light.png", "traffic_light.svg",
+             "yield_sign.png", "yield_sign.svg"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names)
+    for name in names:
+        assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
+    lines = r.stdout.splitlines()
+    assert lines[-2] == "wrote " + ", ".join(str(tmp_path / n) for n in names)
+    assert re.fullmatch(r"time \d+\.\d\ds", lines[-1])
+    assert "\n".join(lines[:-2]) + "\n" == DEFAULT_REPORT
 
 
 def test_listed_resolution_probabilities_are_marginals() -> None:

@@ -21,7 +21,7 @@ from incsym.atomic import atomic_path, atomic_write_text
 from incsym.errors import Location, ScenarioError
 from incsym.scenario.loader import Scenario, load_scenario
 from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds
-from incsym.sim.stats import ci95, summary
+from incsym.sim.stats import ci95, small_sample_warning, summary
 from incsym.synth.controller import Controller
 from incsym.synth.run import checked_controller
 from incsym.translate.gr1 import Variant, translate
@@ -61,7 +61,26 @@ def run_event(sc: Scenario, progress: Callable[[int], None] | None = None,
     return EventResult(sc, worlds, out)
 
 
-def system_json(trials: list[TrialResult], actions: list[str]) -> dict[str, Any]:
+def s_range(sc: Scenario) -> tuple[float, float]:
+    """The values s can take: 0 (sensed at the target) to the farthest horizon cell's distance."""
+    lay = sc.spec.layout
+    return (0.0, max(lay.distance[c] for c in lay.cells_within(sc.spec.perception.horizon)))
+
+
+def paired_differences(e: EventResult) -> list[float]:
+    """s(incremental) - s(baseline), trial by trial."""
+    return [float(a.s) - float(b.s)  # type: ignore[arg-type]
+            for a, b in zip(e.trials["incremental"], e.trials["baseline"], strict=True)]
+
+
+def warnings(e: EventResult) -> list[str]:
+    """What the reader of this event's statistics should be told (a small sample)."""
+    w = small_sample_warning(len(e.worlds))
+    return [w] if w else []
+
+
+def system_json(trials: list[TrialResult], actions: list[str],
+                bounds: tuple[float, float]) -> dict[str, Any]:
     s = [t.s for t in trials]
     assert all(x is not None for x in s)
     xs = [float(x) for x in s if x is not None]
@@ -72,7 +91,7 @@ def system_json(trials: list[TrialResult], actions: list[str]) -> dict[str, Any]
         "s": xs,
         "chosen": [t.chosen for t in trials],
     }
-    out.update(summary(xs))
+    out.update(summary(xs, bounds))
     return out
 
 
@@ -81,10 +100,10 @@ def results_json(events: list[EventResult], seed: int | None, trials: int | None
     evs = []
     for e in events:
         actions = list(e.scenario.spec.actions.names)
-        systems = {v: system_json(e.trials[v], actions) for v in SYSTEMS}
-        inc, base = systems["incremental"]["s"], systems["baseline"]["s"]
-        diff = [a - b for a, b in zip(inc, base, strict=True)]
-        lo, hi = ci95(diff)
+        bounds = s_range(e.scenario)
+        systems = {v: system_json(e.trials[v], actions, bounds) for v in SYSTEMS}
+        diff = paired_differences(e)
+        lo, hi = ci95(diff, -bounds[1], bounds[1])
         bad = list(e.scenario.bad_actions)
         evs.append({
             "name": e.name,
@@ -92,6 +111,8 @@ def results_json(events: list[EventResult], seed: int | None, trials: int | None
             "scenario": e.scenario.file,
             "seed": e.scenario.seed,
             "trials": e.scenario.trials,
+            "s_range": list(bounds),
+            "warnings": warnings(e),
             "systems": systems,
             "paired_difference": {"mean": round(statistics.fmean(diff), 6),
                                   "ci95": [round(lo, 6), round(hi, 6)]},
@@ -147,6 +168,7 @@ def report_text(events: list[EventResult]) -> str:
         sc = e.scenario
         lines.append(f"== {e.name}  ({sc.trials} paired trials, seed {sc.seed}; spec "
                      f"{sc.spec.file})")
+        lines += [f"warning: {w}" for w in warnings(e)]
         order = action_order(e)
         head = f"{'action':<16}" + "".join(f"{v:>13}{'s':>7}" for v in SYSTEMS)
         lines.append(head)
@@ -157,14 +179,14 @@ def report_text(events: list[EventResult]) -> str:
                 m = mean_s(e, v, a)
                 cells.append(f"{n:>13}{'-' if m is None else f'{m:.2f}':>7}")
             lines.append(f"{a:<16}" + "".join(cells))
+        bounds = s_range(sc)
         for v in SYSTEMS:
             xs = [float(t.s) for t in e.trials[v] if t.s is not None]
-            lo, hi = ci95(xs)
+            lo, hi = ci95(xs, *bounds)
             lines.append(f"{v:<12} mean s {statistics.fmean(xs):.2f}  median "
                          f"{statistics.median(xs):g}  95% CI [{lo:.2f}, {hi:.2f}]")
-        diff = [float(a.s) - float(b.s) for a, b in  # type: ignore[arg-type]
-                zip(e.trials["incremental"], e.trials["baseline"], strict=True)]
-        lo, hi = ci95(diff)
+        diff = paired_differences(e)
+        lo, hi = ci95(diff, -bounds[1], bounds[1])
         lines.append("paired difference (incremental - baseline): mean "
                      f"{statistics.fmean(diff):.2f}  95% CI [{lo:.2f}, {hi:.2f}]; "
                      "incremental ahead in "
@@ -180,47 +202,83 @@ def report_text(events: list[EventResult]) -> str:
     return "\n".join(lines)
 
 
-def write_figure(e: EventResult, out_dir: Path) -> list[Path]:
-    """Fig. 5 style bars: actions ordered by s; incremental blue, baseline hatched grey."""
+#: Fill, edge and hatch of each system's bars (incremental solid blue, baseline hatched grey).
+BAR_STYLE: dict[Variant, dict[str, Any]] = {
+    "incremental": {"color": "#1f77b4"},
+    "baseline": {"color": "white", "edgecolor": "0.45", "hatch": "///"},
+}
+LEGEND: dict[Variant, str] = {"incremental": "incremental (ours)", "baseline": "baseline"}
+
+
+def counts(e: EventResult, system: Variant) -> list[tuple[str, int]]:
+    """How often `system` chose each action, in the order of `action_order` (zeros kept)."""
+    return [(a, sum(1 for t in e.trials[system] if t.chosen == a)) for a, _ in action_order(e)]
+
+
+def event_figure(e: EventResult) -> Any:
+    """The Fig. 5-style bar chart of one event, as a matplotlib Figure (not yet saved).
+
+    Per action (x-axis, ordered by mean s), one bar per system: its count. Each
+    bar's artist has the gid ``bar-<system>-<action>`` (kept in the SVG), and a
+    non-empty bar is labelled with its count and that system's mean s.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     plt.rcParams["svg.hashsalt"] = "incsym"
-    order = action_order(e)
-    labels = [a for a, _ in order]
-    xs = list(range(len(order)))
+    labels = [a for a, _ in action_order(e)]
+    xs = list(range(len(labels)))
     w = 0.38
-    inc = [sum(1 for t in e.trials["incremental"] if t.chosen == a) for a, _ in order]
-    base = [sum(1 for t in e.trials["baseline"] if t.chosen == a) for a, _ in order]
-    fig, ax = plt.subplots(figsize=(max(4.5, 1.25 * len(order) + 1.5), 3.4))
-    ax.bar([x - w / 2 for x in xs], inc, w, color="#1f77b4", label="incremental (ours)")
-    ax.bar([x + w / 2 for x in xs], base, w, color="white", edgecolor="0.45", hatch="///",
-           label="baseline")
+    fig, ax = plt.subplots(figsize=(max(4.5, 1.25 * len(labels) + 1.5), 3.4))
+    tallest = 1
+    sides: tuple[tuple[float, Variant], ...] = ((-w / 2, "incremental"), (w / 2, "baseline"))
+    for side, system in sides:
+        vals = [n for _, n in counts(e, system)]
+        tallest = max(tallest, *vals)
+        bars = ax.bar([x + side for x in xs], vals, w, label=LEGEND[system],
+                      **BAR_STYLE[system])
+        for rect, a, v, x in zip(bars, labels, vals, xs, strict=True):
+            rect.set_gid(f"bar-{system}-{a}")
+            m = mean_s(e, system, a)
+            if v and m is not None:
+                ax.text(x + side, v, f"{v}\ns={_num(m)}", ha="center", va="bottom",
+                        fontsize=7, gid=f"label-{system}-{a}")
     ax.set_xticks(xs, labels, fontsize=8)
     ax.set_ylabel("frequency")
     ax.set_xlabel("chosen action (performance s increases to the right)")
     ax.set_title(f"{e.name}: {e.scenario.trials} trials", fontsize=10)
     ax.legend(fontsize=8, frameon=False)
-    for side, vals, system in ((-w / 2, inc, "incremental"), (w / 2, base, "baseline")):
-        for x, v, (a, _) in zip(xs, vals, order, strict=True):
-            m = mean_s(e, system, a)  # type: ignore[arg-type]
-            if v and m is not None:
-                ax.text(x + side, v, f"{v}\ns={_num(m)}", ha="center", va="bottom",
-                        fontsize=7)
-    ax.set_ylim(0, max([*inc, *base, 1]) * 1.2)
+    ax.set_ylim(0, tallest * 1.2)
     ax.spines[["top", "right"]].set_visible(False)
     fig.tight_layout()
-    paths = []
+    return fig
+
+
+def save_figure(fig: Any, final: Path) -> None:
+    """Write `fig` to `final` (.png or .svg) atomically, without dates or tool versions."""
+    import matplotlib.pyplot as plt
+
+    ext = final.suffix[1:]
+    meta = {"Date": None} if ext == "svg" else {"Software": None}
+    plt.rcParams["svg.hashsalt"] = "incsym"
+    with atomic_path(final, suffix=f".{ext}") as tmp:
+        fig.savefig(tmp, format=ext, dpi=150, metadata=meta)
+
+
+def write_figure(e: EventResult, out_dir: Path) -> list[Path]:
+    """Write `event_figure(e)` as ``<event>.png`` and ``<event>.svg`` into `out_dir`."""
+    import matplotlib.pyplot as plt
+
+    fig = event_figure(e)
     out_dir.mkdir(parents=True, exist_ok=True)
-    for ext in ("png", "svg"):
-        final = out_dir / f"{e.name}.{ext}"
-        meta = {"Date": None} if ext == "svg" else {"Software": None}
-        with atomic_path(final, suffix=f".{ext}") as tmp:
-            fig.savefig(tmp, format=ext, dpi=150, metadata=meta)
-        paths.append(final)
-    plt.close(fig)
+    paths = [out_dir / f"{e.name}.{ext}" for ext in ("png", "svg")]
+    try:
+        for final in paths:
+            save_figure(fig, final)
+    finally:
+        plt.close(fig)
     return paths
 
 
