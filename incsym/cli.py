@@ -223,9 +223,23 @@ def spec(spec_file: str, baseline: bool, fmt: str) -> None:
 @click.option("--probabilities", "scenario_file", type=click.Path(dir_okay=False),
               metavar="SC.yaml", help="Annotate nodes with P(node) from a scenario's ground "
               "truth (total probability over the leaves).")
+@click.option("--layout", type=click.Choice(["auto", "dot", "tidy"]), default="auto",
+              show_default=True, help="How .svg/.png are laid out: graphviz dot, incsym's "
+              "own tidy layout (matplotlib), or auto: dot when it is installed, else tidy.")
 @_errors
-def tree(spec_file: str, output: str | None, scenario_file: str | None) -> None:
-    """Draw the refinement tree(s) of SPEC.yaml."""
+def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: str) -> None:
+    """Draw the refinement tree(s) of SPEC.yaml.
+
+    Nodes are labelled with their YAML symbols; leaves are ellipses (DOT) or
+    shaded boxes (tidy), level names stand beside each depth.
+
+    \b
+    Examples:
+      incsym tree specs/stop_sign.yaml                    # DOT on stdout
+      incsym tree specs/traffic_signs.yaml -o tree.svg
+      incsym tree specs/yield_sign.yaml --probabilities scenarios/yield_sign.yaml -o yield.png
+      incsym tree specs/traffic_signs.yaml -o tree.png --layout tidy
+    """
     from incsym.model import load_spec
     from incsym.render import tree_dot, write_tree
 
@@ -248,8 +262,9 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None) -> None:
     if output is None:
         click.echo(tree_dot(sp, probs), nl=False)
     else:
-        write_tree(sp, Path(output), probs)
-        click.echo(f"wrote {output}")
+        used = write_tree(sp, Path(output), probs, cast(Any, layout))
+        how = "" if output.lower().endswith(".dot") else f" ({used} layout)"
+        click.echo(f"wrote {output}{how}")
 
 
 @main.command()
