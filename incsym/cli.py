@@ -548,6 +548,42 @@ def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
 
 
 @main.command()
+@click.argument("kind", type=click.Choice(["spec", "scenario", "trace"]))
+@click.option("-o", "--output", type=click.Path(dir_okay=False), metavar="FILE",
+              help="Write the schema to FILE instead of printing it.")
+@_errors
+def schema(kind: str, output: str | None) -> None:
+    """Print the JSON Schema (draft-07) of a spec, scenario or trace file.
+
+    Editors with yaml-language-server (VS Code's YAML extension, most LSP
+    editors) then check keys and types, complete them and show each key's
+    meaning. Name the schema on a file's first line, relative to the file:
+
+    \b
+      # yaml-language-server: $schema=spec.schema.json
+
+    The shipped files already do, and `incsym examples DIR` copies the
+    schemas to DIR/schemas/. What the loader checks beyond the schema is
+    listed in docs/yaml-reference.md.
+
+    \b
+    Examples:
+      incsym schema spec                          # print it
+      incsym schema spec -o spec.schema.json      # beside your own specs
+      incsym schema scenario -o scenario.schema.json
+    """
+    from incsym.atomic import atomic_write_text
+    from incsym.schema import schema_text
+
+    text = schema_text(cast(Any, kind))
+    if output is None:
+        click.echo(text, nl=False)
+    else:
+        atomic_write_text(Path(output), text)
+        click.echo(f"wrote {output}")
+
+
+@main.command()
 @click.argument("scenarios", nargs=-1, metavar="[SCENARIO.yaml ...]",
                 type=click.Path(dir_okay=False))
 @click.option("--trials", type=click.IntRange(1, 1_000_000), help="Override the trial count.")

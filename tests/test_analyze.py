@@ -51,7 +51,7 @@ def test_analyze_finds_the_perception_the_stop_rules_need() -> None:
     assert tried and not tried[0].realizable
     base = analyze(sp, "baseline")
     assert base[0].coarsest == ((1.0, 3), (0.0, 3)), "the baseline needs the exact sign"
-    assert "sys_safety.no_abrupt_stop (line 51)" in drivers(inc)
+    assert "sys_safety.no_abrupt_stop (line 52)" in drivers(inc)
 
 
 def test_cli_table_and_analyze() -> None:

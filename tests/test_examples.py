@@ -17,16 +17,18 @@ from helpers import ROOT
 from incsym.cli import main
 from incsym.examples import default_scenarios, list_examples, root
 
-SHIPPED = sorted(p.relative_to(ROOT / "incsym" / "examples").as_posix()
-                 for p in (ROOT / "incsym" / "examples").rglob("*.yaml"))
+EXAMPLES = ROOT / "incsym" / "examples"
+SHIPPED = sorted(p.relative_to(EXAMPLES).as_posix()
+                 for p in [*EXAMPLES.rglob("*.yaml"), *EXAMPLES.glob("schemas/*.json")])
 
 
 def test_the_examples_live_in_the_package_and_the_checkout_links_to_them() -> None:
     assert root() == ROOT / "incsym" / "examples"
     assert (ROOT / "specs").resolve() == root() / "specs"
     assert (ROOT / "scenarios").resolve() == root() / "scenarios"
+    assert (ROOT / "schemas").resolve() == root() / "schemas"
     assert [e.rel for e in sorted(list_examples(), key=lambda e: e.rel)] == SHIPPED
-    assert len(SHIPPED) == 11
+    assert len(SHIPPED) == 16
     assert [p.name for p in default_scenarios()] == ["traffic_light.yaml", "yield_sign.yaml"]
 
 
@@ -39,7 +41,20 @@ def test_examples_lists_kind_path_and_what_each_shows() -> None:
                              "on presence, slow down for red, prepare to stop for the hexagon, "
                              "stop at the line, go")
     kinds = [line.split("  ")[0].strip() for line in lines[:-1]]
-    assert kinds == ["spec"] * 5 + ["unrealizable spec"] * 2 + ["trace"] * 2 + ["scenario"] * 2
+    assert kinds == (["spec"] * 6 + ["unrealizable spec"] * 2 + ["trace"] * 3 + ["scenario"] * 2
+                     + ["schema"] * 3)
+    paper = next(line for line in lines if "stop_sign_paper.yaml" in line)
+    assert paper.endswith("The stop sign of case study 1 on the paper's five cells, the sign in "
+                          "the last one: presence, colour, shape, then the exact sign one cell "
+                          "before the line")
+    schema = next(line for line in lines if "schemas/spec.schema.json" in line)
+    assert schema.split(None, 2)[2] == ("JSON Schema of an incsym spec: refinement trees of "
+                                        "perception, a perception horizon, a cell layout, "
+                                        "actions and rules of the road")
+    # a spec without description shows its leading comment, not the schema line
+    short = next(line for line in lines if "stop_sign_short_horizon.yaml" in line)
+    assert short.endswith("Unrealizable on purpose: the stop-sign rules of specs/stop_sign.yaml "
+                          "with a horizon of one cell")
     trace = next(line for line in lines if "stop_sign_baseline.yaml" in line)
     assert trace.endswith("The same approach seen by the baseline: nothing until the exact "
                           "sign is resolvable 2 cells ahead")
@@ -52,12 +67,12 @@ def test_examples_dir_copies_everything_and_never_clobbers(tmp_path: Path) -> No
     dest = tmp_path / "rb"
     r = CliRunner().invoke(main, ["examples", str(dest)])
     assert r.exit_code == 0, r.output
-    assert r.stdout.splitlines() == [f"copied 11 files into {dest}",
+    assert r.stdout.splitlines() == [f"copied 16 files into {dest}",
                                      f"next: cd {dest} && incsym synth specs/stop_sign.yaml"]
     for rel in SHIPPED:
         assert (dest / rel).read_bytes() == (root() / rel).read_bytes()
     r = CliRunner().invoke(main, ["examples", str(dest)])
-    assert r.stdout.splitlines()[0] == f"copied 0 files into {dest} (11 already there, unchanged)"
+    assert r.stdout.splitlines()[0] == f"copied 0 files into {dest} (16 already there, unchanged)"
     edited = dest / "specs" / "stop_sign.yaml"
     edited.write_text(edited.read_text() + "# my edit\n")
     other = dest / "scenarios" / "yield_sign.yaml"
@@ -104,7 +119,7 @@ def test_compare_and_batch_defaults_run_from_an_empty_folder(tmp_path: Path,
     r = CliRunner().invoke(main, ["batch", "--json"])
     assert r.exit_code == 0, r.output
     rows = json.loads(r.stdout)
-    assert len(rows) == 14 and all(row["ok"] for row in rows)
+    assert len(rows) == 16 and all(row["ok"] for row in rows)
     assert {Path(row["spec"]).parent for row in rows} == {root() / "specs",
                                                            root() / "specs" / "unrealizable"}
 

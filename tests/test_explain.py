@@ -27,16 +27,16 @@ SHORT = "specs/unrealizable/stop_sign_short_horizon.yaml"
 CONTRA = "specs/unrealizable/stop_sign_contradiction.yaml"
 
 EXPECTED = {
-    (SHORT, "incremental"): ["20: actions.exclusive", "34: sys_safety.attention_on_presence",
-                             "36: sys_safety.stop_at_the_line",
-                             "40: sys_safety.no_abrupt_stop",
-                             "43: sys_prog.move_infinitely_often"],
-    (SHORT, "baseline"): ["20: actions.exclusive", "36: sys_safety.stop_at_the_line",
-                          "40: sys_safety.no_abrupt_stop", "43: sys_prog.move_infinitely_often"],
-    (CONTRA, "incremental"): ["19: actions.exclusive", "33: sys_safety.prepare_for_hexagon",
-                              "35: sys_safety.stop_at_the_line",
-                              "41: sys_safety.never_brake_at_the_line",
-                              "44: sys_prog.move_infinitely_often"],
+    (SHORT, "incremental"): ["21: actions.exclusive", "35: sys_safety.attention_on_presence",
+                             "37: sys_safety.stop_at_the_line",
+                             "41: sys_safety.no_abrupt_stop",
+                             "44: sys_prog.move_infinitely_often"],
+    (SHORT, "baseline"): ["21: actions.exclusive", "37: sys_safety.stop_at_the_line",
+                          "41: sys_safety.no_abrupt_stop", "44: sys_prog.move_infinitely_often"],
+    (CONTRA, "incremental"): ["20: actions.exclusive", "34: sys_safety.prepare_for_hexagon",
+                              "36: sys_safety.stop_at_the_line",
+                              "42: sys_safety.never_brake_at_the_line",
+                              "45: sys_prog.move_infinitely_often"],
 }
 EXPECTED[(CONTRA, "baseline")] = EXPECTED[(CONTRA, "incremental")]
 
@@ -99,7 +99,7 @@ def test_cli_explain_prints_core_and_writes_the_trace(tmp_path: Path) -> None:
     r = CliRunner().invoke(main, ["explain", CONTRA, "--out", str(tmp_path)])
     assert r.exit_code == 1
     assert "minimal unrealizable core (5 of 9 guarantees" in r.stdout
-    assert f"{CONTRA}:41: sys_safety.never_brake_at_the_line" in r.stdout
+    assert f"{CONTRA}:42: sys_safety.never_brake_at_the_line" in r.stdout
     assert "counter-play: the environment's winning strategy, answering the controller" \
         in r.stdout
     out = tmp_path / "stop_sign_contradiction.incremental.counterplay.yaml"
@@ -119,7 +119,7 @@ def test_synth_explains_unrealizable_specs(tmp_path: Path) -> None:
     r = CliRunner().invoke(main, ["synth", SHORT, "--out", str(tmp_path)])
     assert r.exit_code == 1
     assert "minimal unrealizable core" in r.stdout
-    assert f"{SHORT}:34: sys_safety.attention_on_presence" in r.stdout
+    assert f"{SHORT}:35: sys_safety.attention_on_presence" in r.stdout
 
 
 def test_batch_treats_the_unrealizable_folder_as_expected() -> None:

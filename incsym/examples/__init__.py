@@ -1,13 +1,16 @@
-"""The shipped examples (specs, traces, scenarios) as package data.
+"""The shipped examples (specs, traces, scenarios) and their JSON Schemas, as package data.
 
-They live inside the package (``incsym/examples/specs``, ``.../scenarios``),
-so an installed incsym runs its default comparison from any folder, and
-relative ``spec:`` references in the shipped scenarios resolve inside the
-package. `copy_examples` puts editable copies into a folder of the user's.
+They live inside the package (``incsym/examples/specs``, ``.../scenarios``,
+``.../schemas``), so an installed incsym runs its default comparison from any
+folder, and relative ``spec:`` references in the shipped scenarios resolve
+inside the package. `copy_examples` puts editable copies into a folder of the
+user's, schemas included, so each file's ``# yaml-language-server: $schema=``
+line (relative to the file) resolves there too.
 """
 
 from __future__ import annotations
 
+import json
 import re
 from dataclasses import dataclass
 from importlib import resources
@@ -50,13 +53,15 @@ def shipped_specs() -> Path:
 class Example:
     """One shipped file: its kind, its path relative to `root()` and what it shows."""
 
-    kind: str  # spec | unrealizable spec | trace | scenario
+    kind: str  # spec | unrealizable spec | trace | scenario | schema
     rel: str
     about: str
 
 
 def _kind(rel: str) -> str:
     parts = rel.split("/")
+    if parts[0] == "schemas":
+        return "schema"
     if parts[0] == "scenarios":
         return "scenario"
     if "traces" in parts:
@@ -77,7 +82,10 @@ def _first_sentence(words: str) -> str:
 
 
 def _about(text: str) -> str:
-    """The first sentence of `description:`, else of the leading comment block."""
+    """The first sentence of `description:`, else of the leading comment block.
+
+    The ``# yaml-language-server:`` line is not part of the comment block.
+    """
     doc = yaml.safe_load(text)
     desc = doc.get("description") if isinstance(doc, dict) else None
     if isinstance(desc, str) and desc.strip():
@@ -86,18 +94,23 @@ def _about(text: str) -> str:
     for line in text.splitlines():
         if not line.startswith("#"):
             break
-        lines.append(line.lstrip("#").strip())
+        if not line.startswith("# yaml-language-server:"):
+            lines.append(line.lstrip("#").strip())
     return _first_sentence(" ".join(" ".join(lines).split()))
 
 
 def list_examples() -> list[Example]:
-    """Every shipped spec, trace and scenario, in a stable order."""
+    """Every shipped spec, trace, scenario and schema, in a stable order."""
     base = root()
     out = []
     for p in sorted(base.rglob("*.yaml")):
         rel = p.relative_to(base).as_posix()
         out.append(Example(_kind(rel), rel, _about(p.read_text(encoding="utf-8"))))
-    order = {"spec": 0, "unrealizable spec": 1, "trace": 2, "scenario": 3}
+    for p in sorted((base / "schemas").glob("*.schema.json")):
+        doc = json.loads(p.read_text(encoding="utf-8"))
+        out.append(Example("schema", p.relative_to(base).as_posix(),
+                           f"JSON Schema of {doc['description']}"))
+    order = {"spec": 0, "unrealizable spec": 1, "trace": 2, "scenario": 3, "schema": 4}
     return sorted(out, key=lambda e: (order[e.kind], e.rel))
 
 

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/scenario.schema.json
 # Case study II, event 1: a traffic light at an intersection, reduced traction.
 # The paper gives no probabilities; these are plausible, with their sources:
 # - light colours: a fixed-time urban signal spends roughly 45% of the cycle

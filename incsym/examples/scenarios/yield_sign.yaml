@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/scenario.schema.json
 # Case study II, event 2: a partially visible yield sign.
 # The paper gives no probabilities; these are plausible, with their sources:
 # - which sign: on the approach modelled here the sign ahead is a yield sign

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/spec.schema.json
 # Case study 1 of Kamale, Haesaert, Vasile (ICRA 2023), Sec. V-A.
 # A straight road of unit cells; one sign at a time; the car perceives its
 # presence 5 cells ahead, its colour at 4, its shape at 3 and the exact sign

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/spec.schema.json
 # Case study II, event 1 (Kamale, Haesaert, Vasile, ICRA 2023, Sec. V-B):
 # the ego approaches a traffic light at an intersection in a reduced-traction
 # region. The incremental car perceives {intersection, traffic_light,

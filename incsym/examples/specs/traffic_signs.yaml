@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/spec.schema.json
 # The refinement tree of Fig. 2 of Kamale, Haesaert, Vasile (ICRA 2023), with
 # a shape level between colour and the exact sign so that case study 1's
 # per-distance levels apply: presence at 5 cells, colour at 4, shape at 3,

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/spec.schema.json
 # The work-zone example of Kamale, Haesaert, Vasile (ICRA 2023), Sec. III-C:
 #   env init !work_zone       sys init !move_slow
 #   env safety True           sys safety X(work_zone) -> X(move_slow)

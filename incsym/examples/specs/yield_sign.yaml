@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/spec.schema.json
 # Case study II, event 2 (Kamale, Haesaert, Vasile, ICRA 2023, Sec. V-B): a
 # partially visible yield sign. The incremental car perceives {sign_present,
 # sign_type, sign_shape, exact_sign}; the baseline only exact_sign.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/trace.schema.json
 description: >
   A stop sign enters the horizon 5 cells ahead and is resolved one level per
   cell (presence, colour, shape, exact); the car stops at the line (c0), then

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/trace.schema.json
 description: >
   The same approach seen by the baseline: nothing until the exact sign is
   resolvable 2 cells ahead.

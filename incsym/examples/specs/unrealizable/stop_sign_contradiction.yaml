@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/spec.schema.json
 # Unrealizable on purpose: the stop-sign rules of specs/stop_sign.yaml plus a
 # rule that contradicts stopping at the line. An environment that shows a stop
 # sign defeats every controller.

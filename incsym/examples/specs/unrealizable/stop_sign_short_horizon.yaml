@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/spec.schema.json
 # Unrealizable on purpose: the stop-sign rules of specs/stop_sign.yaml with a
 # horizon of one cell. The car first sees the sign one cell before the line,
 # knowing only that a sign is present; attention is then required, yet a stop

@@ -1,0 +1,298 @@
+"""JSON Schemas (draft-07) of incsym's YAML files: specs, scenarios and traces.
+
+The schemas say what the loaders (`incsym.model.loader`,
+`incsym.scenario.loader`, `incsym.play.trace`) accept as far as a schema can:
+keys, types, identifiers, enums and ranges. What only the loaders can check
+(tree structure, names that must refer to each other, monotone tables,
+formulas) is listed in `SEMANTIC_CHECKS` and in docs/yaml-reference.md.
+
+Draft-07 because yaml-language-server (the YAML support of VS Code and of
+most LSP editors) reads draft-07 and older. The shipped copies are
+``incsym/examples/schemas/<kind>.schema.json``; every shipped YAML file names
+its schema on its first line, relative to itself::
+
+    # yaml-language-server: $schema=../schemas/spec.schema.json
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Literal
+
+from incsym.model.loader import EXCLUSIVE, NAME_RE, QINITS, RESERVED, TOP_KEYS, TREE_KEYS
+from incsym.model.spec import PARTS
+from incsym.schema.checks import SEMANTIC_CHECKS, STRICTER, Check
+
+__all__ = ["KINDS", "SEMANTIC_CHECKS", "STRICTER", "Check", "Kind", "modeline", "schema",
+           "schema_file", "schema_text"]
+
+Kind = Literal["spec", "scenario", "trace"]
+KINDS: tuple[Kind, ...] = ("spec", "scenario", "trace")
+DRAFT = "http://json-schema.org/draft-07/schema#"
+#: A distance as a mapping key: a plain decimal number >= 0 (the YAML key's text).
+DISTANCE = r"^\+?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$"
+IDENT = NAME_RE.pattern
+
+
+def _ident(what: str) -> dict[str, Any]:
+    return {"title": "identifier", "type": "string", "pattern": IDENT,
+            "not": {"enum": sorted(RESERVED)}, "description": what}
+
+
+def _formula(what: str) -> dict[str, Any]:
+    return {"title": "formula", "type": "string", "minLength": 1, "description": what}
+
+
+def _obj(props: dict[str, Any], required: tuple[str, ...] = (), what: str = "",
+         title: str = "", **extra: Any) -> dict[str, Any]:
+    out: dict[str, Any] = {"title": title} if title else {}
+    out["type"] = "object"
+    if what:
+        out["description"] = what
+    out["properties"] = props
+    if required:
+        out["required"] = list(required)
+    out["additionalProperties"] = False
+    out.update(extra)
+    return out
+
+
+LEVEL = {
+    "title": "level",
+    "description": "a level: a name from the tree's `levels`, a depth number (0 = the root), "
+                   "or none (-1: nothing)",
+    "oneOf": [{"type": "string", "pattern": IDENT, "not": {"enum": sorted(RESERVED)}},
+              {"type": "integer", "minimum": -1}],
+}
+
+
+def _depth_table(what: str) -> dict[str, Any]:
+    return {"type": "object", "description": what, "minProperties": 1,
+            "propertyNames": {"pattern": DISTANCE},
+            "additionalProperties": {"$ref": "#/definitions/level"}}
+
+
+RULE = _obj({"name": _ident("the rule's name, unique across all parts"),
+             "formula": _formula("the formula, in the rule language")},
+            ("name", "formula"), "one named formula", title="{name, formula}")
+
+
+def _spec() -> dict[str, Any]:
+    tree = _obj({
+        "name": _ident("the object class; names its variables (`<name>`, `<name>_cell`, or "
+                       "`<name>1..N` with max_objects > 1)"),
+        "root": _ident("the root symbol: an object of this class is present"),
+        "children": {"type": "object", "description": "each symbol -> the list of its "
+                     "refinements (one parent per symbol; symbols are unique across trees)",
+                     "propertyNames": {"pattern": IDENT, "not": {"enum": sorted(RESERVED)}},
+                     "additionalProperties": {
+                         "type": ["array", "null"], "uniqueItems": True,
+                         "description": "the symbol's refinements (empty: a leaf)",
+                         "items": _ident("a refinement of the symbol")}},
+        "levels": {"type": "array", "uniqueItems": True,
+                   "description": "names of the depths 0.. (root first), one per depth; "
+                   "default depth0, depth1, ...",
+                   "items": _ident("a level name")},
+        "max_objects": {"type": "integer", "minimum": 1, "maximum": 8, "default": 1,
+                        "description": "objects of this tree in view at once"},
+        "resolution": _depth_table("this tree's own distance -> deepest resolvable level "
+                                   "(overrides perception.resolution)"),
+        "guaranteed": _depth_table("this tree's own distance -> level surely resolved by "
+                                   "then (overrides perception.guaranteed; default: the "
+                                   "tree's resolution)"),
+    }, ("name", "root"), "one refinement tree")
+    assert tuple(tree["properties"]) == TREE_KEYS
+    cell = _ident("a cell name")
+    weight = {"type": "number", "exclusiveMinimum": 0, "default": 1,
+              "description": "the edge's length (distance units); default 1"}
+    edge = {"description": "an edge: [from, to], [from, to, weight] or {from, to, weight}",
+            "oneOf": [{"title": "[from, to] or [from, to, weight]", "type": "array",
+                       "minItems": 2, "maxItems": 3, "items": [cell, cell, weight],
+                       "additionalItems": False},
+                      _obj({"from": cell, "to": cell, "weight": weight}, ("from", "to"),
+                           title="{from, to, weight}")]}
+    layout = {
+        "description": "the cells ahead of the car (a weighted transition system); default "
+                       "straight: <horizon>",
+        "oneOf": [
+            _obj({"straight": {"type": "integer", "minimum": 1, "maximum": 1000,
+                               "description": "N unit cells cN -> ... -> c1 -> c0; c0 is the "
+                               "target (the object's cell)"}}, ("straight",),
+                 "a straight road", title="{straight: N}"),
+            _obj({"cells": {"type": "array", "uniqueItems": True, "minItems": 1,
+                            "description": "the cell names", "items": cell},
+                  "edges": {"type": "array", "description": "the transitions between cells",
+                            "items": edge},
+                  "target": _ident("the object's cell (no outgoing edges)")},
+                 ("cells", "edges", "target"), "cells, edges and a target",
+                 title="{cells, edges, target}"),
+        ],
+    }
+    props: dict[str, Any] = {
+        "name": _ident("the spec's name; names its saved controllers"),
+        "description": {"type": "string", "description": "free text (the first sentence is "
+                        "what `incsym examples` shows)"},
+        "trees": {"type": "array", "minItems": 1, "description": "the refinement trees of "
+                  "perception", "items": tree},
+        "perception": _obj({
+            "horizon": {"type": "number", "exclusiveMinimum": 0,
+                        "description": "distance (layout weight) of the farthest cell seen"},
+            "resolution": _depth_table("distance -> deepest level resolvable from there "
+                                       "inwards; required unless every tree has its own"),
+            "guaranteed": _depth_table("distance -> level surely resolved from there inwards "
+                                       "(at most the resolution); default: the resolution"),
+            "initial": {"enum": ["empty", "any"], "default": "empty",
+                        "description": "empty: nothing is perceived at step 0; any: any "
+                        "admissible perception"},
+        }, ("horizon",), "what the car perceives, and where"),
+        "layout": layout,
+        "actions": _obj({
+            "names": {"type": "array", "minItems": 1, "uniqueItems": True,
+                      "description": "the car's actions (Boolean system variables)",
+                      "items": _ident("an action")},
+            "exclusive": {"enum": list(EXCLUSIVE), "default": "exactly_one",
+                          "description": "how many actions hold at once"},
+            "stationary": _formula("an expression over actions: when it holds the car "
+                                   "stands still (\"false\": it never does)"),
+            "constraints": {"type": "array", "description": "named conditions over the "
+                            "current actions, added to sys_init and sys_safety",
+                            "items": {"$ref": "#/definitions/rule"}},
+        }, ("names", "stationary"), "the car's actions"),
+        "define": {"type": "object", "description": "named sub-formulas (macros), expanded "
+                   "into the rules and constraints; each may use those above it",
+                   "propertyNames": {"pattern": IDENT, "not": {"enum": sorted(RESERVED)}},
+                   "additionalProperties": _formula("the definition")},
+        "rules": _obj({part: {"type": ["array", "null"], "items": {"$ref": "#/definitions/rule"},
+                              "description": _PART_WHAT[part]} for part in PARTS},
+                      (), "the GR(1) parts, each a list of {name, formula}"),
+        "synthesis": _obj({
+            "moore": {"type": "boolean", "default": False,
+                      "description": "true: the controller answers before seeing the "
+                      "perception (Moore); false: after (Mealy)"},
+            "plus_one": {"type": "boolean", "default": False,
+                         "description": "tulip's plus_one: false is strict realizability "
+                         "(Bloem et al. 2012)"},
+            "qinit": {"enum": list(QINITS), "default": QINITS[0],
+                      "description": "initial-state quantification"},
+        }, (), "game semantics (docs/semantics.md, section 7)"),
+    }
+    assert tuple(props) == TOP_KEYS
+    return {
+        "type": "object",
+        "description": "an incsym spec: refinement trees of perception, a perception horizon, "
+                       "a cell layout, actions and rules of the road",
+        "properties": props,
+        "required": ["name", "trees", "perception", "actions", "rules"],
+        "additionalProperties": False,
+        "if": {"properties": {"trees": {"type": "array", "contains": {
+            "type": "object", "not": {"required": ["resolution"]}}}}, "required": ["trees"]},
+        "then": {"properties": {"perception": {"required": ["resolution"]}}},
+    }
+
+
+_PART_WHAT = {
+    "env_init": "assumptions on the first perception (no actions)",
+    "env_safety": "assumptions on each step; X(...) of perception only",
+    "env_prog": "assumptions that hold infinitely often",
+    "sys_init": "guarantees on the first actions",
+    "sys_safety": "guarantees on each step; may use X(...)",
+    "sys_prog": "guarantees that hold infinitely often",
+}
+
+PROBABILITY = {"type": "number", "minimum": 0, "maximum": 1, "description": "a probability"}
+
+
+def _scenario() -> dict[str, Any]:
+    name = {"type": "string", "pattern": IDENT, "description": "the event's name; names its "
+            "output files (unique within one compare)"}
+    return _obj({
+        "name": name,
+        "description": {"type": "string", "description": "free text"},
+        "spec": {"description": "the spec: a path relative to this file, or the spec itself "
+                 "as a mapping",
+                 "oneOf": [{"type": "string", "minLength": 1}, {"$ref": "#/definitions/spec"}]},
+        "event": {"type": "string", "description": "the tree whose first sensing is "
+                  "measured; default: the spec's first tree"},
+        "trials": {"type": "integer", "minimum": 1, "maximum": 1_000_000, "default": 100,
+                   "description": "paired trials (--trials overrides)"},
+        "seed": {"type": "integer", "minimum": 0, "maximum": 2**63 - 1, "default": 0,
+                 "description": "seed of the draws (--seed overrides)"},
+        "ground_truth": {"type": "object", "description": "every tree of the spec -> "
+                         "{leaf or absent: probability}, summing to 1",
+                         "additionalProperties": {
+                             "type": "object", "description": "leaf (ground symbol) or "
+                             "absent -> probability", "additionalProperties": PROBABILITY}},
+        "resolution": {"type": "object", "description": "tree -> level -> {distance: "
+                       "P(level resolved by then)}; a tree left out is deterministic",
+                       "additionalProperties": {
+                           "type": "object", "description": "level (name or depth) -> "
+                           "{distance: probability}",
+                           "propertyNames": {"pattern": f"{IDENT}|^[0-9]+$"},
+                           "additionalProperties": {
+                               "type": "object", "description": "distance -> P(resolved by "
+                               "then), a step function", "propertyNames": {"pattern": DISTANCE},
+                               "additionalProperties": PROBABILITY}}},
+        "faults": _obj({"missed_detection": {"type": "object", "description": "tree -> share "
+                                             "of trials in which its object goes unseen until "
+                                             "the spec forces it",
+                                             "additionalProperties": PROBABILITY}},
+                       (), "sensor faults"),
+        "placement": {"type": "object", "description": "tree -> cells behind the first object",
+                      "additionalProperties": {"type": "integer", "minimum": 0,
+                                               "maximum": 1000, "default": 0,
+                                               "description": "whole cells"}},
+        "bad_actions": {"type": "array", "description": "actions counted as bad outcomes; "
+                        "default: hard_stop and infeasible if the spec has them",
+                        "items": {"type": "string"}},
+    }, ("name", "spec", "ground_truth"),
+        "an incsym scenario: one event's ground truth and resolution probabilities, for "
+        "simulation only")
+
+
+def _trace() -> dict[str, Any]:
+    value = {"type": "string", "pattern": f"^none$|^{IDENT[1:-1]}@{IDENT[1:-1]}$",
+             "description": "node@cell, or none"}
+    return _obj({
+        "description": {"type": "string", "description": "free text"},
+        "steps": {"type": "array", "minItems": 1, "description": "one perception per step",
+                  "items": {"type": ["object", "null"], "description": "object slot -> "
+                            "node@cell or none; empty: nothing perceived",
+                            "additionalProperties": value}},
+    }, ("steps",), "an incsym perception trace for `incsym play`")
+
+
+def schema(kind: Kind) -> dict[str, Any]:
+    """The JSON Schema (draft-07) of a `kind` file, as a dict."""
+    defs: dict[str, Any] = {"level": LEVEL, "rule": RULE}
+    title = {"spec": "incsym spec", "scenario": "incsym scenario", "trace": "incsym trace"}
+    if kind == "spec":
+        body = _spec()
+    elif kind == "scenario":
+        body = _scenario()
+        defs["spec"] = _spec()
+    else:
+        body = _trace()
+        defs = {}
+    out: dict[str, Any] = {"$schema": DRAFT, "title": title[kind]}
+    out.update(body)
+    if defs:
+        out["definitions"] = defs
+    return out
+
+
+def schema_text(kind: Kind) -> str:
+    """`schema(kind)` as the JSON text that is shipped and printed."""
+    return json.dumps(schema(kind), indent=2, ensure_ascii=False) + "\n"
+
+
+def schema_file(kind: Kind) -> Path:
+    """The shipped copy of `kind`'s schema (package data)."""
+    from incsym.examples import root
+
+    return root() / "schemas" / f"{kind}.schema.json"
+
+
+def modeline(kind: Kind, depth: int) -> str:
+    """The first line of a shipped `kind` file `depth` folders below the examples root."""
+    return f"# yaml-language-server: $schema={'../' * depth}schemas/{kind}.schema.json"

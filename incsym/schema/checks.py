@@ -1,0 +1,104 @@
+"""What the loaders check beyond the JSON Schemas, and where the schemas are stricter.
+
+A file the schema accepts may still be refused by the loader; every such
+refusal is one of `SEMANTIC_CHECKS` (tests/test_schema.py holds the fixtures
+to it by matching the loader's message against `patterns`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Check:
+    """One family of loader checks that a JSON Schema cannot state."""
+
+    files: str  # spec, scenario, trace, or all
+    rule: str  # what the loader requires (one sentence, for the reference)
+    patterns: tuple[str, ...]  # regexes, one of which the loader's message matches
+
+
+SEMANTIC_CHECKS: tuple[Check, ...] = (
+    Check("all", "The file is UTF-8 YAML with plain values: no syntax errors, duplicate keys, "
+          "tags, recursive aliases, alias bombs (over 200,000 values) or nesting deeper than "
+          "100 levels, and not empty. These are checked while reading, before any schema "
+          "applies.",
+          (r"not valid YAML", r"duplicate key", r"unsupported tag", r"is not a valid !!",
+           r"alias refers to itself", r"expands to more than", r"nested more than",
+           r"nested too deeply", r"not UTF-8", r"the file is empty")),
+    Check("all", "Numbers are finite (YAML's `.nan` and `.inf` are numbers to a schema) and "
+          "whole numbers are written without a decimal point (`2`, not `2.0`, which a schema "
+          "takes as an integer).",
+          (r"a finite number", r"got nan", r"got inf", r"must be an integer",
+           r"expected an integer")),
+    Check("spec", "Every formula parses in the rule language (operators, parentheses, "
+          "`sym@d`, `sym@lo..hi`, `exactly(sym)`, at most 100 levels of nesting).",
+          (r"malformed expression",)),
+    Check("spec", "Every name in a formula is a tree symbol, an action, `moving`, "
+          "`stationary` or a `define` above it; distances and `exactly()` go on tree symbols "
+          "only; `actions.stationary` uses actions only.",
+          (r"unknown symbol", r"distances and exactly\(\) apply to tree symbols",
+           r"is a perception symbol; only actions", r"is defined by actions\.stationary")),
+    Check("spec", "`X` appears only in `env_safety` and `sys_safety` (not in action "
+          "constraints), never nested; `env_safety` takes `X` of perception only; "
+          "`env_init` does not use actions.",
+          (r"X \(next\) is not allowed", r"nested X\(X", r"may not use X of the action",
+           r"env_init may not use the action")),
+    Check("spec", "A distance range `@lo..hi` is ordered and holds a cell within the horizon.",
+          (r"the range .* is empty", r"no cell within the horizon")),
+    Check("spec", "Names are unique where they share a namespace: rule names across all parts, "
+          "tree names, symbols across trees, actions against symbols and tree variables "
+          "(`<tree>`, `<tree>_cell`), definitions against all of these.",
+          (r"duplicate rule name", r"duplicate tree name", r"symbols must be unique across",
+           r"makes variable .* which is already", r"is already a .*; actions, tree symbols",
+           r"is already a .*; a definition needs a new name")),
+    Check("spec", "Each tree is a tree: no cycles, one parent per symbol, every listed parent "
+          "reachable from the root, and one level name per depth.",
+          (r"cycle in refinement tree", r"has two parents", r"is not reachable from the root",
+           r"level names .* but the tree has")),
+    Check("spec", "Perception tables name known levels (the same depth in every tree they "
+          "apply to) or depths within the tree, list each distance once, stay within the "
+          "horizon, never get coarser as the distance shrinks, and guarantee no more than "
+          "they resolve.",
+          (r"is deeper than the tree", r"unknown level", r"has different depths in different",
+           r"gets coarser as the distance shrinks", r"is listed twice", r"lies beyond the "
+           r"horizon", r"guaranteed depth .* exceeds the resolvable depth")),
+    Check("spec", "The layout is a graph towards the target: edges join listed cells, no "
+          "self-loops or repeated edges, the target is a listed cell without outgoing edges, "
+          "every cell reaches it, every horizon cell has a successor in the horizon, and "
+          "`straight: N` (or the default, which needs a whole horizon) reaches the horizon.",
+          (r"unknown cell", r"self-loop", r"duplicate edge", r"unknown target cell",
+           r"leaves the target", r"has no path to the target", r"all its successors lie",
+           r"is shorter than the horizon", r"needs an integer horizon")),
+    Check("scenario", "`spec` names an existing spec file (relative to the scenario) that "
+          "loads, and `event`, the trees of `ground_truth`, `resolution`, `faults` and "
+          "`placement`, their leaves and levels, and `bad_actions` exist in that spec; "
+          "`ground_truth` lists every tree, with leaves only (not derived symbols).",
+          (r"spec file .* not found", r"unknown event tree", r"unknown tree",
+           r"unknown ground symbol", r"is a derived symbol", r"unknown level .* of tree",
+           r"unknown action", r"ground_truth: missing tree", r"unknown fault",
+           r"cannot read file")),
+    Check("scenario", "Probabilities are consistent: each tree's sum to 1, the event's object "
+          "is never absent, P(resolved) never falls as the car gets closer, a level is never "
+          "more likely than the level above it, distances lie within the spec's horizon, and "
+          "they agree with the spec (0 where it cannot resolve a level, 1 where it "
+          "guarantees one).",
+          (r"they must sum to 1", r"must have its object in every trial",
+           r"must not fall as the car gets closer", r"is more likely resolved than",
+           r"distance must be within", r"it must be 0 there", r"it must be 1 there")),
+    Check("trace", "Each step names object slots of the spec, and symbols and horizon cells "
+          "that exist in it.",
+          (r"unknown object slot", r"unknown symbol .* for slot", r"unknown cell .*node@cell")),
+)
+
+#: Where the schemas refuse what the loaders let through (the schema states the intent).
+STRICTER: tuple[tuple[str, str], ...] = (
+    ("`layout: {straight: N, target: c}`", "the loader ignores `target` beside `straight`; "
+     "the straight layout's target is always `c0`"),
+    ("distance keys such as `1_0`, `+5` or `-0`", "the loader reads any text Python's "
+     "`float()` takes; the schema wants a plain decimal number >= 0"),
+    ("a trace's `description` that is not a string", "the loader does not look at it"),
+    ("`yes`, `no`, `on`, `off` as booleans", "the loader reads YAML 1.1, where they are "
+     "booleans; editors read YAML 1.2, where they are strings: write `true` and `false`"),
+)

@@ -1,0 +1,264 @@
+"""The JSON Schemas: shipped, printed, named by every shipped file, and agreeing with the loaders.
+
+Agreement: every shipped and good fixture file passes both the schema and the
+loader; every bad fixture is refused by the loader, and one that the schema
+accepts is refused for a reason listed in `SEMANTIC_CHECKS` (and so in
+docs/yaml-reference.md). Every listed check is met by at least one fixture.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+import pytest
+from click.testing import CliRunner
+
+from helpers import ROOT
+from incsym.cli import main
+from incsym.errors import IncsymError, SpecError
+from incsym.examples import root
+from incsym.model import load_spec
+from incsym.model.yamlsrc import load_located
+from incsym.scenario import load_scenario
+from incsym.schema import KINDS, SEMANTIC_CHECKS, Check, Kind, schema, schema_file, schema_text
+from incsym.schema.reference import render
+
+jsonschema = pytest.importorskip("jsonschema")
+
+SHIPPED = sorted(root().rglob("*.yaml"))
+GOOD = sorted((ROOT / "tests" / "fixtures" / "good").rglob("*.yaml"))
+BAD_SPECS = sorted((ROOT / "tests" / "fixtures" / "bad").glob("*.yaml"))
+BAD_SCENARIOS = sorted((ROOT / "tests" / "fixtures" / "bad_scenarios").glob("*.yaml"))
+BAD_TRACES = sorted((ROOT / "tests" / "fixtures" / "bad_traces").glob("*.yaml"))
+STOP = "specs/stop_sign.yaml"
+
+
+def _kind(path: Path) -> Kind:
+    """What a file is: by its folder, else (bad fixtures) by its top-level keys."""
+    parts = path.parts
+    if "scenarios" in parts or "bad_scenarios" in parts:
+        return "scenario"
+    if "traces" in parts or "bad_traces" in parts:
+        return "trace"
+    return "spec"
+
+
+def _load(path: Path, kind: Kind) -> None:
+    """Load `path` as the tools do; raises the loader's error."""
+    if kind == "spec":
+        load_spec(path.relative_to(ROOT))
+    elif kind == "scenario":
+        load_scenario(path.relative_to(ROOT))
+    else:
+        from incsym.play.trace import load_trace
+        from incsym.translate import translate
+
+        load_trace(path, translate(load_spec(STOP), "incremental"))
+
+
+def _errors(path: Path, kind: Kind) -> list[str]:
+    """The schema's complaints about `path` as the YAML reader sees it."""
+    instance: Any = load_located(path).plain()
+    validator = jsonschema.Draft7Validator(schema(kind))
+    return [e.message for e in validator.iter_errors(instance)]
+
+
+def _message(exc: IncsymError) -> str:
+    """The loader's message without its ``FILE:LINE: key.path:`` prefix."""
+    return str(exc)
+
+
+def _check_of(kind: Kind, message: str) -> Check | None:
+    for c in SEMANTIC_CHECKS:
+        if c.files in (kind, "all") and any(re.search(p, message) for p in c.patterns):
+            return c
+    return None
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_shipped_schema_is_the_generated_one_and_valid_draft_07(kind: Kind) -> None:
+    jsonschema.Draft7Validator.check_schema(schema(kind))
+    assert schema(kind)["$schema"] == "http://json-schema.org/draft-07/schema#"
+    if os.environ.get("INCSYM_UPDATE_GOLDEN") == "1":  # pragma: no cover - maintenance
+        schema_file(kind).write_text(schema_text(kind))
+    assert schema_file(kind).read_text() == schema_text(kind)
+    assert json.loads(schema_text(kind)) == schema(kind)
+
+
+def test_incsym_schema_prints_and_writes_it(tmp_path: Path) -> None:
+    for kind in KINDS:
+        r = CliRunner().invoke(main, ["schema", kind])
+        assert r.exit_code == 0 and r.stdout == schema_text(kind)
+    out = tmp_path / "s" / "spec.schema.json"
+    r = CliRunner().invoke(main, ["schema", "spec", "-o", str(out)])
+    assert r.exit_code == 0 and r.stdout == f"wrote {out}\n"
+    assert out.read_text() == schema_text("spec")
+    r = CliRunner().invoke(main, ["schema", "rulebook"])
+    assert r.exit_code == 2 and "'rulebook' is not one of 'spec', 'scenario', 'trace'" in r.stderr
+
+
+def _modeline_target(path: Path) -> Path:
+    first = path.read_text().split("\n", 1)[0]
+    m = re.fullmatch(r"# yaml-language-server: \$schema=(\S+)", first)
+    assert m, f"{path}: line 1 must name the schema"
+    return path.parent / m.group(1)
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.relative_to(root()).as_posix())
+def test_every_shipped_file_names_its_schema_and_passes_it(path: Path) -> None:
+    kind = _kind(path.relative_to(root()))
+    target = _modeline_target(path)
+    assert target.name == f"{kind}.schema.json"
+    assert target.resolve() == schema_file(kind).resolve()
+    # the checkout's links (specs/, scenarios/, schemas/) resolve it the same way
+    linked = ROOT / path.relative_to(root())
+    assert os.path.normpath(_modeline_target(linked)) == str(ROOT / "schemas" / target.name)
+    assert (ROOT / "schemas" / target.name).read_text() == schema_text(kind)
+    assert _errors(path, kind) == []
+    _load(path, kind)
+
+
+def test_the_schema_lines_resolve_in_copies_made_by_incsym_examples(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["examples", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    for kind in KINDS:
+        assert (tmp_path / "schemas" / f"{kind}.schema.json").read_text() == schema_text(kind)
+    for path in SHIPPED:
+        copy = tmp_path / path.relative_to(root())
+        target = _modeline_target(copy)
+        assert os.path.normpath(target).startswith(str(tmp_path / "schemas"))
+        assert target.read_text() == schema_text(_kind(copy.relative_to(tmp_path)))
+
+
+@pytest.mark.parametrize("path", GOOD, ids=lambda p: p.stem)
+def test_good_fixtures_pass_the_schema_and_the_loader(path: Path) -> None:
+    kind = _kind(path.relative_to(ROOT))
+    assert _errors(path, kind) == []
+    _load(path, kind)
+
+
+BAD = [*BAD_SPECS, *BAD_SCENARIOS, *BAD_TRACES]
+
+
+@pytest.mark.parametrize("path", BAD, ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_a_bad_fixture_the_schema_accepts_breaks_a_listed_semantic_check(path: Path) -> None:
+    kind = _kind(path.relative_to(ROOT))
+    with pytest.raises(IncsymError) as refused:
+        _load(path, kind)
+    message = _message(refused.value)
+    try:
+        complaints = _errors(path, kind)
+    except SpecError:
+        # refused while reading the YAML: no instance for a schema to judge
+        check = _check_of(kind, message)
+        assert check is SEMANTIC_CHECKS[0], message
+        return
+    if complaints:
+        return
+    assert _check_of(kind, message) is not None, (
+        f"the schema accepts {path.name}, but the loader refuses it for a reason that "
+        f"SEMANTIC_CHECKS does not list: {message}")
+
+
+def test_every_listed_semantic_check_is_met_by_a_fixture() -> None:
+    met: set[int] = set()
+    for path in BAD:
+        kind = _kind(path.relative_to(ROOT))
+        try:
+            if _errors(path, kind):
+                continue
+        except (SpecError, UnicodeDecodeError):
+            pass
+        try:
+            _load(path, kind)
+        except IncsymError as exc:
+            check = _check_of(kind, _message(exc))
+            if check is not None:
+                met.add(SEMANTIC_CHECKS.index(check))
+    assert [c.rule for i, c in enumerate(SEMANTIC_CHECKS) if i not in met] == []
+
+
+def _expected(path: Path) -> str:
+    first = path.read_text().split("\n", 1)[0]
+    assert first.startswith("# expect: Error: "), path
+    return first.removeprefix("# expect: ")
+
+
+@pytest.mark.parametrize("path", BAD_SCENARIOS, ids=lambda p: p.stem)
+def test_bad_scenarios_print_the_expected_line(path: Path, tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["compare", str(path.relative_to(ROOT)), "--out",
+                                  str(tmp_path / "out")])
+    assert r.exit_code == 2 and r.stdout == ""
+    assert r.stderr.rstrip("\n") == _expected(path)
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("path", BAD_TRACES, ids=lambda p: p.stem)
+def test_bad_traces_print_the_expected_line(path: Path, tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["play", STOP, "--inputs", str(path.relative_to(ROOT))])
+    assert r.exit_code == 2 and r.stdout == ""
+    assert r.stderr.rstrip("\n") == _expected(path)
+
+
+def test_the_yaml_reference_is_generated_from_the_schemas() -> None:
+    doc = ROOT / "docs" / "yaml-reference.md"
+    text = doc.read_text()
+    if os.environ.get("INCSYM_UPDATE_GOLDEN") == "1":  # pragma: no cover - maintenance
+        doc.write_text(render(text))
+        text = doc.read_text()
+    assert text == render(text)
+    for name in ("spec-keys", "scenario-keys", "trace-keys", "semantic-checks", "stricter"):
+        assert f"<!-- generated: {name} -->" in text
+    for c in SEMANTIC_CHECKS:
+        assert c.rule in text
+
+
+def _yaml_blocks(path: Path) -> list[str]:
+    return re.findall(r"```yaml\n(.*?)```", path.read_text(), re.S)
+
+
+def _valid(text: str, kind: Kind) -> None:
+    from incsym.model.yamlsrc import load_located_text
+
+    instance = load_located_text(text, "<doc>").plain()
+    validator = jsonschema.Draft7Validator(schema(kind))
+    assert [e.message for e in validator.iter_errors(instance)] == []
+
+
+def test_the_readme_short_reference_is_a_spec_both_accept() -> None:
+    from incsym.model import load_spec_text
+
+    readme = (ROOT / "README.md").read_text()
+    section = readme[readme.index("## The YAML model (short reference)"):]
+    text = re.search(r"```yaml\n(.*?)```", section, re.S)
+    assert text is not None
+    _valid(text.group(1), "spec")
+    spec = load_spec_text(text.group(1))
+    for key in ("define", "description", "initial", "guaranteed", "weight", "constraints"):
+        assert key in text.group(1)
+    assert spec.description and spec.perception.initial == "empty"
+
+
+def test_the_reference_examples_are_files_both_accept(tmp_path: Path) -> None:
+    from incsym.model import load_spec_text
+    from incsym.play.trace import load_trace
+    from incsym.translate import translate
+
+    modeline, spec, sc, trace, *rest = _yaml_blocks(ROOT / "docs" / "yaml-reference.md")
+    assert rest == [] and modeline.startswith("# yaml-language-server: $schema=")
+    _valid(spec, "spec")
+    load_spec_text(spec)
+    _valid(sc, "scenario")
+    (tmp_path / "scenarios").mkdir()
+    (tmp_path / "specs").mkdir()
+    (tmp_path / "specs" / "traffic_light.yaml").write_text(
+        (ROOT / "specs" / "traffic_light.yaml").read_text())
+    (tmp_path / "scenarios" / "sc.yaml").write_text(sc)
+    assert load_scenario(tmp_path / "scenarios" / "sc.yaml").name == "traffic_light"
+    _valid(trace, "trace")
+    (tmp_path / "t.yaml").write_text(trace)
+    assert len(load_trace(tmp_path / "t.yaml", translate(load_spec(STOP), "incremental"))) == 3
