@@ -14,7 +14,7 @@ from helpers import ROOT, SPECS
 from incsym.cli import main
 
 COMMANDS = ["synth", "spec", "tree", "play", "compare", "simulate", "verify", "explain",
-            "batch", "table", "analyze"]
+            "batch", "table", "analyze", "examples", "schema"]
 
 
 @pytest.mark.parametrize("command", COMMANDS)
