@@ -8,6 +8,7 @@ docs/yaml-reference.md). Every listed check is met by at least one fixture.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import re
@@ -144,20 +145,26 @@ def test_good_fixtures_pass_the_schema_and_the_loader(path: Path) -> None:
 BAD = [*BAD_SPECS, *BAD_SCENARIOS, *BAD_TRACES]
 
 
-@pytest.mark.parametrize("path", BAD, ids=lambda p: f"{p.parent.name}/{p.stem}")
-def test_a_bad_fixture_the_schema_accepts_breaks_a_listed_semantic_check(path: Path) -> None:
+@functools.cache
+def _outcome(path: Path) -> tuple[str, list[str] | None]:
+    """The loader's refusal of a bad fixture, and the schema's complaints (None: the YAML
+    reader refused it, so no schema applies; the loader reads with the same reader)."""
     kind = _kind(path.relative_to(ROOT))
     with pytest.raises(IncsymError) as refused:
         _load(path, kind)
     message = _message(refused.value)
-    try:
-        complaints = _errors(path, kind)
-    except SpecError:
-        # refused while reading the YAML: no instance for a schema to judge
-        check = _check_of(kind, message)
-        assert check is SEMANTIC_CHECKS[0], message
-        return
-    if complaints:
+    if _check_of(kind, message) is SEMANTIC_CHECKS[0]:
+        with pytest.raises((SpecError, UnicodeDecodeError)):
+            load_located(path).plain()
+        return message, None
+    return message, _errors(path, kind)
+
+
+@pytest.mark.parametrize("path", BAD, ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_a_bad_fixture_the_schema_accepts_breaks_a_listed_semantic_check(path: Path) -> None:
+    kind = _kind(path.relative_to(ROOT))
+    message, complaints = _outcome(path)
+    if complaints is None or complaints:
         return
     assert _check_of(kind, message) is not None, (
         f"the schema accepts {path.name}, but the loader refuses it for a reason that "
@@ -167,18 +174,10 @@ def test_a_bad_fixture_the_schema_accepts_breaks_a_listed_semantic_check(path: P
 def test_every_listed_semantic_check_is_met_by_a_fixture() -> None:
     met: set[int] = set()
     for path in BAD:
-        kind = _kind(path.relative_to(ROOT))
-        try:
-            if _errors(path, kind):
-                continue
-        except (SpecError, UnicodeDecodeError):
-            pass
-        try:
-            _load(path, kind)
-        except IncsymError as exc:
-            check = _check_of(kind, _message(exc))
-            if check is not None:
-                met.add(SEMANTIC_CHECKS.index(check))
+        message, complaints = _outcome(path)
+        check = _check_of(_kind(path.relative_to(ROOT)), message)
+        if not complaints and check is not None:
+            met.add(SEMANTIC_CHECKS.index(check))
     assert [c.rule for i, c in enumerate(SEMANTIC_CHECKS) if i not in met] == []
 
 

@@ -26,7 +26,7 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           "applies.",
           (r"not valid YAML", r"duplicate key", r"unsupported tag", r"is not a valid !!",
            r"alias refers to itself", r"expands to more than", r"nested more than",
-           r"nested too deeply", r"not UTF-8", r"the file is empty")),
+           r"not UTF-8", r"the file is empty")),
     Check("all", "Numbers are finite (YAML's `.nan` and `.inf` are numbers to a schema) and "
           "whole numbers are written without a decimal point (`2`, not `2.0`, which a schema "
           "takes as an integer).",
