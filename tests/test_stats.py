@@ -7,7 +7,7 @@ import random
 import statistics
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from incsym.sim.stats import SMALL_N, ci95, small_sample_warning, summary, t_cdf, t_quantile
@@ -58,6 +58,7 @@ def test_the_t_interval_covers_the_mean_95_percent_of_the_time_at_n_3() -> None:
     assert 0.94 <= hits / runs <= 0.96
 
 
+@settings(deadline=None)  # the machine is shared: no per-example time limit
 @given(st.lists(st.sampled_from([0.0, 0.5, 1.0, 2.0, 3.0, 4.0]), min_size=1, max_size=60))
 def test_intervals_lie_in_the_range_of_s_and_hold_the_mean(xs: list[float]) -> None:
     lo, hi = ci95(xs, 0.0, 4.0)
