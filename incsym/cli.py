@@ -223,9 +223,23 @@ def spec(spec_file: str, baseline: bool, fmt: str) -> None:
 @click.option("--probabilities", "scenario_file", type=click.Path(dir_okay=False),
               metavar="SC.yaml", help="Annotate nodes with P(node) from a scenario's ground "
               "truth (total probability over the leaves).")
+@click.option("--layout", type=click.Choice(["auto", "dot", "tidy"]), default="auto",
+              show_default=True, help="How .svg/.png are laid out: graphviz dot, incsym's "
+              "own tidy layout (matplotlib), or auto: dot when it is installed, else tidy.")
 @_errors
-def tree(spec_file: str, output: str | None, scenario_file: str | None) -> None:
-    """Draw the refinement tree(s) of SPEC.yaml."""
+def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: str) -> None:
+    """Draw the refinement tree(s) of SPEC.yaml.
+
+    Nodes are labelled with their YAML symbols; leaves are ellipses (DOT) or
+    shaded boxes (tidy), level names stand beside each depth.
+
+    \b
+    Examples:
+      incsym tree specs/stop_sign.yaml                    # DOT on stdout
+      incsym tree specs/traffic_signs.yaml -o tree.svg
+      incsym tree specs/yield_sign.yaml --probabilities scenarios/yield_sign.yaml -o yield.png
+      incsym tree specs/traffic_signs.yaml -o tree.png --layout tidy
+    """
     from incsym.model import load_spec
     from incsym.render import tree_dot, write_tree
 
@@ -248,8 +262,9 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None) -> None:
     if output is None:
         click.echo(tree_dot(sp, probs), nl=False)
     else:
-        write_tree(sp, Path(output), probs)
-        click.echo(f"wrote {output}")
+        used = write_tree(sp, Path(output), probs, cast(Any, layout))
+        how = "" if output.lower().endswith(".dot") else f" ({used} layout)"
+        click.echo(f"wrote {output}{how}")
 
 
 @main.command()
@@ -533,6 +548,42 @@ def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
 
 
 @main.command()
+@click.argument("kind", type=click.Choice(["spec", "scenario", "trace"]))
+@click.option("-o", "--output", type=click.Path(dir_okay=False), metavar="FILE",
+              help="Write the schema to FILE instead of printing it.")
+@_errors
+def schema(kind: str, output: str | None) -> None:
+    """Print the JSON Schema (draft-07) of a spec, scenario or trace file.
+
+    Editors with yaml-language-server (VS Code's YAML extension, most LSP
+    editors) then check keys and types, complete them and show each key's
+    meaning. Name the schema on a file's first line, relative to the file:
+
+    \b
+      # yaml-language-server: $schema=spec.schema.json
+
+    The shipped files already do, and `incsym examples DIR` copies the
+    schemas to DIR/schemas/. What the loader checks beyond the schema is
+    listed in docs/yaml-reference.md.
+
+    \b
+    Examples:
+      incsym schema spec                          # print it
+      incsym schema spec -o spec.schema.json      # beside your own specs
+      incsym schema scenario -o scenario.schema.json
+    """
+    from incsym.atomic import atomic_write_text
+    from incsym.schema import schema_text
+
+    text = schema_text(cast(Any, kind))
+    if output is None:
+        click.echo(text, nl=False)
+    else:
+        atomic_write_text(Path(output), text)
+        click.echo(f"wrote {output}")
+
+
+@main.command()
 @click.argument("scenarios", nargs=-1, metavar="[SCENARIO.yaml ...]",
                 type=click.Path(dir_okay=False))
 @click.option("--trials", type=click.IntRange(1, 1_000_000), help="Override the trial count.")
@@ -593,9 +644,9 @@ def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | N
     from incsym.errors import Location as Loc
     from incsym.errors import ScenarioError
     from incsym.scenario import load_scenario
-    from incsym.sim.compare import controller_for
+    from incsym.sim.compare import controller_for, s_range
     from incsym.sim.simulate import Simulator, draw_worlds
-    from incsym.sim.stats import summary
+    from incsym.sim.stats import small_sample_warning, summary
 
     sc = load_scenario(scenario_file, trials, seed)
     if Path(spec_file).resolve() != sc.spec_path.resolve():
@@ -606,8 +657,11 @@ def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | N
     results = [sim.run(i, w, keep_steps=trace_file is not None)
                for i, w in enumerate(draw_worlds(sc))]
     counts = Counter(r.chosen for r in results)
-    stats = summary([float(r.s) for r in results if r.s is not None])
+    stats = summary([float(r.s) for r in results if r.s is not None], s_range(sc))
     click.echo(f"{sc.name} ({variant}): {len(results)} trials, seed {sc.seed}")
+    warning = small_sample_warning(len(results))
+    if warning:
+        click.echo(f"warning: {warning}")
     for a, n in sorted(counts.items(), key=lambda x: -x[1]):
         click.echo(f"  {a:<16}{n:>5}")
     ci = cast(list[float], stats["ci95_s"])
