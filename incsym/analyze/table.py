@@ -41,7 +41,7 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
     game = build_game(gr1)
     sol = solve(game)
     if not sol.realizable:
-        raise UnrealizableError(f"{gr1.spec.file}: unrealizable ({gr1.variant}); there is no "
+        raise UnrealizableError(f"{gr1.file}: unrealizable ({gr1.variant}); there is no "
                                 "winning region to stay in (try incsym explain)")
     aut = game.aut
     z = sol.win

@@ -20,6 +20,7 @@ specifications", ICSE 2018 (cores by deletion).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -144,10 +145,9 @@ def minimal_core(gr1: GR1Spec) -> tuple[list[Guarantee], int]:
 
 def weakened(gr1: GR1Spec, drop: Key) -> GR1Spec:
     """`gr1` without the guarantee `drop`."""
-    return GR1Spec(gr1.name, gr1.variant, gr1.variables,
-                   [t for t in gr1.formulas if not (t.part in GUARANTEE_PARTS and
-                                                    _key(t) == drop)],
-                   gr1.settings, gr1.spec, gr1.slots)
+    return dataclasses.replace(gr1, formulas=[t for t in gr1.formulas
+                                              if not (t.part in GUARANTEE_PARTS and
+                                                      _key(t) == drop)])
 
 
 def _env_attractor(game: Game) -> list[Any]:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import random
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import networkx as nx
 
@@ -85,6 +85,7 @@ def draw_worlds(sc: Scenario) -> list[World]:
 def approach_path(gr1: GR1Spec) -> list[str]:
     """Cells the object passes through, from the horizon edge to the target."""
     spec = gr1.spec
+    assert spec is not None, "simulation needs a YAML spec"
     lay = spec.layout
     cells = lay.cells_within(spec.perception.horizon)
     start = cells[0]  # the farthest cell within the horizon
@@ -196,7 +197,8 @@ class Simulator:
         cell, chosen = first
         s = float(self.sc.spec.layout.distance[cell])
         rows = [self._row(st) for st in steps] if keep_steps else []
-        return TrialResult(trial, self.gr1.variant, dict(world.truth), cell, s, chosen, rows)
+        return TrialResult(trial, cast(Variant, self.gr1.variant), dict(world.truth), cell, s,
+                           chosen, rows)
 
     def _row(self, state: State) -> dict[str, Any]:
         return {"perception": {sl: show_slot(self.gr1, sl, state) for sl in self.gr1.slots},

@@ -128,14 +128,7 @@ class Controller:
 
     # --- display -------------------------------------------------------
     def show(self, values: dict[str, Any]) -> str:
-        parts = []
-        for slot in self.gr1.slots:
-            if slot in values:
-                parts.append(f"{slot}={show_slot(self.gr1, slot, values)}")
-        acts = [a for a in self.sys_vars if values.get(a)]
-        if any(a in values for a in self.sys_vars):
-            parts.append("do=" + ("+".join(acts) if acts else "-"))
-        return "{" + ", ".join(parts) + "}"
+        return self.gr1.show(values)
 
     # --- persistence ---------------------------------------------------
     def save(self, path: Path) -> None:
@@ -146,9 +139,9 @@ class Controller:
         header = {
             "format": FORMAT,
             "incsym_version": __version__,
-            "spec": gr1.spec.name,
-            "spec_file": gr1.spec.file,
-            "spec_sha256": gr1.spec.source_sha256,
+            "spec": gr1.name,
+            "spec_file": gr1.file,
+            "spec_sha256": gr1.source_sha256,
             "gr1_sha256": gr1.digest(),
             "variant": gr1.variant,
             "settings": {
@@ -219,24 +212,21 @@ def _assumptions(bad: list[str]) -> str:
 
 
 def step_row(gr1: GR1Spec, label: str, values: dict[str, Any]) -> list[str]:
-    """One step-table row: the label, each slot's `node@cell`, the actions (or -)."""
-    return [label, *(show_slot(gr1, s, values) for s in gr1.slots),
-            "+".join(a for a in gr1.sys_vars if values.get(a)) or "-"]
+    """One step-table row: the label, each slot's `node@cell`, the actions (or -).
+
+    A spec without slots (an imported gr1c or slugs file) shows its env and
+    sys assignments instead.
+    """
+    return [label, *gr1.row(values)]
 
 
 def step_header(gr1: GR1Spec) -> list[str]:
-    return ["step", *gr1.slots, "actions"]
+    return ["step", *gr1.columns()]
 
 
 def show_slot(gr1: GR1Spec, slot: str, values: dict[str, Any]) -> str:
     """`node@cell` or `none` for one object slot."""
-    k = values.get(slot, 0)
-    c = values.get(f"{slot}_cell", 0)
-    if not k and not c:
-        return "none"
-    node = gr1.variables[slot].show(k)
-    cell = gr1.variables[f"{slot}_cell"].show(c)
-    return f"{node}@{cell}"
+    return gr1.show_slot(slot, values)
 
 
 @dataclass

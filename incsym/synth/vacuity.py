@@ -69,6 +69,8 @@ def describe(game: Game, u: Any, extra: list[str] | None = None) -> str:
         d = aut.pick(u, care_vars=care)
     if d is None:
         return "{}"
+    if not gr1.slots:
+        return gr1.show({k: v for k, v in d.items() if k in gr1.variables})
     parts = []
     for slot in gr1.slots:
         k, c = d.get(slot, 0), d.get(f"{slot}_cell", 0)

@@ -19,7 +19,7 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 from incsym.errors import Location
 from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
@@ -48,7 +48,9 @@ Variant = Literal["incremental", "baseline"]
 class Origin:
     """Where a formula comes from: kind, name and YAML location."""
 
-    kind: str  # rule | tree | perception | layout | actions | domain | movement
+    # rule | tree | perception | layout | actions | domain | movement (YAML);
+    # source (a formula of an imported file) | monitor (its auxiliary variable)
+    kind: str
     name: str
     loc: Location | None = None
     detail: str = ""
@@ -56,7 +58,8 @@ class Origin:
     def __str__(self) -> str:
         where = f" ({self.loc.file}:{self.loc.line})" if self.loc is not None else ""
         detail = f": {self.detail}" if self.detail else ""
-        return f"{self.kind} {self.name}{detail}{where}"
+        kind = "" if self.kind == "source" else f"{self.kind} "
+        return f"{kind}{self.name}{detail}{where}"
 
     def to_json(self) -> dict[str, object]:
         return {
@@ -92,6 +95,13 @@ class VarInfo:
     hi: int = 1
     values: tuple[str, ...] = ()  # display names for lo..hi (ints only)
     slot_of: str | None = None  # tree name, for slot variables
+    label: str = ""  # the name shown to users (an imported file's own name); "" = `name`
+    aux: bool = False  # an auxiliary monitor variable (not shown in step tables)
+
+    @property
+    def shown(self) -> str:
+        """The variable's name as the user wrote it."""
+        return self.label or self.name
 
     def show(self, v: int | bool) -> str:
         if self.kind == "bool":
@@ -102,17 +112,34 @@ class VarInfo:
         return str(v)
 
 
+InitRule = Literal["qinit", "gr1c", "gr1c_all_init"]
+"""How the initial condition decides realizability (see `incsym.synth.initial`):
+``qinit`` is omega's rule for `Settings.qinit`; ``gr1c`` and ``gr1c_all_init``
+are gr1c's ALL_ENV_EXIST_SYS_INIT (its default) and ALL_INIT."""
+
+
 @dataclass
 class GR1Spec:
-    """The neutral GR(1) specification that both engines consume."""
+    """The neutral GR(1) specification that both engines consume.
+
+    A spec translated from YAML has `spec`, `slots` and a variant
+    ``incremental``/``baseline``. A spec read from a gr1c or slugs file has
+    no `spec` and no `slots`; its variant names the source tool's semantics
+    (``gr1c``, ``gr1c_all_init``, ``slugs``) and its variables carry the
+    file's own names as labels.
+    """
 
     name: str
-    variant: Variant
+    variant: str
     variables: dict[str, VarInfo]
     formulas: list[Tagged]
     settings: Settings
-    spec: Spec
+    spec: Spec | None = None
     slots: dict[str, Tree] = field(default_factory=dict)
+    file: str = ""
+    source_sha256: str = ""
+    source_format: str = "yaml"  # yaml | gr1c | slugsin | structuredslugs
+    init_rule: InitRule = "qinit"
 
     def part(self, part: Part) -> list[Tagged]:
         return [t for t in self.formulas if t.part == part]
@@ -132,13 +159,71 @@ class GR1Spec:
             total += 1 if info.kind == "bool" else max(1, (info.hi - info.lo).bit_length())
         return total
 
+    # --- display: slots and actions (YAML specs), or plain variables --------
+    def label(self, var: str) -> str:
+        """The user's name of variable `var` (an imported file's own name)."""
+        info = self.variables.get(var)
+        return info.shown if info is not None else var
+
+    def show_slot(self, slot: str, values: dict[str, Any]) -> str:
+        """`node@cell` or `none` for one object slot."""
+        k = values.get(slot, 0)
+        c = values.get(f"{slot}_cell", 0)
+        if not k and not c:
+            return "none"
+        return f"{self.variables[slot].show(k)}@{self.variables[f'{slot}_cell'].show(c)}"
+
+    def assignment(self, values: dict[str, Any], owner: str) -> str:
+        """The true Booleans and the integer values of `owner`'s variables, or `-`."""
+        parts = []
+        for v, info in self.variables.items():
+            if info.owner != owner or info.aux or v not in values:
+                continue
+            if info.kind == "bool":
+                if values[v]:
+                    parts.append(info.shown)
+            else:
+                parts.append(f"{info.shown}={values[v]}")
+        return " ".join(parts) or "-"
+
+    def columns(self) -> list[str]:
+        """Step-table columns after `step`: each slot and `actions`, or `env` and `sys`."""
+        return [*self.slots, "actions"] if self.slots else ["env", "sys"]
+
+    def row(self, values: dict[str, Any]) -> list[str]:
+        """One step-table row (without the step label), matching `columns`."""
+        if not self.slots:
+            return [self.assignment(values, "env"), self.assignment(values, "sys")]
+        return [*(self.show_slot(s, values) for s in self.slots),
+                "+".join(a for a in self.sys_vars if values.get(a)) or "-"]
+
+    def show(self, values: dict[str, Any]) -> str:
+        """An assignment in the spec's own terms, e.g. `{sign=stop_sign@c0, do=stop}`."""
+        parts = []
+        if not self.slots:
+            for v, info in self.variables.items():
+                if v in values and not info.aux:
+                    shown = (("1" if values[v] else "0") if info.kind == "bool"
+                             else str(values[v]))
+                    parts.append(f"{info.shown}={shown}")
+            return "{" + ", ".join(parts) + "}"
+        for slot in self.slots:
+            if slot in values:
+                parts.append(f"{slot}={self.show_slot(slot, values)}")
+        acts = [a for a in self.sys_vars if values.get(a)]
+        if any(a in values for a in self.sys_vars):
+            parts.append("do=" + ("+".join(acts) if acts else "-"))
+        return "{" + ", ".join(parts) + "}"
+
     def digest(self) -> str:
         """SHA-256 of the emitted formulas, variables and settings."""
-        payload = {
+        payload: dict[str, object] = {
             "vars": {k: [v.owner, v.kind, v.lo, v.hi] for k, v in self.variables.items()},
             "formulas": [[t.part, t.text] for t in self.formulas],
             "settings": [self.settings.moore, self.settings.plus_one, self.settings.qinit],
         }
+        if self.init_rule != "qinit":
+            payload["init_rule"] = self.init_rule
         return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
 
@@ -186,7 +271,8 @@ def translate(spec: Spec, variant: Variant = "incremental") -> GR1Spec:
     for rule in spec.rules:
         f = lower(ctx, rule.expr)
         ctx.add(rule.part, f, Origin("rule", rule.name, rule.loc, rule.text))
-    return GR1Spec(spec.name, variant, variables, ctx.out, spec.settings, spec, ctx.slots)
+    return GR1Spec(spec.name, variant, variables, ctx.out, spec.settings, spec, ctx.slots,
+                   spec.file, spec.source_sha256)
 
 
 def _domains(ctx: _Ctx, variables: dict[str, VarInfo]) -> None:
