@@ -48,18 +48,37 @@ def main() -> None:
 
 
 SPEC = click.argument("spec_file", metavar="SPEC.yaml", type=click.Path(dir_okay=False))
+ANY_SPEC = click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
 BASELINE = click.option("--baseline", is_flag=True,
                         help="Perception exposes only exact (ground) symbols.")
+INPUT_FORMATS = ("yaml", "gr1c", "slugsin", "structuredslugs")
+FORMAT = click.option("--format", "fmt", type=click.Choice(INPUT_FORMATS),
+                      help="Read SPEC as this format (default: from the extension: .yaml, "
+                      ".spc (gr1c), .slugsin, .structuredslugs).")
+GR1C_INIT = click.option("--gr1c-init", type=click.Choice(["ALL_ENV_EXIST_SYS_INIT",
+                                                           "ALL_INIT"], case_sensitive=False),
+                         help="gr1c's initial condition, as gr1c -n: ALL_ENV_EXIST_SYS_INIT "
+                         "(gr1c's default) or ALL_INIT (gr1c files only).")
 
 
 def _variant(baseline: bool) -> Any:
     return "baseline" if baseline else "incremental"
 
 
+def _load(spec_file: str, baseline: bool, fmt: str | None = None,
+          gr1c_init: str | None = None) -> Any:
+    """The GR1Spec of any spec file (YAML, gr1c, slugsin, structured slugs)."""
+    from incsym.interchange import load_gr1
+
+    return load_gr1(spec_file, _variant(baseline), fmt, gr1c_init)
+
+
 @main.command()
-@click.argument("spec_files", nargs=-1, required=True, metavar="SPEC.yaml...",
+@click.argument("spec_files", nargs=-1, required=True, metavar="SPEC...",
                 type=click.Path(dir_okay=False))
 @BASELINE
+@FORMAT
+@GR1C_INIT
 @click.option("--engine", type=click.Choice(["omega", "tulip"]), default="omega",
               show_default=True, help="omega: incsym's symbolic game and controller; "
               "tulip: tulip.synth on the emitted GRSpec (realizability only).")
@@ -72,18 +91,30 @@ def _variant(baseline: bool) -> Any:
 @click.option("--max-states", type=click.IntRange(1), default=500, show_default=True,
               help="Refuse --mealy beyond this many machine states.")
 @click.option("--verify/--no-verify", "do_verify", default=True, show_default=True,
-              help="Check the controller independently after synthesis (incsym verify).")
+              help="Check the controller (or, for an unrealizable spec, the environment's "
+              "counter-strategy) independently after synthesis (incsym verify [--counter]).")
 @click.option("--cross-check", is_flag=True,
               help="Also decide realizability with tulip and with gr1py (explicit-state: "
               "small specs only) and fail on any disagreement.")
 @_errors
-def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str,
-          as_json: bool, mealy_file: str | None, max_states: int, do_verify: bool,
-          cross_check: bool) -> None:
-    """Synthesize a controller for each SPEC.yaml and save it.
+def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
+          gr1c_init: str | None, engine: str, out_dir: str, as_json: bool,
+          mealy_file: str | None, max_states: int, do_verify: bool, cross_check: bool) -> None:
+    """Synthesize a controller for each SPEC and save it.
 
+    SPEC is an incsym YAML spec, a gr1c file (.spc) or a slugs file (.slugsin,
+    .structuredslugs), each read with its own tool's semantics. For an
+    unrealizable spec, synth computes the environment's counter-strategy,
+    checks it independently and saves it beside the controller's place.
     Exit 0 if every spec is realizable, 1 if one is unrealizable or vacuous,
     2 on bad input.
+
+    \b
+    Examples:
+      incsym synth specs/stop_sign.yaml
+      incsym synth arbiter4.spc                       # gr1c's semantics
+      incsym synth trivial_partwin.spc --gr1c-init ALL_INIT
+      incsym synth water_reservoir.structuredslugs --mealy water.dot
     """
     from incsym.errors import IncsymError
     from incsym.synth.run import run_synth
@@ -100,15 +131,12 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
             raise click.UsageError("--cross-check compares against the omega engine; "
                                    "drop --engine tulip")
         if cross_check:
-            from incsym.model import load_spec
-            from incsym.translate import translate
-
-            bits = translate(load_spec(spec_file), _variant(baseline)).bits()
+            bits = _load(spec_file, baseline, fmt, gr1c_init).bits()
             if bits > 10:
                 click.echo(f"Warning: {spec_file}: {bits} state bits; gr1py is explicit-state "
                            "and may take minutes (11 bits took about 260 s here)", err=True)
         rep = run_synth(spec_file, _variant(baseline), engine, Path(out_dir), do_verify,
-                        cross_check)
+                        cross_check, fmt=fmt, gr1c_init=gr1c_init)
         reports.append(rep)
         if not as_json:
             if len(spec_files) > 1 and len(reports) > 1:
@@ -126,7 +154,7 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
                 from incsym.atomic import atomic_write_text
                 from incsym.explain.core import explain, format_explanation, trace_yaml
 
-                rep.explanation = explain(rep.gr1)
+                rep.explanation = explain(rep.gr1, rep.certificate)
                 cp = rep.explanation.counter_play
                 if cp is not None:
                     path = Path(out_dir) / f"{rep.gr1.name}.{rep.gr1.variant}.counterplay.yaml"
@@ -135,7 +163,10 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
                     click.echo(format_explanation(rep.gr1, rep.explanation), nl=False)
                     if cp is not None:
                         click.echo(f"wrote {path}")
-            click.echo(f"Error: {spec_file}: unrealizable ({_variant(baseline)}): no "
+            if rep.certified is False:
+                click.echo(f"Error: {spec_file}: the environment's counter-strategy fails its "
+                           f"independent check: {rep.certificate_message}", err=True, nl=False)
+            click.echo(f"Error: {spec_file}: unrealizable ({rep.gr1.variant}): no "
                        "controller meets the guarantees against every admissible environment",
                        err=True)
             worst = max(worst, 1)
@@ -172,12 +203,25 @@ def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str
 def _summary(spec_file: str, rep: Any) -> str:
     g = rep.gr1
     s = g.settings
+    semantics = f"moore={s.moore} plus_one={s.plus_one} qinit={s.qinit}"
+    if g.init_rule == "gr1c":
+        semantics = f"gr1c, ALL_ENV_EXIST_SYS_INIT ({semantics})"
+    elif g.init_rule == "gr1c_all_init":
+        semantics = (f"gr1c, ALL_INIT (every state of ENVINIT & SYSINIT winning; "
+                     f"moore={s.moore} plus_one={s.plus_one})")
+    elif g.source_format != "yaml":
+        semantics = f"slugs ({semantics})"
+    envs = [g.label(v) for v in g.env_vars]
+    syss = [g.label(v) for v in g.sys_vars if not g.variables[v].aux]
+    aux = len(g.sys_vars) - len(syss)
     lines = [
         f"spec        {g.name} ({g.variant})  {spec_file}",
-        f"variables   env {len(g.env_vars)}: {', '.join(g.env_vars)}",
-        f"            sys {len(g.sys_vars)}: {', '.join(g.sys_vars)}",
+        f"variables   env {len(envs)}: {', '.join(envs)}",
+        f"            sys {len(syss)}: {', '.join(syss)}"
+        + (f"  (+{aux} monitor{'s' if aux > 1 else ''} of liveness over next values)"
+           if aux else ""),
         f"bits        {g.bits()}   formulas {len(g.formulas)}",
-        f"semantics   moore={s.moore} plus_one={s.plus_one} qinit={s.qinit}",
+        f"semantics   {semantics}",
         f"engine      {rep.engine}",
         f"realizable  {'yes' if rep.realizable else 'no'}",
     ]
@@ -191,29 +235,66 @@ def _summary(spec_file: str, rep: Any) -> str:
     if rep.verified is not None:
         lines.append(f"verified    {'yes' if rep.verified else 'NO'} (independent check of "
                      "init, safety, dead ends, liveness)")
+    if rep.certified is not None:
+        lines.append(f"certified   {'yes' if rep.certified else 'NO'} (independent check of the "
+                     "environment's counter-strategy: init, env safety, moves, memory, env "
+                     "goals, sys goals)")
+    elif rep.certificate_note:
+        lines.append(f"certified   no certificate: {rep.certificate_note}")
     lines += [f"vacuity     {f}" for f in rep.findings]
     if rep.engine == "omega" and not rep.findings:
         lines.append("vacuity     no findings")
     lines.append("time        " + "  ".join(f"{k} {v:.3f}s" for k, v in rep.timings.items()))
     if rep.saved:
         lines.append(f"saved       {rep.saved}")
+    if rep.certificate_saved:
+        lines.append(f"saved       {rep.certificate_saved}")
     return "\n".join(lines) + "\n"
 
 
 @main.command()
-@SPEC
+@ANY_SPEC
 @BASELINE
-@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
-              show_default=True)
+@click.option("--format", "fmt", type=click.Choice(["text", "json", "slugsin", "gr1c"]),
+              default="text", show_default=True,
+              help="text and json: incsym's GR(1) spec with the origin of every formula; "
+              "slugsin and gr1c: the same game for the native solver.")
+@click.option("--from", "from_fmt", type=click.Choice(INPUT_FORMATS),
+              help="Read SPEC as this format (default: from the extension).")
+@GR1C_INIT
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
+              help="Write to FILE instead of printing.")
 @_errors
-def spec(spec_file: str, baseline: bool, fmt: str) -> None:
-    """Print the emitted GR(1) spec of SPEC.yaml with the origin of each formula."""
-    from incsym.model import load_spec
-    from incsym.translate import translate
+def spec(spec_file: str, baseline: bool, fmt: str, from_fmt: str | None, gr1c_init: str | None,
+         output: str | None) -> None:
+    """Print the emitted GR(1) spec of SPEC with the origin of each formula.
+
+    With --format slugsin or gr1c, write the spec for slugs or gr1c instead:
+    integers bit-blasted as slugs does, or shifted to gr1c's [0,n] domains.
+
+    \b
+    Examples:
+      incsym spec specs/stop_sign.yaml
+      incsym spec specs/stop_sign.yaml --format slugsin -o stop_sign.slugsin
+      incsym spec specs/stop_sign.yaml --format gr1c -o stop_sign.spc
+      incsym spec arbiter4.spc --format slugsin
+    """
     from incsym.translate.tulip_out import to_json, to_text
 
-    gr1 = translate(load_spec(spec_file), _variant(baseline))
-    click.echo(to_text(gr1) if fmt == "text" else to_json(gr1), nl=False)
+    gr1 = _load(spec_file, baseline, from_fmt, gr1c_init)
+    if fmt in ("slugsin", "gr1c"):
+        from incsym.interchange import export
+
+        text = export(gr1, fmt)
+    else:
+        text = to_text(gr1) if fmt == "text" else to_json(gr1)
+    if output is None:
+        click.echo(text, nl=False)
+    else:
+        from incsym.atomic import atomic_write_text
+
+        atomic_write_text(Path(output), text)
+        click.echo(f"wrote {output}")
 
 
 @main.command()
@@ -253,24 +334,33 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None) -> None:
 
 
 @main.command()
-@SPEC
+@ANY_SPEC
 @click.option("--inputs", "inputs", required=True, type=click.Path(dir_okay=False),
               metavar="TRACE.yaml", help="Perceptions, one step each.")
 @BASELINE
+@FORMAT
+@GR1C_INIT
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="A controller saved by `incsym synth` (else synthesize now).")
 @click.option("--json", "as_json", is_flag=True, help="Print the steps as JSON.")
 @_errors
-def play(spec_file: str, inputs: str, baseline: bool, ctrl_file: str | None,
-         as_json: bool) -> None:
-    """Run the controller of SPEC.yaml over the perceptions in TRACE.yaml."""
-    from incsym.model import load_spec
+def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
+         ctrl_file: str | None, as_json: bool) -> None:
+    """Run the controller of SPEC over the perceptions in TRACE.yaml.
+
+    A step maps each object slot to node@cell (YAML specs) or each
+    environment variable to its value (gr1c and slugs files, e.g. {x: true}).
+
+    \b
+    Examples:
+      incsym play specs/stop_sign.yaml --inputs specs/traces/stop_sign_approach.yaml
+      incsym play trivial_2var.spc --inputs steps.yaml
+    """
     from incsym.play.trace import format_steps, load_trace, run_trace, steps_json
     from incsym.synth.controller import Controller
     from incsym.synth.run import checked_controller
-    from incsym.translate import translate
 
-    gr1 = translate(load_spec(spec_file), _variant(baseline))
+    gr1 = _load(spec_file, baseline, fmt, gr1c_init)
     trace = load_trace(Path(inputs), gr1)
     ctrl = (Controller.load(Path(ctrl_file), gr1) if ctrl_file
             else checked_controller(gr1, spec_file))
@@ -282,33 +372,52 @@ def play(spec_file: str, inputs: str, baseline: bool, ctrl_file: str | None,
 
 
 @main.command()
-@SPEC
+@ANY_SPEC
 @BASELINE
+@FORMAT
+@GR1C_INIT
+@click.option("--counter", is_flag=True,
+              help="Check the environment's counter-strategy that `incsym synth` saved for an "
+              "unrealizable SPEC, instead of a controller.")
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
-              help="A controller saved by `incsym synth` (default: the one in --out).")
+              help="The saved file to check (default: the one in --out).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Where `incsym synth` saved controllers.")
 @_errors
-def verify(spec_file: str, baseline: bool, ctrl_file: str | None, out_dir: str) -> None:
-    """Check a saved controller against SPEC.yaml, independently of the solver.
+def verify(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
+           counter: bool, ctrl_file: str | None, out_dir: str) -> None:
+    """Check a saved controller against SPEC, independently of the solver.
 
     Checks the initial answers, every reachable step against the safety
-    guarantees, dead ends, and liveness (no fair cycle avoids a goal). Exit 0
-    verified, 1 with a counterexample, 2 bad input.
+    guarantees, dead ends, and liveness (no fair cycle avoids a goal). With
+    --counter, checks instead that the saved counter-strategy defeats every
+    controller: from its initial choices, against every system answer, the
+    environment keeps its assumptions and forces a broken guarantee or a play
+    that meets every environment goal and misses a system goal for ever.
+    Exit 0 verified, 1 with a counterexample, 2 bad input.
+
+    \b
+    Examples:
+      incsym verify specs/stop_sign.yaml
+      incsym verify specs/unrealizable/stop_sign_contradiction.yaml --counter
+      incsym verify trivial_un.spc --counter --out results
     """
     from incsym.errors import ControllerFileError
-    from incsym.model import load_spec
     from incsym.synth.controller import Controller
     from incsym.synth.run import controller_path
-    from incsym.translate import translate
     from incsym.verify.check import format_counterexample
     from incsym.verify.check import verify as verify_controller
 
-    gr1 = translate(load_spec(spec_file), _variant(baseline))
+    gr1 = _load(spec_file, baseline, fmt, gr1c_init)
+    flags = (f"{' --baseline' if baseline else ''}"
+             f"{f' --gr1c-init {gr1c_init.upper()}' if gr1c_init else ''}")
+    if counter:
+        _verify_counter(gr1, spec_file, ctrl_file, out_dir, flags)
+        return
     path = Path(ctrl_file) if ctrl_file else controller_path(Path(out_dir), gr1)
     if not path.exists():
         raise ControllerFileError(f"{path}: no such controller; run `incsym synth "
-                                  f"{spec_file}{' --baseline' if baseline else ''}` first")
+                                  f"{spec_file}{flags}` first")
     ctrl = Controller.load(path, gr1)
     rep = verify_controller(ctrl)
     for name, ok in rep.checks.items():
@@ -323,30 +432,78 @@ def verify(spec_file: str, baseline: bool, ctrl_file: str | None, out_dir: str) 
     click.echo(f"verified        {path} satisfies {spec_file} ({gr1.variant})")
 
 
+def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: str,
+                    flags: str) -> None:
+    from incsym.certify.store import CertificateFileError, counter_path, load
+    from incsym.verify.counter import check_counter, format_failure
+
+    path = Path(ctrl_file) if ctrl_file else counter_path(Path(out_dir), gr1)
+    if not path.exists():
+        raise CertificateFileError(f"{path}: no such counter-strategy; run `incsym synth "
+                                   f"{spec_file}{flags}` first (it saves one for an "
+                                   "unrealizable spec)")
+    cert = load(path, gr1)
+    rep = check_counter(cert.game, cert.init, cert.move, cert.update, list(cert.memory),
+                        cert.empty_init)
+    for name, ok in rep.checks.items():
+        click.echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
+    if rep.note:
+        click.echo(f"note            {rep.note}")
+    click.echo(f"reachable       {rep.reachable_states} closed-loop states")
+    click.echo(f"time            {rep.seconds:.3f}s")
+    if rep.failure is not None:
+        click.echo(f"counterexample  {format_failure(gr1, rep.failure)}", nl=False)
+        click.echo(f"Error: {path}: the counter-strategy does not defeat every controller of "
+                   f"{spec_file}", err=True)
+        sys.exit(1)
+    click.echo(f"certified       {path}: {spec_file} is unrealizable ({gr1.variant})")
+
+
 @main.command()
-@SPEC
+@ANY_SPEC
 @BASELINE
+@FORMAT
+@GR1C_INIT
+@click.option("--against", "against", type=click.Path(dir_okay=False), metavar="SPEC2",
+              help="Play the counter-strategy against the controller of SPEC2 (a realizable "
+              "spec with the same variables) instead of a weakened spec's.")
+@click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
+              help="With --against: SPEC2's controller saved by `incsym synth` (else "
+              "synthesize it now).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Where to write the counter-play trace.")
 @_errors
-def explain(spec_file: str, baseline: bool, out_dir: str) -> None:
-    """Say why SPEC.yaml is unrealizable: a minimal core and a counter-play.
+def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
+            against: str | None, ctrl_file: str | None, out_dir: str) -> None:
+    """Say why SPEC is unrealizable: a minimal core and a counter-play.
 
     The core is the smallest set of named guarantees that is still
-    unrealizable (each with its file:line); the counter-play is a sequence of
-    perceptions by which the environment defeats every controller, written as
-    an `incsym play` trace. For a realizable spec, the vacuity findings.
-    Exit 1 unrealizable (explained), 0 realizable, 2 bad input.
+    unrealizable (each with its file:line); the counter-play is a play of the
+    environment's certified counter-strategy (checked as `incsym verify
+    --counter` does) against the controller of the spec without one core
+    member, or of SPEC2 (--against), written as an `incsym play` trace. For
+    a realizable spec, the vacuity findings. Exit 1 unrealizable (explained),
+    0 realizable, 2 bad input.
+
+    \b
+    Examples:
+      incsym explain specs/unrealizable/stop_sign_contradiction.yaml
+      incsym explain specs/unrealizable/stop_sign_contradiction.yaml --against specs/stop_sign.yaml
+      incsym explain trivial_un.spc
     """
     from incsym.atomic import atomic_write_text
+    from incsym.errors import IncsymError
     from incsym.explain.core import explain as explain_spec
     from incsym.explain.core import format_explanation, trace_yaml
-    from incsym.model import load_spec
-    from incsym.synth.controller import synthesize
+    from incsym.synth.controller import Controller, synthesize
+    from incsym.synth.run import certified, checked_controller
     from incsym.synth.vacuity import check_controller, check_game
-    from incsym.translate import translate
+    from incsym.verify.counter import format_failure
 
-    gr1 = translate(load_spec(spec_file), _variant(baseline))
+    if ctrl_file and not against:
+        raise click.UsageError("--controller goes with --against SPEC2 (the spec it was "
+                               "synthesized for)")
+    gr1 = _load(spec_file, baseline, fmt, gr1c_init)
     res = synthesize(gr1)
     if res.controller is not None:
         findings = check_game(res.game) + check_controller(res.game, res.controller.impl,
@@ -354,11 +511,30 @@ def explain(spec_file: str, baseline: bool, out_dir: str) -> None:
         click.echo(f"{spec_file} is realizable ({gr1.variant}); nothing to explain")
         for f in findings:
             click.echo(f"vacuity     {f}")
-        if any(f.severity == "error" for f in findings):
+        if any(f.severity == "error" for f in findings) and gr1.source_format == "yaml":
             sys.exit(1)
         return
-    ex = explain_spec(gr1)
+    opponent = None
+    if against:
+        g2 = _load(against, baseline)
+        mine = {v: (i.owner, i.kind, i.lo, i.hi) for v, i in gr1.variables.items()}
+        theirs = {v: (i.owner, i.kind, i.lo, i.hi) for v, i in g2.variables.items()}
+        if mine != theirs:
+            raise IncsymError(f"{against}: its variables differ from those of {spec_file}; "
+                              "--against needs a spec over the same variables and ranges")
+        opponent = (Controller.load(Path(ctrl_file), g2) if ctrl_file
+                    else checked_controller(g2, against))
+    cs, crep, note = certified(gr1)
+    if crep is not None and crep.failure is not None:
+        click.echo(f"Error: {spec_file}: the counter-strategy fails its independent check: "
+                   f"{format_failure(gr1, crep.failure)}", err=True, nl=False)
+        sys.exit(1)
+    del note  # no certificate: explain_spec says why in its note
+    ex = explain_spec(gr1, cs, opponent, against or "")
     click.echo(format_explanation(gr1, ex), nl=False)
+    if crep is not None:
+        click.echo(f"certified: the counter-strategy passed its independent check "
+                   f"({crep.reachable_states} closed-loop states, {crep.seconds:.3f}s)")
     if ex.counter_play is not None:
         path = Path(out_dir) / f"{gr1.name}.{gr1.variant}.counterplay.yaml"
         atomic_write_text(path, trace_yaml(gr1, ex.counter_play))
@@ -429,13 +605,16 @@ def batch(folders: tuple[str, ...], as_json: bool) -> None:
 
 
 @main.command()
-@SPEC
+@ANY_SPEC
 @BASELINE
+@FORMAT
+@GR1C_INIT
 @click.option("--json", "as_json", is_flag=True, help="Print the rows as JSON.")
 @click.option("--limit", type=click.IntRange(1), default=2000, show_default=True,
               help="Refuse more reachable perceptions than this.")
 @_errors
-def table(spec_file: str, baseline: bool, as_json: bool, limit: int) -> None:
+def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
+          as_json: bool, limit: int) -> None:
     """The actions that keep a win possible at each reachable knowledge state.
 
     The most permissive safe choice (not the one the strategy picks): for each
@@ -443,10 +622,8 @@ def table(spec_file: str, baseline: bool, as_json: bool, limit: int) -> None:
     and those allowed only in some contexts.
     """
     from incsym.analyze.table import format_table, permissive_table
-    from incsym.model import load_spec
-    from incsym.translate import translate
 
-    gr1 = translate(load_spec(spec_file), _variant(baseline))
+    gr1 = _load(spec_file, baseline, fmt, gr1c_init)
     rows = permissive_table(gr1, limit)
     if as_json:
         click.echo(json.dumps([{"perception": r.perception, "always": list(r.always),

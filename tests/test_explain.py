@@ -100,7 +100,7 @@ def test_cli_explain_prints_core_and_writes_the_trace(tmp_path: Path) -> None:
     assert r.exit_code == 1
     assert "minimal unrealizable core (5 of 9 guarantees" in r.stdout
     assert f"{CONTRA}:41: sys_safety.never_brake_at_the_line" in r.stdout
-    assert "counter-play: the environment's winning strategy, answering the controller" \
+    assert "counter-play: the environment's certified counter-strategy, answering the " \
         in r.stdout
     out = tmp_path / "stop_sign_contradiction.incremental.counterplay.yaml"
     assert out.exists()

@@ -32,6 +32,8 @@ class Row:
 
 
 def _label(gr1: GR1Spec, assignment: dict[str, Any]) -> str:
+    if not gr1.slots:  # an imported spec: the system variables' values
+        return gr1.assignment(assignment, "sys")
     acts = [a for a in gr1.sys_vars if assignment.get(a)]
     return "+".join(acts) or "(no action)"
 
@@ -89,7 +91,9 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
                     for d in aut.pick_iter(allowed_any, care_vars=sys_p)]
             alls = [_label(gr1, {k[:-1]: v for k, v in d.items()})
                     for d in aut.pick_iter(allowed_all & allowed_any, care_vars=sys_p)]
-        percept = {s: show_slot(gr1, s, {k: int(v) for k, v in p.items()}) for s in gr1.slots}
+        values = {k: int(v) for k, v in p.items()}
+        percept = ({s: show_slot(gr1, s, values) for s in gr1.slots} if gr1.slots
+                   else {"env": gr1.assignment(values, "env")})
         rows.append(Row(percept, tuple(sorted(alls)),
                         tuple(sorted(set(anys) - set(alls)))))
     del env_p
@@ -97,7 +101,7 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
 
 
 def format_table(gr1: GR1Spec, rows: list[Row]) -> str:
-    slots = list(gr1.slots)
+    slots = list(gr1.slots) or ["env"]
     out = [[*slots, "always allowed", "in some contexts"]]
     for r in rows:
         out.append([*(r.perception[s] for s in slots), ", ".join(r.always) or "-",

@@ -6,11 +6,12 @@
   dropping guarantees only helps the system, every member of the result is
   necessary: removing any one makes the core realizable (the whole spec
   minus that one may still be unrealizable through another core).
-- A counter-play: the environment's winning strategy for "force the system
-  into a step it cannot take legally" (an attractor over
-  EPre(T) = \\E x': env_action /\\ \\A y': sys_action => T'), played against
-  the controller of the spec weakened by one core member. The play ends in the
-  step where that controller breaks the original guarantee.
+- A counter-play: the environment's certified counter-strategy
+  (`incsym.certify`, checked by `incsym.verify.counter`), played against the
+  controller of the spec weakened by one core member, or against a
+  controller of the user's choice. The play ends in the step where that
+  controller breaks an original guarantee, or in a cycle on which every
+  environment goal holds and some system goal never again.
 
 References: Könighofer, Hofferek, Bloem, "Debugging formal specifications:
 a practical approach using model-based diagnosis and counterstrategies",
@@ -27,10 +28,10 @@ from typing import Any
 from incsym.columns import columns
 from incsym.errors import Location
 from incsym.quiet import silenced
+from incsym.synth import initial
 from incsym.synth.controller import (
     Controller,
     State,
-    show_slot,
     step_header,
     step_row,
     synthesize,
@@ -60,10 +61,18 @@ class Guarantee:
 class CounterPlay:
     """Perceptions chosen by the environment, and the weakened controller's answers."""
 
-    weakened_by: Guarantee
+    weakened_by: Guarantee | None  # the core member the controller's spec lacks
     steps: list[State]
     violated: list[str]
     loop_start: int | None = None  # a lasso: steps[loop_start:] repeat for ever
+    against: str = ""  # the spec of the controller (--against), if not a weakened one
+
+    @property
+    def opponent(self) -> str:
+        """Whose controller the environment answered, in words."""
+        if self.weakened_by is None:
+            return f"the controller of {self.against}"
+        return f"the controller of the spec without {self.weakened_by.label}"
 
     def perceptions(self, gr1: GR1Spec) -> list[dict[str, int]]:
         return [{v: st[v] for v in gr1.env_vars} for st in self.steps]
@@ -80,15 +89,29 @@ class Explanation:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
+def fixed(gr1: GR1Spec, t: Tagged) -> bool:
+    """Whether a guarantee conjunct is never deleted.
+
+    Domain bounds and the monitors of an imported file's liveness formulas
+    over next values define the game. Under gr1c's ALL_INIT, SYSINIT restricts
+    the initial states the environment may pick, so deleting it would only make
+    the spec harder: it is kept like an assumption.
+    """
+    return t.origin.kind in ("domain", "monitor") or (
+        gr1.init_rule == "gr1c_all_init" and t.part == "sys_init")
+
+
 def guarantees(gr1: GR1Spec) -> list[Guarantee]:
     """Deletable guarantees in spec order (domain bounds are never deleted)."""
     out: dict[Key, Guarantee] = {}
     for t in gr1.formulas:
-        if t.part not in GUARANTEE_PARTS or t.origin.kind == "domain":
+        if t.part not in GUARANTEE_PARTS or fixed(gr1, t):
             continue
         key = (t.origin.kind, t.origin.name)
         if key not in out:
-            if t.origin.kind == "rule":
+            if t.origin.kind == "source":  # a formula of an imported file: SYSTRANS#3
+                label = t.origin.name
+            elif t.origin.kind == "rule":
                 label = f"{t.part}.{t.origin.name}"
             elif t.origin.detail.startswith("exclusivity"):
                 label = "actions.exclusive"
@@ -113,7 +136,7 @@ def _realizable_with(game: Game, keep: set[Key]) -> bool:
         for t, u in game.conjuncts:
             if t.part not in GUARANTEE_PARTS:
                 continue
-            if t.origin.kind != "domain" and _key(t) not in keep:
+            if not fixed(game.gr1, t) and _key(t) not in keep:
                 continue
             if t.part == "sys_init":
                 init &= u
@@ -125,7 +148,7 @@ def _realizable_with(game: Game, keep: set[Key]) -> bool:
         aut.win["[]<>"] = goals or [aut.true]
         with silenced():
             z, _, _ = ogr1.solve_streett_game(aut)
-            return bool(ogr1.is_realizable(z, aut))
+        return initial.realizable(game.gr1, aut, z)
     finally:
         aut.init["sys"], aut.action["sys"], aut.win["[]<>"] = saved
 
@@ -150,175 +173,55 @@ def weakened(gr1: GR1Spec, drop: Key) -> GR1Spec:
                                                       _key(t) == drop)])
 
 
-def _env_attractor(game: Game) -> list[Any]:
-    """Layers of states from which the environment forces an illegal system step."""
-    aut = game.aut
-    gr1 = game.gr1
-    env_p = [f"{v}'" for v in gr1.env_vars]
-    sys_p = [f"{v}'" for v in gr1.sys_vars]
-    names = [*gr1.env_vars, *gr1.sys_vars]
+def counter_play(gr1: GR1Spec, core: list[Guarantee], certificate: Any = None,
+                 against: Controller | None = None,
+                 against_name: str = "") -> tuple[CounterPlay | None, str]:
+    """Play the certified counter-strategy against a controller.
 
-    def epre(target: Any) -> Any:
-        t = aut.replace(target, {v: f"{v}'" for v in names})
-        return aut.exist(env_p, aut.action["env"] & aut.forall(sys_p, ~aut.action["sys"] | t))
-
-    dead = aut.exist(env_p, aut.action["env"] & ~aut.exist(sys_p, aut.action["sys"]))
-    layers = [dead]
-    reach = dead
-    while True:
-        nxt = epre(reach) & ~reach
-        if nxt == aut.false:
-            return layers
-        layers.append(nxt)
-        reach |= nxt
-
-
-def _pick(aut: Any, u: Any, care: list[str]) -> dict[str, Any] | None:
-    with silenced():
-        d = aut.pick(u, care_vars=care)
-    if d is None:
-        return None
-    return {k: (bool(v) if aut.vars[k.rstrip("'")]["type"] == "bool" else int(v))
-            for k, v in d.items() if k in care}
-
-
-def counter_play(gr1: GR1Spec, core: list[Guarantee]) -> tuple[CounterPlay | None, str]:
-    """Play the environment's winning strategy against a weakened spec's controller.
-
-    The environment keeps the play outside the system's winning region Z (it
-    can: Z contains every state from which the system can force its way into
-    Z); inside the attractor of illegal system steps it walks the attractor
-    down, elsewhere it prefers perceptions that meet its own liveness goals in
-    turn. The play ends when the weakened controller breaks an original
-    guarantee, or closes a cycle that meets every environment goal and misses
-    a system goal for ever.
+    The certificate (`incsym.certify`, computed here unless given) is the
+    environment's winning strategy for `gr1`. It is played against `against`,
+    or else against the controller of the spec without one core member (core
+    members in order, rules first, skipping those whose weakened spec is still
+    unrealizable). The play ends when that controller breaks a guarantee of
+    `gr1`, or on a cycle that meets every environment goal and misses a system
+    goal for ever (`incsym.certify.play`).
     """
-    from omega.games import gr1 as ogr1
+    from incsym.certify.counter import CertificateUnavailable, counter_strategy
+    from incsym.certify.play import play
 
-    game = build_game(gr1)
-    aut = game.aut
-    with silenced():
-        z, _, _ = ogr1.solve_streett_game(aut)
-    layers = _env_attractor(game)
-    sys = list(gr1.sys_vars)
-    x0 = aut.exist(sys, aut.init["env"] & aut.forall(sys, ~aut.init["sys"] | ~z))
-    if x0 == aut.false:
-        return None, "no initial perception is losing for the system"
-    order = sorted(core, key=lambda g: (g.key[0] != "rule", g.label.startswith("sys_prog")))
+    if certificate is None:
+        try:
+            certificate = counter_strategy(gr1)
+        except CertificateUnavailable as exc:
+            return None, f"no counter-strategy: {exc}"
+    if certificate.empty_init:
+        return None, ("no state satisfies both initial conditions (gr1c's ALL_INIT), so there "
+                      "is no play")
+    if against is not None:
+        p = play(certificate, against)
+        return CounterPlay(None, p.steps, p.violated, p.loop_start, against_name), ""
+    order = sorted(core, key=lambda g: (g.key[0] not in ("rule", "source"),
+                                        g.label.startswith(("sys_prog", "SYSGOAL",
+                                                            "SYS_LIVENESS"))))
     for g in order:
         ctrl = synthesize(weakened(gr1, g.key)).controller
         if ctrl is None:
             continue
-        play = _play(game, z, layers, ctrl, x0)
-        if play is not None:
-            steps, violated, loop = play
-            return CounterPlay(g, steps, violated, loop), ""
-    return None, ("no weakened spec's controller could be driven to a violation by the "
-                  "environment's strategy within the step limit")
+        p = play(certificate, ctrl)
+        return CounterPlay(g, p.steps, p.violated, p.loop_start), ""
+    return None, ("the spec without any one core member is still unrealizable, so there is no "
+                  "controller to play against (give one with --against)")
 
 
-def _rank(layers: list[Any], aut: Any, st: dict[str, Any]) -> int:
-    for i, layer in enumerate(layers):
-        if aut.let(st, layer) == aut.true:
-            return i
-    return len(layers)
+def explain(gr1: GR1Spec, certificate: Any = None, against: Controller | None = None,
+            against_name: str = "") -> Explanation:
+    """Minimal core and counter-play for an unrealizable `gr1`.
 
-
-def _play(game: Game, z: Any, layers: list[Any], ctrl: Controller,
-          x0: Any) -> tuple[list[State], list[str], int | None] | None:
-    aut = game.aut
-    gr1 = game.gr1
-    env, sys = list(gr1.env_vars), list(gr1.sys_vars)
-    env_p = [f"{v}'" for v in env]
-    sys_p = [f"{v}'" for v in sys]
-    names = [*env, *sys]
-    ren = {v: f"{v}'" for v in names}
-    env_goals = [u for _, u in game.of_part("env_prog")] or [aut.true]
-    sys_goals = [(t, u) for t, u in game.of_part("sys_prog")]
-    losing_p = aut.replace(~z, ren)
-    attr = aut.false
-    for layer in layers:
-        attr |= layer
-    # cooperative layers towards the attractor, inside the losing region
-    arena = aut.action["env"] & aut.action["sys"]
-    coop = [attr]
-    seen_c = attr
-    while True:
-        pre = aut.exist([*env_p, *sys_p], arena & aut.replace(coop[-1], ren)) & ~z & ~seen_c
-        if pre == aut.false:
-            break
-        coop.append(pre)
-        seen_c |= pre
-    first = _pick(aut, x0, env)
-    assert first is not None
-    state = ctrl.initial(first)
-    steps = [state]
-    seen = {_freeze(state): 0}
-    bad = game.broken("sys_init", {k: state[k] for k in names})
-    if bad:
-        return steps, bad, None
-    turn = 0
-    for _ in range(200):
-        cur = {k: state[k] for k in names}
-        here = aut.let(cur, aut.action["env"])
-        sys_here = aut.let(cur, aut.action["sys"])
-        r = _rank(layers, aut, cur)
-        if r == 0:
-            choice = here & ~aut.exist(sys_p, sys_here)
-        elif r < len(layers):
-            target = aut.false
-            for lower in layers[:r]:
-                target |= aut.replace(lower, ren)
-            choice = here & aut.forall(sys_p, ~sys_here | target)
-        else:
-            choice = here & aut.forall(sys_p, ~sys_here | losing_p)
-            toward = None
-            for layer in coop:
-                # a perception after which some legal answer is closer to the attractor
-                near = choice & aut.exist(sys_p, sys_here & aut.replace(layer, ren))
-                if aut.exist(sys_p, near) != aut.false:
-                    toward = near
-                    break
-            preferred = choice & aut.replace(env_goals[turn % len(env_goals)], ren)
-            if toward is not None:
-                choice = toward
-            elif aut.exist(sys_p, preferred) != aut.false:
-                choice = preferred
-        xp = _pick(aut, aut.exist(sys_p, choice), env_p)
-        if xp is None:
-            return None
-        state = ctrl.step(state, {k[:-1]: v for k, v in xp.items()})
-        steps.append(state)
-        nxt = {k: state[k] for k in names}
-        bad = game.broken("sys_safety", cur, nxt)
-        if bad:
-            return steps, bad, None
-        if aut.let(nxt, env_goals[turn % len(env_goals)]) == aut.true:
-            turn += 1
-        key = _freeze(state)
-        if key in seen:
-            start = seen[key]
-            cycle = steps[start:-1]
-            met_env = all(any(aut.let({k: s[k] for k in names}, g) == aut.true for s in cycle)
-                          for g in env_goals)
-            missed = [str(t.origin) for t, u in sys_goals
-                      if not any(aut.let({k: s[k] for k in names}, u) == aut.true
-                                 for s in cycle)]
-            if met_env and missed:
-                return steps[:-1], missed, start
-            return None
-        seen[key] = len(steps) - 1
-    return None
-
-
-def _freeze(state: State) -> tuple[tuple[str, Any], ...]:
-    return tuple(sorted(state.items()))
-
-
-def explain(gr1: GR1Spec) -> Explanation:
-    """Minimal core and counter-play for an unrealizable `gr1`."""
+    `certificate` is its counter-strategy (computed if not given); `against`
+    a controller to play it against instead of a weakened spec's.
+    """
     core, calls = minimal_core(gr1)
-    play, note = counter_play(gr1, core)
+    play, note = counter_play(gr1, core, certificate, against, against_name)
     return Explanation(core, play, calls, note)
 
 
@@ -328,14 +231,16 @@ def format_explanation(gr1: GR1Spec, ex: Explanation) -> str:
              f"{ex.checks} realizability checks); removing any one makes the core "
              "realizable:"]
     lines += [f"  {g}" for g in ex.core]
-    lines.append("  (with every environment assumption kept: trees, perception, layout and env "
-                 "rules; dropping an assumption only makes a spec harder)")
+    kept = ("trees, perception, layout and env rules" if gr1.slots else
+            "the environment's init, transitions and goals")
+    lines.append(f"  (with every environment assumption kept: {kept}; dropping an assumption only "
+                 "makes a spec harder)")
     cp = ex.counter_play
     if cp is None:
         lines.append(f"counter-play: {ex.note}")
         return "\n".join(lines) + "\n"
-    lines.append(f"counter-play: the environment's winning strategy, answering the controller "
-                 f"of the spec without {cp.weakened_by.label}:")
+    lines.append(f"counter-play: the environment's certified counter-strategy, answering "
+                 f"{cp.opponent}:")
     rows = [step_header(gr1), *(step_row(gr1, str(i), st) for i, st in enumerate(cp.steps))]
     lines += columns(rows, indent="  ")
     if cp.loop_start is None:
@@ -354,10 +259,10 @@ def trace_yaml(gr1: GR1Spec, cp: CounterPlay) -> str:
     what = cp.violated[0] if cp.violated else "a guarantee"
     doc = {
         "description": (f"Counter-play written by incsym explain for {gr1.name} "
-                        f"({gr1.variant}): the perceptions the environment's winning strategy "
-                        f"chose against the controller of the spec without "
-                        f"{cp.weakened_by.label}, which then breaks {what}. Replay them "
-                        "against that controller with incsym play."),
-        "steps": [{s: show_slot(gr1, s, st) for s in gr1.slots} for st in cp.steps],
+                        f"({gr1.variant}): the perceptions the environment's certified "
+                        f"counter-strategy chose against {cp.opponent}, which then "
+                        f"{'breaks' if cp.loop_start is None else 'never again meets'} "
+                        f"{what}. Replay them against that controller with incsym play."),
+        "steps": [gr1.trace_step(st) for st in cp.steps],
     }
     return yaml.safe_dump(doc, sort_keys=False, width=100)

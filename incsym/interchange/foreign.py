@@ -25,9 +25,11 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Literal
 
 from incsym.errors import Location
+from incsym.interchange.errors import InterchangeError
 from incsym.model.spec import Part, Settings
 from incsym.translate.formula import (
     BVar,
@@ -86,6 +88,18 @@ class ForeignSpec:
     qinit: str
     variables: list[ForeignVar]
     formulas: list[ForeignFormula]
+
+
+def read_source(path: str | Path) -> str:
+    """The text of a foreign spec file (a file that is not UTF-8 is a located error)."""
+    raw = Path(path).read_bytes()
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        col = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise InterchangeError(str(path), line, col, "not a text file (invalid UTF-8 byte "
+                               f"0x{raw[exc.start]:02x})") from None
 
 
 def rename(f: F, names: dict[str, str]) -> F:

@@ -35,7 +35,13 @@ from pathlib import Path
 from typing import Literal
 
 from incsym.interchange.errors import ExportError, InterchangeError
-from incsym.interchange.foreign import ForeignFormula, ForeignSpec, ForeignVar, build
+from incsym.interchange.foreign import (
+    ForeignFormula,
+    ForeignSpec,
+    ForeignVar,
+    build,
+    read_source,
+)
 from incsym.model.spec import PARTS, Part
 from incsym.translate.formula import (
     BVar,
@@ -425,4 +431,4 @@ def parse_slugsin(text: str, file: str) -> ForeignSpec:
 
 def load_slugsin(path: str | Path) -> GR1Spec:
     """The `GR1Spec` of a slugsin file."""
-    return build(parse_slugsin(Path(path).read_text(encoding="utf-8"), str(path)))
+    return build(parse_slugsin(read_source(path), str(path)))

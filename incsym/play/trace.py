@@ -49,9 +49,11 @@ def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:
 
 
 def _step(item: Node, gr1: GR1Spec) -> dict[str, int]:
-    env = {v: 0 for v in gr1.env_vars}
+    env = {v: (False if gr1.variables[v].kind == "bool" else 0) for v in gr1.env_vars}
     if item.kind == "scalar" and item.value is None:
         return env
+    if not gr1.slots:
+        return _plain_step(item, gr1, env)
     if not item.is_map():
         raise TraceError(item.loc, "a step maps object slots to node@cell or none; got "
                         f"{item.plain()!r}")
@@ -79,6 +81,33 @@ def _step(item: Node, gr1: GR1Spec) -> dict[str, int]:
     return env
 
 
+def _plain_step(item: Node, gr1: GR1Spec, env: dict[str, int]) -> dict[str, int]:
+    """A step of a spec without slots: environment variables (the file's names) to values."""
+    if not item.is_map():
+        raise TraceError(item.loc, "a step maps environment variables to values; got "
+                         f"{item.plain()!r}")
+    by_label = {gr1.variables[v].shown: v for v in gr1.env_vars}
+    for name, val in item.items():
+        loc = item.child_loc(name)
+        if name not in by_label:
+            raise TraceError(loc, f'unknown environment variable "{name}"; environment '
+                             f"variables: {', '.join(by_label) or '(none)'}")
+        info = gr1.variables[by_label[name]]
+        value = val.value if val.kind == "scalar" else None
+        if info.kind == "bool":
+            if not isinstance(value, bool) and value not in (0, 1):
+                raise TraceError(loc, f'"{name}" is Boolean: give true or false; got '
+                                 f"{val.plain()!r}")
+            env[info.name] = bool(value)
+        else:
+            if not isinstance(value, int) or isinstance(value, bool) or \
+                    not info.lo <= value <= info.hi:
+                raise TraceError(loc, f'"{name}" takes an integer in {info.lo}..{info.hi}; got '
+                                 f"{val.plain()!r}")
+            env[info.name] = value
+    return env
+
+
 def run_trace(ctrl: Controller, inputs: list[dict[str, int]]) -> list[Step]:
     """Step `ctrl` through `inputs`; raises AssumptionViolation on a bad input."""
     steps: list[Step] = []
@@ -103,6 +132,13 @@ def format_steps(gr1: GR1Spec, steps: list[Step]) -> str:
 
 
 def steps_json(gr1: GR1Spec, steps: list[Step]) -> list[dict[str, Any]]:
+    if not gr1.slots:  # an imported spec: every variable under the file's own name
+        return [{"step": s.index, "env": gr1.trace_step(s.state),
+                 "sys": {gr1.variables[v].shown: (bool(s.state[v]) if
+                                                  gr1.variables[v].kind == "bool"
+                                                  else int(s.state[v]))
+                         for v in gr1.sys_vars if not gr1.variables[v].aux}}
+                for s in steps]
     return [{"step": s.index,
              "perception": {sl: show_slot(gr1, sl, s.state) for sl in gr1.slots},
              "actions": s.actions(gr1)} for s in steps]

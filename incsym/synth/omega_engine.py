@@ -105,11 +105,13 @@ def solve(game: Game) -> Solution:
     """Compute the winning set and decide realizability (initial condition included)."""
     from omega.games import gr1 as ogr1
 
+    from incsym.synth import initial
+
     aut = game.aut
     t0 = time.perf_counter()
     with silenced():
         z, yij, xijk = ogr1.solve_streett_game(aut)
-        ok = bool(ogr1.is_realizable(z, aut))
+    ok = initial.realizable(game.gr1, aut, z)  # the spec's initial-condition rule
     return Solution(ok, z, (yij, xijk), time.perf_counter() - t0)
 
 
@@ -119,8 +121,10 @@ def make_transducer(game: Game, sol: Solution) -> float:
 
     assert sol.realizable and sol.iterates is not None
     t0 = time.perf_counter()
+    from incsym.synth import initial
+
     yij, xijk = sol.iterates
-    with silenced():
+    with silenced(), initial.omega_transducer(game.gr1, game.aut, sol.win, GOAL):
         ogr1.make_streett_transducer(sol.win, yij, xijk, game.aut)
     return time.perf_counter() - t0
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +31,12 @@ class SynthReport:
     cross_check: dict[str, bool] | None = None
     cross_check_note: str = ""
     explanation: Any = None
+    # unrealizable specs: the environment's counter-strategy and its independent check
+    certificate: Any = None
+    certified: bool | None = None
+    certificate_message: str = ""
+    certificate_note: str = ""
+    certificate_saved: Path | None = None
 
     @property
     def disagreement(self) -> bool:
@@ -59,13 +65,18 @@ class SynthReport:
                           "origins": list(f.origins)} for f in self.findings],
             "controller": str(self.saved) if self.saved else None,
             "verified": self.verified,
+            "certified": self.certified,
+            "counterstrategy": str(self.certificate_saved) if self.certificate_saved else None,
             "cross_check": self.cross_check,
             "explanation": None if self.explanation is None else {
                 "core": [{"label": g.label, "file": g.loc.file if g.loc else None,
                           "line": g.loc.line if g.loc else None, "text": g.text}
                          for g in self.explanation.core],
                 "counter_play": None if self.explanation.counter_play is None else {
-                    "weakened_by": self.explanation.counter_play.weakened_by.label,
+                    "weakened_by": (None if self.explanation.counter_play.weakened_by is None
+                                    else self.explanation.counter_play.weakened_by.label),
+                    "against": self.explanation.counter_play.against or None,
+                    "loop_start": self.explanation.counter_play.loop_start,
                     "violated": self.explanation.counter_play.violated,
                     "steps": len(self.explanation.counter_play.steps)},
                 "note": self.explanation.note},
@@ -79,15 +90,31 @@ def controller_path(out_dir: Path, gr1: GR1Spec) -> Path:
 
 def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: str = "omega",
               out_dir: Path | None = None, verify: bool = True,
-              cross_check: bool = False) -> SynthReport:
-    """Load, translate, solve and check a spec; verify and save the controller."""
+              cross_check: bool = False, *, fmt: str | None = None,
+              gr1c_init: str | None = None) -> SynthReport:
+    """Load, translate, solve and check a spec; verify and save the controller.
+
+    `fmt` and `gr1c_init` choose how a gr1c or slugs file is read
+    (`incsym.interchange.load_gr1`); a YAML spec is translated for `variant`.
+    """
+    from incsym.interchange import detect_format, load_gr1
+
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    spec = load_spec(spec_path)
-    timings["load"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    gr1 = translate(spec, variant)
-    timings["translate"] = time.perf_counter() - t0
+    if detect_format(spec_path, fmt) == "yaml" and gr1c_init is None:
+        spec = load_spec(spec_path)
+        timings["load"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        gr1 = translate(spec, variant)
+        timings["translate"] = time.perf_counter() - t0
+    else:
+        gr1 = load_gr1(spec_path, variant, fmt, gr1c_init)
+        timings["load"] = time.perf_counter() - t0
+    if (engine == "tulip" or cross_check) and gr1.init_rule == "gr1c_all_init":
+        from incsym.errors import IncsymError
+
+        raise IncsymError(f"{spec_path}: --engine tulip and --cross-check have no gr1c ALL_INIT "
+                          "semantics (tulip's qinit '\\A \\A' differs); use the omega engine")
     if engine == "tulip":
         from incsym.synth import tulip_engine
 
@@ -103,6 +130,8 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
     if ctrl is not None:
         findings += check_controller(res.game, ctrl.impl, ctrl.init)
     timings["vacuity"] = time.perf_counter() - t0
+    if gr1.source_format != "yaml":  # the source tool's verdict decides; findings only warn
+        findings = [replace(f, severity="warning") for f in findings]
     report = SynthReport(str(spec_path), gr1, engine, res.solution.realizable, timings,
                          findings, ctrl, None, ctrl.size() if ctrl else None)
     if cross_check:
@@ -136,7 +165,57 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
         report.saved = controller_path(out_dir, gr1)
         ctrl.save(report.saved)
         timings["save"] = time.perf_counter() - t0
+    if ctrl is None and verify:
+        certify(report, out_dir)
     return report
+
+
+def certified(gr1: GR1Spec) -> tuple[Any, Any, str]:
+    """The counter-strategy of an unrealizable `gr1` and its independent check.
+
+    Returns ``(counter_strategy, report, note)``; the first two are None, with
+    the reason in `note`, when the spec's semantics have no counter-strategy.
+    The check runs on the certificate as saved: its node table is read back
+    into a fresh game (`incsym.certify.store.reload`) before
+    `incsym.verify.counter.check_counter` runs.
+    """
+    from incsym.certify import store
+    from incsym.certify.counter import CertificateUnavailable, counter_strategy
+    from incsym.verify.counter import check_counter
+
+    try:
+        cs = counter_strategy(gr1)
+    except CertificateUnavailable as exc:
+        return None, None, str(exc)
+    back = store.reload(cs)
+    crep = check_counter(back.game, back.init, back.move, back.update, list(back.memory),
+                         back.empty_init)
+    return cs, crep, ""
+
+
+def certify(report: SynthReport, out_dir: Path | None) -> None:
+    """Certify an unrealizable spec (`certified`) and save the certificate in `out_dir`."""
+    from incsym.certify import store
+    from incsym.verify.counter import format_failure
+
+    gr1 = report.gr1
+    t0 = time.perf_counter()
+    cs, crep, note = certified(gr1)
+    if cs is None or crep is None:
+        report.certificate_note = note
+        return
+    report.timings["certificate"] = time.perf_counter() - t0 - crep.seconds
+    report.timings["certificate_check"] = crep.seconds
+    report.certificate = cs
+    report.certified = crep.ok
+    if crep.failure is not None:
+        report.certificate_message = format_failure(gr1, crep.failure)
+        return
+    if out_dir is not None:
+        t0 = time.perf_counter()
+        report.certificate_saved = store.counter_path(out_dir, gr1)
+        store.save(cs, report.certificate_saved)
+        report.timings["save"] = time.perf_counter() - t0
 
 
 def checked_controller(gr1: GR1Spec, what: str) -> Controller:
@@ -152,7 +231,7 @@ def checked_controller(gr1: GR1Spec, what: str) -> Controller:
     ctrl = res.controller
     bad = [f for f in check_game(res.game) + check_controller(res.game, ctrl.impl, ctrl.init)
            if f.severity == "error"]
-    if bad:
+    if bad and gr1.source_format == "yaml":  # an imported spec's findings only warn
         raise VacuityError(f"{what} ({gr1.variant}): realizable only vacuously: "
                            f"{bad[0].message}")
     return ctrl

@@ -7,7 +7,7 @@ in omega's automaton (balanced, so long conjunctions never recurse deeply).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -214,27 +214,35 @@ def _leaf_text(name: str, primed: bool, body: str) -> str:
     return f"(X ({body}))" if primed else f"({body})" if " " in body else body
 
 
-def to_text(f: F, chunk: int = 16) -> str:
-    """TuLiP formula text; long and/or chains are nested in balanced groups."""
+def to_text(f: F, chunk: int = 16, names: Mapping[str, str] | None = None) -> str:
+    """TuLiP formula text; long and/or chains are nested in balanced groups.
+
+    `names` renames variables for display (an imported file's own names).
+    """
+    def n(name: str) -> str:
+        return names.get(name, name) if names else name
+
     match f:
         case Lit(value):
             return "True" if value else "False"
         case BVar(name, primed):
-            return f"(X {name})" if primed else name
+            return f"(X {n(name)})" if primed else n(name)
         case Cmp(name, op, value, primed):
-            return _leaf_text(name, primed, f"{name} {op} {value}")
+            return _leaf_text(n(name), primed, f"{n(name)} {op} {value}")
         case Same(name):
-            return f"((X {name}) = {name})"
+            return f"((X {n(name)}) = {n(name)})"
         case FNot(arg):
-            return f"!{_wrap(to_text(arg, chunk))}"
+            return f"!{_wrap(to_text(arg, chunk, names))}"
         case FAnd(args):
-            return _chain(" & ", [to_text(a, chunk) for a in args], chunk)
+            return _chain(" & ", [to_text(a, chunk, names) for a in args], chunk)
         case FOr(args):
-            return _chain(" | ", [to_text(a, chunk) for a in args], chunk)
+            return _chain(" | ", [to_text(a, chunk, names) for a in args], chunk)
         case FImp(left, right):
-            return f"{_wrap(to_text(left, chunk))} -> {_wrap(to_text(right, chunk))}"
+            return (f"{_wrap(to_text(left, chunk, names))} -> "
+                    f"{_wrap(to_text(right, chunk, names))}")
         case FIff(left, right):
-            return f"{_wrap(to_text(left, chunk))} <-> {_wrap(to_text(right, chunk))}"
+            return (f"{_wrap(to_text(left, chunk, names))} <-> "
+                    f"{_wrap(to_text(right, chunk, names))}")
     raise AssertionError(f)
 
 

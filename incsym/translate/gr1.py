@@ -197,6 +197,13 @@ class GR1Spec:
         return [*(self.show_slot(s, values) for s in self.slots),
                 "+".join(a for a in self.sys_vars if values.get(a)) or "-"]
 
+    def trace_step(self, values: dict[str, Any]) -> dict[str, Any]:
+        """One step of an `incsym play` trace: each slot's `node@cell`, or each env value."""
+        if self.slots:
+            return {s: self.show_slot(s, values) for s in self.slots}
+        return {info.shown: (bool(values[v]) if info.kind == "bool" else int(values[v]))
+                for v, info in self.variables.items() if info.owner == "env"}
+
     def show(self, values: dict[str, Any]) -> str:
         """An assignment in the spec's own terms, e.g. `{sign=stop_sign@c0, do=stop}`."""
         parts = []

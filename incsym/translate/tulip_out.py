@@ -49,23 +49,32 @@ def to_grspec(gr1: GR1Spec, expand_same: bool = False) -> Any:
 
 def to_text(gr1: GR1Spec) -> str:
     """Human-readable GR(1) spec: variables, settings, then each part with origins."""
+    from incsym.translate import formula
+
     s = gr1.settings
     lines = [
         f"-- incsym GR(1) spec: {gr1.name} ({gr1.variant})",
         f"-- settings: moore={s.moore} plus_one={s.plus_one} qinit={s.qinit}",
         "-- variables",
     ]
-    for name, info in gr1.variables.items():
+    labels = {v: i.label for v, i in gr1.variables.items() if i.label}
+    if gr1.source_format != "yaml":
+        lines[0] += f" read from {gr1.source_format} {gr1.file}; variables by the file's names"
+    for info in gr1.variables.values():
+        shown = info.shown
+        note = "  -- monitor of a liveness formula over next values" if info.aux else ""
         if info.kind == "bool":
-            lines.append(f"{info.owner} {name} : boolean")
-        else:
+            lines.append(f"{info.owner} {shown} : boolean{note}")
+        elif info.values:
             names = ", ".join(f"{i}={v}" for i, v in enumerate(info.values))
-            lines.append(f"{info.owner} {name} : {info.lo}..{info.hi}  -- {names}")
+            lines.append(f"{info.owner} {shown} : {info.lo}..{info.hi}  -- {names}")
+        else:
+            lines.append(f"{info.owner} {shown} : {info.lo}..{info.hi}")
     for p in PARTS:
         items = gr1.part(p)
         lines.append(f"-- {p} ({len(items)})")
         for t in items:
-            lines.append(f"{t.text}")
+            lines.append(t.text if not labels else formula.to_text(t.formula, names=labels))
             lines.append(f"    -- {t.origin}")
     return "\n".join(lines) + "\n"
 
@@ -79,7 +88,8 @@ def to_json(gr1: GR1Spec) -> str:
         "settings": {"moore": s.moore, "plus_one": s.plus_one, "qinit": s.qinit},
         "variables": {
             k: {"owner": v.owner, "type": v.kind, "lo": v.lo, "hi": v.hi,
-                "values": list(v.values)}
+                "values": list(v.values), **({"label": v.label} if v.label else {}),
+                **({"aux": True} if v.aux else {})}
             for k, v in gr1.variables.items()
         },
         "formulas": [

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from incsym.quiet import silenced
+from incsym.synth import initial
 from incsym.synth.controller import Controller, State
 from incsym.synth.omega_engine import GOAL
 
@@ -158,8 +159,7 @@ def verify(ctrl: Controller) -> VerifyReport:
                             time.perf_counter() - t0)
 
     # --- init ------------------------------------------------------------
-    no_answer = lp.env_init & ~aut.exist(lp.mem, lp.init_c)
-    no_answer = aut.exist(lp.mem, no_answer)
+    no_answer = aut.exist(lp.mem, initial.unanswered(ctrl.gr1, aut, lp.init_c, lp.mem))
     checks["init_answer"] = no_answer == aut.false
     if checks["init_answer"] and ctrl.gr1.settings.qinit == "\\E \\A":
         # one initial answer must serve every admissible initial perception

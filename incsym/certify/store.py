@@ -1,0 +1,138 @@
+"""Save and load a counter-strategy: a JSON header plus a BDD node table, with hashes.
+
+``DIR/<name>.<variant>.counterstrategy.json`` is the header (format, spec,
+its SHA-256 and the GR(1) digest it was computed for, settings, variables,
+memory, the SHA-256 of the node table); ``...counterstrategy.bdd.json`` holds
+the node table of `init`, `move` and `update` (`incsym.certify.bddio`). Both
+are written atomically, the node table first.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from incsym import __version__
+from incsym.atomic import atomic_write_text
+from incsym.certify import bddio
+from incsym.certify.counter import CounterStrategy, declare_memory
+from incsym.errors import IncsymError
+from incsym.quiet import silenced
+from incsym.synth.omega_engine import Game, build_game
+from incsym.translate.gr1 import GR1Spec
+
+FORMAT = "incsym-counterstrategy/1"
+
+
+class CertificateFileError(IncsymError):
+    """A counter-strategy file that cannot be used with this spec (exit 2)."""
+
+
+@dataclass
+class LoadedCertificate:
+    """A certificate read back into a fresh game of its spec."""
+
+    game: Game
+    init: Any
+    move: Any
+    update: Any
+    memory: dict[str, tuple[int, int]]
+    empty_init: bool
+    path: Path
+
+
+def counter_path(out_dir: Path, gr1: GR1Spec) -> Path:
+    """Where `incsym synth` saves the counter-strategy of `gr1`."""
+    return out_dir / f"{gr1.name}.{gr1.variant}.counterstrategy.json"
+
+
+def _table(cs: CounterStrategy) -> dict[str, Any]:
+    with silenced():
+        return bddio.dump(cs.game.aut.bdd, {"init": cs.init, "move": cs.move,
+                                             "update": cs.update})
+
+
+def reload(cs: CounterStrategy) -> LoadedCertificate:
+    """`cs` written to its node table and read back into a fresh game of its spec."""
+    game = build_game(cs.gr1)
+    declare_memory(game.aut, cs.memory)
+    roots = bddio.load(game.aut.bdd, json.loads(json.dumps(_table(cs))))
+    return LoadedCertificate(game, roots["init"], roots["move"], roots["update"],
+                             dict(cs.memory), cs.empty_init, Path())
+
+
+def save(cs: CounterStrategy, path: Path) -> None:
+    """Write the certificate (node table, then header) atomically."""
+    gr1 = cs.gr1
+    bdd_path = path.with_suffix(".bdd.json")
+    table = _table(cs)
+    table_text = json.dumps(table, separators=(",", ":")) + "\n"
+    header = {
+        "format": FORMAT,
+        "incsym_version": __version__,
+        "spec": gr1.name,
+        "spec_file": gr1.file,
+        "spec_sha256": gr1.source_sha256,
+        "gr1_sha256": gr1.digest(),
+        "variant": gr1.variant,
+        "settings": {"moore": gr1.settings.moore, "plus_one": gr1.settings.plus_one,
+                     "qinit": gr1.settings.qinit},
+        "init_rule": gr1.init_rule,
+        "variables": {k: {"owner": v.owner, "type": v.kind, "lo": v.lo, "hi": v.hi,
+                          "label": v.shown} for k, v in gr1.variables.items()},
+        "memory": {k: list(r) for k, r in cs.memory.items()},
+        "empty_init": cs.empty_init,
+        "bdd_file": bdd_path.name,
+        "bdd_sha256": hashlib.sha256(table_text.encode()).hexdigest(),
+        "bdd_nodes": len(table["nodes"]),
+        "ranks": cs.stats.get("ranks"),
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(bdd_path, table_text)
+    atomic_write_text(path, json.dumps(header, indent=2) + "\n")
+
+
+def load(path: Path, gr1: GR1Spec) -> LoadedCertificate:
+    """Read a certificate for `gr1` into a fresh game (no solving)."""
+    def bad(msg: str) -> CertificateFileError:
+        return CertificateFileError(f"{path}: {msg}; run `incsym synth` again")
+
+    try:
+        header = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise CertificateFileError(f"{path}: cannot read the counter-strategy: {exc}") from None
+    if not isinstance(header, dict) or header.get("format") != FORMAT:
+        got = header.get("format") if isinstance(header, dict) else None
+        raise CertificateFileError(f"{path}: not an incsym counter-strategy (format {got!r}, "
+                                   f"expected {FORMAT!r})")
+    if header.get("gr1_sha256") != gr1.digest():
+        raise bad(f"was computed for a different spec or variant ({header.get('spec')}, "
+                  f"{header.get('variant')})")
+    try:
+        memory = {str(k): (int(r[0]), int(r[1])) for k, r in dict(header["memory"]).items()}
+        bdd_file = path.parent / str(header["bdd_file"])
+        empty = bool(header["empty_init"])
+        want = str(header["bdd_sha256"])
+    except (KeyError, TypeError, ValueError, IndexError):
+        raise bad("damaged header (memory, bdd_file, empty_init, bdd_sha256)") from None
+    for k, (lo, hi) in memory.items():
+        if not k.startswith("_") or not k[1:].isidentifier() or k in gr1.variables or \
+                not 0 <= lo <= hi:
+            raise bad(f"damaged header (memory variable {k!r} with range {lo}..{hi})")
+    try:
+        text = bdd_file.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise bad(f"cannot read the node table {bdd_file}: {exc.strerror or exc}") from None
+    if hashlib.sha256(text.encode()).hexdigest() != want:
+        raise bad(f"the node table {bdd_file.name} does not match its hash in the header")
+    game = build_game(gr1)
+    try:
+        declare_memory(game.aut, memory)
+        roots = bddio.load(game.aut.bdd, json.loads(text))
+        return LoadedCertificate(game, roots["init"], roots["move"], roots["update"], memory,
+                                 empty, path)
+    except (ValueError, KeyError, TypeError) as exc:
+        raise bad(f"damaged node table {bdd_file.name} ({exc})") from None

@@ -1,0 +1,536 @@
+"""slugs' structured input format `.structuredslugs`, read as slugs' own compiler does.
+
+The reader follows ``tools/StructuredSlugsParser/compiler.py`` and
+``grammar.wi`` (slugs at a188d83):
+
+- sections as in slugsin; a variable line is ``name`` (Boolean) or
+  ``name: lo...hi`` (an integer, bit-blasted by the compiler with its range
+  enforced in the owner's init and, primed, in its transitions);
+- every formula line that is already valid slugsin (prefix notation over the
+  Boolean variables and the integers' bit names ``x@0.lo.hi``, ``x@1``, ...)
+  is taken as slugsin, exactly as the compiler passes it through;
+- every other line is infix: ``!``/``~``, ``X``/``next``/``()`` (next) bind
+  tightest, then ``&`` (``&&``, ``/\\``), ``|`` (``||``, ``\\/``), ``^``, ``->``
+  (``-->``) and ``<->`` (``<-->``), each grouping to the left (so
+  ``a -> b -> c`` is ``(a -> b) -> c``); ``x'`` is the next value;
+  comparisons ``= != < <= > >=`` between sums of integer variables and
+  numbers are exact integer arithmetic (the compiler's adders widen as
+  needed). Subtraction, multiplication, ``LEASTSIGNIFICANTBITOVERWRITES`` and
+  the temporal operators ``F G U W <> []`` are refused, as the compiler
+  refuses them (or, for the last, as slugs cannot use them).
+
+A comparison becomes a formula over the variables' values: all but one
+variable are enumerated over their declared ranges (at most `MAX_CASES`
+combinations) and the last is compared with a number.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+from incsym.interchange.errors import InterchangeError
+from incsym.interchange.foreign import (
+    ForeignFormula,
+    ForeignSpec,
+    ForeignVar,
+    build,
+    read_source,
+)
+from incsym.interchange.slugsin import ALLOWED, PART_SECTION, SECTIONS, _Reader
+from incsym.model.spec import Part
+from incsym.translate.formula import (
+    FALSE,
+    TRUE,
+    BVar,
+    Cmp,
+    F,
+    FIff,
+    FNot,
+    conj,
+    disj,
+    imp,
+    in_set,
+    neg,
+)
+from incsym.translate.gr1 import GR1Spec
+
+MAX_CASES = 100_000
+_WORD = re.compile(r"[a-zA-Z_.'@]+[a-zA-Z0-9_.'@]*")
+_NUM = re.compile(r"[0-9]+")
+_KEYWORDS = {"X", "F", "G", "U", "W", "FALSE", "TRUE", "next", "LEASTSIGNIFICANTBITOVERWRITES"}
+_NAME = re.compile(r"^[a-zA-Z_.][a-zA-Z0-9_.]*$")
+_OTHER_SECTIONS = ("[OBSERVABLE_INPUT]", "[UNOBSERVABLE_INPUT]", "[CONTROLLABLE_INPUT]")
+
+
+@dataclass(frozen=True)
+class _Tok:
+    kind: str  # word | boolID | numID | numeral | char | end
+    text: str
+    col: int
+
+
+@dataclass
+class _Sum:
+    """A sum of integer variables (by name and primed) and a constant."""
+
+    terms: dict[tuple[str, bool], int]
+    const: int
+
+
+class _Infix:
+    """Recursive descent over grammar.wi for one line."""
+
+    def __init__(self, line: str, lineno: int, col0: int, spec: _Structured,
+                 part: Part) -> None:
+        self.spec = spec
+        self.lineno = lineno
+        self.part = part
+        self.toks = self._tokenize(line, col0)
+        self.i = 0
+
+    def _tokenize(self, line: str, col0: int) -> list[_Tok]:
+        out: list[_Tok] = []
+        pos = 0
+        while pos < len(line):
+            if line[pos].isspace():
+                pos += 1
+                continue
+            m = _WORD.match(line, pos)
+            if m:
+                w = m.group(0)
+                kind = ("word" if w in _KEYWORDS else "boolID" if w in self.spec.bool_aps
+                        else "numID")
+                out.append(_Tok(kind, w, col0 + pos))
+                pos = m.end()
+                continue
+            m = _NUM.match(line, pos)
+            if m:
+                out.append(_Tok("numeral", m.group(0), col0 + pos))
+                pos = m.end()
+                continue
+            out.append(_Tok("char", line[pos], col0 + pos))
+            pos += 1
+        out.append(_Tok("end", "", col0 + len(line)))
+        return out
+
+    # --- helpers ------------------------------------------------------
+    @property
+    def tok(self) -> _Tok:
+        return self.toks[self.i]
+
+    def at(self, *chars: str) -> bool:
+        """Whether the next tokens are the single characters `chars`."""
+        for k, c in enumerate(chars):
+            t = self.toks[min(self.i + k, len(self.toks) - 1)]
+            if t.kind != "char" or t.text != c:
+                return False
+        return True
+
+    def error(self, t: _Tok, msg: str) -> InterchangeError:
+        return InterchangeError(self.spec.file, self.lineno, t.col, msg)
+
+    def what(self, t: _Tok) -> str:
+        return "the end of the line" if t.kind == "end" else f'"{t.text}"'
+
+    # --- formulas -----------------------------------------------------
+    def parse(self) -> F:
+        f = self.biimplication(False)
+        if self.tok.kind != "end":
+            raise self.error(self.tok, f"unexpected {self.what(self.tok)} after a complete "
+                             "formula")
+        return f
+
+    def biimplication(self, primed: bool) -> F:
+        f = self.implication(primed)
+        while True:
+            if self.at("<", "-", "-", ">"):
+                self.i += 4
+            elif self.at("<", "-", ">"):
+                self.i += 3
+            else:
+                return f
+            f = FIff(f, self.implication(primed))
+
+    def implication(self, primed: bool) -> F:
+        f = self.xor(primed)
+        while True:
+            if self.at("-", "-", ">"):
+                self.i += 3
+            elif self.at("-", ">"):
+                self.i += 2
+            else:
+                return f
+            f = imp(f, self.xor(primed))
+
+    def xor(self, primed: bool) -> F:
+        f = self.disjunction(primed)
+        while self.at("^"):
+            self.i += 1
+            f = FNot(FIff(f, self.disjunction(primed)))
+        return f
+
+    def disjunction(self, primed: bool) -> F:
+        f = self.conjunction(primed)
+        while True:
+            if self.at("\\", "/") or self.at("|", "|"):
+                self.i += 2
+            elif self.at("|"):
+                self.i += 1
+            else:
+                return f
+            f = disj([f, self.conjunction(primed)])
+
+    def conjunction(self, primed: bool) -> F:
+        f = self.temporal(primed)
+        while True:
+            if self.at("/", "\\") or self.at("&", "&"):
+                self.i += 2
+            elif self.at("&"):
+                self.i += 1
+            else:
+                return f
+            f = conj([f, self.temporal(primed)])
+
+    def temporal(self, primed: bool) -> F:
+        f = self.unary(primed)
+        if self.tok.kind == "word" and self.tok.text in ("U", "W"):
+            raise self.error(self.tok, f'the temporal operator "{self.tok.text}" is not GR(1); '
+                             "slugs' compiler refuses it")
+        return f
+
+    def unary(self, primed: bool) -> F:
+        t = self.tok
+        if self.at("!") or self.at("~"):
+            self.i += 1
+            return neg(self.unary(primed))
+        if (t.kind == "word" and t.text in ("X", "next")) or self.at("(", ")"):
+            self.i += 1 if t.kind == "word" else 2
+            if primed:
+                raise self.error(t, "a next operator inside another one (slugs allows one step)")
+            return self.unary(True)
+        if (t.kind == "word" and t.text in ("F", "G")) or self.at("<", ">") or \
+                self.at("[", "]"):
+            raise self.error(t, "temporal operators (F, G, <>, []) are not GR(1) parts; slugs' "
+                             "compiler refuses them: write each part in its section")
+        return self.atomic(primed)
+
+    def atomic(self, primed: bool) -> F:
+        t = self.tok
+        if t.kind == "word" and t.text in ("TRUE", "FALSE"):
+            self.i += 1
+            return TRUE if t.text == "TRUE" else FALSE
+        if t.kind == "boolID":
+            self.i += 1
+            return self.spec.bool_atom(t, primed, self)
+        if self.at("("):
+            start = self.i
+            try:  # a comparison that starts with a parenthesized number expression
+                return self.calculation(primed)
+            except InterchangeError:
+                self.i = start
+            self.i += 1
+            f = self.biimplication(primed)
+            self.expect(")", t)
+            return f
+        if self.at("["):
+            self.i += 1
+            f = self.biimplication(primed)
+            self.expect("]", t)
+            return f
+        if t.kind in ("numID", "numeral"):
+            return self.calculation(primed)
+        raise self.error(t, f"expected a formula; got {self.what(t)}")
+
+    def expect(self, c: str, opener: _Tok) -> None:
+        if not self.at(c):
+            raise self.error(self.tok, f'expected "{c}" closing "{opener.text}" at column '
+                             f"{opener.col}; got {self.what(self.tok)}")
+        self.i += 1
+
+    # --- comparisons ------------------------------------------------------
+    def calculation(self, primed: bool) -> F:
+        left = self.number(primed)
+        t = self.tok
+        op = None
+        for chars, name in ((("!", "="), "!="), (("<", "="), "<="), ((">", "="), ">="),
+                            (("=",), "="), (("<",), "<"), ((">",), ">")):
+            if self.at(*chars) and not (name == "<" and self.at("<", "-")):
+                op = name
+                self.i += len(chars)
+                break
+        if op is None:
+            raise self.error(t, f"expected a comparison (=, !=, <, <=, >, >=) after a number "
+                             f"expression; got {self.what(t)}")
+        right = self.number(primed)
+        return self.spec.compare(left, op, right, self, t)
+
+    def number(self, primed: bool) -> _Sum:
+        s = self.multiplicative(primed)
+        while True:
+            if self.at("+"):
+                self.i += 1
+                r = self.multiplicative(primed)
+                for k, c in r.terms.items():
+                    s.terms[k] = s.terms.get(k, 0) + c
+                s.const += r.const
+            elif self.at("-") and not self.at("-", ">") and not self.at("-", "-", ">"):
+                raise self.error(self.tok, "subtraction is not supported by slugs' compiler "
+                                 "(it refuses it for its semantic difficulties); move the term "
+                                 "to the other side")
+            else:
+                return s
+
+    def multiplicative(self, primed: bool) -> _Sum:
+        s = self.atomic_number(primed)
+        if self.at("*"):
+            raise self.error(self.tok, "multiplication is not supported by slugs' compiler")
+        if self.tok.kind == "word" and self.tok.text == "LEASTSIGNIFICANTBITOVERWRITES":
+            raise self.error(self.tok, "LEASTSIGNIFICANTBITOVERWRITES is not supported by incsym "
+                             "(its meaning depends on slugs' bit widths)")
+        return s
+
+    def atomic_number(self, primed: bool) -> _Sum:
+        t = self.tok
+        if t.kind == "numeral":
+            self.i += 1
+            return _Sum({}, int(t.text))
+        if t.kind == "numID":
+            self.i += 1
+            return self.spec.int_term(t, primed, self)
+        if self.at("("):
+            self.i += 1
+            s = self.number(primed)
+            self.expect(")", t)
+            return s
+        if t.kind == "boolID":
+            raise self.error(t, f'"{t.text}" is Boolean; only integer variables and numbers '
+                             "take part in arithmetic")
+        raise self.error(t, f"expected a number, an integer variable or a parenthesis; got "
+                         f"{self.what(t)}")
+
+
+class _Structured:
+    def __init__(self, file: str) -> None:
+        self.file = file
+        self.vars: dict[str, ForeignVar] = {}
+        self.bool_aps: set[str] = set()
+        self.bit_names: dict[str, tuple[str, int]] = {}  # x@0.lo.hi / x@i -> (x, i)
+        self.reader = _Reader(file)
+
+    def declare(self, raw: str, lineno: int, owner: Literal["env", "sys"]) -> None:
+        line = raw.strip()
+        col = raw.index(line[0]) + 1
+
+        def err(msg: str) -> InterchangeError:
+            return InterchangeError(self.file, lineno, col, msg)
+
+        if "'" in line or "@" in line:
+            raise err(f'variable name "{line}": a name may not contain "\'" or "@" (slugs '
+                      "marks next values and integer bits with them)")
+        if ":" in line:
+            parts = [p.strip() for p in line.split(":")]
+            if len(parts) != 2:
+                raise err(f'"{line}": too many ":"; an integer variable is name: lo...hi')
+            rng = parts[1].split("...")
+            if len(rng) != 2:
+                raise err(f'"{line}": an integer variable is name: lo...hi, e.g. x: 0...3')
+            try:
+                lo, hi = int(rng[0]), int(rng[1])
+            except ValueError:
+                raise err(f'"{line}": the bounds of lo...hi must be numbers') from None
+            if lo > hi:
+                raise err(f'"{line}": the lower bound {lo} exceeds the upper bound {hi}')
+            if lo < 0:
+                raise err(f'"{line}": slugs\' compiler handles only nonnegative bounds')
+            name = parts[0]
+            kind: Literal["bool", "int"] = "int"
+        else:
+            name, kind, lo, hi = line, "bool", 0, 1
+        if not _NAME.match(name) or name in _KEYWORDS:
+            raise err(f'variable name "{name}": use letters, digits, "_" and "." (starting with '
+                      "a letter), and none of X F G U W next TRUE FALSE")
+        if name in self.vars:
+            raise err(f'variable "{name}" declared twice (first at line {self.vars[name].line})')
+        self.vars[name] = ForeignVar(name, owner, kind, lo, hi, lineno)
+        if kind == "bool":
+            self.bool_aps.update((name, name + "'"))
+            self.reader.vars[name] = self.vars[name]
+        else:
+            n = (hi - lo).bit_length()
+            for i in range(n):
+                bit = f"{name}@0.{lo}.{hi}" if i == 0 else f"{name}@{i}"
+                self.bit_names[bit] = (name, i)
+                self.bool_aps.add(bit)
+                self.reader.vars[bit] = ForeignVar(bit, owner, "bool", line=lineno)
+
+    # --- atoms ---------------------------------------------------------
+    def _check(self, name: str, primed: bool, part: Part, t: _Tok, p: _Infix) -> None:
+        owner = self.vars[name].owner
+        if (owner, primed) not in ALLOWED[part]:
+            what = f"{'next ' if primed else ''}{'input' if owner == 'env' else 'output'}"
+            raise p.error(t, f"[{PART_SECTION[part]}] may not mention {t.text} (a {what} "
+                          "variable)")
+
+    def bool_atom(self, t: _Tok, primed: bool, p: _Infix) -> F:
+        name, here = (t.text[:-1], True) if t.text.endswith("'") else (t.text, False)
+        if here and primed:
+            raise p.error(t, f'"{t.text}" is primed inside a next operator')
+        primed = primed or here
+        if name in self.bit_names:
+            var, i = self.bit_names[name]
+            self._check(var, primed, p.part, t, p)
+            return self.bit(var, i, primed)
+        self._check(name, primed, p.part, t, p)
+        return BVar(name, primed)
+
+    def bit(self, var: str, i: int, primed: bool) -> F:
+        v = self.vars[var]
+        return in_set(var, [x for x in range(v.lo, v.hi + 1) if ((x - v.lo) >> i) & 1], primed)
+
+    def int_term(self, t: _Tok, primed: bool, p: _Infix) -> _Sum:
+        name, here = (t.text[:-1], True) if t.text.endswith("'") else (t.text, False)
+        if name not in self.vars:
+            known = ", ".join(n for n, v in self.vars.items() if v.kind == "int") or "none"
+            raise p.error(t, f'undeclared variable "{name}" (integer variables: {known})')
+        if here and primed:
+            raise p.error(t, f'"{t.text}" is primed inside a next operator (slugs\' compiler '
+                          "refuses it)")
+        self._check(name, primed or here, p.part, t, p)
+        return _Sum({(name, primed or here): 1}, 0)
+
+    def compare(self, left: _Sum, op: str, right: _Sum, p: _Infix, t: _Tok) -> F:
+        terms = dict(left.terms)
+        for k, c in right.terms.items():
+            terms[k] = terms.get(k, 0) - c
+        terms = {k: c for k, c in terms.items() if c}
+        k0 = right.const - left.const  # sum(c * v) op k0
+
+        def holds(total: int) -> bool:
+            return {"=": total == k0, "!=": total != k0, "<": total < k0, "<=": total <= k0,
+                    ">": total > k0, ">=": total >= k0}[op]
+
+        if not terms:
+            return TRUE if holds(0) else FALSE
+        keys = list(terms)
+        *rest, last = keys
+        doms = [range(self.vars[n].lo, self.vars[n].hi + 1) for n, _ in rest]
+        cases = 1
+        for d in doms:
+            cases *= len(d)
+        if cases > MAX_CASES:
+            raise p.error(t, f"this comparison relates {len(keys)} integer variables with "
+                          f"{cases} combinations of values; incsym expands at most {MAX_CASES}")
+        lv = self.vars[last[0]]
+        out: list[F] = []
+        for combo in itertools.product(*doms):
+            partial = sum(terms[k] * a for k, a in zip(rest, combo, strict=True))
+            good = [x for x in range(lv.lo, lv.hi + 1) if holds(partial + terms[last] * x)]
+            if not good:
+                continue
+            fix = [Cmp(n, "=", a, pr) for (n, pr), a in zip(rest, combo, strict=True)]
+            # the declared range is enforced, so the whole range needs no condition
+            whole = len(good) == lv.hi - lv.lo + 1
+            out.append(conj([*fix, TRUE if whole else in_set(last[0], good, last[1])]))
+        return disj(out)
+
+
+def _valid_slugsin(line: str, aps: set[str]) -> bool:
+    """The compiler's test (isValidRecursiveSlugsProperty): already a slugsin line?"""
+    tokens = [t for t in line.strip().split(" ") if t != ""]
+    if "$" in tokens:
+        return True
+    stack = 0
+    for t in reversed(tokens):
+        if t in ("|", "&", "^"):
+            if stack < 2:
+                return False
+            stack -= 1
+        elif t == "!":
+            pass
+        elif t in ("1", "0"):
+            stack += 1
+        else:
+            if t.endswith("'"):
+                t = t[:-1]
+            if t not in aps:
+                return False
+            stack += 1
+    return stack == 1
+
+
+def parse_structuredslugs(text: str, file: str) -> ForeignSpec:
+    """Read structured slugs text; every fault is an `InterchangeError` at its line and column."""
+    sp = _Structured(file)
+    section: str | None = None
+    pending: list[tuple[str, int, str]] = []  # formula lines, read after every declaration
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        col = raw.index(line[0]) + 1
+        if line.startswith("["):
+            if line in _OTHER_SECTIONS:
+                raise InterchangeError(file, lineno, col, f"{line} is for slugs' "
+                                       "incomplete-information modes, not GR(1); incsym reads "
+                                       "[INPUT] and [OUTPUT]")
+            if line not in SECTIONS:
+                raise InterchangeError(file, lineno, col, f"unknown section {line}; sections: "
+                                       f"{', '.join(SECTIONS)}")
+            section = line
+            continue
+        if section is None:
+            raise InterchangeError(file, lineno, col, "a line before the first section; start "
+                                   "with [INPUT] or another section header")
+        if SECTIONS[section] is None:
+            sp.declare(raw, lineno, "env" if section == "[INPUT]" else "sys")
+        else:
+            pending.append((section, lineno, raw))
+    formulas: list[ForeignFormula] = []
+    counts: dict[str, int] = {}
+    for section, lineno, raw in pending:
+        part = SECTIONS[section]
+        assert part is not None
+        line = raw.strip()
+        if _valid_slugsin(line, sp.bool_aps):
+            f = sp.reader.formula(raw, lineno, part)
+            f = _bits_to_values(f, sp)
+        else:
+            f = _Infix(raw, lineno, 1, sp, part).parse()
+        counts[section] = counts.get(section, 0) + 1
+        formulas.append(ForeignFormula(part, f, section[1:-1], counts[section], lineno, line))
+    return ForeignSpec(Path(file).stem, file, hashlib.sha256(text.encode()).hexdigest(),
+                       "structuredslugs", "slugs", "qinit", "\\A \\E", list(sp.vars.values()),
+                       formulas)
+
+
+def _bits_to_values(f: F, sp: _Structured) -> F:
+    """Replace the integers' bit names of a slugsin line by conditions on their values."""
+    from incsym.translate.formula import FAnd, FImp, FOr, Lit, Same
+
+    match f:
+        case BVar(name, primed) if name in sp.bit_names:
+            var, i = sp.bit_names[name]
+            return sp.bit(var, i, primed)
+        case Lit() | BVar() | Cmp() | Same():
+            return f
+        case FNot(arg):
+            return FNot(_bits_to_values(arg, sp))
+        case FAnd(args):
+            return FAnd(tuple(_bits_to_values(a, sp) for a in args))
+        case FOr(args):
+            return FOr(tuple(_bits_to_values(a, sp) for a in args))
+        case FImp(left, right):
+            return FImp(_bits_to_values(left, sp), _bits_to_values(right, sp))
+        case FIff(left, right):
+            return FIff(_bits_to_values(left, sp), _bits_to_values(right, sp))
+    raise AssertionError(f)
+
+
+def load_structuredslugs(path: str | Path) -> GR1Spec:
+    """The `GR1Spec` of a structured slugs file."""
+    return build(parse_structuredslugs(read_source(path), str(path)))
