@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -12,6 +14,26 @@ from incsym.translate import translate
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = sorted((ROOT / "specs").glob("*.yaml"))
 UNREALIZABLE = sorted((ROOT / "specs" / "unrealizable").glob("*.yaml"))
+# The peers' own test specifications, read in place (never copied into the repository).
+PEER_SPECS = Path(os.environ.get("INCSYM_PEER_SPECS", str(ROOT.parent / "shared" / "peer-specs")))
+
+
+def peer_manifest() -> list[dict[str, Any]]:
+    """The entries of the peer suite's manifest.json, or [] when the folder is absent."""
+    path = PEER_SPECS / "manifest.json"
+    if not path.is_file():
+        return []
+    entries: list[dict[str, Any]] = json.loads(path.read_text())
+    return entries
+
+
+def peer_id(entry: dict[str, Any]) -> str:
+    return f"{Path(entry['file']).name}[{entry['options']}]"
+
+
+def gr1c_init_of(entry: dict[str, Any]) -> list[str]:
+    """The --gr1c-init option that matches the entry's gr1c command line."""
+    return ["--gr1c-init", "ALL_INIT"] if "-n ALL_INIT" in entry["options"] else []
 
 
 def game_of(text: str, variant: str = "incremental") -> Game:

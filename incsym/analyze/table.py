@@ -71,15 +71,16 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
                           "raise --limit to list them all")
     rows: list[Row] = []
     for p in sorted(percepts, key=lambda d: sorted(d.items())):
-        xp = {f"{k}'": int(v) for k, v in p.items()}
+        p = {k: (bool(v) if gr1.variables[k].kind == "bool" else int(v)) for k, v in p.items()}
+        xp = {f"{k}'": v for k, v in p.items()}
         # contexts reaching this perception, and the initial case
         ctx = reach & aut.let(xp, aut.action["env"])
         allowed_any = aut.exist(names, ctx & aut.let(xp, aut.action["sys"] & zp))
         allowed_all = aut.forall(names, ~ctx | aut.let(xp, aut.action["sys"] & zp))
-        is_init = aut.let({k: int(v) for k, v in p.items()}, aut.init["env"]) == aut.true
-        if is_init and aut.let({k: int(v) for k, v in p.items()}, aut.exist(sys, init)) \
+        is_init = aut.let(dict(p), aut.init["env"]) == aut.true
+        if is_init and aut.let(dict(p), aut.exist(sys, init)) \
                 != aut.false:
-            first = aut.replace(aut.let({k: int(v) for k, v in p.items()},
+            first = aut.replace(aut.let(dict(p),
                                         aut.init["sys"] & z), ren)
             allowed_any |= first
             if ctx == aut.false:
@@ -91,7 +92,7 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
                     for d in aut.pick_iter(allowed_any, care_vars=sys_p)]
             alls = [_label(gr1, {k[:-1]: v for k, v in d.items()})
                     for d in aut.pick_iter(allowed_all & allowed_any, care_vars=sys_p)]
-        values = {k: int(v) for k, v in p.items()}
+        values = dict(p)
         percept = ({s: show_slot(gr1, s, values) for s in gr1.slots} if gr1.slots
                    else {"env": gr1.assignment(values, "env")})
         rows.append(Row(percept, tuple(sorted(alls)),

@@ -271,6 +271,9 @@ class _Parser:
                                                     "True"))
             return
         if self.tok.kind != first_kind:
+            if self.tok.kind in KEYWORDS.values() or self.tok.kind == "EOF":
+                raise self.error(self.tok, f'{name} is not ended by ";": expected {prefix} '
+                                 f'FORMULA or ";" before {_what(self.tok)}')
             raise self.error(self.tok, f"{name} expects formulas written {prefix} FORMULA, "
                              f"joined by & {prefix}; got {_what(self.tok)}")
         while True:

@@ -226,6 +226,10 @@ class _Infix:
             return TRUE if t.text == "TRUE" else FALSE
         if t.kind == "boolID":
             self.i += 1
+            if self.at("+") or self.at("*") or self.at("=") or self.at(">") or \
+                    self.at("!", "=") or (self.at("<") and not self.at("<", "-")):
+                raise self.error(t, f'"{t.text}" is Boolean; only integer variables and numbers '
+                                 "take part in arithmetic")
             return self.spec.bool_atom(t, primed, self)
         if self.at("("):
             start = self.i

@@ -47,9 +47,23 @@ def realizable(gr1: GR1Spec, aut: Any, win: Any) -> bool:
 
 
 def starts(gr1: GR1Spec, aut: Any, win: Any) -> Any:
-    """The states (over x and y) a controller may start in, for the gr1c rules."""
+    """The states (over x and y) a controller may start in."""
     both = aut.init["env"] & aut.init["sys"]
     return both if gr1.init_rule == "gr1c_all_init" else both & win
+
+
+def empty_transducer(aut: Any, goal: str) -> None:
+    """The controller of a spec that is realizable with no initial state at all.
+
+    omega's transducer asserts a non-empty strategy; with no initial state
+    (θe unsatisfiable, or gr1c's SYSINIT unsatisfiable) the controller is empty.
+    """
+    n = max(1, len(aut.win["[]<>"]))
+    aut.declare_variables(**{goal: (0, n - 1)})
+    aut.action["impl"] = aut.false
+    aut.init["impl"] = aut.false
+    aut.varlist["impl"] = [*aut.varlist["sys"], goal]
+    aut.prime_varlists()
 
 
 @contextlib.contextmanager

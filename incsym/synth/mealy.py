@@ -37,7 +37,12 @@ def _perceptions(ctrl: Controller, constraint: Any) -> list[dict[str, int]]:
     aut = ctrl.aut
     with silenced():
         picks = list(aut.pick_iter(constraint, care_vars=list(ctrl.env_vars)))
-    return [{k: int(v) for k, v in p.items()} for p in picks]
+    return [{k: _typed(aut, k, v) for k, v in p.items()} for p in picks]
+
+
+def _typed(aut: Any, var: str, v: Any) -> Any:
+    """A picked value as omega's `let` takes it: bool for Boolean variables."""
+    return bool(v) if aut.vars[var.rstrip("'")]["type"] == "bool" else int(v)
 
 
 def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
@@ -71,7 +76,7 @@ def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
         succ = aut.let(vals, aut.action["env"])
         primed = [f"{v}'" for v in env_vars]
         with silenced():
-            nexts = [{k[:-1]: int(v) for k, v in p.items()}
+            nexts = [{k[:-1]: _typed(aut, k, v) for k, v in p.items()}
                      for p in aut.pick_iter(succ, care_vars=primed)]
         for env in sorted(nexts, key=_key):
             j = add(ctrl.step(state, env))

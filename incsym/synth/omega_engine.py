@@ -124,6 +124,9 @@ def make_transducer(game: Game, sol: Solution) -> float:
     from incsym.synth import initial
 
     yij, xijk = sol.iterates
+    if initial.starts(game.gr1, game.aut, sol.win) == game.aut.false:
+        initial.empty_transducer(game.aut, GOAL)  # realizable without any initial state
+        return time.perf_counter() - t0
     with silenced(), initial.omega_transducer(game.gr1, game.aut, sol.win, GOAL):
         ogr1.make_streett_transducer(sol.win, yij, xijk, game.aut)
     return time.perf_counter() - t0

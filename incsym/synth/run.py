@@ -132,6 +132,13 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
     timings["vacuity"] = time.perf_counter() - t0
     if gr1.source_format != "yaml":  # the source tool's verdict decides; findings only warn
         findings = [replace(f, severity="warning") for f in findings]
+    if ctrl is not None and ctrl.init == res.game.aut.false:
+        findings.append(Finding("warning", "no_initial_state",
+                                "no initial state satisfies both initial conditions; the spec "
+                                "is realizable only vacuously (gr1c's check_realizable then "
+                                "compares two empty sets)" if gr1.init_rule == "gr1c" else
+                                "no initial state satisfies both initial conditions; the spec "
+                                "is realizable only vacuously"))
     report = SynthReport(str(spec_path), gr1, engine, res.solution.realizable, timings,
                          findings, ctrl, None, ctrl.size() if ctrl else None)
     if cross_check:
