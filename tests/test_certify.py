@@ -169,3 +169,48 @@ def test_a_mutated_saved_certificate_fails_verify_counter(tmp_path: Path) -> Non
         "against the strategy" in r.stdout
     assert r.stderr == (f"Error: {saved}: the counter-strategy does not defeat every controller "
                         f"of {CONTRA}\n")
+
+
+def test_explain_plays_the_certificate_against_a_controller_of_choice(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["explain", CONTRA, "--against", "specs/stop_sign.yaml",
+                                  "--out", str(tmp_path)])
+    assert r.exit_code == 1
+    out = r.stdout.splitlines()
+    i = out.index("counter-play: the environment's certified counter-strategy, answering the "
+                  "controller of specs/stop_sign.yaml:")
+    assert out[i + 1:i + 10] == [
+        "  step  sign               actions",
+        "  0     none               move",
+        "  1     sign_present@c5    attention",
+        "  2     sign_red@c4        slow_down",
+        "  3     sign_hexagonal@c3  prepare_to_stop",
+        "  4     stop_sign@c2       prepare_to_stop",
+        "  5     stop_sign@c1       prepare_to_stop",
+        "  6     stop_sign@c0       stop",
+        f"  broken at step 6: rule never_brake_at_the_line: X(stop_sign@0) -> X(!stop) "
+        f"({CONTRA}:41)"]
+    trace = tmp_path / "stop_sign_contradiction.incremental.counterplay.yaml"
+    played = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--inputs", str(trace)])
+    assert played.exit_code == 0, played.output
+    assert played.stdout.splitlines()[-1].split() == ["6", "stop_sign@c0", "stop"]
+    other = CliRunner().invoke(main, ["explain", CONTRA, "--against", "specs/work_zone.yaml"])
+    assert other.exit_code == 2
+    assert other.stderr == (f"Error: specs/work_zone.yaml: its variables differ from those of "
+                            f"{CONTRA}; --against needs a spec over the same variables and "
+                            "ranges\n")
+
+
+def test_synth_json_reports_the_certificate(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["synth", CONTRA, "--json", "--out", str(tmp_path)])
+    assert r.exit_code == 1
+    d = json.loads(r.stdout)
+    assert d["realizable"] is False and d["certified"] is True
+    assert d["counterstrategy"] == str(
+        tmp_path / "stop_sign_contradiction.incremental.counterstrategy.json")
+    assert d["explanation"]["counter_play"]["weakened_by"] == "sys_safety.prepare_for_hexagon"
+    assert {"certificate", "certificate_check"} <= set(d["seconds"])
+    none = CliRunner().invoke(main, ["synth", CONTRA, "--json", "--no-verify", "--out",
+                                     str(tmp_path / "nv")])
+    assert json.loads(none.stdout)["certified"] is None
+    assert not (tmp_path / "nv" / "stop_sign_contradiction.incremental.counterstrategy.json"
+                ).exists()
