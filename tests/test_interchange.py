@@ -7,6 +7,8 @@ from typing import Any
 
 import pytest
 from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from helpers import SPECS, UNREALIZABLE
 from incsym.certify.counter import counter_strategy
@@ -503,3 +505,52 @@ def test_explain_imported_spec_names_the_files_lines(tmp_path: Path) -> None:
     trace = tmp_path / "un.gr1c.counterplay.yaml"
     assert out[-1] == f"wrote {trace}"
     assert "steps:\n- x: true\n" in trace.read_text()
+
+
+# --- robustness: any text is read or refused with a location, never a traceback ------
+_GR1C_ALPHABET = ["ENV:", "SYS:", "ENVINIT:", "SYSTRANS:", "SYSGOAL:", "ENVTRANS:", " x", " y",
+                  " z [0,3]", ";", " [] ", " []<> ", " & [] ", "&", "|", "!", "->", "<->", "(",
+                  ")", "'", "=", "!=", "<", " 2", "True", "\n", "#c\n", "[", "]", ","]
+_SLUGS_ALPHABET = ["[INPUT]", "[OUTPUT]", "[ENV_TRANS]", "[SYS_LIVENESS]", "[SYS_INIT]", "a",
+                   "b'", "x: 0...3", "x", "x'", "x@1", "&", "|", "^", "!", "~", "0", "1", "$ 2",
+                   "? 0", "->", "<->", "(", ")", "=", "+", "<=", "X", "G", "\n", " "]
+
+
+def _read_or_refuse(parse: Any, text: str) -> None:
+    from incsym.interchange.errors import InterchangeError
+
+    try:
+        build(parse(text, "fuzz"))
+    except InterchangeError as exc:
+        assert str(exc).startswith("fuzz:") and str(exc).split(":")[1].isdigit()
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.sampled_from(_GR1C_ALPHABET), max_size=40))
+def test_any_gr1c_text_is_read_or_refused_with_a_location(parts: list[str]) -> None:
+    _read_or_refuse(parse_gr1c, "".join(parts))
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.sampled_from(_SLUGS_ALPHABET), max_size=40))
+def test_any_slugs_text_is_read_or_refused_with_a_location(parts: list[str]) -> None:
+    from incsym.interchange.structured import parse_structuredslugs
+
+    text = " ".join(parts)
+    _read_or_refuse(parse_slugsin, text)
+    _read_or_refuse(parse_structuredslugs, text)
+
+
+def test_deep_nesting_is_refused_with_a_location() -> None:
+    from incsym.interchange.errors import InterchangeError
+    from incsym.interchange.structured import parse_structuredslugs
+
+    with pytest.raises(InterchangeError, match=r"^d:3:\d+: formula nested deeper than 200 "):
+        parse_gr1c("ENV: x;\nSYS: y;\nSYSGOAL: []<> " + "(" * 300 + "x" + ")" * 300 + ";\n",
+                   "d")
+    with pytest.raises(InterchangeError, match=r"^d:4:\d+: formula nested deeper than 150 "):
+        parse_structuredslugs("[INPUT]\nx\n[SYS_TRANS]\n" + "(" * 300 + "x" + ")" * 300, "d")
+    with pytest.raises(InterchangeError, match=r"^d:4:\d+: formula nested deeper than 500 "):
+        parse_slugsin("[INPUT]\nx\n[SYS_TRANS]\n" + "! ^ x " * 600 + "x", "d")
+    chain = parse_slugsin("[OUTPUT]\ny\n[SYS_TRANS]\n" + "& y' " * 400 + "y'\n", "c")
+    assert synthesize(build(chain)).solution.realizable  # long chains are flattened

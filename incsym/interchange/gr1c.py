@@ -50,6 +50,7 @@ from incsym.interchange.foreign import (
 )
 from incsym.interchange.slugsin import check_exportable
 from incsym.model.spec import PARTS, Part
+from incsym.quiet import deep_recursion
 from incsym.translate.formula import (
     BVar,
     Cmp,
@@ -61,12 +62,15 @@ from incsym.translate.formula import (
     FOr,
     Lit,
     Same,
+    conj,
+    disj,
     expand_same,
     variables,
 )
 from incsym.translate.gr1 import GR1Spec
 
 GR1C_INITS = ("ALL_ENV_EXIST_SYS_INIT", "ALL_INIT")
+MAX_NESTING = 200  # parentheses and negations; deeper formulas are refused, located
 KEYWORDS = {"ENV:": "E_VARS", "SYS:": "S_VARS", "ENVINIT:": "E_INIT", "ENVTRANS:": "E_TRANS",
             "ENVGOAL:": "E_GOAL", "SYSINIT:": "S_INIT", "SYSTRANS:": "S_TRANS",
             "SYSGOAL:": "S_GOAL"}
@@ -156,6 +160,7 @@ class _Parser:
         self.pending: list[tuple[str, bool, Tok, str]] = []
         self.counts: dict[str, int] = {}
         self.init_seen: dict[str, Tok] = {}
+        self.depth = 0
 
     # --- tokens -------------------------------------------------------
     @property
@@ -322,22 +327,32 @@ class _Parser:
         while self.is_char("&") or self.is_char("|"):
             op = self.next().text
             g = self.unary(part, primes)
-            f = FAnd((f, g)) if op == "&" else FOr((f, g))
+            f = conj([f, g]) if op == "&" else disj([f, g])  # flat chains, same meaning
         return f
 
     def unary(self, part: Part, primes: bool) -> F:
         if self.is_char("!"):
-            self.next()
-            return FNot(self.unary(part, primes))
+            t = self.next()
+            self.nest(t, +1)
+            f = FNot(self.unary(part, primes))
+            self.nest(t, -1)
+            return f
         return self.primary(part, primes)
+
+    def nest(self, t: Tok, step: int) -> None:
+        self.depth += step
+        if self.depth > MAX_NESTING:
+            raise self.error(t, f"formula nested deeper than {MAX_NESTING} levels")
 
     def primary(self, part: Part, primes: bool) -> F:
         t = self.next()
         if t.kind == "CONST":
             return Lit(t.text == "True")
         if t.kind == "CHAR" and t.text == "(":
+            self.nest(t, +1)
             f = self.formula(part, primes)
             self.expect_char(")", f"closing the parenthesis at line {t.line}, column {t.col}")
+            self.nest(t, -1)
             return f
         if t.kind != "NAME":
             raise self.error(t, f"expected a formula (True, False, a variable, !, or a "
@@ -414,7 +429,8 @@ def parse_gr1c(text: str, file: str, init: str = "ALL_ENV_EXIST_SYS_INIT") -> Fo
     if init not in GR1C_INITS:
         raise ValueError(init)
     p = _Parser(text, file, init)
-    p.parse()
+    with deep_recursion():
+        p.parse()
     p.check()
     variables_ = sorted(p.vars.values(), key=lambda v: v.owner != "env")
     all_init = init == "ALL_INIT"

@@ -54,6 +54,8 @@ from incsym.translate.formula import (
     FOr,
     Lit,
     Same,
+    conj,
+    disj,
     variables,
 )
 from incsym.translate.gr1 import GR1Spec, VarInfo
@@ -80,6 +82,7 @@ ALLOWED: dict[Part, set[tuple[str, bool]]] = {
 }
 _OPERATORS = {"|", "&", "^", "!", "0", "1", "$", "?"}
 MAX_TREE = 200_000  # operators a formula may expand to after memory recalls
+MAX_NESTING = 500  # pending operators of one prefix formula
 
 
 # --- writing ----------------------------------------------------------------
@@ -314,6 +317,8 @@ class _Reader:
             tok, col = toks[pos]
             pos += 1
             operand: F | None = None
+            if len(stack) > MAX_NESTING:
+                raise self.error(line, col, f"formula nested deeper than {MAX_NESTING} operators")
             if tok in ("|", "&", "^"):
                 stack.append([tok, 2, [], col])
             elif tok == "!":
@@ -356,9 +361,9 @@ class _Reader:
                 elif frame[0] == "!":
                     operand = FNot(args[0])
                 elif frame[0] == "&":
-                    operand = FAnd((args[0], args[1]))
+                    operand = conj([args[0], args[1]])  # flat chains, same meaning
                 elif frame[0] == "|":
-                    operand = FOr((args[0], args[1]))
+                    operand = disj([args[0], args[1]])
                 else:
                     operand = FNot(FIff(args[0], args[1]))
         if pos < len(toks):

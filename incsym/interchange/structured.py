@@ -43,6 +43,7 @@ from incsym.interchange.foreign import (
 )
 from incsym.interchange.slugsin import ALLOWED, PART_SECTION, SECTIONS, _Reader
 from incsym.model.spec import Part
+from incsym.quiet import deep_recursion
 from incsym.translate.formula import (
     FALSE,
     TRUE,
@@ -60,6 +61,7 @@ from incsym.translate.formula import (
 from incsym.translate.gr1 import GR1Spec
 
 MAX_CASES = 100_000
+MAX_NESTING = 150  # unary operators and parentheses
 _WORD = re.compile(r"[a-zA-Z_.'@]+[a-zA-Z0-9_.'@]*")
 _NUM = re.compile(r"[0-9]+")
 _KEYWORDS = {"X", "F", "G", "U", "W", "FALSE", "TRUE", "next", "LEASTSIGNIFICANTBITOVERWRITES"}
@@ -92,6 +94,7 @@ class _Infix:
         self.part = part
         self.toks = self._tokenize(line, col0)
         self.i = 0
+        self.depth = 0
 
     def _tokenize(self, line: str, col0: int) -> list[_Tok]:
         out: list[_Tok] = []
@@ -205,6 +208,16 @@ class _Infix:
 
     def unary(self, primed: bool) -> F:
         t = self.tok
+        self.depth += 1
+        try:
+            if self.depth > MAX_NESTING:
+                raise self.error(t, f"formula nested deeper than {MAX_NESTING} levels")
+            return self._unary(primed)
+        finally:
+            self.depth -= 1
+
+    def _unary(self, primed: bool) -> F:
+        t = self.tok
         if self.at("!") or self.at("~"):
             self.i += 1
             return neg(self.unary(primed))
@@ -308,7 +321,11 @@ class _Infix:
             return self.spec.int_term(t, primed, self)
         if self.at("("):
             self.i += 1
+            self.depth += 1
+            if self.depth > MAX_NESTING:
+                raise self.error(t, f"formula nested deeper than {MAX_NESTING} levels")
             s = self.number(primed)
+            self.depth -= 1
             self.expect(")", t)
             return s
         if t.kind == "boolID":
@@ -469,6 +486,11 @@ def _valid_slugsin(line: str, aps: set[str]) -> bool:
 
 def parse_structuredslugs(text: str, file: str) -> ForeignSpec:
     """Read structured slugs text; every fault is an `InterchangeError` at its line and column."""
+    with deep_recursion():
+        return _parse_structuredslugs(text, file)
+
+
+def _parse_structuredslugs(text: str, file: str) -> ForeignSpec:
     sp = _Structured(file)
     section: str | None = None
     pending: list[tuple[str, int, str]] = []  # formula lines, read after every declaration
