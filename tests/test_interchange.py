@@ -293,7 +293,6 @@ def _structured(line: str) -> tuple[GR1Spec, Any]:
 
 @pytest.mark.parametrize(("written", "meant"), [
     ("a -> b -> c", "(a -> b) -> c"),  # grammar.wi: Implication groups to the left
-    ("a ^ b | c", "a ^ (b | c)"),  # ^ is looser than |
     ("a | b & c", "a | (b & c)"),
     ("!a & b", "(!a) & b"),
     ("X a & b", "a' & b"),
@@ -340,6 +339,9 @@ def test_structured_slugs_arithmetic_is_exact_on_the_declared_range(line: str,
     ("y = 3", '1:1: undeclared variable "y" (integer variables: x)'),
     ("a + 1 = 2", '1:1: "a" is Boolean; only integer variables and numbers take part in '
      "arithmetic"),
+    ("a ^ b | c", '1:3: slugs\' compiler does not translate an infix "^" (its '
+     'parseSimpleFormula has no case for it); write the line in slugsin prefix notation, e.g. '
+     '"^ a b"'),
 ])
 def test_structured_slugs_faults_are_located(line: str, error: str) -> None:
     from incsym.interchange.errors import InterchangeError
@@ -554,3 +556,21 @@ def test_deep_nesting_is_refused_with_a_location() -> None:
         parse_slugsin("[INPUT]\nx\n[SYS_TRANS]\n" + "! ^ x " * 600 + "x", "d")
     chain = parse_slugsin("[OUTPUT]\ny\n[SYS_TRANS]\n" + "& y' " * 400 + "y'\n", "c")
     assert synthesize(build(chain)).solution.realizable  # long chains are flattened
+
+
+def test_an_imported_specs_vacuity_findings_only_warn(tmp_path: Path) -> None:
+    # gr1c's trivial_mustblock: realizable for gr1c, won by blocking the environment
+    spec = tmp_path / "block.spc"
+    spec.write_text("ENV: x;\nSYS: y;\n\nENVGOAL: []<> x & !y\n& []<> x & y;\n\n"
+                    "SYSGOAL: []<> False;\n")
+    r = CliRunner().invoke(main, ["synth", str(spec), "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    vac = [line for line in r.stdout.splitlines() if line.startswith("vacuity")]
+    assert len(vac) == 2 and all(line.startswith("vacuity     warning: ") for line in vac)
+    assert "it wins by blocking the environment [ENVGOAL#1: x & !y" in vac[1]
+    tulip = CliRunner().invoke(main, ["synth", str(spec), "--gr1c-init", "ALL_INIT",
+                                      "--engine", "tulip"])
+    assert tulip.exit_code == 2
+    assert tulip.stderr == (f"Error: {spec}: --engine tulip and --cross-check have no gr1c "
+                            "ALL_INIT semantics (tulip's qinit '\\A \\A' differs); use the "
+                            "omega engine\n")

@@ -12,7 +12,8 @@ The reader follows ``tools/StructuredSlugsParser/compiler.py`` and
 - every other line is infix: ``!``/``~``, ``X``/``next``/``()`` (next) bind
   tightest, then ``&`` (``&&``, ``/\\``), ``|`` (``||``, ``\\/``), ``^``, ``->``
   (``-->``) and ``<->`` (``<-->``), each grouping to the left (so
-  ``a -> b -> c`` is ``(a -> b) -> c``); ``x'`` is the next value;
+  ``a -> b -> c`` is ``(a -> b) -> c``); ``x'`` is the next value; an infix
+  ``^`` is refused, as the compiler cannot translate it;
   comparisons ``= != < <= > >=`` between sums of integer variables and
   numbers are exact integer arithmetic (the compiler's adders widen as
   needed). Subtraction, multiplication, ``LEASTSIGNIFICANTBITOVERWRITES`` and
@@ -172,9 +173,10 @@ class _Infix:
 
     def xor(self, primed: bool) -> F:
         f = self.disjunction(primed)
-        while self.at("^"):
-            self.i += 1
-            f = FNot(FIff(f, self.disjunction(primed)))
+        if self.at("^"):  # grammar.wi parses it, but compiler.py has no case for Xor
+            raise self.error(self.tok, "slugs' compiler does not translate an infix \"^\" (its "
+                             "parseSimpleFormula has no case for it); write the line in "
+                             "slugsin prefix notation, e.g. \"^ a b\"")
         return f
 
     def disjunction(self, primed: bool) -> F:
