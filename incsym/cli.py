@@ -57,6 +57,7 @@ FORMAT = click.option("--format", "fmt", type=click.Choice(INPUT_FORMATS),
                       ".spc (gr1c), .slugsin, .structuredslugs).")
 GR1C_INIT = click.option("--gr1c-init", type=click.Choice(["ALL_ENV_EXIST_SYS_INIT",
                                                            "ALL_INIT"], case_sensitive=False),
+                         metavar="ALL_ENV_EXIST_SYS_INIT|ALL_INIT",
                          help="gr1c's initial condition, as gr1c -n: ALL_ENV_EXIST_SYS_INIT "
                          "(gr1c's default) or ALL_INIT (gr1c files only).")
 
@@ -619,7 +620,13 @@ def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None
 
     The most permissive safe choice (not the one the strategy picks): for each
     reachable perception, the actions allowed in every context that reaches it,
-    and those allowed only in some contexts.
+    and those allowed only in some contexts. For a gr1c or slugs file, the
+    rows are the environment's values and the choices the system's.
+
+    \b
+    Examples:
+      incsym table specs/stop_sign.yaml
+      incsym table trivial_2var.spc --json
     """
     from incsym.analyze.table import format_table, permissive_table
 
