@@ -509,10 +509,14 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
     if res.controller is not None:
         findings = check_game(res.game) + check_controller(res.game, res.controller.impl,
                                                            res.controller.init)
+        if gr1.source_format != "yaml":  # the source tool's verdict decides
+            from dataclasses import replace
+
+            findings = [replace(f, severity="warning") for f in findings]
         click.echo(f"{spec_file} is realizable ({gr1.variant}); nothing to explain")
         for f in findings:
             click.echo(f"vacuity     {f}")
-        if any(f.severity == "error" for f in findings) and gr1.source_format == "yaml":
+        if any(f.severity == "error" for f in findings):
             sys.exit(1)
         return
     opponent = None

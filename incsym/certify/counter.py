@@ -88,6 +88,15 @@ def supported(gr1: GR1Spec) -> str:
     return ""
 
 
+def _fresh(aut: Any, name: str) -> str:
+    """`name`, or `name_<n>` if the spec already has a variable of that name."""
+    out, n = name, 0
+    while out in aut.vars:
+        n += 1
+        out = f"{name}_{n}"
+    return out
+
+
 def declare_memory(aut: Any, memory: dict[str, tuple[int, int]]) -> None:
     """Declare the counter-strategy's memory variables (and their primes) in `aut`."""
     missing = {v: r for v, r in memory.items() if v not in aut.vars}
@@ -164,12 +173,13 @@ def counter_strategy(gr1: GR1Spec) -> CounterStrategy:
         raise AssertionError("the dual fixpoint does not match the complement of the winning "
                              "region")
     nj, ni = len(js), len(je)
-    memory = {"_ck": (1, K + 1), "_cj": (0, nj - 1), "_ci": (0, ni - 1)}
+    ck, cj, ci = (_fresh(aut, name) for name in MEMORY)
+    memory = {ck: (1, K + 1), cj: (0, nj - 1), ci: (0, ni - 1)}
     declare_memory(aut, memory)
 
     def mode(k: int, j: int, i: int, primed: bool = False) -> Any:
         p = "'" if primed else ""
-        return aut.add_expr(f"(_ck{p} = {k}) /\\ (_cj{p} = {j}) /\\ (_ci{p} = {i})")
+        return aut.add_expr(f"({ck}{p} = {k}) /\\ ({cj}{p} = {j}) /\\ ({ci}{p} = {i})")
 
     move, update = aut.false, aut.false
     for k in range(1, K + 1):
@@ -183,8 +193,8 @@ def counter_strategy(gr1: GR1Spec) -> CounterStrategy:
             escape = epre(below) & ~below
             for i in range(ni):
                 layers = xs[k - 1][j][i]
-                keep = aut.add_expr(f"(_ck = {k}) /\\ (_cj = {j}) /\\ (_ci = {i})") & ~below
-                rechoose = aut.add_expr(f"(_ck > {k}) /\\ (_ci = {i})") & chosen
+                keep = mode(k, j, i) & ~below
+                rechoose = aut.add_expr(f"({ck} > {k}) /\\ ({ci} = {i})") & chosen
                 cond = keep | rechoose
                 goal_reached = ~js[j] & je[i] & epre(y) & ~layers[0]
                 act = escape & force(below)
