@@ -32,6 +32,8 @@ class Row:
 
 
 def _label(gr1: GR1Spec, assignment: dict[str, Any]) -> str:
+    if not gr1.slots:  # an imported spec: the system variables' values
+        return gr1.assignment(assignment, "sys")
     acts = [a for a in gr1.sys_vars if assignment.get(a)]
     return "+".join(acts) or "(no action)"
 
@@ -41,7 +43,7 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
     game = build_game(gr1)
     sol = solve(game)
     if not sol.realizable:
-        raise UnrealizableError(f"{gr1.spec.file}: unrealizable ({gr1.variant}); there is no "
+        raise UnrealizableError(f"{gr1.file}: unrealizable ({gr1.variant}); there is no "
                                 "winning region to stay in (try incsym explain)")
     aut = game.aut
     sp = game.space
@@ -65,7 +67,7 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
     rows: list[Row] = []
     sys_ok = aut.action["sys"] & zp
     for p in sorted(percepts, key=lambda d: sorted(d.items())):
-        now = {k: int(v) for k, v in p.items()}
+        now = dict(p)  # typed by the core: bool for Boolean variables, int for integers
         xp = {f"{k}'": v for k, v in now.items()}
         # contexts reaching this perception, and the initial case
         ctx = reach & sp.let(xp, aut.action["env"])
@@ -83,14 +85,15 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
                 for d in sp.pick_iter(allowed_any, sys_p)]
         alls = [_label(gr1, {k[:-1]: v for k, v in d.items()})
                 for d in sp.pick_iter(allowed_all & allowed_any, sys_p)]
-        percept = {s: show_slot(gr1, s, now) for s in gr1.slots}
+        percept = ({s: show_slot(gr1, s, now) for s in gr1.slots} if gr1.slots
+                   else {"env": gr1.assignment(now, "env")})
         rows.append(Row(percept, tuple(sorted(alls)),
                         tuple(sorted(set(anys) - set(alls)))))
     return rows
 
 
 def format_table(gr1: GR1Spec, rows: list[Row]) -> str:
-    slots = list(gr1.slots)
+    slots = list(gr1.slots) or ["env"]
     out = [[*slots, "always allowed", "in some contexts"]]
     for r in rows:
         out.append([*(r.perception[s] for s in slots), ", ".join(r.always) or "-",

@@ -40,9 +40,10 @@ def steps(path: str, count: int, variant: str = "incremental") -> dict[str, Any]
     gr1 = translate(load_spec(path), variant)  # type: ignore[arg-type]
     ctrl = checked_controller(gr1, path, cache=False)
     pairs = distinct_inputs(ctrl, count)
-    out = step_times(ctrl, pairs)
+    out: dict[str, Any] = dict(step_times(ctrl, pairs))
     out["strategy_nodes"] = ctrl.size()
-    out["compiled_nodes"] = ctrl.stepper.step_rel.size
+    rel = ctrl.stepper.step_rel
+    out["compiled_nodes"] = rel.size if rel is not None else None
     return out
 
 

@@ -20,7 +20,7 @@ import bisect
 import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
 import networkx as nx
 
@@ -88,6 +88,7 @@ def draw_worlds(sc: Scenario) -> list[World]:
 def approach_path(gr1: GR1Spec) -> list[str]:
     """Cells the object passes through, from the horizon edge to the target."""
     spec = gr1.spec
+    assert spec is not None, "simulation needs a YAML spec"
     lay = spec.layout
     cells = lay.cells_within(spec.perception.horizon)
     start = cells[0]  # the farthest cell within the horizon
@@ -289,8 +290,8 @@ class Simulator:
         key = (self.profile(world), keep_steps)
         if runs is not None and key in runs:
             cell, s, chosen, rows = runs[key]
-            return TrialResult(trial, self.gr1.variant, dict(world.truth), cell, s, chosen,
-                               [dict(r) for r in rows])
+            return TrialResult(trial, cast(Variant, self.gr1.variant), dict(world.truth), cell,
+                               s, chosen, [dict(r) for r in rows])
         result = self._run(trial, world, keep_steps)
         if runs is not None:
             assert result.first_cell is not None and result.s is not None
@@ -333,7 +334,8 @@ class Simulator:
         chosen = "+".join(a for a, v in zip(self.sys_vars, first[1], strict=True) if v) or "-"
         s = float(self.sc.spec.layout.distance[cell])
         rows = [self._row(self._state(e, m)) for e, m in steps] if keep_steps else []
-        return TrialResult(trial, self.gr1.variant, dict(world.truth), cell, s, chosen, rows)
+        return TrialResult(trial, cast(Variant, self.gr1.variant), dict(world.truth), cell, s,
+                           chosen, rows)
 
     def _row(self, state: State) -> dict[str, Any]:
         return {"perception": {sl: show_slot(self.gr1, sl, state) for sl in self.gr1.slots},

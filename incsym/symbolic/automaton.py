@@ -46,6 +46,7 @@ class Automaton:
         d["plus_one"] = False
         d["qinit"] = "\\A \\E"
         d["_omega"] = None
+        d["sealed"] = False  # set once the game's own variables are declared
 
     # --- what incsym itself uses ------------------------------------------------
     @property
@@ -60,8 +61,14 @@ class Automaton:
         """Declare `vrs` (name -> "bool" or (lo, hi)) and their primes, as omega does.
 
         Declaring a variable again with the same domain does nothing; with
-        another, it is an error (omega's rule).
+        another, it is an error (omega's rule). Variables added after the
+        game's own (a counter-strategy's memory, or any a caller adds) go to
+        the bottom of the level order, which need not suit how they are
+        related to the others; CUDD's dynamic reordering is then turned back
+        on for this manager (picks never depend on the level order).
         """
+        if self.sealed and any(name not in self.vars for name in vrs):
+            self.bdd.configure(reordering=True)
         for name, dom in vrs.items():
             kind, lo, hi = ("bool", 0, 1) if dom == "bool" else ("int", *dom)
             for v in (name, f"{name}'"):

@@ -63,16 +63,7 @@ class Space:
         self.true = aut.bdd.true
         self.false = aut.bdd.false
         self.vars: dict[str, VarBits] = {}
-        for name, d in aut.vars.items():
-            if name.endswith("'"):
-                continue
-            if d["type"] == "bool":
-                self.vars[name] = VarBits(name, "bool", 0, 1, (name,), (f"{name}'",))
-            else:
-                lo, hi = d["dom"]
-                self.vars[name] = VarBits(name, "int", int(lo), int(hi),
-                                          tuple(d["bitnames"]),
-                                          tuple(aut.vars[f"{name}'"]["bitnames"]))
+        self._read_vars()
         if canonical is None:
             canonical = [self.bdd.var_at_level(i) for i in range(len(self.bdd.vars))]
         self.canonical = list(canonical)
@@ -80,6 +71,31 @@ class Space:
         self._lits: dict[str, Any] = {}
         self._bits_cache: dict[tuple[str, ...], list[str]] = {}
         self._ren_cache: dict[tuple[tuple[str, ...], bool], dict[str, str]] = {}
+
+    def _read_vars(self) -> list[VarBits]:
+        """Add the automaton's variables not known yet; return them."""
+        new: list[VarBits] = []
+        for name, d in self.aut.vars.items():
+            if name.endswith("'") or name in self.vars:
+                continue
+            if d["type"] == "bool":
+                v = VarBits(name, "bool", 0, 1, (name,), (f"{name}'",))
+            else:
+                lo, hi = d["dom"]
+                v = VarBits(name, "int", int(lo), int(hi), tuple(d["bitnames"]),
+                            tuple(self.aut.vars[f"{name}'"]["bitnames"]))
+            self.vars[name] = v
+            new.append(v)
+        return new
+
+    def sync(self) -> None:
+        """Take in variables declared in the automaton after this space was made
+        (e.g. a counter-strategy's memory): their bits come last in the
+        canonical order, as in omega's declaration order."""
+        for v in self._read_vars():
+            for b in (*v.bits, *v.pbits):
+                self.rank[b] = len(self.canonical)
+                self.canonical.append(b)
 
     # --- declaration ---------------------------------------------------------
     @classmethod
@@ -129,17 +145,20 @@ class Space:
         if len(bdd.vars) != len(order) or sorted(canonical) != sorted(order):
             raise AssertionError("the declared bits differ from the level order's")
         bdd.configure(reordering=False)
+        aut.sealed = True
         return cls(aut, canonical)
 
     # --- bits ----------------------------------------------------------------
     def var(self, name: str) -> VarBits:
-        return self.vars[_base(name)[0]]
+        base = _base(name)[0]
+        if base not in self.vars:
+            self.sync()
+        return self.vars[base]
 
     def bits_of(self, name: str) -> tuple[str, ...]:
         """The bits of `name` (``x`` or ``x'``), least significant first."""
-        base, primed = _base(name)
-        v = self.vars[base]
-        return v.pbits if primed else v.bits
+        v = self.var(name)
+        return v.pbits if name.endswith("'") else v.bits
 
     def bits(self, names: Iterable[str]) -> list[str]:
         key = tuple(names)
@@ -295,6 +314,8 @@ class Space:
         if u == self.false:
             return None
         care = set(self.bits(names)) | self.support(u)
+        if not care <= self.rank.keys():
+            self.sync()
         chosen: dict[str, bool] = {}
         let = self.bdd.let
         false = self.false

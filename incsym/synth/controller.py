@@ -155,14 +155,7 @@ class Controller:
 
     # --- display -------------------------------------------------------
     def show(self, values: dict[str, Any]) -> str:
-        parts = []
-        for slot in self.gr1.slots:
-            if slot in values:
-                parts.append(f"{slot}={show_slot(self.gr1, slot, values)}")
-        acts = [a for a in self.sys_vars if values.get(a)]
-        if any(a in values for a in self.sys_vars):
-            parts.append("do=" + ("+".join(acts) if acts else "-"))
-        return "{" + ", ".join(parts) + "}"
+        return self.gr1.show(values)
 
     # --- persistence ---------------------------------------------------
     def save(self, path: Path) -> None:
@@ -173,9 +166,9 @@ class Controller:
         header = {
             "format": FORMAT,
             "incsym_version": __version__,
-            "spec": gr1.spec.name,
-            "spec_file": gr1.spec.file,
-            "spec_sha256": gr1.spec.source_sha256,
+            "spec": gr1.name,
+            "spec_file": gr1.file,
+            "spec_sha256": gr1.source_sha256,
             "gr1_sha256": gr1.digest(),
             "variant": gr1.variant,
             "settings": {
@@ -246,24 +239,21 @@ def _assumptions(bad: list[str]) -> str:
 
 
 def step_row(gr1: GR1Spec, label: str, values: dict[str, Any]) -> list[str]:
-    """One step-table row: the label, each slot's `node@cell`, the actions (or -)."""
-    return [label, *(show_slot(gr1, s, values) for s in gr1.slots),
-            "+".join(a for a in gr1.sys_vars if values.get(a)) or "-"]
+    """One step-table row: the label, each slot's `node@cell`, the actions (or -).
+
+    A spec without slots (an imported gr1c or slugs file) shows its env and
+    sys assignments instead.
+    """
+    return [label, *gr1.row(values)]
 
 
 def step_header(gr1: GR1Spec) -> list[str]:
-    return ["step", *gr1.slots, "actions"]
+    return ["step", *gr1.columns()]
 
 
 def show_slot(gr1: GR1Spec, slot: str, values: dict[str, Any]) -> str:
     """`node@cell` or `none` for one object slot."""
-    k = values.get(slot, 0)
-    c = values.get(f"{slot}_cell", 0)
-    if not k and not c:
-        return "none"
-    node = gr1.variables[slot].show(k)
-    cell = gr1.variables[f"{slot}_cell"].show(c)
-    return f"{node}@{cell}"
+    return gr1.show_slot(slot, values)
 
 
 @dataclass
@@ -321,14 +311,17 @@ class Stepper:
         env_init = aut.init["env"]
         self.init_checked = sp.support(env_init) <= env_bits
         init = ctrl.init & env_init if self.init_checked else ctrl.init
-        self.init_rel = Compiled(sp, init, [*env, *mem], free=mem)
         env_act = aut.action["env"]
         known = env_bits | set(sp.bits(mem)) | set(sp.bits([f"{v}'" for v in env]))
         self.step_checked = sp.support(env_act) <= known
         rel = ctrl.impl & env_act if self.step_checked else ctrl.impl
-        self.step_rel = Compiled(sp, rel, [*env, *mem, *(f"{v}'" for v in env),
-                                           *(f"{v}'" for v in mem)],
-                                 free=[f"{v}'" for v in mem])
+        try:
+            self.init_rel: Compiled | None = Compiled(sp, init, [*env, *mem], free=mem)
+            self.step_rel: Compiled | None = Compiled(
+                sp, rel, [*env, *mem, *(f"{v}'" for v in env), *(f"{v}'" for v in mem)],
+                free=[f"{v}'" for v in mem])
+        except ValueError:  # a manager reordered since declaration: the BDD path only
+            self.init_rel = self.step_rel = None
         self.ctrl = ctrl
         self.n_env = len(env)
         self.n_mem = len(mem)
@@ -353,14 +346,14 @@ class Stepper:
     def initial_vec(self, env: list[int]) -> list[int] | None:
         """The reaction (system values, then the goal counter) to the initial
         perception `env` (values in `env_vars` order), or None (take the slow path)."""
-        if not self.init_checked:
+        if not self.init_checked or self.init_rel is None:
             return None
         vals = [*env, *([0] * self.n_mem)]
         return vals[self.n_env:] if self.init_rel.pick(vals) else None
 
     def step_vec(self, env: list[int], mem: list[int], env_next: list[int]) -> list[int] | None:
         """The reaction to `env_next` from (`env`, `mem`), or None (take the slow path)."""
-        if not self.step_checked:
+        if not self.step_checked or self.step_rel is None:
             return None
         vals = [*env, *mem, *env_next, *([0] * self.n_mem)]
         if not self.step_rel.pick(vals):
@@ -368,6 +361,8 @@ class Stepper:
         return vals[2 * self.n_env + self.n_mem:]
 
     def initial(self, env: dict[str, int]) -> State | None:
+        if self.init_rel is None:
+            return None
         if not self.init_checked:
             self.ctrl.check_initial(env)
         try:
@@ -379,6 +374,8 @@ class Stepper:
         return self._reaction(env, vals[self.n_env:])
 
     def step(self, state: State, env_next: dict[str, int]) -> State | None:
+        if self.step_rel is None:
+            return None
         if not self.step_checked:
             self.ctrl.check_step(state, env_next)
         try:

@@ -148,7 +148,12 @@ def _init_form(game: Game, win: Any) -> Any:
 
 
 def realizable_from(game: Game, win: Any) -> bool:
-    """Whether the initial condition holds for the winning set `win` (by qinit)."""
+    """Whether the initial condition holds for the winning set `win`: by qinit
+    (omega's rule), or by the spec's gr1c rule (`incsym.synth.initial`)."""
+    if game.gr1.init_rule != "qinit":
+        from incsym.synth import initial
+
+        return initial.realizable(game.gr1, game.aut, win)
     aut = game.aut
     sp = game.space
     env, sys = list(game.gr1.env_vars), list(game.gr1.sys_vars)
@@ -167,10 +172,16 @@ def realizable_from(game: Game, win: Any) -> bool:
 
 def strategy(game: Game, sol: Solution) -> tuple[Any, Any]:
     """The strategy relation over x, y, _goal and primes, and the initial relation."""
+    from incsym.synth import initial
+
     assert sol.realizable and sol.iterates is not None
     ops = _Ops(game)
     aut = game.aut
     sp = game.space
+    first = initial.starts(game.gr1, aut, sol.win)
+    if first == sp.false:  # realizable without any initial state: an empty controller
+        initial.empty_transducer(aut, GOAL)
+        return aut.action["impl"], aut.init["impl"]
     yij, xijk = sol.iterates
     z = sol.win
     goals = list(aut.win["[]<>"])
@@ -211,7 +222,9 @@ def strategy(game: Game, sol: Solution) -> tuple[Any, Any]:
     assert u != sp.false
     form = _init_form(game, z)
     q = aut.qinit
-    if q == "\\A \\A":
+    if game.gr1.init_rule != "qinit":  # gr1c's rules: start anywhere `starts` allows
+        init = first
+    elif q == "\\A \\A":
         init = sp.true
     elif q == "\\E \\E":
         init = z & aut.init["sys"]

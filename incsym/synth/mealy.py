@@ -33,8 +33,8 @@ def _key(state: State) -> Key:
 
 
 def _perceptions(ctrl: Controller, constraint: Any) -> list[dict[str, int]]:
-    picks = ctrl.game.space.pick_iter(constraint, list(ctrl.env_vars))
-    return [{k: int(v) for k, v in p.items()} for p in picks]
+    # the core's picks are typed: bool for Boolean variables, int for integers
+    return list(ctrl.game.space.pick_iter(constraint, list(ctrl.env_vars)))
 
 
 def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
@@ -67,7 +67,7 @@ def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
         vals = {k: v for k, v in state.items() if not k.startswith("_")}
         succ = sp.let(vals, aut.action["env"])
         primed = [f"{v}'" for v in env_vars]
-        nexts = [{k[:-1]: int(v) for k, v in p.items()} for p in sp.pick_iter(succ, primed)]
+        nexts = [{k[:-1]: v for k, v in p.items()} for p in sp.pick_iter(succ, primed)]
         for env in sorted(nexts, key=_key):
             j = add(ctrl.step(state, env))
             m.edges.append((i, j))

@@ -30,6 +30,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
+from incsym.synth import initial
 from incsym.synth.controller import Controller, State
 from incsym.synth.game import GOAL
 
@@ -150,8 +151,7 @@ def verify(ctrl: Controller) -> VerifyReport:
                             time.perf_counter() - t0)
 
     # --- init ------------------------------------------------------------
-    no_answer = lp.env_init & ~sp.exist(lp.mem, lp.init_c)
-    no_answer = sp.exist(lp.mem, no_answer)
+    no_answer = sp.exist(lp.mem, initial.unanswered(ctrl.gr1, ctrl.aut, lp.init_c, lp.mem))
     checks["init_answer"] = no_answer == sp.false
     if checks["init_answer"] and ctrl.gr1.settings.qinit == "\\E \\A":
         # one initial answer must serve every admissible initial perception
