@@ -40,7 +40,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from incsym.errors import IncsymError
-from incsym.synth.omega_engine import Game, build_game, solve
+from incsym.synth.fixpoints import solve
+from incsym.synth.game import Game, build_game
 from incsym.translate.gr1 import GR1Spec
 
 MEMORY = ("_ck", "_cj", "_ci")  # rank, avoided system goal, pursued environment goal
@@ -115,21 +116,21 @@ def counter_strategy(gr1: GR1Spec) -> CounterStrategy:
     if sol.realizable:
         raise IncsymError(f"{gr1.name}: realizable; there is no counter-strategy")
     aut = game.aut
+    sp = game.space  # the symbolic core: every operation below on the bits directly
     env, sys = list(gr1.env_vars), list(gr1.sys_vars)
     names = [*env, *sys]
     env_p = [f"{v}'" for v in env]
     sys_p = [f"{v}'" for v in sys]
-    to_p = {v: f"{v}'" for v in names}
     rho_e, rho_s = aut.action["env"], aut.action["sys"]
     je = [u for _, u in game.of_part("env_prog")] or [aut.true]
     js = [u for _, u in game.of_part("sys_prog")] or [aut.true]
     theta_e, theta_s = aut.init["env"], aut.init["sys"]
 
     def force(target: Any) -> Any:  # over s, x': env moves after which every legal y' hits T
-        return rho_e & aut.forall(sys_p, ~rho_s | aut.replace(target, to_p))
+        return rho_e & sp.forall(sys_p, ~rho_s | sp.prime(target, names))
 
     def epre(target: Any) -> Any:
-        return aut.exist(env_p, force(target))
+        return sp.exist(env_p, force(target))
 
     # --- the dual fixpoint with every layer kept ----------------------------
     zs = [aut.false]
@@ -178,8 +179,8 @@ def counter_strategy(gr1: GR1Spec) -> CounterStrategy:
     declare_memory(aut, memory)
 
     def mode(k: int, j: int, i: int, primed: bool = False) -> Any:
-        p = "'" if primed else ""
-        return aut.add_expr(f"({ck}{p} = {k}) /\\ ({cj}{p} = {j}) /\\ ({ci}{p} = {i})")
+        return (sp.cmp(ck, "=", k, primed) & sp.cmp(cj, "=", j, primed)
+                & sp.cmp(ci, "=", i, primed))
 
     move, update = aut.false, aut.false
     for k in range(1, K + 1):
@@ -194,7 +195,7 @@ def counter_strategy(gr1: GR1Spec) -> CounterStrategy:
             for i in range(ni):
                 layers = xs[k - 1][j][i]
                 keep = mode(k, j, i) & ~below
-                rechoose = aut.add_expr(f"({ck} > {k}) /\\ ({ci} = {i})") & chosen
+                rechoose = sp.cmp(ck, ">=", k + 1) & sp.cmp(ci, "=", i) & chosen
                 cond = keep | rechoose
                 goal_reached = ~js[j] & je[i] & epre(y) & ~layers[0]
                 act = escape & force(below)
@@ -213,9 +214,9 @@ def counter_strategy(gr1: GR1Spec) -> CounterStrategy:
         empty = both == aut.false
         init = both & zs[K] & start
     else:
-        init = theta_e & aut.forall(sys, ~theta_s | zs[K])
+        init = theta_e & sp.forall(sys, ~theta_s | zs[K])
         if gr1.init_rule == "gr1c":
-            init &= aut.exist(sys, theta_s)
+            init &= sp.exist(sys, theta_s)
         init &= start
     stats = {"ranks": K, "modes": K * nj * ni, "seconds": time.perf_counter() - t0,
              "nodes": int((move | update | init).dag_size)}

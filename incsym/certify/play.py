@@ -63,7 +63,7 @@ def play(cert: Certificate, ctrl: Controller, limit: int = LIMIT) -> Play:
     m = {v: first[v] for v in mem}
     if all_init:  # the environment chose the whole initial state; the controller only starts
         start = {v: first[v] for v in names}
-        u = ctrl.aut.let(start, ctrl.init)
+        u = ctrl.game.space.let(start, ctrl.init)
         goal = _pick(ctrl.game.space, u, [GOAL])
         if goal is None:
             raise ValueError(f"the controller cannot start in {gr1.show(start)}")
@@ -77,7 +77,7 @@ def play(cert: Certificate, ctrl: Controller, limit: int = LIMIT) -> Play:
     seen = {_key(state, m): 0}
     for _ in range(limit):
         cur = {k: state[k] for k in names}
-        choice = aut.let({**cur, **m}, cert.move)
+        choice = game.space.let({**cur, **m}, cert.move)
         xp = _pick(game.space, choice, [f"{v}'" for v in env])
         if xp is None:
             raise ValueError(f"the counter-strategy has no move after {gr1.show(cur)}")
@@ -87,7 +87,8 @@ def play(cert: Certificate, ctrl: Controller, limit: int = LIMIT) -> Play:
         bad = game.broken("sys_safety", cur, nxt)
         if bad:
             return Play(steps, bad, None)
-        upd = aut.let({**cur, **m, **{f"{k}'": v for k, v in nxt.items()}}, cert.update)
+        upd = game.space.let({**cur, **m, **{f"{k}'": v for k, v in nxt.items()}},
+                             cert.update)
         mp = _pick(game.space, upd, mem_p)
         if mp is None:
             raise ValueError(f"the counter-strategy has no memory update after {gr1.show(nxt)}")
@@ -97,7 +98,7 @@ def play(cert: Certificate, ctrl: Controller, limit: int = LIMIT) -> Play:
             loop = seen[key]
             cycle = [{k: s[k] for k in names} for s in steps[loop:-1]]
             missed = [str(t.origin) for t, u in game.of_part("sys_prog")
-                      if all(aut.let(s, u) == aut.false for s in cycle)]
+                      if all(game.space.let(s, u) == aut.false for s in cycle)]
             return Play(steps[:-1], missed, loop)
         seen[key] = len(steps) - 1
     raise ValueError(f"no violation and no repeated state within {limit} steps")

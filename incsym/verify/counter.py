@@ -35,7 +35,6 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
-from incsym.quiet import silenced
 from incsym.synth.omega_engine import Game
 from incsym.translate.gr1 import GR1Spec, Tagged
 
@@ -77,13 +76,14 @@ class _Loop:
         self.primed = [f"{v}'" for v in self.names]
         self.trans = move & aut.action["sys"] & update
 
+    # images over the closed loop, this module's own, on the core's bits
     def post(self, s: Any) -> Any:
-        u = self.aut.exist(self.names, s & self.trans)
-        return self.aut.replace(u, {f"{v}'": v for v in self.names})
+        sp = self.space
+        return sp.unprime(sp.and_exist(s, self.trans, self.names), self.names)
 
     def pre(self, s: Any) -> Any:
-        sp = self.aut.replace(s, {v: f"{v}'" for v in self.names})
-        return self.aut.exist(self.primed, self.trans & sp)
+        sp = self.space
+        return sp.and_exist(self.trans, sp.prime(s, self.names), self.primed)
 
     def pick(self, u: Any) -> dict[str, Any]:
         d = self.space.pick(u, self.names)  # omega's canonical order (incsym.symbolic)
@@ -91,14 +91,7 @@ class _Loop:
         return d
 
     def cube(self, st: dict[str, Any]) -> Any:
-        aut = self.aut
-        u = aut.true
-        for k, v in st.items():
-            if aut.vars[k]["type"] == "bool":
-                u &= aut.add_expr(k) if v else ~aut.add_expr(k)
-            else:
-                u &= aut.add_expr(f"{k} = {v}")
-        return u
+        return self.space.cube(st)
 
     def layers(self, start: Any) -> list[Any]:
         out = [start]
@@ -159,6 +152,7 @@ def check_counter(game: Game, init: Any, move: Any, update: Any, memory: list[st
     t0 = time.perf_counter()
     gr1: GR1Spec = game.gr1
     aut = game.aut
+    sp = game.space
     lp = _Loop(game, move, update, memory)
     checks: dict[str, bool] = {}
     theta_e, theta_s = aut.init["env"], aut.init["sys"]
@@ -168,8 +162,7 @@ def check_counter(game: Game, init: Any, move: Any, update: Any, memory: list[st
     def done(fail: CounterFailure | None, reach: Any = None, note: str = "") -> CounterReport:
         count = 0
         if reach is not None:
-            with silenced():
-                count = int(aut.count(reach, care_vars=lp.names))
+            count = sp.count(reach, lp.names)
         return CounterReport(fail is None, checks, fail, count, time.perf_counter() - t0, note)
 
     # --- init ----------------------------------------------------------------
@@ -183,8 +176,8 @@ def check_counter(game: Game, init: Any, move: Any, update: Any, memory: list[st
                     "ALL_INIT then fails)")
     allowed = theta_e & theta_s if all_init else theta_e
     if gr1.init_rule == "gr1c":
-        allowed &= aut.exist(sys_vars, theta_s)
-    depends_on_sys = not all_init and aut.exist(sys_vars, init) != init
+        allowed &= sp.exist(sys_vars, theta_s)
+    depends_on_sys = not all_init and sp.exist(sys_vars, init) != init
     checks["init"] = (init != aut.false and init & ~allowed == aut.false
                       and not depends_on_sys)
     if not checks["init"]:
@@ -203,19 +196,19 @@ def check_counter(game: Game, init: Any, move: Any, update: Any, memory: list[st
     bad = reach & move & ~rho_e
     checks["env_safety"] = bad == aut.false
     if not checks["env_safety"]:
-        trace = lp.trace_to(layers, aut.exist([f"{v}'" for v in lp.env], bad))
+        trace = lp.trace_to(layers, sp.exist([f"{v}'" for v in lp.env], bad))
         return done(CounterFailure("env_safety", f"after step {len(trace) - 1} the strategy "
                                    "picks a perception that breaks the environment's safety "
                                    "assumption", trace), reach)
-    stuck = reach & ~aut.exist([f"{v}'" for v in lp.env], move)
+    stuck = reach & ~sp.exist([f"{v}'" for v in lp.env], move)
     checks["env_moves"] = stuck == aut.false
     if not checks["env_moves"]:
         trace = lp.trace_to(layers, stuck)
         return done(CounterFailure("env_moves", f"after step {len(trace) - 1} the strategy has "
                                    "no move", trace), reach)
     answered = move & aut.action["sys"]
-    no_mem = reach & aut.exist([f"{v}'" for v in [*lp.env, *lp.sys]],
-                               answered & ~aut.exist([f"{v}'" for v in lp.mem], update))
+    no_mem = reach & sp.exist([f"{v}'" for v in [*lp.env, *lp.sys]],
+                               answered & ~sp.exist([f"{v}'" for v in lp.mem], update))
     checks["memory"] = no_mem == aut.false
     if not checks["memory"]:
         trace = lp.trace_to(layers, no_mem)
