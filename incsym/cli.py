@@ -237,9 +237,11 @@ def _summary(spec_file: str, rep: Any) -> str:
         lines.append(f"verified    {'yes' if rep.verified else 'NO'} (independent check of "
                      "init, safety, dead ends, liveness)")
     if rep.certified is not None:
+        ran = ", ".join(c.replace("_", " ").replace("env moves", "moves")
+                        for c in rep.certificate_checks)
+        note = f"; {rep.certificate_check_note}" if rep.certificate_check_note else ""
         lines.append(f"certified   {'yes' if rep.certified else 'NO'} (independent check of the "
-                     "environment's counter-strategy: init, env safety, moves, memory, env "
-                     "goals, sys goals)")
+                     f"environment's counter-strategy: {ran}{note})")
     elif rep.certificate_note:
         lines.append(f"certified   no certificate: {rep.certificate_note}")
     lines += [f"vacuity     {f}" for f in rep.findings]

@@ -8,10 +8,12 @@ from typing import Any
 
 import pytest
 from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from helpers import SPECS, UNREALIZABLE
 from incsym.certify import store
-from incsym.certify.counter import MEMORY, CounterStrategy, counter_strategy
+from incsym.certify.counter import MEMORY, CounterStrategy, counter_strategy, declare_memory
 from incsym.cli import main
 from incsym.interchange import load_gr1
 from incsym.model import load_spec
@@ -58,7 +60,7 @@ def test_a_move_that_breaks_the_environment_assumption_is_rejected(
     assert rep.failure.check == "env_safety"
     assert rep.failure.message.endswith("picks a perception that breaks the environment's "
                                         "safety assumption")
-    assert rep.checks == {"init": True, "env_safety": False}
+    assert rep.checks == {"support": True, "init": True, "env_safety": False}
 
 
 def test_a_strategy_without_moves_is_rejected(contra: CounterStrategy) -> None:
@@ -104,7 +106,8 @@ def test_a_strategy_that_forgets_its_pursued_goal_is_rejected(tmp_path: Path) ->
 
 
 @pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
-def test_no_strategy_passes_on_a_realizable_spec(path: Path) -> None:
+def test_the_environment_playing_at_random_fails_on_every_shipped_realizable_spec(
+        path: Path) -> None:
     game = build_game(translate(load_spec(path)))
     aut = game.aut
     aut.declare_variables(_ck=(0, 1))
@@ -115,13 +118,170 @@ def test_no_strategy_passes_on_a_realizable_spec(path: Path) -> None:
     assert rep.failure.check in ("env_goals", "sys_goals")
 
 
+# --- forged certificates for a realizable spec: the environment must not read ahead -----
+REAL = "ENV: x;\nSYS: y;\nSYSTRANS: [] (y' <-> x');\nSYSGOAL: []<>True;\n"
+
+
+def _forged(tmp_path: Path, init: str, move: str, update: str, text: str = REAL,
+            gr1c_init: str | None = None) -> tuple[Path, Path]:
+    """A certificate with the given relations (x, y: the file's variables), saved as synth does."""
+    spec = tmp_path / "real.spc"
+    spec.write_text(text)
+    gr1 = load_gr1(spec, gr1c_init=gr1c_init)
+    game = build_game(gr1)
+    aut = game.aut
+    memory = {"_ck": (1, 2)}
+    declare_memory(aut, memory)
+    names = {gr1.label(v): v for v in gr1.variables}
+
+    def expr(e: str) -> Any:
+        for label, v in names.items():
+            e = e.replace(f"{{{label}}}", v)
+        return aut.add_expr(e)
+
+    cs = CounterStrategy(game, expr(init), expr(move), expr(update), memory)
+    store.save(cs, store.counter_path(tmp_path, gr1))
+    return spec, store.counter_path(tmp_path, gr1)
+
+
+@pytest.mark.parametrize(("init", "move", "update", "message"), [
+    ("_ck = 1", "{x}' <=> ~ {y}'", "_ck' = 1",
+     "the relation move reads y', which the environment cannot know when it chooses; move may "
+     "read only the current state, the memory and its next perception (x, y, _ck, x')"),
+    ("_ck = 1", "{x}' <=> (_ck' = 2)", "(_ck' = 2) <=> ~ {y}'",
+     "the relation move reads _ck', which the environment cannot know when it chooses; move "
+     "may read only the current state, the memory and its next perception (x, y, _ck, x')"),
+    ("(_ck = 1) /\\ ({y}' <=> ~ {x}')", "TRUE", "_ck' = 1",
+     "the relation init reads x', y', which the environment cannot know when it chooses; init "
+     "may read only the initial perception and the memory (x, _ck)"),
+    ("(_ck = 1) /\\ {y}", "TRUE", "_ck' = 1",
+     "the relation init reads y, which the environment cannot know when it chooses; init may "
+     "read only the initial perception and the memory (x, _ck)"),
+])
+def test_a_certificate_that_reads_ahead_is_refused(tmp_path: Path, init: str, move: str,
+                                                   update: str, message: str) -> None:
+    spec, saved = _forged(tmp_path, init, move, update)
+    r = CliRunner().invoke(main, ["verify", str(spec), "--counter", "--out", str(tmp_path)])
+    assert r.exit_code == 1, r.output
+    assert r.stdout.splitlines() == [
+        "support         FAILED", "reachable       0 closed-loop states",
+        *[line for line in r.stdout.splitlines() if line.startswith("time ")],
+        f"counterexample  support: {message}"]
+    assert r.stderr == (f"Error: {saved}: the counter-strategy does not defeat every controller "
+                        f"of {spec}\n")
+
+
+def test_under_all_init_the_initial_choice_may_read_the_system_variables(tmp_path: Path) -> None:
+    # realizable under ALL_INIT: every initial state has a winning answer; the forged
+    # certificate picks one, passes `support` and `init`, and then fails on the goals
+    text = "ENV: x;\nSYS: y;\nSYSINIT: y;\nSYSGOAL: []<>y;\n"
+    spec, _ = _forged(tmp_path, "(_ck = 1) /\\ {y}", "TRUE", "_ck' = 1", text, "ALL_INIT")
+    r = CliRunner().invoke(main, ["verify", str(spec), "--counter", "--gr1c-init", "ALL_INIT",
+                                  "--out", str(tmp_path)])
+    assert r.exit_code == 1, r.output
+    lines = r.stdout.splitlines()
+    assert lines[:6] == ["support         ok", "init            ok", "env_safety      ok",
+                         "env_moves       ok", "memory          ok", "env_goals       ok"]
+    assert lines[6] == "sys_goals       FAILED"
+
+
+# --- no legal strategy of any kind passes on a realizable spec --------------------------
+REALIZABLE_SMALL = [
+    ("real.spc", REAL, None),
+    ("goals.spc", "ENV: x;\nSYS: y;\nENVGOAL: []<> x;\nSYSTRANS: [] (y' <-> x');\n"
+                  "SYSGOAL: []<> (y & x);\n", None),
+    ("ints.spc", "ENV: x [0,2];\nSYS: y [0,2];\nENVTRANS: [] (x' != 1);\n"
+                 "SYSTRANS: [] (y' = 0 | y' = 2);\nSYSGOAL: []<> (y = 2) & []<> (y = 0);\n",
+     None),
+    ("all.spc", "ENV: x;\nSYS: y;\nENVINIT: x;\nSYSINIT: !y | x;\nSYSGOAL: []<> (y <-> x);\n",
+     "ALL_INIT"),
+    ("step.slugsin", "[INPUT]\na\n[OUTPUT]\nb\n[ENV_LIVENESS]\na\n[SYS_TRANS]\n| b' ! b\n"
+                     "[SYS_LIVENESS]\n& b' a'\n", None),
+]
+_GAMES: dict[str, Any] = {}
+
+
+def _small_game(name: str, text: str, init: str | None, tmp: Path) -> Any:
+    if name not in _GAMES:
+        spec = tmp / name
+        spec.write_text(text)
+        gr1 = load_gr1(spec, gr1c_init=init)
+        assert counter_strategy_or_none(gr1) is None  # realizable
+        game = build_game(gr1)
+        declare_memory(game.aut, {"_m": (0, 1)})
+        _GAMES[name] = game
+    return _GAMES[name]
+
+
+def counter_strategy_or_none(gr1: Any) -> Any:
+    from incsym.errors import IncsymError
+
+    try:
+        return counter_strategy(gr1)
+    except IncsymError:
+        return None
+
+
+def _relation(aut: Any, names: list[str], table: int) -> Any:
+    """The function over the bits of `names` whose truth table is the integer `table`."""
+    bits = [b for n in names for b in (aut.vars[n]["bitnames"]
+                                        if aut.vars[n]["type"] == "int" else [n])]
+    u = aut.false
+    for k in range(1 << len(bits)):
+        if (table >> k) & 1:
+            cube = aut.true
+            for i, b in enumerate(bits):
+                cube &= aut.bdd.var(b) if (k >> i) & 1 else ~aut.bdd.var(b)
+            u |= cube
+    return u
+
+
+@settings(max_examples=120, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(spec=st.sampled_from(REALIZABLE_SMALL), tables=st.tuples(
+    st.integers(0, (1 << 64) - 1), st.integers(0, (1 << 512) - 1),
+    st.integers(0, (1 << 2048) - 1)))
+def test_no_legal_strategy_passes_on_a_small_realizable_spec(
+        spec: tuple[str, str, str | None], tables: tuple[int, int, int],
+        tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Random environment strategies, made legal, are all refused by a goal check.
+
+    Each relation is a random function over exactly the variables it may read, made
+    legal: initial choices within what the rule allows (or one such choice), moves within
+    the environment's safety (every legal perception where the random move has none),
+    and a memory update for every step. The checker must still refuse each one: a
+    realizable spec has a controller that beats every environment strategy.
+    """
+    name, text, init = spec
+    game = _small_game(name, text, init, tmp_path_factory.mktemp("small"))
+    gr1, aut = game.gr1, game.aut
+    env, sys = list(gr1.env_vars), list(gr1.sys_vars)
+    primed = [f"{v}'" for v in [*env, *sys, "_m"]]
+    all_init = gr1.init_rule == "gr1c_all_init"
+    allowed = aut.init["env"] & (aut.init["sys"] if all_init else aut.true)
+    if gr1.init_rule == "gr1c":
+        allowed &= aut.exist(sys, aut.init["sys"])
+    init_u = _relation(aut, [*env, *(sys if all_init else []), "_m"], tables[0]) & allowed
+    if init_u == aut.false:
+        init_u = allowed & aut.add_expr("_m = 0")
+    env_p = [f"{v}'" for v in env]
+    move = _relation(aut, [*env, *sys, "_m", *env_p], tables[1]) & aut.action["env"]
+    move |= aut.action["env"] & ~aut.exist(env_p, move)
+    update = _relation(aut, [*env, *sys, "_m", *primed], tables[2])
+    update |= ~aut.exist(["_m'"], update)
+    rep = check_counter(game, init_u, move, update, ["_m"])
+    assert not rep.ok and rep.failure is not None
+    assert rep.failure.check in ("env_goals", "sys_goals"), rep.failure
+    assert all(rep.checks[c] for c in ("support", "init", "env_safety", "env_moves", "memory"))
+
+
 def test_synth_saves_the_certificate_and_verify_counter_checks_it(tmp_path: Path) -> None:
     r = CliRunner().invoke(main, ["synth", CONTRA, "--out", str(tmp_path)])
     assert r.exit_code == 1
     saved = tmp_path / "stop_sign_contradiction.incremental.counterstrategy.json"
     assert f"saved       {saved}" in r.stdout.splitlines()
-    assert ("certified   yes (independent check of the environment's counter-strategy: init, "
-            "env safety, moves, memory, env goals, sys goals)") in r.stdout.splitlines()
+    assert ("certified   yes (independent check of the environment's counter-strategy: support, "
+            "init, env safety, moves, memory, env goals, sys goals)") in r.stdout.splitlines()
     header = json.loads(saved.read_text())
     assert header["format"] == "incsym-counterstrategy/1"
     assert header["gr1_sha256"] == translate(load_spec(CONTRA)).digest()
@@ -129,7 +289,7 @@ def test_synth_saves_the_certificate_and_verify_counter_checks_it(tmp_path: Path
     v = CliRunner().invoke(main, ["verify", CONTRA, "--counter", "--out", str(tmp_path)])
     assert v.exit_code == 0, v.output
     lines = v.stdout.splitlines()
-    assert lines[:6] == [f"{c:<16}ok" for c in CHECKS]
+    assert lines[:7] == [f"{c:<16}ok" for c in CHECKS]
     assert lines[-1] == f"certified       {saved}: {CONTRA} is unrealizable (incremental)"
 
 

@@ -35,7 +35,9 @@ class SynthReport:
     certificate: Any = None
     certified: bool | None = None
     certificate_message: str = ""
-    certificate_note: str = ""
+    certificate_note: str = ""  # why there is no certificate
+    certificate_checks: dict[str, bool] = field(default_factory=dict)  # the checks that ran
+    certificate_check_note: str = ""
     certificate_saved: Path | None = None
 
     @property
@@ -215,6 +217,8 @@ def certify(report: SynthReport, out_dir: Path | None) -> None:
     report.timings["certificate_check"] = crep.seconds
     report.certificate = cs
     report.certified = crep.ok
+    report.certificate_checks = dict(crep.checks)
+    report.certificate_check_note = crep.note
     if crep.failure is not None:
         report.certificate_message = format_failure(gr1, crep.failure)
         return

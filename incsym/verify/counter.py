@@ -11,8 +11,16 @@ only the spec's own BDDs (θe, θs, ρe, ρs, Je, Js from `build_game`), the
 certificate's three relations, and image computations on the closed loop of
 the strategy and every legal system response:
 
-    T(s, m, s', m') = move(s, m, x') ∧ ρs(s, x', y') ∧ update(s, m, m')
+    T(s, m, s', m') = move(s, m, x') ∧ ρs(s, x', y') ∧ update(s, m, s', m')
 
+- ``support``: each relation reads only what the environment may know when
+  it chooses: ``init`` the initial perception x and the memory (for ALL_INIT,
+  where the environment picks the whole initial state, also y), ``move`` the
+  state (x, y), the memory and its own next perception x' (never the
+  system's answer y' or the next memory), ``update`` the step (x, y, x', y')
+  and the memory before and after it. A relation that reads more would let
+  the "strategy" see the system's answer before moving, which no
+  environment can;
 - ``init``: the initial choices satisfy θe (and, for gr1c, admit a θs
   state; for ALL_INIT, the chosen states satisfy θe ∧ θs) and there is one;
   for ALL_INIT with no state in θe ∧ θs at all, nothing else is needed;
@@ -26,7 +34,13 @@ the strategy and every legal system response:
   are empty).
 
 A play that stops is one in which the system has no legal answer: it broke
-its safety. References: Emerson and Lei, LICS 1986; Bloem et al., JCSS 2012.
+its safety. Together the checks say that no system strategy wins: its play
+against the certificate is a path of the closed loop (its answer y' is one of
+the legal answers, and the environment's move did not read it), so it breaks
+``sys_init`` or ``sys_safety``, or meets every environment goal infinitely
+often and misses a system goal for ever.
+
+References: Emerson and Lei, LICS 1986; Bloem et al., JCSS 2012.
 """
 
 from __future__ import annotations
@@ -39,7 +53,7 @@ from incsym.quiet import silenced
 from incsym.synth.omega_engine import Game
 from incsym.translate.gr1 import GR1Spec, Tagged
 
-CHECKS = ("init", "env_safety", "env_moves", "memory", "env_goals", "sys_goals")
+CHECKS = ("support", "init", "env_safety", "env_moves", "memory", "env_goals", "sys_goals")
 
 
 @dataclass
@@ -173,8 +187,13 @@ def check_counter(game: Game, init: Any, move: Any, update: Any, memory: list[st
                 count = int(aut.count(reach, care_vars=lp.names))
         return CounterReport(fail is None, checks, fail, count, time.perf_counter() - t0, note)
 
-    # --- init ----------------------------------------------------------------
     all_init = gr1.init_rule == "gr1c_all_init"
+    # --- what each relation reads ---------------------------------------------
+    bad_read = _overreach(lp, {"init": init, "move": move, "update": update}, all_init)
+    checks["support"] = bad_read is None
+    if bad_read is not None:
+        return done(CounterFailure("support", bad_read))
+    # --- init ----------------------------------------------------------------
     if all_init and empty_init:
         checks["init"] = theta_e & theta_s == aut.false
         if not checks["init"]:
@@ -185,12 +204,9 @@ def check_counter(game: Game, init: Any, move: Any, update: Any, memory: list[st
     allowed = theta_e & theta_s if all_init else theta_e
     if gr1.init_rule == "gr1c":
         allowed &= aut.exist(sys_vars, theta_s)
-    depends_on_sys = not all_init and aut.exist(sys_vars, init) != init
-    checks["init"] = (init != aut.false and init & ~allowed == aut.false
-                      and not depends_on_sys)
+    checks["init"] = init != aut.false and init & ~allowed == aut.false
     if not checks["init"]:
-        why = ("the environment has no initial choice" if init == aut.false else
-               "an initial choice depends on the system's initial answer" if depends_on_sys
+        why = ("the environment has no initial choice" if init == aut.false
                else "an initial choice breaks the environment's initial condition")
         trace = [] if init == aut.false else [lp.pick(init & ~allowed) if
                                               init & ~allowed != aut.false else lp.pick(init)]
@@ -252,6 +268,37 @@ def check_counter(game: Game, init: Any, move: Any, update: Any, memory: list[st
         return done(CounterFailure("sys_goals", "the system meets every system goal infinitely "
                                    "often against the strategy", trace, loop), reach)
     return done(None, reach)
+
+
+def _overreach(lp: _Loop, relations: dict[str, Any], all_init: bool) -> str | None:
+    """Why a relation reads a variable it may not read, or None (the ``support`` check)."""
+    gr1 = lp.gr1
+    state = [*lp.env, *lp.sys]
+    env_p = [f"{v}'" for v in lp.env]
+    may: dict[str, tuple[list[str], str]] = {
+        "init": ([*lp.env, *(lp.sys if all_init else []), *lp.mem],
+                 "the initial state (ALL_INIT: the environment picks it) and the memory"
+                 if all_init else "the initial perception and the memory"),
+        "move": ([*state, *lp.mem, *env_p],
+                 "the current state, the memory and its next perception"),
+        "update": ([*state, *lp.mem, *lp.primed],
+                   "the current state, the memory, the step's next values and the next "
+                   "memory"),
+    }
+    for name, u in relations.items():
+        allowed, what = may[name]
+        extra = sorted(set(lp.aut.support(u)) - set(allowed))
+        if extra:
+            shown = ", ".join(_shown(gr1, v) for v in extra)
+            return (f"the relation {name} reads {shown}, which the environment cannot know "
+                    f"when it chooses; {name} may read only {what} "
+                    f"({', '.join(_shown(gr1, v) for v in allowed)})")
+    return None
+
+
+def _shown(gr1: GR1Spec, var: str) -> str:
+    base, primed = (var[:-1], "'") if var.endswith("'") else (var, "")
+    return gr1.label(base) + primed
 
 
 def _lasso(lp: _Loop, layers: list[Any], within: Any,
