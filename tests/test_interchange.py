@@ -552,10 +552,24 @@ def test_deep_nesting_is_refused_with_a_location() -> None:
                    "d")
     with pytest.raises(InterchangeError, match=r"^d:4:\d+: formula nested deeper than 150 "):
         parse_structuredslugs("[INPUT]\nx\n[SYS_TRANS]\n" + "(" * 300 + "x" + ")" * 300, "d")
+    with pytest.raises(InterchangeError) as exc:  # the first level past the limit
+        parse_structuredslugs("[INPUT]\nx\n[SYS_TRANS]\n" + "(" * 150 + "x" + ")" * 150, "d")
+    assert str(exc.value) == "d:4:151: formula nested deeper than 150 levels"
     with pytest.raises(InterchangeError, match=r"^d:4:\d+: formula nested deeper than 500 "):
         parse_slugsin("[INPUT]\nx\n[SYS_TRANS]\n" + "! ^ x " * 600 + "x", "d")
     chain = parse_slugsin("[OUTPUT]\ny\n[SYS_TRANS]\n" + "& y' " * 400 + "y'\n", "c")
     assert synthesize(build(chain)).solution.realizable  # long chains are flattened
+
+
+@pytest.mark.parametrize("depth", [17, 60, 140])
+@pytest.mark.parametrize("body", ["b' | a", "x' + 1 = x", "(x' + 1) = x & !b"])
+def test_deep_but_legal_nesting_reads_as_without_it(depth: int, body: str) -> None:
+    from incsym.interchange.structured import parse_structuredslugs
+
+    head = "[INPUT]\na\nx: 0...3\n[OUTPUT]\nb\n[SYS_TRANS]\n"
+    deep = parse_structuredslugs(head + "(" * depth + body + ")" * depth + "\n", "d")
+    flat = parse_structuredslugs(head + body + "\n", "d")
+    assert deep.formulas[0].formula == flat.formulas[0].formula
 
 
 def test_an_imported_specs_vacuity_findings_only_warn(tmp_path: Path) -> None:

@@ -324,10 +324,12 @@ class _Infix:
         if self.at("("):
             self.i += 1
             self.depth += 1
-            if self.depth > MAX_NESTING:
-                raise self.error(t, f"formula nested deeper than {MAX_NESTING} levels")
-            s = self.number(primed)
-            self.depth -= 1
+            try:  # the depth is restored on every exit (a speculative parse may fail)
+                if self.depth > MAX_NESTING:
+                    raise self.error(t, f"formula nested deeper than {MAX_NESTING} levels")
+                s = self.number(primed)
+            finally:
+                self.depth -= 1
             self.expect(")", t)
             return s
         if t.kind == "boolID":
