@@ -194,9 +194,19 @@ def test_gr1c_integer_ranges_are_enforced_in_the_owners_init_and_safety() -> Non
      '2:11: expected a section (ENV:, SYS:, ENVINIT:, ENVTRANS:, ENVGOAL:, SYSINIT:, SYSTRANS:, '
      'SYSGOAL:) at the start of a line; got "ENVINIT"'),
     ("ENV: x;\nSYS: y [0,1.5];\n", "2:11: expected a nonnegative integer for the upper bound of "
-     "a domain [0,n]; got 1.5"),
+     "a domain [0,n]; got 1.5 (gr1c would silently read it as 1; incsym refuses it: write the "
+     "integer you mean)"),
+    ("ENV: x [0,3];\nSYS: y;\nSYSGOAL: []<> x >= 2.5;\n", "3:20: expected a nonnegative integer "
+     "for the comparison x >=; got 2.5 (gr1c would silently read it as 2; incsym refuses it: "
+     "write the integer you mean)"),
+    ("ENV: x;\nSYS: y;\nSYSGOAL: []<> y;\n# the end", '4:1: a comment ends with a newline in '
+     'gr1c (its lexer\'s rule is "#".*"\\n", so gr1c refuses a last line that is a comment '
+     "without one); end the file with a newline"),
+    ("SYSGOAL: []<> y;\nENVGOAL: []<> x;\n", "1:1: no variables declared; declare them in ENV: "
+     "and SYS:"),
 ])
 def test_gr1c_faults_are_located(text: str, error: str) -> None:
+    """Each fault as gr1c finds it: its lexer, its grammar, check_gr1c_form in its order."""
     from incsym.interchange.errors import InterchangeError
 
     with pytest.raises(InterchangeError) as exc:

@@ -36,8 +36,7 @@ REFUSALS = {
     "invalidvarnames.spc": '1:9: expected a number for the lower bound of a domain [0,n]; got "["',
     "trivial_dupeinit.spc": "5:1: duplicate ENVINIT section (the first, with a formula, is at "
                             "line 4)",
-    "trivial_novars.spc": '1:9: undeclared variable "x"; declared variables: none (declare them '
-                          "in ENV: and SYS:)",
+    "trivial_novars.spc": "1:1: no variables declared; declare them in ENV: and SYS:",
     "trivial_trans.spc": '5:10: ENVTRANS expects formulas written [] FORMULA, joined by & []; '
                          'got "y"',
     "trivial_trans2.spc": '6:1: ENVTRANS is not ended by ";": expected [] FORMULA or ";" before '

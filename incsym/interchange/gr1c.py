@@ -21,7 +21,12 @@ The reader follows gr1c's own lexer and grammar (``src/gr1c_scan.l``,
 - ``ENVTRANS`` may prime only environment variables; a second ``ENVINIT``
   (``SYSINIT``) after one with a formula is an error; under the default
   initial condition ALL_ENV_EXIST_SYS_INIT, ``ENVINIT`` mentions only
-  environment and ``SYSINIT`` only system variables.
+  environment and ``SYSINIT`` only system variables; "no variables
+  declared" is checked first, as gr1c does;
+- a number with a decimal point is refused, a deliberate difference (gr1c's
+  lexer takes ``[0-9]+([.][0-9]+)?`` and ``strtol`` silently drops the
+  fraction); a last line that is a comment without a newline is refused, as
+  gr1c's comment rule ``"#".*"\n"`` makes it a syntax error there.
 
 Semantics (``check_realizable`` in ``src/solve.c``): the Mealy game in
 which the system wins once the environment breaks ``ENVTRANS``; declared
@@ -134,6 +139,11 @@ def _lex(text: str, file: str) -> list[Tok]:
             word = lexeme.strip(" \t\r")
             start = end - len(word)
             out.append(Tok(KEYWORDS[word], word, line, start - line_start + 1, start, end))
+        elif kind == "COMMENT" and end == len(text):
+            raise InterchangeError(file, line, col, "a comment ends with a newline in gr1c (its "
+                                   "lexer's rule is \"#\".*\"\\n\", so gr1c refuses a last "
+                                   "line that is a comment without one); end the file with a "
+                                   "newline")
         elif kind not in ("SPACE", "COMMENT"):
             out.append(Tok(kind, lexeme, line, col, pos, end))
         pos = end
@@ -232,8 +242,10 @@ class _Parser:
         t = self.next()
         if t.kind != "NUMBER":
             raise self.error(t, f"expected a number for {what}; got {_what(t)}")
-        if "." in t.text:
-            raise self.error(t, f"expected a nonnegative integer for {what}; got {t.text}")
+        if "." in t.text:  # gr1c's lexer takes it, and strtol stops at the "."
+            raise self.error(t, f"expected a nonnegative integer for {what}; got {t.text} "
+                             f"(gr1c would silently read it as {t.text.split('.')[0]}; incsym "
+                             "refuses it: write the integer you mean)")
         return t
 
     def init_section(self, head: Tok) -> None:
@@ -390,6 +402,15 @@ class _Parser:
 
     # --- gr1c's checks (check_gr1c_form), in its order ------------------
     def check(self) -> None:
+        """`check_gr1c_form`'s checks in gr1c's order, then incsym's type checks.
+
+        gr1c first asks for some variable, then (under ALL_ENV_EXIST_SYS_INIT)
+        checks the inits' owners, then every section's variables and primes in
+        the order ENVINIT, SYSINIT, ENVTRANS, SYSTRANS, ENVGOAL, SYSGOAL.
+        """
+        if not self.vars:
+            raise self.error(self.toks[0], "no variables declared; declare them in ENV: and "
+                             "SYS:")
         order: list[Part] = ["env_init", "sys_init", "env_safety", "sys_safety", "env_prog",
                              "sys_prog"]
         uses = sorted(self.uses, key=lambda u: (order.index(self.formulas[u[0]].part), u[0]))
@@ -397,7 +418,7 @@ class _Parser:
             part = self.formulas[index].part
             info = self.vars.get(name)
             if info is None:
-                known = ", ".join(self.vars) or "none (declare them in ENV: and SYS:)"
+                known = ", ".join(self.vars)
                 raise self.error(t, f'undeclared variable "{name}"; declared variables: {known}')
             if part == "env_safety" and primed and info.owner == "sys":
                 raise self.error(t, f'ENVTRANS may not use the next value of the system '
@@ -411,9 +432,6 @@ class _Parser:
                                      f"ALL_ENV_EXIST_SYS_INIT, {sec} is over "
                                      f"{want.upper()} variables only (--gr1c-init ALL_INIT "
                                      "allows both)")
-        if not self.vars:
-            raise self.error(self.toks[0], "no variables declared; declare them in ENV: and "
-                             "SYS:")
         for _, name, _, t, used in uses:
             info = self.vars[name]
             if used == "bool" and info.kind == "int":
