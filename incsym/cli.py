@@ -12,6 +12,7 @@ from typing import Any, TypeVar, cast
 import click
 
 from incsym import __version__
+from incsym.interchange import EXPORT_FORMATS, FORMATS, GR1C_INITS
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -51,13 +52,11 @@ SPEC = click.argument("spec_file", metavar="SPEC.yaml", type=click.Path(dir_okay
 ANY_SPEC = click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
 BASELINE = click.option("--baseline", is_flag=True,
                         help="Perception exposes only exact (ground) symbols.")
-INPUT_FORMATS = ("yaml", "gr1c", "slugsin", "structuredslugs")
-FORMAT = click.option("--format", "fmt", type=click.Choice(INPUT_FORMATS),
+FORMAT = click.option("--format", "fmt", type=click.Choice(FORMATS),
                       help="Read SPEC as this format (default: from the extension: .yaml, "
                       ".spc (gr1c), .slugsin, .structuredslugs).")
-GR1C_INIT = click.option("--gr1c-init", type=click.Choice(["ALL_ENV_EXIST_SYS_INIT",
-                                                           "ALL_INIT"], case_sensitive=False),
-                         metavar="ALL_ENV_EXIST_SYS_INIT|ALL_INIT",
+GR1C_INIT = click.option("--gr1c-init", type=click.Choice(GR1C_INITS, case_sensitive=False),
+                         metavar="|".join(GR1C_INITS),
                          help="gr1c's initial condition, as gr1c -n: ALL_ENV_EXIST_SYS_INIT "
                          "(gr1c's default) or ALL_INIT (gr1c files only).")
 
@@ -258,11 +257,11 @@ def _summary(spec_file: str, rep: Any) -> str:
 @main.command()
 @ANY_SPEC
 @BASELINE
-@click.option("--format", "fmt", type=click.Choice(["text", "json", "slugsin", "gr1c"]),
+@click.option("--format", "fmt", type=click.Choice(["text", "json", *EXPORT_FORMATS]),
               default="text", show_default=True,
               help="text and json: incsym's GR(1) spec with the origin of every formula; "
               "slugsin and gr1c: the same game for the native solver.")
-@click.option("--from", "from_fmt", type=click.Choice(INPUT_FORMATS),
+@click.option("--from", "from_fmt", type=click.Choice(FORMATS),
               help="Read SPEC as this format (default: from the extension).")
 @GR1C_INIT
 @click.option("-o", "--output", type=click.Path(dir_okay=False),

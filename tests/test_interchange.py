@@ -255,7 +255,7 @@ def _cert_args(cs: Any) -> tuple[Any, ...]:
 # --- reading slugs --------------------------------------------------------------
 @pytest.mark.parametrize(("text", "error"), [
     ("[INPUT]\na\n[OUTPUT]\nb\n[ENV_INIT]\nb\n",
-     "6:1: [ENV_INIT] may not mention b (a output variable); it may mention: input"),
+     "6:1: [ENV_INIT] may not mention b (an output variable); it may mention: input"),
     ("[INPUT]\na\n[OUTPUT]\nb\n[ENV_TRANS]\n| a b'\n",
      "6:5: [ENV_TRANS] may not mention b' (a next output variable); it may mention: input, next "
      "input, output"),
@@ -316,7 +316,8 @@ def test_structured_slugs_precedence_as_its_grammar(written: str, meant: str) ->
     spec, f = _structured(written)
     _, g = _structured(meant)
     game = build_game(spec)
-    assert to_bdd(f, game.aut) == to_bdd(g, game.aut)
+    dom = _conj(game.aut, [u for t, u in game.conjuncts if t.origin.kind == "domain"])
+    assert dom & to_bdd(f, game.aut) == dom & to_bdd(g, game.aut)
 
 
 @pytest.mark.parametrize(("line", "holds"), [
@@ -436,6 +437,70 @@ def test_gr1c_export_shifts_domains_and_refuses_what_gr1c_lacks(tmp_path: Path) 
     assert str(exc.value) == (
         "m: gr1c's default initial condition ALL_ENV_EXIST_SYS_INIT needs SYSINIT over SYS "
         "variables only; SYS_INIT#1: | a x (m.slugsin:6) mentions a")
+
+
+# specs on which gr1c's default rule and slugs' rule differ: SYSINIT cannot hold
+NO_START = [
+    # gr1c: no initial state, realizable; its slugsin gets ENV_INIT 0 (no initial state)
+    ("a.spc", "ENV: x;\nSYS: y;\nSYSINIT: y & !y;\n", 0, {"slugsin": 0, "gr1c": 0}),
+    # slugs: unrealizable (the initial input has no answer); gr1c cannot say so
+    ("b.slugsin", "[INPUT]\nx\n[OUTPUT]\ny\n[SYS_INIT]\n& y ! y\n", 1,
+     {"slugsin": 1, "gr1c": 2}),
+    # both inits impossible: realizable for both tools
+    ("c.slugsin", "[INPUT]\nx\n[OUTPUT]\ny\n[ENV_INIT]\n& x ! x\n[SYS_INIT]\n& y ! y\n", 0,
+     {"slugsin": 0, "gr1c": 0}),
+    ("d.spc", "ENV: x;\nSYS: y;\nENVINIT: x & !x;\nSYSINIT: y & !y;\n", 0,
+     {"slugsin": 0, "gr1c": 0}),
+]
+
+
+@pytest.mark.parametrize(("name", "text", "verdict", "exports"), NO_START,
+                         ids=[n for n, *_ in NO_START])
+def test_export_keeps_the_verdict_when_sys_init_cannot_hold(
+        tmp_path: Path, name: str, text: str, verdict: int, exports: dict[str, int]) -> None:
+    spec = tmp_path / name
+    spec.write_text(text)
+    r = CliRunner().invoke(main, ["synth", str(spec), "--out", str(tmp_path)])
+    assert r.exit_code == verdict, r.output
+    for fmt, ext in (("slugsin", ".slugsin"), ("gr1c", ".spc")):
+        out = tmp_path / f"out_{spec.stem}{ext}"
+        e = CliRunner().invoke(main, ["spec", str(spec), "--format", fmt, "-o", str(out)])
+        if exports[fmt] == 2:
+            assert e.exit_code == 2
+            assert e.stderr == (
+                f"Error: {spec.stem}: SYS_INIT cannot hold (SYS_INIT#1: & y ! y ({spec}:6)) "
+                "while ENV_INIT can, so the spec is unrealizable (an initial input has no "
+                "initial answer); gr1c's default ALL_ENV_EXIST_SYS_INIT calls such a file "
+                "realizable (it has no initial state at all), so no gr1c file has this "
+                "verdict\n")
+            continue
+        assert e.exit_code == 0, e.output
+        back = CliRunner().invoke(main, ["synth", str(out), "--out", str(tmp_path)])
+        assert back.exit_code == exports[fmt], (fmt, back.output)
+    if name == "a.spc":
+        written = (tmp_path / "out_a.slugsin").read_text()
+        assert written.split("[ENV_INIT]\n")[1].splitlines()[:2] == [
+            "# gr1c's ALL_ENV_EXIST_SYS_INIT: SYSINIT cannot hold, so gr1c finds no initial "
+            "state and calls the spec realizable; ENV_INIT 0 says the same to slugs", "0"]
+
+
+def test_a_yaml_spec_whose_sys_init_cannot_hold_is_not_written_for_gr1c(tmp_path: Path) -> None:
+    text = Path("specs/stop_sign.yaml").read_text().replace(
+        '    - name: start_moving\n      formula: "move"',
+        '    - name: start_moving\n      formula: "move & stop"')
+    spec = tmp_path / "stuck.yaml"
+    spec.write_text(text)
+    r = CliRunner().invoke(main, ["synth", str(spec), "--out", str(tmp_path)])
+    assert r.exit_code == 1  # no initial answer (exactly one action at a time)
+    g = CliRunner().invoke(main, ["spec", str(spec), "--format", "gr1c"])
+    assert g.exit_code == 2
+    assert g.stderr.startswith("Error: stop_sign: sys_init cannot hold (actions exactly_one: "
+                               f"exclusivity of actions ({spec}:")
+    assert g.stderr.endswith("so no gr1c file has this verdict\n")
+    out = tmp_path / "stuck.slugsin"
+    s = CliRunner().invoke(main, ["spec", str(spec), "--format", "slugsin", "-o", str(out)])
+    assert s.exit_code == 0
+    assert CliRunner().invoke(main, ["synth", str(out), "--out", str(tmp_path)]).exit_code == 1
 
 
 def test_cli_spec_exports_and_reads_back(tmp_path: Path) -> None:
@@ -598,3 +663,27 @@ def test_an_imported_specs_vacuity_findings_only_warn(tmp_path: Path) -> None:
     assert tulip.stderr == (f"Error: {spec}: --engine tulip and --cross-check have no gr1c "
                             "ALL_INIT semantics (tulip's qinit '\\A \\A' differs); use the "
                             "omega engine\n")
+
+
+def test_tulip_and_cross_check_compare_only_where_the_init_rules_coincide(
+        tmp_path: Path) -> None:
+    stuck = tmp_path / "stuck.spc"
+    stuck.write_text("ENV: x;\nSYS: y;\nSYSINIT: y & !y;\n")
+    why = (f"Error: {stuck}: --engine tulip and --cross-check decide qinit '\\A \\E', which "
+           "differs here from gr1c's rule: SYSINIT cannot hold: gr1c's ALL_ENV_EXIST_SYS_INIT "
+           "then calls the spec realizable (no initial state), qinit '\\A \\E' unrealizable "
+           "(ENVINIT can hold and has no initial answer); use the omega engine\n")
+    for extra in (["--engine", "tulip"], ["--cross-check"]):
+        r = CliRunner().invoke(main, ["synth", str(stuck), *extra, "--out", str(tmp_path)])
+        assert r.exit_code == 2 and r.stdout == "" and r.stderr == why, r.output
+    # a satisfiable SYSINIT: the rules coincide, and all three solvers are asked
+    fine = tmp_path / "fine.spc"
+    fine.write_text("ENV: x;\nSYS: y;\nSYSINIT: y;\nSYSTRANS: [] (y' <-> x');\n")
+    c = CliRunner().invoke(main, ["synth", str(fine), "--cross-check", "--out", str(tmp_path)])
+    assert c.exit_code == 0, c.output
+    assert "cross-check omega yes  tulip yes  gr1py yes  (agree)" in c.stdout.splitlines()
+    # no initial state on either side: both rules call it realizable
+    none = tmp_path / "none.spc"
+    none.write_text("ENV: x;\nSYS: y;\nENVINIT: x & !x;\nSYSINIT: y & !y;\n")
+    t = CliRunner().invoke(main, ["synth", str(none), "--engine", "tulip"])
+    assert t.exit_code == 0 and "realizable  yes" in t.stdout.splitlines(), t.output

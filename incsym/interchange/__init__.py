@@ -9,11 +9,16 @@ file. The format comes from the file's extension unless given.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from incsym.errors import IncsymError
-from incsym.translate.gr1 import GR1Spec
 
+if TYPE_CHECKING:
+    from incsym.translate.gr1 import GR1Spec
+
+# the one list of each (the CLI's choices come from here)
 FORMATS = ("yaml", "gr1c", "slugsin", "structuredslugs")
+EXPORT_FORMATS = ("slugsin", "gr1c")
 EXTENSIONS = {".yaml": "yaml", ".yml": "yaml", ".spc": "gr1c", ".slugsin": "slugsin",
               ".structuredslugs": "structuredslugs"}
 GR1C_INITS = ("ALL_ENV_EXIST_SYS_INIT", "ALL_INIT")
@@ -75,13 +80,7 @@ def load_gr1(path: str | Path, variant: str = "incremental", fmt: str | None = N
 
 
 def export(gr1: GR1Spec, fmt: str) -> str:
-    """`gr1` as slugsin or gr1c text."""
-    if fmt == "slugsin":
-        from incsym.interchange.slugsin import to_slugsin
+    """`gr1` as slugsin or gr1c text (`incsym.interchange.writers`)."""
+    from incsym.interchange.writers import export as write
 
-        return to_slugsin(gr1)
-    if fmt == "gr1c":
-        from incsym.interchange.gr1c import to_gr1c
-
-        return to_gr1c(gr1)
-    raise ValueError(fmt)
+    return write(gr1, fmt)

@@ -32,17 +32,14 @@ from incsym.errors import Location
 from incsym.interchange.errors import InterchangeError
 from incsym.model.spec import Part, Settings
 from incsym.translate.formula import (
+    Bit,
     BVar,
     Cmp,
     F,
-    FAnd,
     FIff,
-    FImp,
-    FNot,
-    FOr,
-    Lit,
     Same,
     conj,
+    map_leaves,
     prime,
 )
 from incsym.translate.formula import variables as formula_variables
@@ -103,27 +100,20 @@ def read_source(path: str | Path) -> str:
 
 
 def rename(f: F, names: dict[str, str]) -> F:
-    """`f` with every variable renamed through `names`."""
-    match f:
-        case Lit():
-            return f
-        case BVar(name, primed):
-            return BVar(names[name], primed)
-        case Cmp(name, op, value, primed):
-            return Cmp(names[name], op, value, primed)
-        case Same(name):
-            return Same(names[name])
-        case FNot(arg):
-            return FNot(rename(arg, names))
-        case FAnd(args):
-            return FAnd(tuple(rename(a, names) for a in args))
-        case FOr(args):
-            return FOr(tuple(rename(a, names) for a in args))
-        case FImp(left, right):
-            return FImp(rename(left, names), rename(right, names))
-        case FIff(left, right):
-            return FIff(rename(left, names), rename(right, names))
-    raise AssertionError(f)
+    """`f` with every variable renamed through `names` (shared parts stay shared)."""
+    def leaf(g: F) -> F:
+        match g:
+            case BVar(name, primed):
+                return BVar(names[name], primed)
+            case Cmp(name, op, value, primed):
+                return Cmp(names[name], op, value, primed)
+            case Same(name):
+                return Same(names[name])
+            case Bit(name, index, primed):
+                return Bit(names[name], index, primed)
+        return g
+
+    return map_leaves(f, leaf)
 
 
 def internal_names(names: list[str]) -> dict[str, str]:

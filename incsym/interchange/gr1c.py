@@ -45,6 +45,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+from incsym.interchange import GR1C_INITS
 from incsym.interchange.errors import ExportError, InterchangeError
 from incsym.interchange.foreign import (
     ForeignFormula,
@@ -53,7 +54,7 @@ from incsym.interchange.foreign import (
     build,
     read_source,
 )
-from incsym.interchange.slugsin import check_exportable
+from incsym.interchange.writers import MAX_NODES, check_exportable, refuse_gr1c_default
 from incsym.model.spec import PARTS, Part
 from incsym.quiet import deep_recursion
 from incsym.translate.formula import (
@@ -66,15 +67,16 @@ from incsym.translate.formula import (
     FNot,
     FOr,
     Lit,
-    Same,
     conj,
     disj,
+    expand_bits,
     expand_same,
+    fold,
+    tree_size,
     variables,
 )
-from incsym.translate.gr1 import GR1Spec
+from incsym.translate.gr1 import GR1Spec, Tagged
 
-GR1C_INITS = ("ALL_ENV_EXIST_SYS_INIT", "ALL_INIT")
 MAX_NESTING = 200  # parentheses and negations; deeper formulas are refused, located
 KEYWORDS = {"ENV:": "E_VARS", "SYS:": "S_VARS", "ENVINIT:": "E_INIT", "ENVTRANS:": "E_TRANS",
             "ENVGOAL:": "E_GOAL", "SYSINIT:": "S_INIT", "SYSTRANS:": "S_TRANS",
@@ -480,39 +482,56 @@ def _gr1c_names(gr1: GR1Spec) -> dict[str, str]:
 
 
 def _text(gr1: GR1Spec, names: dict[str, str], f: F) -> str:
-    match f:
-        case Lit(value):
-            return "True" if value else "False"
-        case BVar(name, primed):
-            return names[name] + ("'" if primed else "")
-        case Cmp(name, op, value, primed):
-            info = gr1.variables[name]
-            v = value - info.lo  # gr1c's domains start at 0
-            n = names[name] + ("'" if primed else "")
-            if op == "=":
-                return f"({n} = {v})" if v >= 0 else "False"
-            if op == "<=":
-                return f"({n} <= {v})" if v >= 0 else "False"
-            return f"({n} >= {v})" if v > 0 else "True"
-        case Same():
-            raise AssertionError("expanded before")
-        case FNot(arg):
-            return f"!{_text(gr1, names, arg)}"
-        case FAnd(args) | FOr(args):
-            op, unit, zero = (" & ", "True", "False") if isinstance(f, FAnd) else \
-                (" | ", "False", "True")
-            parts = [_text(gr1, names, a) for a in args]
-            if zero in parts:
-                return zero
-            parts = [p for p in parts if p != unit]
-            if not parts:
-                return unit
-            return parts[0] if len(parts) == 1 else "(" + op.join(parts) + ")"
-        case FImp(left, right):
-            return f"({_text(gr1, names, left)} -> {_text(gr1, names, right)})"
-        case FIff(left, right):
-            return f"({_text(gr1, names, left)} <-> {_text(gr1, names, right)})"
-    raise AssertionError(f)
+    """gr1c text of `f` (no `Same`, no `Bit`: expanded before), fully parenthesized."""
+    def leaf(g: F) -> str:
+        match g:
+            case Lit(value):
+                return "True" if value else "False"
+            case BVar(name, primed):
+                return names[name] + ("'" if primed else "")
+            case Cmp(name, op, value, primed):
+                info = gr1.variables[name]
+                v = value - info.lo  # gr1c's domains start at 0
+                n = names[name] + ("'" if primed else "")
+                if op == "=":
+                    return f"({n} = {v})" if v >= 0 else "False"
+                if op == "<=":
+                    return f"({n} <= {v})" if v >= 0 else "False"
+                return f"({n} >= {v})" if v > 0 else "True"
+        raise AssertionError(g)
+
+    def node(g: F, parts: list[str]) -> str:
+        match g:
+            case FNot():
+                return f"!{parts[0]}"
+            case FAnd() | FOr():
+                op, unit, zero = (" & ", "True", "False") if isinstance(g, FAnd) else \
+                    (" | ", "False", "True")
+                if zero in parts:
+                    return zero
+                parts = [p for p in parts if p != unit]
+                if not parts:
+                    return unit
+                return parts[0] if len(parts) == 1 else "(" + op.join(parts) + ")"
+            case FImp():
+                return f"({parts[0]} -> {parts[1]})"
+            case FIff():
+                return f"({parts[0]} <-> {parts[1]})"
+        raise AssertionError(g)
+
+    return fold(f, leaf, node)
+
+
+def _written(gr1: GR1Spec, t: Tagged) -> F:
+    """`t`'s formula as gr1c can take it: ``x' = x`` and integer bits over the values."""
+    ranges = {v: (i.lo, i.hi) for v, i in gr1.variables.items() if i.kind == "int"}
+    f = expand_bits(expand_same(t.formula, ranges), ranges)
+    size = tree_size(f)
+    if size > MAX_NODES:
+        raise ExportError(f"{gr1.name}: {t.origin} is {size} operators written out for gr1c "
+                          f"(gr1c has no shared subformulas and compares integers only with "
+                          f"numbers); incsym writes at most {MAX_NODES}; use slugsin instead")
+    return f
 
 
 def to_gr1c(gr1: GR1Spec) -> str:
@@ -531,8 +550,8 @@ def to_gr1c(gr1: GR1Spec) -> str:
         raise ExportError(f"{gr1.name}: gr1c's initial conditions are ALL_ENV_EXIST_SYS_INIT "
                           f"(qinit '\\A \\E') and ALL_INIT; this spec has qinit "
                           f"'{gr1.settings.qinit}'")
+    refuse_gr1c_default(gr1)
     names = _gr1c_names(gr1)
-    ranges = {v: (i.lo, i.hi) for v, i in gr1.variables.items() if i.kind == "int"}
     lines = [f"# {gr1.name} ({gr1.variant}), written by incsym from {gr1.file or gr1.name}",
              f"# solve with: gr1c{' -n ALL_INIT' if all_init else ''} FILE.spc"]
     for v, info in gr1.variables.items():
@@ -559,7 +578,7 @@ def to_gr1c(gr1: GR1Spec) -> str:
                         f"{gr1.name}: gr1c's default initial condition ALL_ENV_EXIST_SYS_INIT "
                         f"needs {heads[part][:-1]} over {want.upper()} variables only; "
                         f"{t.origin} mentions {gr1.label(bad[0])}")
-        texts = [_text(gr1, names, expand_same(t.formula, ranges)) for t in items]
+        texts = [_text(gr1, names, _written(gr1, t)) for t in items]
         if part in ("env_init", "sys_init"):
             body = " & ".join(texts)
         elif part in ("env_safety", "sys_safety"):

@@ -20,15 +20,18 @@ The reader follows ``tools/StructuredSlugsParser/compiler.py`` and
   the temporal operators ``F G U W <> []`` are refused, as the compiler
   refuses them (or, for the last, as slugs cannot use them).
 
-A comparison becomes a formula over the variables' values: all but one
-variable are enumerated over their declared ranges (at most `MAX_CASES`
-combinations) and the last is compared with a number.
+An integer's bit ``x@i`` is bit i of ``x - lo`` (`Bit`). A comparison of one
+variable with a number is a condition on its value (an interval, e.g.
+``x' <= 5``); any other comparison is built as the compiler builds it, from
+the variables' bits: ripple-carry adders for each side (a coefficient k
+adds the bits shifted by each set bit of k, plus the constant and the lower
+bounds) and a comparator, sharing every carry, so ``y' = x + y`` over 16-bit
+integers is a few hundred nodes, not 2**32 cases.
 """
 
 from __future__ import annotations
 
 import hashlib
-import itertools
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,12 +45,13 @@ from incsym.interchange.foreign import (
     build,
     read_source,
 )
-from incsym.interchange.slugsin import ALLOWED, PART_SECTION, SECTIONS, _Reader
+from incsym.interchange.slugs import PrefixReader, check_size, lines, permission
 from incsym.model.spec import Part
 from incsym.quiet import deep_recursion
 from incsym.translate.formula import (
     FALSE,
     TRUE,
+    Bit,
     BVar,
     Cmp,
     F,
@@ -56,18 +60,19 @@ from incsym.translate.formula import (
     conj,
     disj,
     imp,
-    in_set,
     neg,
 )
 from incsym.translate.gr1 import GR1Spec
 
-MAX_CASES = 100_000
 MAX_NESTING = 150  # unary operators and parentheses
 _WORD = re.compile(r"[a-zA-Z_.'@]+[a-zA-Z0-9_.'@]*")
 _NUM = re.compile(r"[0-9]+")
 _KEYWORDS = {"X", "F", "G", "U", "W", "FALSE", "TRUE", "next", "LEASTSIGNIFICANTBITOVERWRITES"}
 _NAME = re.compile(r"^[a-zA-Z_.][a-zA-Z0-9_.]*$")
-_OTHER_SECTIONS = ("[OBSERVABLE_INPUT]", "[UNOBSERVABLE_INPUT]", "[CONTROLLABLE_INPUT]")
+_OTHER_SECTIONS = {s: f"{s} is for slugs' incomplete-information modes, not GR(1); incsym "
+                   "reads [INPUT] and [OUTPUT]"
+                   for s in ("[OBSERVABLE_INPUT]", "[UNOBSERVABLE_INPUT]",
+                             "[CONTROLLABLE_INPUT]")}
 
 
 @dataclass(frozen=True)
@@ -286,7 +291,7 @@ class _Infix:
             raise self.error(t, f"expected a comparison (=, !=, <, <=, >, >=) after a number "
                              f"expression; got {self.what(t)}")
         right = self.number(primed)
-        return self.spec.compare(left, op, right, self, t)
+        return self.spec.compare(left, op, right)
 
     def number(self, primed: bool) -> _Sum:
         s = self.multiplicative(primed)
@@ -345,7 +350,7 @@ class _Structured:
         self.vars: dict[str, ForeignVar] = {}
         self.bool_aps: set[str] = set()
         self.bit_names: dict[str, tuple[str, int]] = {}  # x@0.lo.hi / x@i -> (x, i)
-        self.reader = _Reader(file)
+        self.reader = PrefixReader(file, self.prefix_atom)
 
     def declare(self, raw: str, lineno: int, owner: Literal["env", "sys"]) -> None:
         line = raw.strip()
@@ -384,22 +389,35 @@ class _Structured:
         self.vars[name] = ForeignVar(name, owner, kind, lo, hi, lineno)
         if kind == "bool":
             self.bool_aps.update((name, name + "'"))
-            self.reader.vars[name] = self.vars[name]
         else:
-            n = (hi - lo).bit_length()
-            for i in range(n):
+            for i in range(self.width(name)):
                 bit = f"{name}@0.{lo}.{hi}" if i == 0 else f"{name}@{i}"
                 self.bit_names[bit] = (name, i)
                 self.bool_aps.add(bit)
-                self.reader.vars[bit] = ForeignVar(bit, owner, "bool", line=lineno)
+
+    def width(self, var: str) -> int:
+        """The compiler's number of bits of an integer: the least n with 2**n > hi - lo."""
+        v = self.vars[var]
+        return (v.hi - v.lo).bit_length()
 
     # --- atoms ---------------------------------------------------------
+    def prefix_atom(self, tok: str, line: int, col: int, part: Part) -> F:
+        """A variable or integer bit of a line that is already slugsin."""
+        name, primed = (tok[:-1], True) if tok.endswith("'") else (tok, False)
+        var, index = self.bit_names.get(name, (name, -1))
+        if var not in self.vars or (index < 0 and self.vars[var].kind != "bool"):
+            known = ", ".join(sorted(n for n in self.bool_aps if not n.endswith("'")))
+            raise InterchangeError(self.file, line, col, f'undeclared variable "{tok}"; '
+                                   f"Booleans and integer bits: {known or '(none)'}")
+        why = permission(part, self.vars[var].owner, primed, tok)
+        if why:
+            raise InterchangeError(self.file, line, col, why)
+        return Bit(var, index, primed) if index >= 0 else BVar(var, primed)
+
     def _check(self, name: str, primed: bool, part: Part, t: _Tok, p: _Infix) -> None:
-        owner = self.vars[name].owner
-        if (owner, primed) not in ALLOWED[part]:
-            what = f"{'next ' if primed else ''}{'input' if owner == 'env' else 'output'}"
-            raise p.error(t, f"[{PART_SECTION[part]}] may not mention {t.text} (a {what} "
-                          "variable)")
+        why = permission(part, self.vars[name].owner, primed, t.text)
+        if why:
+            raise p.error(t, why)
 
     def bool_atom(self, t: _Tok, primed: bool, p: _Infix) -> F:
         name, here = (t.text[:-1], True) if t.text.endswith("'") else (t.text, False)
@@ -409,13 +427,9 @@ class _Structured:
         if name in self.bit_names:
             var, i = self.bit_names[name]
             self._check(var, primed, p.part, t, p)
-            return self.bit(var, i, primed)
+            return Bit(var, i, primed)
         self._check(name, primed, p.part, t, p)
         return BVar(name, primed)
-
-    def bit(self, var: str, i: int, primed: bool) -> F:
-        v = self.vars[var]
-        return in_set(var, [x for x in range(v.lo, v.hi + 1) if ((x - v.lo) >> i) & 1], primed)
 
     def int_term(self, t: _Tok, primed: bool, p: _Infix) -> _Sum:
         name, here = (t.text[:-1], True) if t.text.endswith("'") else (t.text, False)
@@ -428,40 +442,138 @@ class _Structured:
         self._check(name, primed or here, p.part, t, p)
         return _Sum({(name, primed or here): 1}, 0)
 
-    def compare(self, left: _Sum, op: str, right: _Sum, p: _Infix, t: _Tok) -> F:
-        terms = dict(left.terms)
-        for k, c in right.terms.items():
-            terms[k] = terms.get(k, 0) - c
-        terms = {k: c for k, c in terms.items() if c}
-        k0 = right.const - left.const  # sum(c * v) op k0
+    # --- comparisons -----------------------------------------------------
+    def compare(self, left: _Sum, op: str, right: _Sum) -> F:
+        """``left op right`` over the integers, exact on the declared ranges."""
+        lt, rt = dict(left.terms), dict(right.terms)
+        for k in set(lt) & set(rt):  # the same term on both sides cancels
+            c = min(lt[k], rt[k])
+            lt[k] -= c
+            rt[k] -= c
+        lt = {k: c for k, c in lt.items() if c}
+        rt = {k: c for k, c in rt.items() if c}
+        lc, rc = left.const, right.const
+        if not lt and not rt:
+            return TRUE if _holds(lc, op, rc) else FALSE
+        if len(lt) + len(rt) == 1:
+            return self._single(lt, rt, lc, op, rc)
+        a = self._sum_bits(lt, lc)
+        b = self._sum_bits(rt, rc)
+        return _compare_bits(a, op, b)
 
-        def holds(total: int) -> bool:
-            return {"=": total == k0, "!=": total != k0, "<": total < k0, "<=": total <= k0,
-                    ">": total > k0, ">=": total >= k0}[op]
+    def _single(self, lt: dict[tuple[str, bool], int], rt: dict[tuple[str, bool], int],
+                lc: int, op: str, rc: int) -> F:
+        """``c * v + lc op rc`` (or the mirror), as the values of v it holds for."""
+        if rt:  # lc op c * v + rc  ==  c * v + rc op' lc
+            (key, c), = rt.items()
+            lc, rc = rc, lc
+            op = {"<": ">", "<=": ">=", ">": "<", ">=": "<=", "=": "=", "!=": "!="}[op]
+        else:
+            (key, c), = lt.items()
+        name, primed = key
+        v = self.vars[name]
+        k = rc - lc  # c * v op k
+        lo, hi = v.lo, v.hi
+        if op in ("=", "!="):
+            hit = k // c if k % c == 0 and lo <= k // c <= hi else None
+            if op == "=":
+                return FALSE if hit is None else _interval(name, hit, hit, primed)
+            if hit is None:
+                return TRUE
+            return disj([_interval(name, a, b, primed)
+                         for a, b in ((lo, hit - 1), (hit + 1, hi)) if a <= b])
+        # c * v < k  <=>  v <= ceil(k / c) - 1;  c * v <= k  <=>  v <= floor(k / c)
+        if op in ("<", "<="):
+            top = (k - 1) // c if op == "<" else k // c
+            first, last = lo, min(hi, top)
+        else:
+            bottom = k // c + 1 if op == ">" else -((-k) // c)
+            first, last = max(lo, bottom), hi
+        if first > last:
+            return FALSE
+        if first == lo and last == hi:
+            return TRUE  # the declared range is enforced
+        return _interval(name, first, last, primed)
 
-        if not terms:
-            return TRUE if holds(0) else FALSE
-        keys = list(terms)
-        *rest, last = keys
-        doms = [range(self.vars[n].lo, self.vars[n].hi + 1) for n, _ in rest]
-        cases = 1
-        for d in doms:
-            cases *= len(d)
-        if cases > MAX_CASES:
-            raise p.error(t, f"this comparison relates {len(keys)} integer variables with "
-                          f"{cases} combinations of values; incsym expands at most {MAX_CASES}")
-        lv = self.vars[last[0]]
-        out: list[F] = []
-        for combo in itertools.product(*doms):
-            partial = sum(terms[k] * a for k, a in zip(rest, combo, strict=True))
-            good = [x for x in range(lv.lo, lv.hi + 1) if holds(partial + terms[last] * x)]
-            if not good:
-                continue
-            fix = [Cmp(n, "=", a, pr) for (n, pr), a in zip(rest, combo, strict=True)]
-            # the declared range is enforced, so the whole range needs no condition
-            whole = len(good) == lv.hi - lv.lo + 1
-            out.append(conj([*fix, TRUE if whole else in_set(last[0], good, last[1])]))
-        return disj(out)
+    def _sum_bits(self, terms: dict[tuple[str, bool], int], const: int) -> list[F]:
+        """The bits (least significant first) of ``sum(c * v) + const``."""
+        total = const
+        vectors: list[list[F]] = []
+        for (name, primed), c in sorted(terms.items()):
+            v = self.vars[name]
+            total += c * v.lo  # v = lo + (its bits)
+            bits: list[F] = [Bit(name, i, primed) for i in range(self.width(name))]
+            for shift in range(c.bit_length()):
+                if (c >> shift) & 1:
+                    vectors.append([FALSE] * shift + bits)
+        vectors.append([TRUE if (total >> i) & 1 else FALSE for i in range(total.bit_length())])
+        acc: list[F] = []
+        for vec in vectors:
+            acc = _add(acc, vec)
+        return acc
+
+
+def _holds(a: int, op: str, b: int) -> bool:
+    return {"=": a == b, "!=": a != b, "<": a < b, "<=": a <= b, ">": a > b, ">=": a >= b}[op]
+
+
+def _interval(name: str, first: int, last: int, primed: bool) -> F:
+    if first == last:
+        return Cmp(name, "=", first, primed)
+    return conj([Cmp(name, ">=", first, primed), Cmp(name, "<=", last, primed)])
+
+
+def _xor(a: F, b: F) -> F:
+    for x, y in ((a, b), (b, a)):
+        if x == FALSE:
+            return y
+        if x == TRUE:
+            return neg(y)
+    return FNot(FIff(a, b))
+
+
+def _iff(a: F, b: F) -> F:
+    return neg(_xor(a, b))
+
+
+def _add(a: list[F], b: list[F]) -> list[F]:
+    """Ripple-carry sum of two little-endian bit vectors (one bit wider, constants folded)."""
+    n = max(len(a), len(b))
+    a = a + [FALSE] * (n - len(a))
+    b = b + [FALSE] * (n - len(b))
+    out: list[F] = []
+    carry: F = FALSE
+    for x, y in zip(a, b, strict=True):
+        half = _xor(x, y)
+        out.append(_xor(half, carry))
+        carry = disj([conj([x, y]), conj([carry, half])])
+    if carry != FALSE:
+        out.append(carry)
+    return out
+
+
+def _compare_bits(a: list[F], op: str, b: list[F]) -> F:
+    """``a op b`` for unsigned little-endian bit vectors."""
+    n = max(len(a), len(b))
+    a = a + [FALSE] * (n - len(a))
+    b = b + [FALSE] * (n - len(b))
+
+    def less(x: list[F], y: list[F]) -> F:
+        lt: F = FALSE  # x < y on the bits below i
+        for xi, yi in zip(x, y, strict=True):
+            lt = disj([conj([neg(xi), yi]), conj([_iff(xi, yi), lt])])
+        return lt
+
+    if op in ("=", "!="):
+        same = conj([_iff(x, y) for x, y in zip(a, b, strict=True)])
+        return same if op == "=" else neg(same)
+    if op == "<":
+        return less(a, b)
+    if op == "<=":
+        return neg(less(b, a))
+    if op == ">":
+        return less(b, a)
+    return neg(less(a, b))
 
 
 def _valid_slugsin(line: str, aps: set[str]) -> bool:
@@ -496,69 +608,27 @@ def parse_structuredslugs(text: str, file: str) -> ForeignSpec:
 
 def _parse_structuredslugs(text: str, file: str) -> ForeignSpec:
     sp = _Structured(file)
-    section: str | None = None
-    pending: list[tuple[str, int, str]] = []  # formula lines, read after every declaration
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        line = raw.strip()
-        if not line or line.startswith("#"):
-            continue
-        col = raw.index(line[0]) + 1
-        if line.startswith("["):
-            if line in _OTHER_SECTIONS:
-                raise InterchangeError(file, lineno, col, f"{line} is for slugs' "
-                                       "incomplete-information modes, not GR(1); incsym reads "
-                                       "[INPUT] and [OUTPUT]")
-            if line not in SECTIONS:
-                raise InterchangeError(file, lineno, col, f"unknown section {line}; sections: "
-                                       f"{', '.join(SECTIONS)}")
-            section = line
-            continue
-        if section is None:
-            raise InterchangeError(file, lineno, col, "a line before the first section; start "
-                                   "with [INPUT] or another section header")
-        if SECTIONS[section] is None:
-            sp.declare(raw, lineno, "env" if section == "[INPUT]" else "sys")
+    pending = []  # formula lines, read after every declaration
+    for ln in lines(text, file, _OTHER_SECTIONS):
+        if ln.part is None:
+            sp.declare(ln.raw, ln.lineno, "env" if ln.section == "[INPUT]" else "sys")
         else:
-            pending.append((section, lineno, raw))
+            pending.append(ln)
     formulas: list[ForeignFormula] = []
     counts: dict[str, int] = {}
-    for section, lineno, raw in pending:
-        part = SECTIONS[section]
-        assert part is not None
-        line = raw.strip()
-        if _valid_slugsin(line, sp.bool_aps):
-            f = sp.reader.formula(raw, lineno, part)
-            f = _bits_to_values(f, sp)
+    for ln in pending:
+        assert ln.part is not None
+        if _valid_slugsin(ln.text, sp.bool_aps):
+            f = sp.reader.formula(ln.raw, ln.lineno, ln.part)
         else:
-            f = _Infix(raw, lineno, 1, sp, part).parse()
-        counts[section] = counts.get(section, 0) + 1
-        formulas.append(ForeignFormula(part, f, section[1:-1], counts[section], lineno, line))
+            f = _Infix(ln.raw, ln.lineno, 1, sp, ln.part).parse()
+            check_size(f, file, ln.lineno)
+        counts[ln.section] = counts.get(ln.section, 0) + 1
+        formulas.append(ForeignFormula(ln.part, f, ln.section[1:-1], counts[ln.section],
+                                       ln.lineno, ln.text))
     return ForeignSpec(Path(file).stem, file, hashlib.sha256(text.encode()).hexdigest(),
                        "structuredslugs", "slugs", "qinit", "\\A \\E", list(sp.vars.values()),
                        formulas)
-
-
-def _bits_to_values(f: F, sp: _Structured) -> F:
-    """Replace the integers' bit names of a slugsin line by conditions on their values."""
-    from incsym.translate.formula import FAnd, FImp, FOr, Lit, Same
-
-    match f:
-        case BVar(name, primed) if name in sp.bit_names:
-            var, i = sp.bit_names[name]
-            return sp.bit(var, i, primed)
-        case Lit() | BVar() | Cmp() | Same():
-            return f
-        case FNot(arg):
-            return FNot(_bits_to_values(arg, sp))
-        case FAnd(args):
-            return FAnd(tuple(_bits_to_values(a, sp) for a in args))
-        case FOr(args):
-            return FOr(tuple(_bits_to_values(a, sp) for a in args))
-        case FImp(left, right):
-            return FImp(_bits_to_values(left, sp), _bits_to_values(right, sp))
-        case FIff(left, right):
-            return FIff(_bits_to_values(left, sp), _bits_to_values(right, sp))
-    raise AssertionError(f)
 
 
 def load_structuredslugs(path: str | Path) -> GR1Spec:

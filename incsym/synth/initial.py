@@ -25,7 +25,40 @@ import contextlib
 from collections.abc import Iterator
 from typing import Any
 
+from incsym.model.spec import Part
 from incsym.translate.gr1 import GR1Spec
+
+
+def satisfiable(gr1: GR1Spec, part: Part) -> bool:
+    """Whether the conjuncts of `part` (e.g. ``sys_init``) can hold together."""
+    import dataclasses
+
+    from incsym.synth.omega_engine import build_game
+
+    game = build_game(dataclasses.replace(gr1, formulas=gr1.part(part)))
+    u = game.aut.true
+    for _, b in game.conjuncts:
+        u &= b
+    return bool(u != game.aut.false)
+
+
+def coincides_with_qinit(gr1: GR1Spec) -> str:
+    """Why `gr1`'s rule may decide otherwise than qinit '\\A \\E', or "" if it cannot.
+
+    gr1c's ALL_INIT is another rule altogether. gr1c's default has θe over x and
+    θs over y only, so ``∃y. θe ∧ θs = θe ∧ ∃y. θs``: it decides as '\\A \\E'
+    unless θs cannot hold, where it is realizable (no initial state) and
+    '\\A \\E' is not, unless θe cannot hold either.
+    """
+    if gr1.init_rule == "gr1c_all_init":
+        return ("gr1c's ALL_INIT (every state of ENVINIT & SYSINIT winning) is not qinit "
+                "'\\A \\E'")
+    if gr1.init_rule == "gr1c" and not satisfiable(gr1, "sys_init") and \
+            satisfiable(gr1, "env_init"):
+        return ("SYSINIT cannot hold: gr1c's ALL_ENV_EXIST_SYS_INIT then calls the spec "
+                "realizable (no initial state), qinit '\\A \\E' unrealizable (ENVINIT can "
+                "hold and has no initial answer)")
+    return ""
 
 
 def realizable(gr1: GR1Spec, aut: Any, win: Any) -> bool:
@@ -85,6 +118,25 @@ def omega_transducer(gr1: GR1Spec, aut: Any, win: Any, goal: str) -> Iterator[No
     finally:
         aut.init["env"], aut.init["sys"], aut.qinit = saved
     aut.init["impl"] = first & aut.add_expr(f"{goal} = 0")
+
+
+def situations(gr1: GR1Spec, aut: Any) -> tuple[Any, list[str]]:
+    """The initial situations a controller starts from, and the variables they fix.
+
+    The perceptions x with θe (gr1c's default: that admit a θs state), which the
+    controller answers; for ALL_INIT every state (x, y) of θe ∧ θs, which the
+    environment picks whole.
+    """
+    env, sys = list(gr1.env_vars), list(gr1.sys_vars)
+    env_init, sys_init = aut.init["env"], aut.init["sys"]
+    if gr1.init_rule == "gr1c_all_init":
+        care, start = [*env, *sys], env_init & sys_init
+    elif gr1.init_rule == "gr1c":
+        care, start = env, env_init & sys_init
+    else:
+        care, start = env, env_init
+    others = [v for v in aut.vars if v not in care and not v.endswith("'")]
+    return aut.exist(others, start), care
 
 
 def unanswered(gr1: GR1Spec, aut: Any, init_impl: Any, mem: list[str]) -> Any:

@@ -112,11 +112,14 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
     else:
         gr1 = load_gr1(spec_path, variant, fmt, gr1c_init)
         timings["load"] = time.perf_counter() - t0
-    if (engine == "tulip" or cross_check) and gr1.init_rule == "gr1c_all_init":
-        from incsym.errors import IncsymError
+    if engine == "tulip" or cross_check:
+        from incsym.synth.tulip_engine import refusal
 
-        raise IncsymError(f"{spec_path}: --engine tulip and --cross-check have no gr1c ALL_INIT "
-                          "semantics (tulip's qinit '\\A \\A' differs); use the omega engine")
+        why = refusal(gr1)
+        if why:
+            from incsym.errors import IncsymError
+
+            raise IncsymError(f"{spec_path}: {why}")
     if engine == "tulip":
         from incsym.synth import tulip_engine
 

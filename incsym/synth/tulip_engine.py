@@ -10,6 +10,26 @@ from incsym.quiet import deep_recursion, import_tulip, silenced
 from incsym.translate.gr1 import GR1Spec
 
 
+def refusal(gr1: GR1Spec) -> str:
+    """Why tulip (and gr1py through it) would decide another game than `gr1`'s, or "".
+
+    TuLiP hands its solvers qinit '\\A \\E' (the spec's settings), which has no
+    gr1c ALL_INIT and differs from gr1c's default rule when SYSINIT cannot hold
+    (`incsym.synth.initial.coincides_with_qinit`); there tulip would answer
+    another question, so incsym refuses instead of comparing.
+    """
+    from incsym.synth.initial import coincides_with_qinit
+
+    if gr1.init_rule == "gr1c_all_init":
+        return ("--engine tulip and --cross-check have no gr1c ALL_INIT semantics (tulip's "
+                "qinit '\\A \\A' differs); use the omega engine")
+    why = coincides_with_qinit(gr1)
+    if why:
+        return (f"--engine tulip and --cross-check decide qinit '\\A \\E', which differs "
+                f"here from gr1c's rule: {why}; use the omega engine")
+    return ""
+
+
 def is_realizable(gr1: GR1Spec, solver: str = "omega") -> tuple[bool, float]:
     """Decide realizability through TuLiP; return (realizable, seconds).
 

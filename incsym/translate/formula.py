@@ -3,13 +3,19 @@
 The translator lowers rule expressions and generated assumptions to this AST;
 `to_text` prints TuLiP syntax (``X`` for next), `to_bdd` builds one BDD per node
 in omega's automaton (balanced, so long conjunctions never recurse deeply).
+
+A formula may be a DAG: an imported slugs file's memory buffers and the
+adders of its integer arithmetic share subformulas. Every walk goes through
+`fold` (or `map_leaves`), which visits each distinct node once, by identity,
+without recursion, so a shared formula costs its number of nodes, however
+large the tree it stands for.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 
 @dataclass(frozen=True)
@@ -41,6 +47,16 @@ class Same:
 
 
 @dataclass(frozen=True)
+class Bit:
+    """Bit `index` (0 = least significant) of ``name - lo``, `lo` the declared lower
+    bound of the integer variable `name`: slugs' bit ``name@index``."""
+
+    name: str
+    index: int
+    primed: bool = False
+
+
+@dataclass(frozen=True)
 class FNot:
     arg: F
 
@@ -67,9 +83,12 @@ class FIff:
     right: F
 
 
-F = Lit | BVar | Cmp | Same | FNot | FAnd | FOr | FImp | FIff
+F = Lit | BVar | Cmp | Same | Bit | FNot | FAnd | FOr | FImp | FIff
 TRUE = Lit(True)
 FALSE = Lit(False)
+_COMPOSITE = (FNot, FAnd, FOr, FImp, FIff)
+T = TypeVar("T")
+TEXT_NODES = 100_000  # formulas whose tree is larger print with named shared parts
 
 
 def conj(args: Sequence[F]) -> F:
@@ -143,70 +162,164 @@ def in_set(name: str, values: Sequence[int], primed: bool = False) -> F:
     return disj(parts)
 
 
-def prime(f: F) -> F:
-    """`f` with every variable primed (the X operator pushed to the leaves)."""
+def children(f: F) -> tuple[F, ...]:
+    """The direct subformulas of `f` (none for a leaf)."""
     match f:
-        case Lit():
-            return f
+        case FNot(arg):
+            return (arg,)
+        case FAnd(args) | FOr(args):
+            return args
+        case FImp(left, right) | FIff(left, right):
+            return (left, right)
+    return ()
+
+
+def fold(f: F, leaf: Callable[[F], T], node: Callable[[F, list[T]], T],
+         memo: dict[int, tuple[T, F]] | None = None) -> T:
+    """The value of `f` built bottom-up: `leaf` at each leaf, `node` at each composite
+    node given its children's values.
+
+    Each distinct node (by identity) is visited once and no recursion is used, so a
+    DAG costs its number of nodes and any depth is fine. `memo` (node id -> value
+    and node, which keeps the node alive) may be shared between calls.
+    """
+    memo = {} if memo is None else memo
+    stack: list[tuple[F, bool]] = [(f, False)]
+    while stack:
+        g, ready = stack.pop()
+        key = id(g)
+        if key in memo:
+            continue
+        if not isinstance(g, _COMPOSITE):
+            memo[key] = (leaf(g), g)
+        elif ready:
+            memo[key] = (node(g, [memo[id(c)][0] for c in children(g)]), g)
+        else:
+            stack.append((g, True))
+            stack.extend((c, False) for c in reversed(children(g)) if id(c) not in memo)
+    return memo[id(f)][0]
+
+
+def rebuild(f: F, args: Sequence[F]) -> F:
+    """A composite node like `f` with the children `args` (`f` itself if they are its own)."""
+    old = children(f)
+    if len(old) == len(args) and all(a is b for a, b in zip(old, args, strict=True)):
+        return f
+    match f:
+        case FNot():
+            return FNot(args[0])
+        case FAnd():
+            return FAnd(tuple(args))
+        case FOr():
+            return FOr(tuple(args))
+        case FImp():
+            return FImp(args[0], args[1])
+        case FIff():
+            return FIff(args[0], args[1])
+    raise AssertionError(f)
+
+
+def map_leaves(f: F, fn: Callable[[F], F]) -> F:
+    """`f` with every leaf replaced by `fn(leaf)`; shared subformulas stay shared."""
+    return fold(f, fn, rebuild)
+
+
+def _prime_leaf(f: F) -> F:
+    match f:
         case BVar(name):
             return BVar(name, True)
         case Cmp(name, op, value):
             return Cmp(name, op, value, True)
+        case Bit(name, index):
+            return Bit(name, index, True)
         case Same():
             raise ValueError("cannot prime x' = x")
-        case FNot(arg):
-            return FNot(prime(arg))
-        case FAnd(args):
-            return FAnd(tuple(prime(a) for a in args))
-        case FOr(args):
-            return FOr(tuple(prime(a) for a in args))
-        case FImp(left, right):
-            return FImp(prime(left), prime(right))
-        case FIff(left, right):
-            return FIff(prime(left), prime(right))
-    raise AssertionError(f)
+    return f
+
+
+def prime(f: F) -> F:
+    """`f` with every variable primed (the X operator pushed to the leaves)."""
+    return map_leaves(f, _prime_leaf)
 
 
 def expand_same(f: F, ranges: dict[str, tuple[int, int]]) -> F:
     """Replace x' = x by a disjunction over x's domain (for tools without it, e.g. gr1py)."""
-    match f:
-        case Same(name):
-            lo, hi = ranges[name]
-            return disj([conj([eq(name, v), eq(name, v, True)]) for v in range(lo, hi + 1)])
-        case Lit() | BVar() | Cmp():
-            return f
-        case FNot(arg):
-            return FNot(expand_same(arg, ranges))
-        case FAnd(args):
-            return FAnd(tuple(expand_same(a, ranges) for a in args))
-        case FOr(args):
-            return FOr(tuple(expand_same(a, ranges) for a in args))
-        case FImp(left, right):
-            return FImp(expand_same(left, ranges), expand_same(right, ranges))
-        case FIff(left, right):
-            return FIff(expand_same(left, ranges), expand_same(right, ranges))
-    raise AssertionError(f)
+    def leaf(g: F) -> F:
+        if isinstance(g, Same):
+            lo, hi = ranges[g.name]
+            return disj([conj([eq(g.name, v), eq(g.name, v, True)]) for v in range(lo, hi + 1)])
+        return g
+
+    return map_leaves(f, leaf)
+
+
+def expand_bits(f: F, ranges: dict[str, tuple[int, int]]) -> F:
+    """Replace each bit of an integer (`Bit`) by the values of the integer that have it.
+
+    For tools that compare integers only with numbers (TuLiP's text, gr1c); the result
+    grows with the integer's range (bit 0 of a 16-bit integer is 32 768 intervals).
+    """
+    def leaf(g: F) -> F:
+        if isinstance(g, Bit):
+            lo, hi = ranges[g.name]
+            return in_set(g.name, [v for v in range(lo, hi + 1) if ((v - lo) >> g.index) & 1],
+                          g.primed)
+        return g
+
+    return map_leaves(f, leaf)
 
 
 def variables(f: F) -> set[tuple[str, bool]]:
     """(name, primed) pairs that occur in `f`."""
-    match f:
-        case Lit():
-            return set()
-        case BVar(name, primed) | Cmp(name, _, _, primed):
-            return {(name, primed)}
-        case Same(name):
-            return {(name, False), (name, True)}
-        case FNot(arg):
-            return variables(arg)
-        case FAnd(args) | FOr(args):
-            out: set[tuple[str, bool]] = set()
-            for a in args:
-                out |= variables(a)
-            return out
-        case FImp(left, right) | FIff(left, right):
-            return variables(left) | variables(right)
-    raise AssertionError(f)
+    Names = frozenset[tuple[str, bool]]
+
+    def leaf(g: F) -> Names:
+        match g:
+            case BVar(name, primed) | Cmp(name, _, _, primed) | Bit(name, _, primed):
+                return Names({(name, primed)})
+            case Same(name):
+                return Names({(name, False), (name, True)})
+        return Names()
+
+    def node(_: F, kids: list[Names]) -> Names:
+        return Names().union(*kids)
+
+    out: Names = fold(f, leaf, node)
+    return set(out)
+
+
+def dag_size(f: F) -> int:
+    """Number of distinct nodes of `f` (shared subformulas counted once)."""
+    count = 0
+
+    def leaf(_: F) -> None:
+        nonlocal count
+        count += 1
+
+    def node(_: F, __: list[None]) -> None:
+        nonlocal count
+        count += 1
+
+    fold(f, leaf, node)
+    return count
+
+
+def tree_size(f: F) -> int:
+    """Number of nodes of `f` written out as a tree (each use of a shared part counted)."""
+    return fold(f, lambda _: 1, lambda _, kids: 1 + sum(kids))
+
+
+def shared(f: F) -> set[int]:
+    """Ids of the composite nodes of `f` that are children of more than one node (or twice)."""
+    uses: dict[int, int] = {}
+
+    def node(g: F, _: list[None]) -> None:
+        for c in children(g):
+            if isinstance(c, _COMPOSITE):
+                uses[id(c)] = uses.get(id(c), 0) + 1
+
+    fold(f, lambda _: None, node)
+    return {k for k, n in uses.items() if n > 1}
 
 
 # --- printing ---------------------------------------------------------------
@@ -217,33 +330,56 @@ def _leaf_text(name: str, primed: bool, body: str) -> str:
 def to_text(f: F, chunk: int = 16, names: Mapping[str, str] | None = None) -> str:
     """TuLiP formula text; long and/or chains are nested in balanced groups.
 
-    `names` renames variables for display (an imported file's own names).
+    `names` renames variables for display (an imported file's own names). A formula
+    whose tree has more than `TEXT_NODES` nodes (a DAG with many shared parts) is
+    written with its shared parts named: ``let $0 = ...; $1 = ... in ...``, which is
+    linear in its size but not TuLiP syntax.
     """
     def n(name: str) -> str:
         return names.get(name, name) if names else name
 
-    match f:
-        case Lit(value):
-            return "True" if value else "False"
-        case BVar(name, primed):
-            return f"(X {n(name)})" if primed else n(name)
-        case Cmp(name, op, value, primed):
-            return _leaf_text(n(name), primed, f"{n(name)} {op} {value}")
-        case Same(name):
-            return f"((X {n(name)}) = {n(name)})"
-        case FNot(arg):
-            return f"!{_wrap(to_text(arg, chunk, names))}"
-        case FAnd(args):
-            return _chain(" & ", [to_text(a, chunk, names) for a in args], chunk)
-        case FOr(args):
-            return _chain(" | ", [to_text(a, chunk, names) for a in args], chunk)
-        case FImp(left, right):
-            return (f"{_wrap(to_text(left, chunk, names))} -> "
-                    f"{_wrap(to_text(right, chunk, names))}")
-        case FIff(left, right):
-            return (f"{_wrap(to_text(left, chunk, names))} <-> "
-                    f"{_wrap(to_text(right, chunk, names))}")
-    raise AssertionError(f)
+    def leaf(g: F) -> str:
+        match g:
+            case Lit(value):
+                return "True" if value else "False"
+            case BVar(name, primed):
+                return f"(X {n(name)})" if primed else n(name)
+            case Cmp(name, op, value, primed):
+                return _leaf_text(n(name), primed, f"{n(name)} {op} {value}")
+            case Same(name):
+                return f"((X {n(name)}) = {n(name)})"
+            case Bit(name, index, primed):
+                return f"(X {n(name)}@{index})" if primed else f"{n(name)}@{index}"
+        raise AssertionError(g)
+
+    def text(g: F, kids: list[str]) -> str:
+        match g:
+            case FNot():
+                return f"!{_wrap(kids[0])}"
+            case FAnd():
+                return _chain(" & ", kids, chunk)
+            case FOr():
+                return _chain(" | ", kids, chunk)
+            case FImp():
+                return f"{_wrap(kids[0])} -> {_wrap(kids[1])}"
+            case FIff():
+                return f"{_wrap(kids[0])} <-> {_wrap(kids[1])}"
+        raise AssertionError(g)
+
+    if tree_size(f) <= TEXT_NODES:
+        return fold(f, leaf, text)
+    named = shared(f)
+    defs: list[str] = []
+
+    def text_or_name(g: F, kids: list[str]) -> str:
+        body = text(g, kids)
+        if id(g) not in named:
+            return body
+        defs.append(f"${len(defs)} = {body}")
+        return f"${len(defs) - 1}"
+
+    root = fold(f, leaf, text_or_name)
+    return f"let {'; '.join(defs)} in {root}"
 
 
 def _wrap(s: str) -> str:
@@ -314,7 +450,7 @@ def _cmp_bdd(aut: Any, var: str, op: str, value: int) -> Any:
     return u
 
 
-def _bdd(f: F, aut: Any, cache: dict[Any, Any]) -> Any:
+def _leaf_bdd(f: F, aut: Any, cache: dict[Any, Any]) -> Any:
     if f in cache:
         return cache[f]
     match f:
@@ -333,17 +469,58 @@ def _bdd(f: F, aut: Any, cache: dict[Any, Any]) -> Any:
                     u &= aut.bdd.var(b).equiv(aut.bdd.var(bp))
             else:
                 u = aut.add_expr(f"{name}' = {name}")
-        case FNot(arg):
-            u = ~_bdd(arg, aut, cache)
-        case FAnd(args):
-            u = _balanced([_bdd(a, aut, cache) for a in args], lambda a, b: a & b)
-        case FOr(args):
-            u = _balanced([_bdd(a, aut, cache) for a in args], lambda a, b: a | b)
-        case FImp(left, right):
-            u = ~_bdd(left, aut, cache) | _bdd(right, aut, cache)
-        case FIff(left, right):
-            u = _bdd(left, aut, cache).equiv(_bdd(right, aut, cache))
+        case Bit(name, index, primed):
+            bits = _offset_bits(aut, f"{name}'" if primed else name, cache)
+            u = bits[index] if index < len(bits) else aut.false
         case _:
             raise AssertionError(f)
     cache[f] = u
     return u
+
+
+def _offset_bits(aut: Any, var: str, cache: dict[Any, Any]) -> list[Any]:
+    """The bits of ``var - lo`` (least significant first) from omega's bits of `var`.
+
+    omega stores a nonnegative integer's own value; slugs the offset from the
+    declared lower bound. ``x - lo`` is a ripple-borrow subtraction of a constant.
+    """
+    key = ("offset bits", var)
+    if key not in cache:
+        info = aut.vars[var]
+        assert info.get("type") == "int" and not info.get("signed"), var
+        lo = info["dom"][0]
+        out, borrow = [], aut.false
+        for j, b in enumerate(info["bitnames"]):
+            x = aut.bdd.var(b)
+            if (lo >> j) & 1:
+                out.append(x.equiv(borrow))  # x - 1 - borrow, bit j
+                borrow = ~x | borrow
+            else:
+                out.append(~x.equiv(borrow))
+                borrow = ~x & borrow
+        cache[key] = out
+    bits: list[Any] = cache[key]
+    return bits
+
+
+_BY_ID = object()  # key of the per-node memo inside a `to_bdd` cache
+
+
+def _bdd(f: F, aut: Any, cache: dict[Any, Any]) -> Any:
+    memo: dict[int, tuple[Any, F]] = cache.setdefault(_BY_ID, {})
+
+    def node(g: F, us: list[Any]) -> Any:
+        match g:
+            case FNot():
+                return ~us[0]
+            case FAnd():
+                return _balanced(us, lambda a, b: a & b)
+            case FOr():
+                return _balanced(us, lambda a, b: a | b)
+            case FImp():
+                return ~us[0] | us[1]
+            case FIff():
+                return us[0].equiv(us[1])
+        raise AssertionError(g)
+
+    return fold(f, lambda g: _leaf_bdd(g, aut, cache), node, memo)

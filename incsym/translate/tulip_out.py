@@ -27,9 +27,17 @@ def to_grspec(gr1: GR1Spec, expand_same: bool = False) -> Any:
     ranges = {n: (v.lo, v.hi) for n, v in gr1.variables.items() if v.kind == "int"}
 
     def text(t: Any) -> str:
-        if not expand_same:
-            return str(t.text)
-        return formula.to_text(formula.expand_same(t.formula, ranges))
+        f = formula.expand_bits(t.formula, ranges)  # TuLiP has no bits of integers
+        if expand_same:
+            f = formula.expand_same(f, ranges)
+        size = formula.tree_size(f)
+        if size > formula.TEXT_NODES:
+            from incsym.errors import IncsymError
+
+            raise IncsymError(f"{gr1.file or gr1.name}: {t.origin} is {size} operators written "
+                              f"out, more than the {formula.TEXT_NODES} incsym hands to TuLiP "
+                              "(TuLiP's text has no shared subformulas); use the omega engine")
+        return formula.to_text(f)
 
     parts = {p: [text(t) for t in gr1.part(p)] for p in PARTS}
     return tspec.GRSpec(
