@@ -191,8 +191,10 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
                 raise IncsymError(str(exc)) from None
             atomic_write_text(Path(mealy_file), mealy_dot(rep.controller, machine))
             if not as_json:
+                empty = ("  (no initial state, so no play: the spec is realizable without "
+                         "one)" if not machine.initial else "")
                 click.echo(f"mealy       {len(machine.states)} states, "
-                           f"{len(machine.edges)} transitions -> {mealy_file}")
+                           f"{len(machine.edges)} transitions -> {mealy_file}{empty}")
     if as_json:
         payload = [r.to_json() for r in reports]
         click.echo(json.dumps(payload[0] if len(payload) == 1 else payload, indent=2))
@@ -284,7 +286,7 @@ def spec(spec_file: str, baseline: bool, fmt: str, from_fmt: str | None, gr1c_in
     from incsym.translate.tulip_out import to_json, to_text
 
     gr1 = _load(spec_file, baseline, from_fmt, gr1c_init)
-    if fmt in ("slugsin", "gr1c"):
+    if fmt in EXPORT_FORMATS:
         from incsym.interchange import export
 
         text = export(gr1, fmt)
@@ -366,7 +368,9 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
     """Run the controller of SPEC over the perceptions in TRACE.yaml.
 
     A step maps each object slot to node@cell (YAML specs) or each
-    environment variable to its value (gr1c and slugs files, e.g. {x: true}).
+    environment variable to its value (gr1c and slugs files, e.g. {x: true});
+    an omitted slot is none, an omitted Boolean false, an omitted integer the
+    low end of its range.
 
     \b
     Examples:
@@ -653,8 +657,7 @@ def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None
     gr1 = _load(spec_file, baseline, fmt, gr1c_init)
     rows = permissive_table(gr1, limit)
     if as_json:
-        click.echo(json.dumps([{"perception": r.perception, "always": list(r.always),
-                                "sometimes": list(r.sometimes)} for r in rows], indent=2))
+        click.echo(json.dumps([r.to_json() for r in rows], indent=2))
     else:
         click.echo(format_table(gr1, rows), nl=False)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -557,15 +558,84 @@ def test_play_table_and_mealy_on_an_imported_spec(tmp_path: Path) -> None:
     assert b.exit_code == 1
     assert b.stderr == (f"Error: step 0: initial perception {{x=0}} violates the environment "
                         f"assumption ENVINIT#1: x ({spec}:3)\n")
+    # every choice is a complete assignment: "!y" (y false) is not "-" (no choice at all)
     t = CliRunner().invoke(main, ["table", str(spec)])
     assert t.exit_code == 0, t.output
-    assert t.stdout.splitlines()[0].split() == ["env", "always", "allowed", "in", "some",
-                                                "contexts"]
+    assert t.stdout == ("env  always allowed  in some contexts\n"
+                        "!x   !y, y           -\n"
+                        "x    y               !y\n")
+    j = CliRunner().invoke(main, ["table", str(spec), "--json"])
+    assert json.loads(j.stdout) == [
+        {"perception": {"x": False}, "always": [{"y": False}, {"y": True}], "sometimes": []},
+        {"perception": {"x": True}, "always": [{"y": True}], "sometimes": [{"y": False}]}]
     dot = tmp_path / "m.dot"
     m = CliRunner().invoke(main, ["synth", str(spec), "--mealy", str(dot), "--out",
                                   str(tmp_path)])
     assert m.exit_code == 0, m.output
-    assert 'label="x=1, y=1' in dot.read_text()
+    assert f"mealy       5 states, 10 transitions -> {dot}" in m.stdout.splitlines()
+    assert dot.read_text() == """digraph "two_gr1c_mealy" {
+  rankdir=LR;
+  node [shape=box, fontsize=9]; "init" [shape=point];
+  s0 [label="x=1, y=1\\ngoal 0"];
+  s1 [label="x=0, y=0\\ngoal 1"];
+  s2 [label="x=1, y=0\\ngoal 1"];
+  s3 [label="x=0, y=0\\ngoal 0"];
+  s4 [label="x=1, y=0\\ngoal 0"];
+  "init" -> s0;
+  s0 -> s1;
+  s0 -> s2;
+  s1 -> s3;
+  s1 -> s4;
+  s2 -> s3;
+  s2 -> s4;
+  s3 -> s3;
+  s3 -> s0;
+  s4 -> s3;
+  s4 -> s0;
+}
+"""
+
+
+def test_mealy_follows_the_gr1c_initial_conditions(tmp_path: Path) -> None:
+    # gr1c's tests/specs/count_onestep.spc: under ALL_INIT every y in 0..2 is a start
+    spec = tmp_path / "count.spc"
+    spec.write_text("ENV: ;\nSYS: y [0,2];\nENVINIT: ;\nENVTRANS:;\nENVGOAL: ;\n\nSYSINIT: ;\n"
+                    "SYSTRANS: ;\nSYSGOAL: []<>(y = 1 & y != 0);\n")
+    dot = tmp_path / "c.dot"
+    r = CliRunner().invoke(main, ["synth", str(spec), "--gr1c-init", "ALL_INIT", "--mealy",
+                                  str(dot), "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    assert [ln for ln in dot.read_text().splitlines() if "->" in ln or "label" in ln] == [
+        '  s0 [label="y=0"];', '  s1 [label="y=1"];', '  s2 [label="y=2"];',
+        '  "init" -> s0;', '  "init" -> s1;', '  "init" -> s2;',
+        "  s0 -> s1;", "  s1 -> s0;", "  s2 -> s1;"]
+    # the default rule: one answer to the (empty) initial perception
+    d = CliRunner().invoke(main, ["synth", str(spec), "--mealy", str(dot), "--out",
+                                  str(tmp_path)])
+    assert d.exit_code == 0, d.output
+    assert sum('"init" ->' in ln for ln in dot.read_text().splitlines()) == 1
+    # realizable for gr1c without any initial state: an empty machine, exit 0
+    none = tmp_path / "none.spc"
+    none.write_text("ENV: x;\nSYS: y [0,2];\nSYSINIT: y = 3;\n")
+    e = CliRunner().invoke(main, ["synth", str(none), "--mealy", str(dot), "--out",
+                                  str(tmp_path)])
+    assert e.exit_code == 0, e.output
+    assert (f"mealy       0 states, 0 transitions -> {dot}  (no initial state, so no play: the "
+            "spec is realizable without one)") in e.stdout.splitlines()
+    assert dot.read_text() == ('digraph "none_gr1c_mealy" {\n  rankdir=LR;\n'
+                               '  node [shape=box, fontsize=9]; "init" [shape=point];\n}\n')
+
+
+def test_play_takes_an_omitted_integer_at_the_low_end_of_its_range(tmp_path: Path) -> None:
+    spec = tmp_path / "r.structuredslugs"
+    spec.write_text("[INPUT]\nx: 2...5\n[OUTPUT]\ny: 0...9\n[SYS_TRANS]\ny' = x' + 1\n")
+    trace = tmp_path / "t.yaml"
+    trace.write_text("steps:\n  - {}\n  - {x: 4}\n  -\n")
+    p = CliRunner().invoke(main, ["play", str(spec), "--inputs", str(trace), "--json"])
+    assert p.exit_code == 0, p.output
+    steps = json.loads(p.stdout)
+    assert [s["env"] for s in steps] == [{"x": 2}, {"x": 4}, {"x": 2}]
+    assert [s["sys"]["y"] for s in steps[1:]] == [5, 3]
 
 
 def test_explain_imported_spec_names_the_files_lines(tmp_path: Path) -> None:

@@ -24,16 +24,42 @@ from incsym.translate.gr1 import GR1Spec
 
 @dataclass(frozen=True)
 class Row:
-    """One reachable perception and the actions that keep a win possible."""
+    """One reachable perception and the actions that keep a win possible.
 
-    perception: dict[str, str]  # slot -> node@cell | none
+    For an imported spec (no slots) the perception and each choice are complete
+    assignments in the file's names: text ``!x y=2``, JSON ``{"x": false, "y": 2}``;
+    an empty list of choices is ``-`` in text and ``[]`` in JSON.
+    """
+
+    perception: dict[str, str]  # slot -> node@cell | none; or "env" -> its literals
     always: tuple[str, ...]
     sometimes: tuple[str, ...]
+    values: dict[str, Any] | None = None  # imported specs: the same, as values (for JSON)
+
+    def to_json(self) -> dict[str, Any]:
+        if self.values is not None:
+            return dict(self.values)
+        return {"perception": self.perception, "always": list(self.always),
+                "sometimes": list(self.sometimes)}
+
+
+def _values(gr1: GR1Spec, assignment: dict[str, Any], owner: str) -> dict[str, Any]:
+    """`owner`'s variables (monitors left out) by the file's names, bool or int."""
+    return {info.shown: (bool(assignment[v]) if info.kind == "bool" else int(assignment[v]))
+            for v, info in gr1.variables.items()
+            if info.owner == owner and not info.aux and v in assignment}
+
+
+def _literals(values: dict[str, Any]) -> str:
+    """``!x y z=2``: every variable, so no assignment prints as nothing."""
+    out = [(n if v else f"!{n}") if isinstance(v, bool) else f"{n}={v}"
+           for n, v in values.items()]
+    return " ".join(out) or "(no variables)"
 
 
 def _label(gr1: GR1Spec, assignment: dict[str, Any]) -> str:
     if not gr1.slots:  # an imported spec: the system variables' values
-        return gr1.assignment(assignment, "sys")
+        return _literals(_values(gr1, assignment, "sys"))
     acts = [a for a in gr1.sys_vars if assignment.get(a)]
     return "+".join(acts) or "(no action)"
 
@@ -88,15 +114,23 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
             else:
                 allowed_all &= first
         with silenced():
-            anys = [_label(gr1, {k[:-1]: v for k, v in d.items()})
-                    for d in aut.pick_iter(allowed_any, care_vars=sys_p)]
-            alls = [_label(gr1, {k[:-1]: v for k, v in d.items()})
-                    for d in aut.pick_iter(allowed_all & allowed_any, care_vars=sys_p)]
+            picked_any = [{k[:-1]: v for k, v in d.items()}
+                          for d in aut.pick_iter(allowed_any, care_vars=sys_p)]
+            picked_all = [{k[:-1]: v for k, v in d.items()}
+                          for d in aut.pick_iter(allowed_all & allowed_any, care_vars=sys_p)]
+        anys = [_label(gr1, d) for d in picked_any]
+        alls = [_label(gr1, d) for d in picked_all]
         values = dict(p)
-        percept = ({s: show_slot(gr1, s, values) for s in gr1.slots} if gr1.slots
-                   else {"env": gr1.assignment(values, "env")})
-        rows.append(Row(percept, tuple(sorted(alls)),
-                        tuple(sorted(set(anys) - set(alls)))))
+        always, sometimes = tuple(sorted(alls)), tuple(sorted(set(anys) - set(alls)))
+        if gr1.slots:
+            rows.append(Row({s: show_slot(gr1, s, values) for s in gr1.slots}, always,
+                            sometimes))
+            continue
+        env_values = _values(gr1, values, "env")
+        choices = {_label(gr1, a): _values(gr1, a, "sys") for a in (*picked_any, *picked_all)}
+        rows.append(Row({"env": _literals(env_values)}, always, sometimes, {
+            "perception": env_values, "always": [choices[c] for c in always],
+            "sometimes": [choices[c] for c in sometimes]}))
     del env_p
     return rows
 

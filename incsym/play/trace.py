@@ -49,7 +49,9 @@ def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:
 
 
 def _step(item: Node, gr1: GR1Spec) -> dict[str, int]:
-    env = {v: (False if gr1.variables[v].kind == "bool" else 0) for v in gr1.env_vars}
+    # an omitted variable is false, an omitted integer its range's low end ("none" for slots)
+    env = {v: (False if gr1.variables[v].kind == "bool" else gr1.variables[v].lo)
+           for v in gr1.env_vars}
     if item.kind == "scalar" and item.value is None:
         return env
     if not gr1.slots:

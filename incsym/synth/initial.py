@@ -137,22 +137,3 @@ def situations(gr1: GR1Spec, aut: Any) -> tuple[Any, list[str]]:
         care, start = env, env_init
     others = [v for v in aut.vars if v not in care and not v.endswith("'")]
     return aut.exist(others, start), care
-
-
-def unanswered(gr1: GR1Spec, aut: Any, init_impl: Any, mem: list[str]) -> Any:
-    """Initial situations the controller's initial relation fails to answer.
-
-    ``qinit`` and ``gr1c``: the initial perceptions x (satisfying θe, and for
-    gr1c admitting some θs state) with no answer; ALL_INIT: the states of
-    ``θe ∧ θs`` the relation does not start in. `mem` are the system
-    variables and the controller's memory.
-    """
-    env_init, sys_init = aut.init["env"], aut.init["sys"]
-    sys_vars = list(gr1.sys_vars)
-    if gr1.init_rule == "gr1c_all_init":
-        extra = [v for v in mem if v not in sys_vars]
-        return env_init & sys_init & ~aut.exist(extra, init_impl)
-    must = env_init
-    if gr1.init_rule == "gr1c":
-        must = aut.exist(sys_vars, env_init & sys_init)
-    return must & ~aut.exist(mem, init_impl)

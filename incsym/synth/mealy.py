@@ -1,7 +1,11 @@
 """Enumerate a symbolic controller into an explicit Mealy machine (small ones only).
 
 The machine is the controller as `incsym play` runs it: from each state, for
-every admissible perception, the one reaction `Controller.step` picks.
+every admissible perception, the one reaction `Controller.step` picks. Its
+initial states follow the spec's initial-condition rule
+(`incsym.synth.initial.situations`): the answer to each initial perception,
+or, under gr1c's ALL_INIT, every state of ENVINIT & SYSINIT; a spec
+realizable without any initial state has an empty machine.
 Enumeration is refused past a state limit: large controllers stay BDDs.
 """
 
@@ -13,7 +17,9 @@ from typing import Any
 
 from incsym.errors import IncsymError
 from incsym.quiet import silenced
+from incsym.synth import initial
 from incsym.synth.controller import Controller, State
+from incsym.synth.omega_engine import GOAL
 
 Key = tuple[tuple[str, Any], ...]
 
@@ -31,13 +37,6 @@ class Mealy:
 
 def _key(state: State) -> Key:
     return tuple(sorted(state.items()))
-
-
-def _perceptions(ctrl: Controller, constraint: Any) -> list[dict[str, int]]:
-    aut = ctrl.aut
-    with silenced():
-        picks = list(aut.pick_iter(constraint, care_vars=list(ctrl.env_vars)))
-    return [{k: _typed(aut, k, v) for k, v in p.items()} for p in picks]
 
 
 def _typed(aut: Any, var: str, v: Any) -> Any:
@@ -65,10 +64,20 @@ def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
         return index[k]
 
     env_vars = list(ctrl.env_vars)
-    init_env = aut.exist([v for v in aut.vars if v not in env_vars and not v.endswith("'")],
-                         aut.init["env"])
-    for env in sorted(_perceptions(ctrl, init_env), key=_key):
-        m.initial.append(add(ctrl.initial(env)))
+    starts, care = initial.situations(ctrl.gr1, aut)
+    with silenced():
+        picks = list(aut.pick_iter(starts, care_vars=care))
+    for sit in sorted(({k: _typed(aut, k, v) for k, v in p.items()} for p in picks), key=_key):
+        if care == env_vars:  # the controller answers the perception
+            m.initial.append(add(ctrl.initial(sit)))
+            continue
+        # gr1c's ALL_INIT: the environment picks the whole state, the controller starts there
+        with silenced():
+            goal = aut.pick(aut.let(sit, ctrl.init), care_vars=[GOAL])
+        if goal is None:
+            raise IncsymError(f"the controller cannot start in {ctrl.show(sit)}, a state of "
+                              "ENVINIT & SYSINIT (gr1c's ALL_INIT)")
+        m.initial.append(add({**sit, GOAL: int(goal[GOAL])}))
     while queue:
         i = queue.popleft()
         state = m.states[i]

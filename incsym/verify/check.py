@@ -1,9 +1,10 @@
 """Check a saved controller against the spec, independently of the solver.
 
 Nothing here uses omega's game fixpoints (omega.symbolic.fixpoint,
-omega.games.gr1): the closed loop of the environment assumptions and the
-controller relation is built from the spec's own BDDs, and checked with
-plain image computations:
+omega.games.gr1) or incsym's solver (`synth.initial` included: the
+initial-condition rules are stated again in `_unanswered`): the closed loop
+of the environment assumptions and the controller relation is built from
+the spec's own BDDs, and checked with plain image computations:
 
 - init: every initial perception admitted by env_init has an initial answer,
   and every initial answer satisfies sys_init;
@@ -29,7 +30,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from incsym.quiet import silenced
-from incsym.synth import initial
 from incsym.synth.controller import Controller, State
 from incsym.synth.omega_engine import GOAL
 
@@ -159,7 +159,7 @@ def verify(ctrl: Controller) -> VerifyReport:
                             time.perf_counter() - t0)
 
     # --- init ------------------------------------------------------------
-    no_answer = aut.exist(lp.mem, initial.unanswered(ctrl.gr1, aut, lp.init_c, lp.mem))
+    no_answer = aut.exist(lp.mem, _unanswered(lp))
     checks["init_answer"] = no_answer == aut.false
     if checks["init_answer"] and ctrl.gr1.settings.qinit == "\\E \\A":
         # one initial answer must serve every admissible initial perception
@@ -232,6 +232,25 @@ def verify(ctrl: Controller) -> VerifyReport:
                 f"but never again meets the guarantee {tagged.origin}", trace, start,
                 [str(tagged.origin)]), reach)
     return done(None, reach)
+
+
+def _unanswered(lp: _Loop) -> Any:
+    """Initial situations the controller's initial relation does not answer.
+
+    The spec's initial-condition rule, stated here apart from the solver's
+    `incsym.synth.initial` (this check shares no solver code): for ``qinit``
+    and gr1c's default, every perception x with θe (gr1c: that admits a θs
+    state) needs an initial answer; under gr1c's ALL_INIT every state of
+    θe ∧ θs must be a start (the environment picks it whole).
+    """
+    gr1, aut = lp.ctrl.gr1, lp.aut
+    if gr1.init_rule == "gr1c_all_init":
+        extra = [v for v in lp.mem if v not in lp.sys]
+        return lp.env_init & lp.sys_init & ~aut.exist(extra, lp.init_c)
+    must = lp.env_init
+    if gr1.init_rule == "gr1c":
+        must = aut.exist(lp.sys, lp.env_init & lp.sys_init)
+    return must & ~aut.exist(lp.mem, lp.init_c)
 
 
 def _count(lp: _Loop, u: Any) -> int:
