@@ -154,11 +154,12 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
                 from incsym.atomic import atomic_write_text
                 from incsym.explain.core import explain, format_explanation, trace_yaml
 
-                rep.explanation = explain(rep.gr1, rep.certificate)
+                checked = rep.certified is True
+                rep.explanation = explain(rep.gr1, rep.certificate, checked=checked)
                 cp = rep.explanation.counter_play
                 if cp is not None:
                     path = Path(out_dir) / f"{rep.gr1.name}.{rep.gr1.variant}.counterplay.yaml"
-                    atomic_write_text(path, trace_yaml(rep.gr1, cp))
+                    atomic_write_text(path, trace_yaml(rep.gr1, cp, checked))
                 if not as_json:
                     click.echo(format_explanation(rep.gr1, rep.explanation), nl=False)
                     if cp is not None:
@@ -243,6 +244,9 @@ def _summary(spec_file: str, rep: Any) -> str:
         note = f"; {rep.certificate_check_note}" if rep.certificate_check_note else ""
         lines.append(f"certified   {'yes' if rep.certified else 'NO'} (independent check of the "
                      f"environment's counter-strategy: {ran}{note})")
+    elif rep.certificate is not None:
+        lines.append("certified   not checked (--no-verify; incsym verify SPEC --counter checks "
+                     "the saved counter-strategy)")
     elif rep.certificate_note:
         lines.append(f"certified   no certificate: {rep.certificate_note}")
     lines += [f"vacuity     {f}" for f in rep.findings]
@@ -487,7 +491,8 @@ def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: st
 @GR1C_INIT
 @click.option("--against", "against", type=click.Path(dir_okay=False), metavar="SPEC2",
               help="Play the counter-strategy against the controller of SPEC2 (a realizable "
-              "spec with the same variables) instead of a weakened spec's.")
+              "spec with the same variables, read with the same --baseline, --format and "
+              "--gr1c-init) instead of a weakened spec's.")
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="With --against: SPEC2's controller saved by `incsym synth` (else "
               "synthesize it now).")
@@ -502,8 +507,9 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
     unrealizable (each with its file:line); the counter-play is a play of the
     environment's certified counter-strategy (checked as `incsym verify
     --counter` does) against the controller of the spec without one core
-    member, or of SPEC2 (--against), written as an `incsym play` trace. For
-    a realizable spec, the vacuity findings. Exit 1 unrealizable (explained),
+    member, or of SPEC2 (--against; read with the same --baseline, --format
+    and --gr1c-init as SPEC), written as an `incsym play` trace. For a
+    realizable spec, the vacuity findings. Exit 1 unrealizable (explained),
     0 realizable, 2 bad input.
 
     \b
@@ -513,12 +519,11 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
       incsym explain trivial_un.spc
     """
     from incsym.atomic import atomic_write_text
-    from incsym.errors import IncsymError
     from incsym.explain.core import explain as explain_spec
-    from incsym.explain.core import format_explanation, trace_yaml
-    from incsym.synth.controller import Controller, synthesize
-    from incsym.synth.run import certified, checked_controller
-    from incsym.synth.vacuity import check_controller, check_game
+    from incsym.explain.core import format_explanation, opponent, trace_yaml
+    from incsym.synth.controller import synthesize
+    from incsym.synth.run import certified
+    from incsym.synth.vacuity import reported
     from incsym.verify.counter import format_failure
 
     if ctrl_file and not against:
@@ -527,35 +532,23 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
     gr1 = _load(spec_file, baseline, fmt, gr1c_init)
     res = synthesize(gr1)
     if res.controller is not None:
-        findings = check_game(res.game) + check_controller(res.game, res.controller.impl,
-                                                           res.controller.init)
-        if gr1.source_format != "yaml":  # the source tool's verdict decides
-            from dataclasses import replace
-
-            findings = [replace(f, severity="warning") for f in findings]
+        findings = reported(res.game, res.controller)
         click.echo(f"{spec_file} is realizable ({gr1.variant}); nothing to explain")
         for f in findings:
             click.echo(f"vacuity     {f}")
         if any(f.severity == "error" for f in findings):
             sys.exit(1)
         return
-    opponent = None
-    if against:
-        g2 = _load(against, baseline)
-        mine = {v: (i.owner, i.kind, i.lo, i.hi) for v, i in gr1.variables.items()}
-        theirs = {v: (i.owner, i.kind, i.lo, i.hi) for v, i in g2.variables.items()}
-        if mine != theirs:
-            raise IncsymError(f"{against}: its variables differ from those of {spec_file}; "
-                              "--against needs a spec over the same variables and ranges")
-        opponent = (Controller.load(Path(ctrl_file), g2) if ctrl_file
-                    else checked_controller(g2, against))
+    rival = None
+    if against:  # SPEC2 is read as SPEC is: the same --baseline, --format and --gr1c-init
+        rival = opponent(gr1, _load(against, baseline, fmt, gr1c_init), against, ctrl_file)
     cs, crep, note = certified(gr1)
     if crep is not None and crep.failure is not None:
         click.echo(f"Error: {spec_file}: the counter-strategy fails its independent check: "
                    f"{format_failure(gr1, crep.failure)}", err=True, nl=False)
         sys.exit(1)
     del note  # no certificate: explain_spec says why in its note
-    ex = explain_spec(gr1, cs, opponent, against or "")
+    ex = explain_spec(gr1, cs, rival, against or "")
     click.echo(format_explanation(gr1, ex), nl=False)
     if crep is not None:
         click.echo(f"certified: the counter-strategy passed its independent check "

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -371,6 +372,92 @@ def test_synth_json_reports_the_certificate(tmp_path: Path) -> None:
     assert {"certificate", "certificate_check"} <= set(d["seconds"])
     none = CliRunner().invoke(main, ["synth", CONTRA, "--json", "--no-verify", "--out",
                                      str(tmp_path / "nv")])
-    assert json.loads(none.stdout)["certified"] is None
-    assert not (tmp_path / "nv" / "stop_sign_contradiction.incremental.counterstrategy.json"
-                ).exists()
+    unchecked = json.loads(none.stdout)
+    assert unchecked["certified"] is None and "certificate_check" not in unchecked["seconds"]
+    assert unchecked["counterstrategy"] == str(
+        tmp_path / "nv" / "stop_sign_contradiction.incremental.counterstrategy.json")
+
+
+def test_no_verify_skips_only_the_check_and_says_so(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["synth", CONTRA, "--no-verify", "--out", str(tmp_path)])
+    assert r.exit_code == 1
+    lines = r.stdout.splitlines()
+    assert ("certified   not checked (--no-verify; incsym verify SPEC --counter checks the "
+            "saved counter-strategy)") in lines
+    assert ("counter-play: the environment's counter-strategy (not checked: --no-verify), "
+            "answering the controller of the spec without sys_safety.prepare_for_hexagon:"
+            ) in lines
+    assert not any("certified counter-strategy" in line for line in lines)
+    trace = tmp_path / "stop_sign_contradiction.incremental.counterplay.yaml"
+    assert "the environment's counter-strategy (not checked: --no-verify) chose against" in \
+        yaml.safe_load(trace.read_text())["description"]
+    v = CliRunner().invoke(main, ["verify", CONTRA, "--counter", "--out", str(tmp_path)])
+    assert v.exit_code == 0, v.output  # the saved, unchecked certificate: checked now
+
+
+def test_an_empty_all_init_lists_only_the_checks_that_ran(tmp_path: Path) -> None:
+    spec = tmp_path / "e.spc"
+    spec.write_text("ENV: x;\nSYS: y;\nENVINIT: x;\nSYSINIT: !x;\n")
+    r = CliRunner().invoke(main, ["synth", str(spec), "--gr1c-init", "ALL_INIT", "--out",
+                                  str(tmp_path)])
+    assert r.exit_code == 1
+    assert ("certified   yes (independent check of the environment's counter-strategy: "
+            "support, init; no state satisfies both initial conditions (gr1c's ALL_INIT then "
+            "fails))") in r.stdout.splitlines()
+    v = CliRunner().invoke(main, ["verify", str(spec), "--gr1c-init", "ALL_INIT", "--counter",
+                                  "--out", str(tmp_path)])
+    assert v.exit_code == 0
+    assert v.stdout.splitlines()[:3] == [
+        "support         ok", "init            ok",
+        "note            no state satisfies both initial conditions (gr1c's ALL_INIT then "
+        "fails)"]
+
+
+PARTWIN = ("ENV: x ze;\nSYS: y zs;\n\nENVINIT: x & !ze;\n"
+           "ENVTRANS: [] (zs -> ze') & []((!ze & !zs) -> !ze');\nENVGOAL: []<>x;\n\n"
+           "SYSINIT: y;\nSYSTRANS:;\nSYSGOAL: []<>y&x & []<>!y & []<> !ze;\n")  # gr1c's
+
+
+def test_explain_against_reads_spec2_as_spec_and_a_controller_that_cannot_start_loses(
+        tmp_path: Path) -> None:
+    # gr1c's trivial_partwin under ALL_INIT: the start x ze y zs = 1011 loses
+    spec = tmp_path / "partwin.txt"
+    spec.write_text(PARTWIN)
+    same = CliRunner().invoke(main, ["explain", str(spec), "--format", "gr1c", "--gr1c-init",
+                                     "ALL_INIT", "--against", str(spec), "--out",
+                                     str(tmp_path)])
+    assert same.exit_code == 1 and "Traceback" not in same.output
+    # SPEC2 is read with --format gr1c and ALL_INIT too, where it is unrealizable
+    assert same.stderr == f"Error: {spec}: unrealizable (gr1c_all_init)\n"
+    other = tmp_path / "starts_at_1010.txt"
+    other.write_text(PARTWIN.replace("SYSINIT: y;", "SYSINIT: y & !zs;"))
+    r = CliRunner().invoke(main, ["explain", str(spec), "--format", "gr1c", "--gr1c-init",
+                                  "ALL_INIT", "--against", str(other), "--out", str(tmp_path)])
+    assert r.exit_code == 1, r.output
+    out = r.stdout.splitlines()
+    i = out.index("counter-play: the environment's certified counter-strategy, answering the "
+                  f"controller of {other}:")
+    assert out[i + 1:i + 4] == [
+        "  step  env  sys", "  0     x    y zs",
+        "  broken at step 0: the controller cannot start in {x=1, ze=0, y=1, zs=1}, a state "
+        "of ENVINIT & SYSINIT (gr1c's ALL_INIT asks it to start in each)"]
+    assert r.stderr == f"Error: {spec}: unrealizable (gr1c_all_init)\n"
+
+
+def test_explain_against_a_controller_without_an_initial_answer(tmp_path: Path) -> None:
+    # SPEC2 assumes !x initially; the certificate of SPEC starts with x
+    spec = tmp_path / "un.spc"
+    spec.write_text("ENV: x;\nSYS: y;\nSYSTRANS: [] (y' <-> !x');\nSYSGOAL: []<> y & []<> !y;\n"
+                    "ENVINIT: x;\n")
+    other = tmp_path / "other.spc"
+    other.write_text("ENV: x;\nSYS: y;\nENVINIT: !x;\n")
+    r = CliRunner().invoke(main, ["explain", str(spec), "--against", str(other), "--out",
+                                  str(tmp_path)])
+    assert r.exit_code == 1, r.output
+    out = r.stdout.splitlines()
+    i = next(k for k, line in enumerate(out) if line.startswith("counter-play:"))
+    assert out[i + 1:i + 4] == [
+        "  step  env  sys", "  0     x    (no answer)",
+        "  broken at step 0: the controller has no initial answer: initial perception {x=1} "
+        f"violates the environment assumption ENVINIT#1: !x ({other}:3)"]
+

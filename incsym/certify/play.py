@@ -3,11 +3,13 @@
 The environment picks its perceptions from the certificate's `move` relation
 (and its memory from `update`), the controller answers as `Controller.step`
 does. Since the certificate holds against every system, the play ends in one
-of two ways: the controller breaks a guarantee of the certificate's spec
-(``sys_init`` at step 0, a ``sys_safety`` conjunct on a step), or the play
-repeats a state (perception, actions, the controller's goal counter and the
-environment's memory) on a cycle that meets every environment goal and
-misses some system goal.
+of three ways: the controller breaks a guarantee of the certificate's spec
+(``sys_init`` at step 0, a ``sys_safety`` conjunct on a step), or it has no
+answer at all (a controller of another spec, `--against`, made for other
+assumptions or another initial condition), or the play repeats a state
+(perception, actions, the controller's goal counter and the environment's
+memory) on a cycle that meets every environment goal and misses some system
+goal.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+from incsym.errors import AssumptionViolation, IncsymError
 from incsym.quiet import silenced
 from incsym.synth.controller import Controller, State
 from incsym.synth.omega_engine import GOAL, Game
@@ -38,6 +41,7 @@ class Play:
     steps: list[State]
     violated: list[str]
     loop_start: int | None  # a lasso: steps[loop_start:] repeat for ever
+    answered: bool = True  # False: the controller had no answer to the last step's perception
 
 
 def _pick(aut: Any, u: Any, care: list[str]) -> dict[str, Any] | None:
@@ -67,11 +71,18 @@ def play(cert: Certificate, ctrl: Controller, limit: int = LIMIT) -> Play:
         start = {v: first[v] for v in names}
         u = ctrl.aut.let(start, ctrl.init)
         goal = _pick(ctrl.aut, u, [GOAL])
-        if goal is None:
-            raise ValueError(f"the controller cannot start in {gr1.show(start)}")
+        if goal is None:  # a controller made for another initial condition
+            return Play([start], [f"the controller cannot start in {gr1.show(start)}, a state "
+                                  "of ENVINIT & SYSINIT (gr1c's ALL_INIT asks it to start in "
+                                  "each)"], None, answered=False)
         state: State = {**start, **goal}
     else:
-        state = ctrl.initial({v: first[v] for v in env})
+        x0 = {v: first[v] for v in env}
+        try:
+            state = ctrl.initial(x0)
+        except AssumptionViolation as exc:  # a controller made for other assumptions
+            return Play([x0], [f"the controller has no initial answer: {exc}"], None,
+                        answered=False)
     steps = [state]
     bad = game.broken("sys_init", {k: state[k] for k in names})
     if bad:
@@ -83,7 +94,12 @@ def play(cert: Certificate, ctrl: Controller, limit: int = LIMIT) -> Play:
         xp = _pick(aut, choice, [f"{v}'" for v in env])
         if xp is None:
             raise ValueError(f"the counter-strategy has no move after {gr1.show(cur)}")
-        state = ctrl.step(state, {k[:-1]: v for k, v in xp.items()})
+        x1 = {k[:-1]: v for k, v in xp.items()}
+        try:
+            state = ctrl.step(state, x1)
+        except IncsymError as exc:  # no answer (another spec's controller, or a dead end)
+            return Play([*steps, x1], [f"the controller has no answer: {exc}"], None,
+                        answered=False)
         steps.append(state)
         nxt = {k: state[k] for k in names}
         bad = game.broken("sys_safety", cur, nxt)

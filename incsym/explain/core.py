@@ -66,6 +66,7 @@ class CounterPlay:
     violated: list[str]
     loop_start: int | None = None  # a lasso: steps[loop_start:] repeat for ever
     against: str = ""  # the spec of the controller (--against), if not a weakened one
+    answered: bool = True  # False: the controller had no answer to the last perception
 
     @property
     def opponent(self) -> str:
@@ -87,6 +88,7 @@ class Explanation:
     checks: int
     note: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
+    checked: bool = True  # the counter-strategy passed its independent check (not --no-verify)
 
 
 def fixed(gr1: GR1Spec, t: Tagged) -> bool:
@@ -199,7 +201,8 @@ def counter_play(gr1: GR1Spec, core: list[Guarantee], certificate: Any = None,
                       "is no play")
     if against is not None:
         p = play(certificate, against)
-        return CounterPlay(None, p.steps, p.violated, p.loop_start, against_name), ""
+        return CounterPlay(None, p.steps, p.violated, p.loop_start, against_name,
+                           p.answered), ""
     order = sorted(core, key=lambda g: (g.key[0] not in ("rule", "source"),
                                         g.label.startswith(("sys_prog", "SYSGOAL",
                                                             "SYS_LIVENESS"))))
@@ -208,21 +211,28 @@ def counter_play(gr1: GR1Spec, core: list[Guarantee], certificate: Any = None,
         if ctrl is None:
             continue
         p = play(certificate, ctrl)
-        return CounterPlay(g, p.steps, p.violated, p.loop_start), ""
+        return CounterPlay(g, p.steps, p.violated, p.loop_start, "", p.answered), ""
     return None, ("the spec without any one core member is still unrealizable, so there is no "
                   "controller to play against (give one with --against)")
 
 
 def explain(gr1: GR1Spec, certificate: Any = None, against: Controller | None = None,
-            against_name: str = "") -> Explanation:
+            against_name: str = "", checked: bool = True) -> Explanation:
     """Minimal core and counter-play for an unrealizable `gr1`.
 
     `certificate` is its counter-strategy (computed if not given); `against`
-    a controller to play it against instead of a weakened spec's.
+    a controller to play it against instead of a weakened spec's; `checked`
+    whether the certificate passed its independent check (`synth --no-verify`
+    skips it), which the text says.
     """
     core, calls = minimal_core(gr1)
     play, note = counter_play(gr1, core, certificate, against, against_name)
-    return Explanation(core, play, calls, note)
+    return Explanation(core, play, calls, note, checked=checked)
+
+
+def _strategy(checked: bool) -> str:
+    return ("the environment's certified counter-strategy" if checked else
+            "the environment's counter-strategy (not checked: --no-verify)")
 
 
 def format_explanation(gr1: GR1Spec, ex: Explanation) -> str:
@@ -239,9 +249,10 @@ def format_explanation(gr1: GR1Spec, ex: Explanation) -> str:
     if cp is None:
         lines.append(f"counter-play: {ex.note}")
         return "\n".join(lines) + "\n"
-    lines.append(f"counter-play: the environment's certified counter-strategy, answering "
-                 f"{cp.opponent}:")
+    lines.append(f"counter-play: {_strategy(ex.checked)}, answering {cp.opponent}:")
     rows = [step_header(gr1), *(step_row(gr1, str(i), st) for i, st in enumerate(cp.steps))]
+    if not cp.answered and any(v not in cp.steps[-1] for v in gr1.sys_vars):
+        rows[-1][-1] = "(no answer)"  # the last perception got none
     lines += columns(rows, indent="  ")
     if cp.loop_start is None:
         lines += [f"  broken at step {len(cp.steps) - 1}: {v}" for v in cp.violated]
@@ -252,17 +263,43 @@ def format_explanation(gr1: GR1Spec, ex: Explanation) -> str:
     return "\n".join(lines) + "\n"
 
 
-def trace_yaml(gr1: GR1Spec, cp: CounterPlay) -> str:
+def trace_yaml(gr1: GR1Spec, cp: CounterPlay, checked: bool = True) -> str:
     """The counter-play's perceptions as an `incsym play` trace file."""
     import yaml
 
     what = cp.violated[0] if cp.violated else "a guarantee"
+    if not cp.answered:
+        ending = "has no answer to the last one"
+    else:
+        ending = f"{'breaks' if cp.loop_start is None else 'never again meets'} {what}"
     doc = {
         "description": (f"Counter-play written by incsym explain for {gr1.name} "
-                        f"({gr1.variant}): the perceptions the environment's certified "
-                        f"counter-strategy chose against {cp.opponent}, which then "
-                        f"{'breaks' if cp.loop_start is None else 'never again meets'} "
-                        f"{what}. Replay them against that controller with incsym play."),
+                        f"({gr1.variant}): the perceptions {_strategy(checked)} "
+                        f"chose against {cp.opponent}, which then {ending}. Replay them "
+                        "against that controller with incsym play."),
         "steps": [gr1.trace_step(st) for st in cp.steps],
     }
     return yaml.safe_dump(doc, sort_keys=False, width=100)
+
+
+def opponent(gr1: GR1Spec, other: GR1Spec, name: str,
+             controller_file: str | None = None) -> Controller:
+    """The controller of `other` (spec file `name`) to play `gr1`'s certificate against.
+
+    Its saved controller (`controller_file`) or one synthesized now, refusing an
+    unrealizable or vacuous `other`; `other` must have the variables and ranges of
+    `gr1`, as the play hands one spec's states to the other's controller.
+    """
+    from pathlib import Path
+
+    from incsym.errors import IncsymError
+    from incsym.synth.run import checked_controller
+
+    mine = {v: (i.owner, i.kind, i.lo, i.hi) for v, i in gr1.variables.items()}
+    theirs = {v: (i.owner, i.kind, i.lo, i.hi) for v, i in other.variables.items()}
+    if mine != theirs:
+        raise IncsymError(f"{name}: its variables differ from those of {gr1.file or gr1.name}; "
+                          "--against needs a spec over the same variables and ranges")
+    if controller_file:
+        return Controller.load(Path(controller_file), other)
+    return checked_controller(other, name)

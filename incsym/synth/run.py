@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from incsym.model import load_spec
 from incsym.synth.controller import Controller, synthesize
-from incsym.synth.vacuity import Finding, check_controller, check_game
+from incsym.synth.vacuity import Finding, reported
 from incsym.translate.gr1 import GR1Spec, Variant, translate
 
 
@@ -130,13 +130,9 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
     res = synthesize(gr1)
     timings.update(res.timings)
     t0 = time.perf_counter()
-    findings = check_game(res.game)
     ctrl = res.controller
-    if ctrl is not None:
-        findings += check_controller(res.game, ctrl.impl, ctrl.init)
+    findings = reported(res.game, ctrl)
     timings["vacuity"] = time.perf_counter() - t0
-    if gr1.source_format != "yaml":  # the source tool's verdict decides; findings only warn
-        findings = [replace(f, severity="warning") for f in findings]
     if ctrl is not None and ctrl.init == res.game.aut.false:
         findings.append(Finding("warning", "no_initial_state",
                                 "no initial state satisfies both initial conditions; the spec "
@@ -177,19 +173,20 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
         report.saved = controller_path(out_dir, gr1)
         ctrl.save(report.saved)
         timings["save"] = time.perf_counter() - t0
-    if ctrl is None and verify:
-        certify(report, out_dir)
+    if ctrl is None:
+        certify(report, out_dir, check=verify)
     return report
 
 
-def certified(gr1: GR1Spec) -> tuple[Any, Any, str]:
-    """The counter-strategy of an unrealizable `gr1` and its independent check.
+def certified(gr1: GR1Spec, check: bool = True) -> tuple[Any, Any, str]:
+    """The counter-strategy of an unrealizable `gr1` and (with `check`) its independent check.
 
     Returns ``(counter_strategy, report, note)``; the first two are None, with
-    the reason in `note`, when the spec's semantics have no counter-strategy.
-    The check runs on the certificate as saved: its node table is read back
-    into a fresh game (`incsym.certify.store.reload`) before
-    `incsym.verify.counter.check_counter` runs.
+    the reason in `note`, when the spec's semantics have no counter-strategy;
+    the report is None without `check`. The check runs on the certificate as
+    saved: its node table is read back into a fresh game
+    (`incsym.certify.store.reload`) before `incsym.verify.counter.check_counter`
+    runs.
     """
     from incsym.certify import store
     from incsym.certify.counter import CertificateUnavailable, counter_strategy
@@ -199,32 +196,42 @@ def certified(gr1: GR1Spec) -> tuple[Any, Any, str]:
         cs = counter_strategy(gr1)
     except CertificateUnavailable as exc:
         return None, None, str(exc)
+    if not check:
+        return cs, None, ""
     back = store.reload(cs)
     crep = check_counter(back.game, back.init, back.move, back.update, list(back.memory),
                          back.empty_init)
     return cs, crep, ""
 
 
-def certify(report: SynthReport, out_dir: Path | None) -> None:
-    """Certify an unrealizable spec (`certified`) and save the certificate in `out_dir`."""
+def certify(report: SynthReport, out_dir: Path | None, check: bool = True) -> None:
+    """Compute an unrealizable spec's certificate, check it (unless not `check`), save it.
+
+    As for controllers, `check=False` (``synth --no-verify``) skips only the
+    independent check: the certificate is computed, used by the explanation
+    and saved in `out_dir`, and `report.certified` stays None.
+    """
     from incsym.certify import store
     from incsym.verify.counter import format_failure
 
     gr1 = report.gr1
     t0 = time.perf_counter()
-    cs, crep, note = certified(gr1)
-    if cs is None or crep is None:
+    cs, crep, note = certified(gr1, check)
+    if cs is None:
         report.certificate_note = note
         return
-    report.timings["certificate"] = time.perf_counter() - t0 - crep.seconds
-    report.timings["certificate_check"] = crep.seconds
     report.certificate = cs
-    report.certified = crep.ok
-    report.certificate_checks = dict(crep.checks)
-    report.certificate_check_note = crep.note
-    if crep.failure is not None:
-        report.certificate_message = format_failure(gr1, crep.failure)
-        return
+    if crep is None:
+        report.timings["certificate"] = time.perf_counter() - t0
+    else:
+        report.timings["certificate"] = time.perf_counter() - t0 - crep.seconds
+        report.timings["certificate_check"] = crep.seconds
+        report.certified = crep.ok
+        report.certificate_checks = dict(crep.checks)
+        report.certificate_check_note = crep.note
+        if crep.failure is not None:
+            report.certificate_message = format_failure(gr1, crep.failure)
+            return
     if out_dir is not None:
         t0 = time.perf_counter()
         report.certificate_saved = store.counter_path(out_dir, gr1)
@@ -243,9 +250,8 @@ def checked_controller(gr1: GR1Spec, what: str) -> Controller:
     if res.controller is None:
         raise UnrealizableError(f"{what}: unrealizable ({gr1.variant})")
     ctrl = res.controller
-    bad = [f for f in check_game(res.game) + check_controller(res.game, ctrl.impl, ctrl.init)
-           if f.severity == "error"]
-    if bad and gr1.source_format == "yaml":  # an imported spec's findings only warn
+    bad = [f for f in reported(res.game, ctrl) if f.severity == "error"]
+    if bad:
         raise VacuityError(f"{what} ({gr1.variant}): realizable only vacuously: "
                            f"{bad[0].message}")
     return ctrl

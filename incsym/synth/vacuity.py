@@ -13,7 +13,7 @@ realizability); Maoz and Ringert, "GR(1)*" and spectra's well-separation check.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from incsym.quiet import silenced
@@ -222,3 +222,17 @@ def _env_buchi(game: Game, goals: list[Any], epre: Any) -> Any:
             z &= y
         if z == zold:
             return z
+
+
+def reported(game: Game, controller: Any = None) -> list[Finding]:
+    """The findings of `game` (and of `controller`'s relations), as incsym reports them.
+
+    For a spec read from a gr1c or slugs file the source tool's verdict decides,
+    so every finding is a warning there; this is the one place that says so.
+    """
+    out = check_game(game)
+    if controller is not None:
+        out += check_controller(game, controller.impl, controller.init)
+    if game.gr1.source_format != "yaml":
+        out = [replace(f, severity="warning") for f in out]
+    return out
