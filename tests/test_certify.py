@@ -188,7 +188,7 @@ def test_explain_plays_the_certificate_against_a_controller_of_choice(tmp_path: 
         "  5     stop_sign@c1       prepare_to_stop",
         "  6     stop_sign@c0       stop",
         f"  broken at step 6: rule never_brake_at_the_line: X(stop_sign@0) -> X(!stop) "
-        f"({CONTRA}:41)"]
+        f"({CONTRA}:42)"]
     trace = tmp_path / "stop_sign_contradiction.incremental.counterplay.yaml"
     played = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--inputs", str(trace)])
     assert played.exit_code == 0, played.output
