@@ -702,7 +702,8 @@ def analyze(spec_file: str, baseline: bool, verbose: bool, as_json: bool) -> Non
 def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
     """List the shipped specs, traces and scenarios, or copy them into DIR.
 
-    DIR gets specs/ (with unrealizable/ and traces/) and scenarios/, so every
+    DIR gets specs/ (with unrealizable/ and traces/), scenarios/ and
+    schemas/ (the JSON Schemas that each copy's first line names), so every
     README command runs on the copies from inside DIR. Files already in DIR
     with other content are never overwritten without --force.
 

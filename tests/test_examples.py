@@ -15,7 +15,7 @@ from click.testing import CliRunner
 
 from helpers import ROOT
 from incsym.cli import main
-from incsym.examples import default_scenarios, list_examples, root
+from incsym.examples import copy_examples, default_scenarios, list_examples, root
 
 EXAMPLES = ROOT / "incsym" / "examples"
 SHIPPED = sorted(p.relative_to(EXAMPLES).as_posix()
@@ -71,6 +71,12 @@ def test_examples_dir_copies_everything_and_never_clobbers(tmp_path: Path) -> No
                                      f"next: cd {dest} && incsym synth specs/stop_sign.yaml"]
     for rel in SHIPPED:
         assert (dest / rel).read_bytes() == (root() / rel).read_bytes()
+    # the help and the docstring name every folder that DIR gets
+    folders = sorted({rel.split("/")[0] for rel in SHIPPED})
+    assert folders == ["scenarios", "schemas", "specs"]
+    helped = CliRunner().invoke(main, ["examples", "--help"]).stdout
+    for folder in folders:
+        assert f"{folder}/" in helped and f"{folder}/" in (copy_examples.__doc__ or "")
     r = CliRunner().invoke(main, ["examples", str(dest)])
     assert r.stdout.splitlines()[0] == f"copied 0 files into {dest} (16 already there, unchanged)"
     edited = dest / "specs" / "stop_sign.yaml"

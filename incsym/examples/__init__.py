@@ -115,7 +115,7 @@ def list_examples() -> list[Example]:
 
 
 def copy_examples(dest: Path, force: bool = False) -> tuple[list[Path], list[Path]]:
-    """Copy every shipped file into `dest` (``specs/``, ``scenarios/``); never clobber.
+    """Copy every shipped file into `dest` (specs/, scenarios/, schemas/); never clobber.
 
     Returns (written, unchanged). A file already in `dest` with other content
     is an error unless `force`; nothing is written then.
