@@ -34,18 +34,31 @@ SHIPPED = sorted(root().rglob("*.yaml"))
 GOOD = sorted((ROOT / "tests" / "fixtures" / "good").rglob("*.yaml"))
 BAD_SPECS = sorted((ROOT / "tests" / "fixtures" / "bad").glob("*.yaml"))
 BAD_SCENARIOS = sorted((ROOT / "tests" / "fixtures" / "bad_scenarios").glob("*.yaml"))
+GOOD_TRACES = ROOT / "tests" / "fixtures" / "good" / "traces"
 BAD_TRACES = sorted((ROOT / "tests" / "fixtures" / "bad_traces").glob("*.yaml"))
 STOP = "specs/stop_sign.yaml"
 
 
 def _kind(path: Path) -> Kind:
-    """What a file is: by its folder, else (bad fixtures) by its top-level keys."""
+    """What a file is, by its folder: a scenario or a trace there, else a spec."""
     parts = path.parts
     if "scenarios" in parts or "bad_scenarios" in parts:
         return "scenario"
     if "traces" in parts or "bad_traces" in parts:
         return "trace"
     return "spec"
+
+
+def _trace_spec(path: Path) -> str:
+    """The spec a trace fixture is played on: its ``# spec: FILE`` line (FILE relative to
+    the fixture), else the stop sign."""
+    for line in path.read_text().splitlines():
+        if not line.startswith("#"):
+            break
+        if line.startswith("# spec: "):
+            spec = path.parent / line.removeprefix("# spec: ")
+            return os.path.relpath(spec, ROOT)
+    return STOP
 
 
 def _load(path: Path, kind: Kind) -> None:
@@ -55,10 +68,10 @@ def _load(path: Path, kind: Kind) -> None:
     elif kind == "scenario":
         load_scenario(path.relative_to(ROOT))
     else:
+        from incsym.interchange import load_gr1
         from incsym.play.trace import load_trace
-        from incsym.translate import translate
 
-        load_trace(path, translate(load_spec(STOP), "incremental"))
+        load_trace(path, load_gr1(_trace_spec(path)))
 
 
 def _errors(path: Path, kind: Kind) -> list[str]:
@@ -70,7 +83,7 @@ def _errors(path: Path, kind: Kind) -> list[str]:
 
 def _message(exc: IncsymError) -> str:
     """The loader's message without its ``FILE:LINE: key.path:`` prefix."""
-    return str(exc)
+    return exc.message if isinstance(exc, SpecError) else str(exc)
 
 
 def _check_of(kind: Kind, message: str) -> Check | None:
@@ -198,7 +211,8 @@ def test_bad_scenarios_print_the_expected_line(path: Path, tmp_path: Path) -> No
 
 @pytest.mark.parametrize("path", BAD_TRACES, ids=lambda p: p.stem)
 def test_bad_traces_print_the_expected_line(path: Path, tmp_path: Path) -> None:
-    r = CliRunner().invoke(main, ["play", STOP, "--inputs", str(path.relative_to(ROOT))])
+    r = CliRunner().invoke(main, ["play", _trace_spec(path), "--inputs",
+                                  str(path.relative_to(ROOT))])
     assert r.exit_code == 2 and r.stdout == ""
     assert r.stderr.rstrip("\n") == _expected(path)
 
@@ -243,11 +257,12 @@ def test_the_readme_short_reference_is_a_spec_both_accept() -> None:
 
 
 def test_the_reference_examples_are_files_both_accept(tmp_path: Path) -> None:
+    from incsym.interchange import load_gr1
     from incsym.model import load_spec_text
     from incsym.play.trace import load_trace
     from incsym.translate import translate
 
-    modeline, spec, sc, trace, *rest = _yaml_blocks(ROOT / "docs" / "yaml-reference.md")
+    modeline, spec, sc, trace, plain, *rest = _yaml_blocks(ROOT / "docs" / "yaml-reference.md")
     assert rest == [] and modeline.startswith("# yaml-language-server: $schema=")
     _valid(spec, "spec")
     load_spec_text(spec)
@@ -261,3 +276,12 @@ def test_the_reference_examples_are_files_both_accept(tmp_path: Path) -> None:
     _valid(trace, "trace")
     (tmp_path / "t.yaml").write_text(trace)
     assert len(load_trace(tmp_path / "t.yaml", translate(load_spec(STOP), "incremental"))) == 3
+    # the trace of an imported spec, on a gr1c file that declares the variables it names
+    _valid(plain, "trace")
+    (tmp_path / "plain.yaml").write_text(plain)
+    imported = load_gr1(GOOD_TRACES / "imported.spc")
+    assert "ENV: request level [0,2];" in (GOOD_TRACES / "imported.spc").read_text()
+    steps = load_trace(tmp_path / "plain.yaml", imported)
+    assert [{imported.variables[v].shown: x for v, x in st.items()} for st in steps] == [
+        {"request": False, "level": 0}, {"request": True, "level": 2},
+        {"request": False, "level": 1}]

@@ -251,14 +251,21 @@ def _scenario() -> dict[str, Any]:
 
 
 def _trace() -> dict[str, Any]:
-    value = {"type": "string", "pattern": f"^none$|^{IDENT[1:-1]}@{IDENT[1:-1]}$",
-             "description": "node@cell, or none"}
+    node_at_cell = {"type": "string", "pattern": f"^none$|^{IDENT[1:-1]}@{IDENT[1:-1]}$",
+                    "description": "node@cell, or none (a YAML spec)"}
+    value = {"type": ["boolean", "integer"], "description": "the variable's value: true or "
+             "false, or an integer in its domain (a gr1c or slugs file)"}
+    step = {"description": "one perception; empty: nothing perceived",
+            "anyOf": [{"title": "{slot: node@cell}", "type": "object",
+                       "propertyNames": {"title": "slot"}, "additionalProperties": node_at_cell},
+                      {"title": "{variable: value}", "type": "object",
+                       "propertyNames": {"title": "variable"}, "additionalProperties": value},
+                      {"type": "null", "description": "nothing perceived"}]}
     return _obj({
         "description": {"type": "string", "description": "free text"},
-        "steps": {"type": "array", "minItems": 1, "description": "one perception per step",
-                  "items": {"type": ["object", "null"], "description": "object slot -> "
-                            "node@cell or none; empty: nothing perceived",
-                            "additionalProperties": value}},
+        "steps": {"type": "array", "minItems": 1, "description": "one perception per step: "
+                  "object slots (a YAML spec) or environment variables (a gr1c or slugs "
+                  "file); one left out is none, false or 0", "items": step},
     }, ("steps",), "an incsym perception trace for `incsym play`")
 
 

@@ -87,9 +87,13 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           (r"they must sum to 1", r"must have its object in every trial",
            r"must not fall as the car gets closer", r"is more likely resolved than",
            r"distance must be within", r"it must be 0 there", r"it must be 1 there")),
-    Check("trace", "Each step names object slots of the spec, and symbols and horizon cells "
-          "that exist in it.",
-          (r"unknown object slot", r"unknown symbol .* for slot", r"unknown cell .*node@cell")),
+    Check("trace", "Each step has the form of the spec it is played on. For a YAML spec it "
+          "maps object slots of the spec to `node@cell` (a symbol and a horizon cell of the "
+          "spec) or `none`; for a gr1c or slugs file it maps the file's environment variables "
+          "to `true`/`false` (Booleans) or an integer in the variable's domain.",
+          (r"unknown object slot", r"unknown symbol .* for slot", r"unknown cell .*node@cell",
+           r'expected "node@cell" or "none"', r"unknown environment variable",
+           r"is Boolean: give true or false", r"takes an integer in")),
 )
 
 #: Where the schemas refuse what the loaders let through (the schema states the intent).

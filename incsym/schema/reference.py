@@ -25,7 +25,7 @@ BLOCK = re.compile(r"(<!-- generated: ([a-z-]+) -->\n)(.*?)(<!-- end generated -
 KEY_NAMES = {
     "trees[].children": "<symbol>", "define": "<name>", "ground_truth": "<tree>",
     "ground_truth.<tree>": "<leaf>", "resolution": "<tree>", "resolution.<tree>": "<level>",
-    "faults.missed_detection": "<tree>", "placement": "<tree>", "steps[]": "<slot>",
+    "faults.missed_detection": "<tree>", "placement": "<tree>",
 }
 
 
@@ -48,8 +48,8 @@ def _type(node: dict[str, Any]) -> str:
         return names.get(name, str(name))
     if "enum" in node:
         return " \\| ".join(f"`{v}`" for v in node["enum"])
-    if "oneOf" in node:
-        return " or ".join(_type(alt) for alt in node["oneOf"])
+    if "oneOf" in node or "anyOf" in node:
+        return " or ".join(_type(alt) for alt in node.get("oneOf") or node["anyOf"])
     kinds = node.get("type")
     if isinstance(kinds, list):
         return " or ".join(_type({**node, "type": k}) for k in kinds)
@@ -91,6 +91,16 @@ def _resolve(node: dict[str, Any], defs: dict[str, Any]) -> dict[str, Any]:
     return node
 
 
+def _key_name(obj: dict[str, Any], path: str) -> str:
+    """The placeholder for the keys that the author chooses in mapping `obj` at `path`."""
+    names = obj.get("propertyNames", {})
+    if names.get("pattern") == DISTANCE:
+        return "<distance>"
+    if "title" in names:
+        return f"<{names['title']}>"
+    return KEY_NAMES.get(path, "<name>")
+
+
 def _walk(node: dict[str, Any], path: str, required: bool, defs: dict[str, Any],
           out: list[Row]) -> None:
     node = _resolve(node, defs)
@@ -105,12 +115,10 @@ def _walk(node: dict[str, Any], path: str, required: bool, defs: dict[str, Any],
             _walk(sub, f"{path}.{key}" if path else key, key in req, defs, out)
         extra = obj.get("additionalProperties")
         if isinstance(extra, dict):
-            pat = obj.get("propertyNames", {}).get("pattern")
-            name = "<distance>" if pat == DISTANCE else KEY_NAMES.get(path, "<name>")
-            _walk(extra, f"{path}.{name}", False, defs, out)
+            _walk(extra, f"{path}.{_key_name(obj, path)}", False, defs, out)
     items = node.get("items")
     if isinstance(items, dict) and "$ref" not in items:
-        alts = items.get("oneOf", [items])
+        alts = items.get("oneOf") or items.get("anyOf") or [items]
         for obj in alts:
             kinds = obj.get("type")
             if kinds != "object" and not (isinstance(kinds, list) and "object" in kinds):
@@ -120,8 +128,7 @@ def _walk(node: dict[str, Any], path: str, required: bool, defs: dict[str, Any],
                 _walk(sub, f"{path}[].{key}", key in req, defs, out)
             extra = obj.get("additionalProperties")
             if isinstance(extra, dict):
-                _walk(extra, f"{path}[].{KEY_NAMES.get(path + '[]', '<name>')}", False,
-                      defs, out)
+                _walk(extra, f"{path}[].{_key_name(obj, path + '[]')}", False, defs, out)
 
 
 def key_rows(kind: Kind) -> list[Row]:
