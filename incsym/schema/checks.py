@@ -31,7 +31,8 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           "whole numbers are written without a decimal point (`2`, not `2.0`, which a schema "
           "takes as an integer).",
           (r"a finite number", r"got nan", r"got inf", r"must be an integer",
-           r"expected an integer")),
+           r"expected an integer", r"expected a level name or depth number; got -?[0-9]+\.0$",
+           r"expected a whole number of cells 0\.\.1000; got [0-9]+\.0$")),
     Check("spec", "Every formula parses in the rule language (operators, parentheses, "
           "`sym@d`, `sym@lo..hi`, `exactly(sym)`, at most 100 levels of nesting).",
           (r"malformed expression",)),
