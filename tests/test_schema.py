@@ -25,7 +25,17 @@ from incsym.examples import root
 from incsym.model import load_spec
 from incsym.model.yamlsrc import load_located
 from incsym.scenario import load_scenario
-from incsym.schema import KINDS, SEMANTIC_CHECKS, Check, Kind, schema, schema_file, schema_text
+from incsym.schema import (
+    KINDS,
+    READINGS,
+    SEMANTIC_CHECKS,
+    STRICTER,
+    Check,
+    Kind,
+    schema,
+    schema_file,
+    schema_text,
+)
 from incsym.schema.reference import render
 
 jsonschema = pytest.importorskip("jsonschema")
@@ -224,7 +234,8 @@ def test_the_yaml_reference_is_generated_from_the_schemas() -> None:
         doc.write_text(render(text))
         text = doc.read_text()
     assert text == render(text)
-    for name in ("spec-keys", "scenario-keys", "trace-keys", "semantic-checks", "stricter"):
+    for name in ("spec-keys", "scenario-keys", "trace-keys", "semantic-checks", "stricter",
+                 "yaml-readings"):
         assert f"<!-- generated: {name} -->" in text
     for c in SEMANTIC_CHECKS:
         assert c.rule in text
@@ -285,3 +296,101 @@ def test_the_reference_examples_are_files_both_accept(tmp_path: Path) -> None:
     assert [{imported.variables[v].shown: x for v, x in st.items()} for st in steps] == [
         {"request": False, "level": 0}, {"request": True, "level": 2},
         {"request": False, "level": 1}]
+
+
+def _stop_sign_with(old: str, new: str) -> str:
+    text = (ROOT / STOP).read_text()
+    assert text.count(old) == 1, old
+    return text.replace(old, new)
+
+
+#: a spec with a long straight road, for distance keys up to 10
+LONG_ROAD = """name: long_road
+trees: [{name: thing, root: r}]
+perception: {horizon: 10, resolution: {KEY: 0}}
+layout: {straight: 10}
+actions: {names: [go], stationary: "false"}
+rules: {}
+"""
+
+#: per entry of STRICTER: each form it names (in backticks), as a whole file of its kind
+STRICTER_EXAMPLES: list[dict[str, tuple[Kind, str]]] = [
+    {"layout: {straight: N, target: c}": (
+        "spec", _stop_sign_with("layout:\n  straight: 5\n",
+                                "layout:\n  straight: 5\n  target: c0\n"))},
+    {key: ("spec", LONG_ROAD.replace("KEY", key)) for key in ("1_0", "+5", "-0")},
+    {"description": ("trace", "description: 5\nsteps:\n  - {}\n")},
+]
+
+
+@pytest.mark.parametrize(("what", "examples"),
+                         list(zip([w for w, _ in STRICTER], STRICTER_EXAMPLES, strict=True)),
+                         ids=["layout", "distance", "description"])
+def test_each_stricter_example_is_loaded_but_refused_by_the_schema(
+        what: str, examples: dict[str, tuple[Kind, str]], tmp_path: Path) -> None:
+    from incsym.model import load_spec_text
+    from incsym.model.yamlsrc import load_located_text
+    from incsym.play.trace import load_trace
+    from incsym.translate import translate
+
+    assert set(examples) == set(re.findall(r"`([^`]+)`", what)), "an example of every form"
+    for form, (kind, text) in examples.items():
+        if kind == "spec":
+            load_spec_text(text)
+        else:
+            (tmp_path / "t.yaml").write_text(text)
+            load_trace(tmp_path / "t.yaml", translate(load_spec(STOP), "incremental"))
+        instance = load_located_text(text, "<example>").plain()
+        complaints = list(jsonschema.Draft7Validator(schema(kind)).iter_errors(instance))
+        assert complaints, f"the schema accepts {form}"
+
+
+def _yaml12(text: str) -> object:
+    """A plain scalar as YAML 1.2's core schema reads it (the YAML 1.2.2 spec, 10.3.2)."""
+    if re.fullmatch(r"null|Null|NULL|~|", text):
+        return None
+    if re.fullmatch(r"true|True|TRUE|false|False|FALSE", text):
+        return text.lower() == "true"
+    if re.fullmatch(r"[-+]?[0-9]+", text):
+        return int(text, 10)
+    if re.fullmatch(r"0o[0-7]+", text):
+        return int(text[2:], 8)
+    if re.fullmatch(r"0x[0-9a-fA-F]+", text):
+        return int(text[2:], 16)
+    if re.fullmatch(r"[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?", text):
+        return float(text)
+    return text
+
+
+@pytest.mark.parametrize(("text", "loader", "editor", "instead"), READINGS,
+                         ids=[r[0] for r in READINGS])
+def test_values_the_loader_and_editors_read_differently(text: str, loader: object,
+                                                        editor: object, instead: str) -> None:
+    from incsym.model.yamlsrc import load_located_text
+
+    got = load_located_text(f"v: {text}\n", "<value>").plain()["v"]
+    assert (type(got), got) == (type(loader), loader)
+    assert (type(_yaml12(text)), _yaml12(text)) == (type(editor), editor)
+    for written in re.findall(r"`([^`]+)`", instead):
+        both = load_located_text(f"v: {written}\n", "<value>").plain()["v"]
+        assert both == _yaml12(written) and type(both) is type(_yaml12(written)), written
+
+
+def test_the_reference_examples_of_those_values_hold(tmp_path: Path) -> None:
+    sc = (ROOT / "scenarios" / "yield_sign.yaml").read_text()
+    assert "trials: 100" in sc
+    (tmp_path / "scenarios").mkdir()
+    (tmp_path / "specs").mkdir()
+    spec = (ROOT / "specs" / "yield_sign.yaml").read_text()
+    (tmp_path / "specs" / "yield_sign.yaml").write_text(spec)
+    (tmp_path / "scenarios" / "octal.yaml").write_text(sc.replace("trials: 100", "trials: 010"))
+    assert load_scenario(tmp_path / "scenarios" / "octal.yaml").trials == 8
+    assert _yaml12("010") == 10
+    from incsym.model import load_spec_text
+
+    text = _stop_sign_with("horizon: 5\n", "horizon: 5e0\n")
+    with pytest.raises(SpecError, match=r'a finite number > 0; got "5e0"'):
+        load_spec_text(text)
+    assert _yaml12("5e0") == 5.0
+    doc = (ROOT / "docs" / "yaml-reference.md").read_text()
+    assert 'finite number > 0; got "5e0"`)' in doc.replace("\n", " ")

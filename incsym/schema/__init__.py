@@ -22,16 +22,16 @@ from typing import Any, Literal
 
 from incsym.model.loader import EXCLUSIVE, NAME_RE, QINITS, RESERVED, TOP_KEYS, TREE_KEYS
 from incsym.model.spec import PARTS
-from incsym.schema.checks import SEMANTIC_CHECKS, STRICTER, Check
+from incsym.schema.checks import READINGS, SEMANTIC_CHECKS, STRICTER, Check
 
-__all__ = ["KINDS", "SEMANTIC_CHECKS", "STRICTER", "Check", "Kind", "modeline", "schema",
-           "schema_file", "schema_text"]
+__all__ = ["KINDS", "READINGS", "SEMANTIC_CHECKS", "STRICTER", "Check", "Kind", "modeline",
+           "schema", "schema_file", "schema_text"]
 
 Kind = Literal["spec", "scenario", "trace"]
 KINDS: tuple[Kind, ...] = ("spec", "scenario", "trace")
 DRAFT = "http://json-schema.org/draft-07/schema#"
 #: A distance as a mapping key: a plain decimal number >= 0 (the YAML key's text).
-DISTANCE = r"^\+?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$"
+DISTANCE = r"^([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$"
 IDENT = NAME_RE.pattern
 
 

@@ -102,8 +102,24 @@ STRICTER: tuple[tuple[str, str], ...] = (
     ("`layout: {straight: N, target: c}`", "the loader ignores `target` beside `straight`; "
      "the straight layout's target is always `c0`"),
     ("distance keys such as `1_0`, `+5` or `-0`", "the loader reads any text Python's "
-     "`float()` takes; the schema wants a plain decimal number >= 0"),
+     "`float()` takes; the schema wants the key's text to be a plain decimal number >= 0 "
+     "(`10`, `5`, `0`, `2.5`)"),
     ("a trace's `description` that is not a string", "the loader does not look at it"),
-    ("`yes`, `no`, `on`, `off` as booleans", "the loader reads YAML 1.1, where they are "
-     "booleans; editors read YAML 1.2, where they are strings: write `true` and `false`"),
+)
+
+#: Plain values that the loaders (YAML 1.1) and editors (YAML 1.2) read differently: what
+#: you write, the loader's value, the editor's value, and what to write instead.
+READINGS: tuple[tuple[str, object, object, str], ...] = (
+    ("010", 8, 10, "`8` or `10`: no leading zeros (YAML 1.1 reads them as octal)"),
+    ("0o10", "0o10", 8, "`8`"),
+    ("0b11", 3, "0b11", "`3`"),
+    ("1_000", 1000, "1_000", "`1000`"),
+    ("1:30", 90, "1:30", "`90` (YAML 1.1 reads base 60)"),
+    ("5e0", "5e0", 5.0, "`5` or `5.0` (a YAML 1.1 float needs a point, and a sign in "
+     "its exponent)"),
+    ("2.5e2", "2.5e2", 250.0, "`250` or `2.5e+2`"),
+    ("yes", True, "yes", "`true`"),
+    ("no", False, "no", "`false`"),
+    ("on", True, "on", "`true`"),
+    ("off", False, "off", "`false`"),
 )

@@ -17,7 +17,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from incsym.schema import DISTANCE, KINDS, SEMANTIC_CHECKS, STRICTER, Kind, schema
+from incsym.schema import DISTANCE, KINDS, READINGS, SEMANTIC_CHECKS, STRICTER, Kind, schema
 
 BLOCK = re.compile(r"(<!-- generated: ([a-z-]+) -->\n)(.*?)(<!-- end generated -->)", re.S)
 
@@ -162,6 +162,23 @@ def stricter_list() -> str:
     return "".join(f"* {what}: {why}.\n" for what, why in STRICTER)
 
 
+def _value(v: object) -> str:
+    if isinstance(v, bool):
+        return f"`{str(v).lower()}`"
+    if isinstance(v, str):
+        return f"the text `{v}`"
+    return f"the number `{v}`"
+
+
+def readings_table() -> str:
+    """The Markdown table of `READINGS`."""
+    lines = ["| you write | the loader reads (YAML 1.1) | editors read (YAML 1.2) | write |",
+             "|---|---|---|---|"]
+    for text, loader, editor, instead in READINGS:
+        lines.append(f"| `{text}` | {_value(loader)} | {_value(editor)} | {instead} |")
+    return "\n".join(lines) + "\n"
+
+
 def block(name: str) -> str:
     """The generated text of block `name`."""
     for kind in KINDS:
@@ -171,6 +188,8 @@ def block(name: str) -> str:
         return checks_list()
     if name == "stricter":
         return stricter_list()
+    if name == "yaml-readings":
+        return readings_table()
     raise KeyError(name)
 
 
