@@ -74,6 +74,17 @@ def _load(spec_file: str, baseline: bool, fmt: str | None = None,
     return load_gr1(spec_file, _variant(baseline), fmt, gr1c_init)
 
 
+def _write_or_print(text: str, output: str | None) -> None:
+    """Print `text`, or write it to `output` (atomically) and say so."""
+    if output is None:
+        click.echo(text, nl=False)
+        return
+    from incsym.atomic import atomic_write_text
+
+    atomic_write_text(Path(output), text)
+    click.echo(f"wrote {output}")
+
+
 @main.command()
 @click.argument("spec_files", nargs=-1, required=True, metavar="SPEC...",
                 type=click.Path(dir_okay=False))
@@ -289,13 +300,7 @@ def spec(spec_file: str, baseline: bool, fmt: str, from_fmt: str | None, gr1c_in
         text = export(gr1, fmt)
     else:
         text = to_text(gr1) if fmt == "text" else to_json(gr1)
-    if output is None:
-        click.echo(text, nl=False)
-    else:
-        from incsym.atomic import atomic_write_text
-
-        atomic_write_text(Path(output), text)
-        click.echo(f"wrote {output}")
+    _write_or_print(text, output)
 
 
 @main.command()
@@ -761,15 +766,9 @@ def schema(kind: str, output: str | None) -> None:
       incsym schema spec -o spec.schema.json      # beside your own specs
       incsym schema scenario -o scenario.schema.json
     """
-    from incsym.atomic import atomic_write_text
     from incsym.schema import schema_text
 
-    text = schema_text(cast(Any, kind))
-    if output is None:
-        click.echo(text, nl=False)
-    else:
-        atomic_write_text(Path(output), text)
-        click.echo(f"wrote {output}")
+    _write_or_print(schema_text(cast(Any, kind)), output)
 
 
 @main.command()
@@ -827,41 +826,13 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
 def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | None,
              seed: int | None, trace_file: str | None) -> None:
     """Simulate one system of SPEC.yaml on the worlds of SC.yaml."""
-    from collections import Counter
+    from incsym.sim.compare import run_system, system_text, system_trace_json
 
-    from incsym.atomic import atomic_write_text
-    from incsym.errors import Location as Loc
-    from incsym.errors import ScenarioError
-    from incsym.scenario import load_scenario
-    from incsym.sim.compare import controller_for, s_range
-    from incsym.sim.simulate import Simulator, draw_worlds
-    from incsym.sim.stats import small_sample_warning, summary
-
-    sc = load_scenario(scenario_file, trials, seed)
-    if Path(spec_file).resolve() != sc.spec_path.resolve():
-        raise ScenarioError(Loc(scenario_file, 0, "spec"),
-                            f'the scenario names spec "{sc.spec_path}", not "{spec_file}"')
-    variant = _variant(baseline)
-    sim = Simulator(sc, controller_for(sc, variant))
-    results = [sim.run(i, w, keep_steps=trace_file is not None)
-               for i, w in enumerate(draw_worlds(sc))]
-    counts = Counter(r.chosen for r in results)
-    stats = summary([float(r.s) for r in results if r.s is not None], s_range(sc))
-    click.echo(f"{sc.name} ({variant}): {len(results)} trials, seed {sc.seed}")
-    warning = small_sample_warning(len(results))
-    if warning:
-        click.echo(f"warning: {warning}")
-    for a, n in sorted(counts.items(), key=lambda x: -x[1]):
-        click.echo(f"  {a:<16}{n:>5}")
-    ci = cast(list[float], stats["ci95_s"])
-    lo, hi = ci[0], ci[1]
-    click.echo(f"  mean s {stats['mean_s']:.2f}  median s {stats['median_s']:g}  "
-               f"95% CI [{lo:.2f}, {hi:.2f}]")
+    run = run_system(spec_file, scenario_file, _variant(baseline), trials, seed,
+                     keep_steps=trace_file is not None)
+    click.echo(system_text(run), nl=False)
     if trace_file:
-        payload = [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
-                    "s": r.s, "chosen": r.chosen, "steps": r.steps} for r in results]
-        atomic_write_text(Path(trace_file), json.dumps(payload, indent=1) + "\n")
-        click.echo(f"wrote {trace_file}")
+        _write_or_print(system_trace_json(run), trace_file)
 
 
 if __name__ == "__main__":  # pragma: no cover

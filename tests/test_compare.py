@@ -162,10 +162,86 @@ def test_fewer_than_30_trials_warn_and_keep_intervals_within_the_range_of_s(
         assert ev["warnings"] == [warning.removeprefix("warning: ")]
         for sysd in ev["systems"].values():
             assert 0.0 <= sysd["ci95_s"][0] <= sysd["mean_s"] <= sysd["ci95_s"][1] <= 4.0
+    # the traffic light's paired differences are 3, 2, 3: mean 8/3, sd sqrt(1/3), and
+    # t(0.975, 2) = 4.302652730 (t tables); 8/3 + 1.43 = 4.10 is cut to s_max = 4
+    light = data["events"][0]
+    assert _diffs(light) == [3.0, 2.0, 3.0]
+    half = 4.302652730 * math.sqrt(1 / 3) / math.sqrt(3)
+    assert light["paired_difference"]["mean"] == pytest.approx(8 / 3, abs=1e-6)
+    assert light["paired_difference"]["ci95"] == pytest.approx([8 / 3 - half, 4.0], abs=1e-6)
+    assert ("paired difference (incremental - baseline): mean 2.67  95% CI [1.23, 4.00]; "
+            "incremental ahead in 3, equal in 0, behind in 0 trials") in lines
     r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
                                   "scenarios/yield_sign.yaml", "--trials", "4", "--baseline"])
     assert r.stdout.splitlines()[1] == warning.replace("3 trials", "4 trials")
     assert r.stdout.splitlines()[-1] == "  mean s 0.75  median s 1  95% CI [0.00, 1.55]"
+
+
+def _diffs(ev: dict) -> list[float]:  # type: ignore[type-arg]
+    """s(incremental) - s(baseline) per trial, from an event of results.json."""
+    inc, base = (ev["systems"][v]["s"] for v in ("incremental", "baseline"))
+    return [a - b for a, b in zip(inc, base, strict=True)]
+
+
+def test_paired_differences_of_two_trials_are_cut_to_plus_minus_s_max(tmp_path: Path) -> None:
+    # seed 2: differences 2 and 3, mean 2.5, sd sqrt(1/2), t(0.975, 1) = 12.706204736;
+    # the t interval [-3.85, 8.85] is cut to [-s_max, s_max] = [-4, 4] (not to [0, 4])
+    r = CliRunner().invoke(main, ["compare", "scenarios/yield_sign.yaml", "--trials", "2",
+                                  "--seed", "2", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    (ev,) = json.loads((tmp_path / "results.json").read_text())["events"]
+    assert ev["s_range"] == [0.0, 4.0] and _diffs(ev) == [2.0, 3.0]
+    half = 12.706204736 * math.sqrt(1 / 2) / math.sqrt(2)
+    assert ev["paired_difference"]["ci95"] == pytest.approx([2.5 - half, 4.0], abs=1e-6)
+    assert ("paired difference (incremental - baseline): mean 2.50  95% CI [-3.85, 4.00]; "
+            "incremental ahead in 2, equal in 0, behind in 0 trials") in r.stdout.splitlines()
+
+
+def test_no_spread_in_a_small_sample_reports_the_whole_range(tmp_path: Path) -> None:
+    # seed 4: s is 1 and 1 (baseline), 4 and 4 (incremental), so both differences are 3;
+    # two equal values say nothing about the spread
+    r = CliRunner().invoke(main, ["compare", "scenarios/yield_sign.yaml", "--trials", "2",
+                                  "--seed", "4", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    (ev,) = json.loads((tmp_path / "results.json").read_text())["events"]
+    assert [ev["systems"][v]["s"] for v in ("baseline", "incremental")] == [[1.0, 1.0],
+                                                                           [4.0, 4.0]]
+    assert ev["paired_difference"] == {"mean": 3.0, "ci95": [-4.0, 4.0]}
+    assert [ev["systems"][v]["ci95_s"] for v in ("baseline", "incremental")] == [[0.0, 4.0],
+                                                                                [0.0, 4.0]]
+    lines = r.stdout.splitlines()
+    note = "(no spread in 2 trials: the whole range)"
+    assert f"baseline     mean s 1.00  median 1  95% CI [0.00, 4.00] {note}" in lines
+    assert f"incremental  mean s 4.00  median 4  95% CI [0.00, 4.00] {note}" in lines
+    assert (f"paired difference (incremental - baseline): mean 3.00  95% CI [-4.00, 4.00] "
+            f"{note}; incremental ahead in 2, equal in 0, behind in 0 trials") in lines
+
+
+def test_simulate_reports_one_system_with_the_same_statistics(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
+                                  "scenarios/yield_sign.yaml", "--trials", "2", "--seed", "1",
+                                  "--trace", str(tmp_path / "t.json")])
+    assert r.exit_code == 0, r.output
+    trials = json.loads((tmp_path / "t.json").read_text())
+    assert sorted(t["s"] for t in trials) == [3.0, 4.0]
+    assert r.stdout.splitlines() == [
+        "yield_sign (incremental): 2 trials, seed 1",
+        "warning: only 2 trials (fewer than 30): the 95% intervals assume a roughly normal "
+        "mean and are approximate; use --trials 30 or more",
+        *sorted(f"  {t['chosen']:<16}{1:>5}" for t in trials),
+        "  mean s 3.50  median s 3.5  95% CI [0.00, 4.00]",
+        f"wrote {tmp_path / 't.json'}"]
+    # seed 3: the baseline car senses the sign 1 cell ahead in both trials
+    r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
+                                  "scenarios/yield_sign.yaml", "--trials", "2", "--seed", "3",
+                                  "--baseline"])
+    assert r.stdout.splitlines()[-1] == ("  mean s 1.00  median s 1  95% CI [0.00, 4.00] "
+                                         "(no spread in 2 trials: the whole range)")
+    r = CliRunner().invoke(main, ["simulate", "specs/stop_sign.yaml", "--scenario",
+                                  "scenarios/yield_sign.yaml"])
+    assert r.exit_code == 2
+    assert r.stderr == ('Error: scenarios/yield_sign.yaml: spec: the scenario names spec '
+                        '"specs/yield_sign.yaml", not "specs/stop_sign.yaml"\n')
 
 
 def test_results_json_contract(default_run) -> None:  # type: ignore[no-untyped-def]

@@ -10,7 +10,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from incsym.sim.stats import SMALL_N, ci95, small_sample_warning, summary, t_cdf, t_quantile
+from incsym.sim.stats import (
+    SMALL_N,
+    ci95,
+    no_spread,
+    small_sample_warning,
+    spread_note,
+    summary,
+    t_cdf,
+    t_quantile,
+)
 
 # t(0.975, df), as printed in every t table (e.g. 12.706 for df = 1)
 TABLE = {1: 12.706204736, 2: 4.302652730, 3: 3.182446305, 5: 2.570581836, 10: 2.228138852,
@@ -41,10 +50,19 @@ def test_small_samples_use_the_t_interval_and_stay_within_the_range() -> None:
     assert lo == 0.0 and hi == pytest.approx(1 + 4.302652730 / math.sqrt(3))
 
 
-def test_one_value_gives_the_whole_range_and_no_spread_a_point() -> None:
+def test_no_spread_to_estimate_gives_the_whole_range() -> None:
+    # one value, or fewer than 30 equal ones: no spread to estimate, so the whole range
     assert ci95([3.0], 0.0, 4.0) == (0.0, 4.0)
-    assert ci95([3.0]) == (3.0, 3.0)
-    assert ci95([2.0, 2.0, 2.0], 0.0, 4.0) == (2.0, 2.0)
+    assert ci95([3.0]) == (-math.inf, math.inf)
+    assert ci95([3.0, 3.0], -4.0, 4.0) == (-4.0, 4.0)
+    assert ci95([2.0] * (SMALL_N - 1), 0.0, 4.0) == (0.0, 4.0)
+    assert no_spread([2.0] * (SMALL_N - 1)) and no_spread([]) and no_spread([1.0])
+    # from 30 equal values on, the sample's (zero) spread is taken at its word
+    assert ci95([2.0] * SMALL_N, 0.0, 4.0) == (2.0, 2.0)
+    assert not no_spread([2.0] * SMALL_N) and not no_spread([2.0, 3.0])
+    assert spread_note([3.0, 3.0]) == " (no spread in 2 trials: the whole range)"
+    assert spread_note([3.0]) == " (no spread in 1 trial: the whole range)"
+    assert spread_note([2.0, 3.0]) == "" and spread_note([2.0] * SMALL_N) == ""
 
 
 def test_the_t_interval_covers_the_mean_95_percent_of_the_time_at_n_3() -> None:

@@ -21,7 +21,7 @@ from incsym.atomic import atomic_path, atomic_write_text
 from incsym.errors import Location, ScenarioError
 from incsym.scenario.loader import Scenario, load_scenario
 from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds
-from incsym.sim.stats import ci95, small_sample_warning, summary
+from incsym.sim.stats import ci95, small_sample_warning, spread_note, summary
 from incsym.synth.controller import Controller
 from incsym.synth.run import checked_controller
 from incsym.translate.gr1 import Variant, translate
@@ -73,10 +73,56 @@ def paired_differences(e: EventResult) -> list[float]:
             for a, b in zip(e.trials["incremental"], e.trials["baseline"], strict=True)]
 
 
-def warnings(e: EventResult) -> list[str]:
+def event_warnings(e: EventResult) -> list[str]:
     """What the reader of this event's statistics should be told (a small sample)."""
     w = small_sample_warning(len(e.worlds))
     return [w] if w else []
+
+
+@dataclass
+class SystemRun:
+    """One system's trials on the worlds of a scenario (`incsym simulate`)."""
+
+    scenario: Scenario
+    variant: Variant
+    trials: list[TrialResult]
+
+
+def run_system(spec_file: str | Path, scenario_file: str | Path, variant: Variant,
+               trials: int | None = None, seed: int | None = None,
+               keep_steps: bool = False) -> SystemRun:
+    """Simulate `variant` of the spec on the worlds of the scenario, which must name that spec."""
+    sc = load_scenario(scenario_file, trials, seed)
+    if Path(spec_file).resolve() != sc.spec_path.resolve():
+        raise ScenarioError(Location(str(scenario_file), 0, "spec"),
+                            f'the scenario names spec "{sc.spec_path}", not "{spec_file}"')
+    sim = Simulator(sc, controller_for(sc, variant))
+    return SystemRun(sc, variant, [sim.run(i, w, keep_steps)
+                                   for i, w in enumerate(draw_worlds(sc))])
+
+
+def system_text(run: SystemRun) -> str:
+    """The report of `incsym simulate`: counts per action, mean, median and interval of s."""
+    results = run.trials
+    lines = [f"{run.scenario.name} ({run.variant}): {len(results)} trials, seed "
+             f"{run.scenario.seed}"]
+    warning = small_sample_warning(len(results))
+    if warning:
+        lines.append(f"warning: {warning}")
+    counts = Counter(r.chosen for r in results)
+    lines += [f"  {a:<16}{n:>5}" for a, n in sorted(counts.items(), key=lambda x: -x[1])]
+    xs = [float(r.s) for r in results if r.s is not None]
+    lo, hi = ci95(xs, *s_range(run.scenario))
+    lines.append(f"  mean s {statistics.fmean(xs):.2f}  median s {statistics.median(xs):g}  "
+                 f"95% CI [{lo:.2f}, {hi:.2f}]{spread_note(xs)}")
+    return "\n".join(lines) + "\n"
+
+
+def system_trace_json(run: SystemRun) -> str:
+    """Every trial of `run` with its steps (perception, actions), as `simulate --trace` writes."""
+    payload = [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
+                "s": r.s, "chosen": r.chosen, "steps": r.steps} for r in run.trials]
+    return json.dumps(payload, indent=1) + "\n"
 
 
 def system_json(trials: list[TrialResult], actions: list[str],
@@ -112,7 +158,7 @@ def results_json(events: list[EventResult], seed: int | None, trials: int | None
             "seed": e.scenario.seed,
             "trials": e.scenario.trials,
             "s_range": list(bounds),
-            "warnings": warnings(e),
+            "warnings": event_warnings(e),
             "systems": systems,
             "paired_difference": {"mean": round(statistics.fmean(diff), 6),
                                   "ci95": [round(lo, 6), round(hi, 6)]},
@@ -168,7 +214,7 @@ def report_text(events: list[EventResult]) -> str:
         sc = e.scenario
         lines.append(f"== {e.name}  ({sc.trials} paired trials, seed {sc.seed}; spec "
                      f"{sc.spec.file})")
-        lines += [f"warning: {w}" for w in warnings(e)]
+        lines += [f"warning: {w}" for w in event_warnings(e)]
         order = action_order(e)
         head = f"{'action':<16}" + "".join(f"{v:>13}{'s':>7}" for v in SYSTEMS)
         lines.append(head)
@@ -184,11 +230,13 @@ def report_text(events: list[EventResult]) -> str:
             xs = [float(t.s) for t in e.trials[v] if t.s is not None]
             lo, hi = ci95(xs, *bounds)
             lines.append(f"{v:<12} mean s {statistics.fmean(xs):.2f}  median "
-                         f"{statistics.median(xs):g}  95% CI [{lo:.2f}, {hi:.2f}]")
+                         f"{statistics.median(xs):g}  95% CI [{lo:.2f}, {hi:.2f}]"
+                         f"{spread_note(xs)}")
         diff = paired_differences(e)
         lo, hi = ci95(diff, -bounds[1], bounds[1])
         lines.append("paired difference (incremental - baseline): mean "
-                     f"{statistics.fmean(diff):.2f}  95% CI [{lo:.2f}, {hi:.2f}]; "
+                     f"{statistics.fmean(diff):.2f}  95% CI [{lo:.2f}, {hi:.2f}]"
+                     f"{spread_note(diff)}; "
                      "incremental ahead in "
                      f"{sum(1 for d in diff if d > 0)}, equal in "
                      f"{sum(1 for d in diff if d == 0)}, behind in "

@@ -4,9 +4,16 @@ The interval of a mean is ``mean ± t(0.975, n-1) · sd / sqrt(n)`` (sample
 standard deviation), intersected with the range the true mean can take (s is
 a distance, ``0 <= s <= s_max``; a paired difference lies in
 ``[-s_max, s_max]``). Intersecting with the parameter's range never lowers
-the coverage. With fewer than two values there is no spread to estimate, and
-the interval is the whole range. Below `SMALL_N` values the interval leans on
-the mean being roughly normal, so callers warn (docs/semantics.md, 10.6).
+the coverage. With fewer than two values, or fewer than `SMALL_N` values that
+are all equal, there is no spread to estimate (a sample of 2 equal values
+says little about the next), and the interval is the whole range. Below
+`SMALL_N` values the interval leans on the mean being roughly normal, so
+callers warn (docs/semantics.md, 10.6).
+
+References: the incomplete beta function and its continued fraction,
+evaluated by the modified Lentz method: Press, Teukolsky, Vetterling,
+Flannery, "Numerical Recipes", 3rd ed., Cambridge University Press 2007,
+sections 6.4 (incomplete beta) and 5.2 (Lentz's method).
 """
 
 from __future__ import annotations
@@ -85,17 +92,29 @@ def t_quantile(p: float, df: int) -> float:
     return hi
 
 
+def no_spread(xs: list[float]) -> bool:
+    """True if `xs` cannot estimate a spread: fewer than 2 values, or fewer than `SMALL_N`
+    that are all equal."""
+    return len(xs) < 2 or (len(xs) < SMALL_N and min(xs) == max(xs))
+
+
 def ci95(xs: list[float], lo: float = -math.inf, hi: float = math.inf) -> tuple[float, float]:
-    """Student-t 95% interval of the mean of `xs`, intersected with [`lo`, `hi`]."""
-    n = len(xs)
-    if n < 2:
-        if math.isinf(lo) or math.isinf(hi):
-            m = statistics.fmean(xs)
-            return (m, m)
+    """Student-t 95% interval of the mean of `xs`, intersected with [`lo`, `hi`]; the whole
+    range [`lo`, `hi`] when `no_spread(xs)`."""
+    if no_spread(xs):
         return (lo, hi)
+    n = len(xs)
     m = statistics.fmean(xs)
     half = t_quantile(0.5 + LEVEL / 2, n - 1) * statistics.stdev(xs) / math.sqrt(n)
     return (max(lo, m - half), min(hi, m + half))
+
+
+def spread_note(xs: list[float]) -> str:
+    """What a report adds after an interval of `xs`: why it is the whole range, or nothing."""
+    if not no_spread(xs):
+        return ""
+    n = len(xs)
+    return f" (no spread in {n} trial{'s' if n != 1 else ''}: the whole range)"
 
 
 def summary(xs: list[float], s_range: tuple[float, float]) -> dict[str, object]:
