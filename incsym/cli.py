@@ -328,24 +328,10 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: 
       incsym tree specs/traffic_signs.yaml -o tree.png --layout tidy
     """
     from incsym.model import load_spec
-    from incsym.render import tree_dot, write_tree
+    from incsym.render import scenario_probabilities, tree_dot, write_tree
 
     sp = load_spec(spec_file)
-    probs: dict[str, float] | None = None
-    if scenario_file:
-        from incsym.scenario import load_scenario
-
-        sc = load_scenario(scenario_file)
-        probs = {}
-        for t in sc.spec.trees:
-            probs.update(sc.node_probability(t))
-        missing = [n for t in sp.trees for n in t.nodes if n not in probs]
-        if missing:
-            from incsym.errors import Location, ScenarioError
-
-            raise ScenarioError(Location(scenario_file, 0, "spec"),
-                                f'the scenario is for spec "{sc.spec.name}", which lacks '
-                                f'symbol "{missing[0]}" of {spec_file}')
+    probs = scenario_probabilities(sp, scenario_file) if scenario_file else None
     if output is None:
         click.echo(tree_dot(sp, probs), nl=False)
     else:

@@ -5,7 +5,8 @@ SVG and PNG come from graphviz's `dot` when it is installed (``layout="auto"``)
 or asked for (``"dot"``), else from a tidy layout drawn with matplotlib
 (``"tidy"``): each subtree is placed as close to its left sibling as the
 measured label boxes allow at every depth, and each parent is centred over
-its children (Reingold and Tilford, "Tidier drawings of trees", IEEE TSE 1981).
+its children, halfway between the first and the last (Reingold and Tilford,
+"Tidier drawings of trees", IEEE TSE 1981).
 """
 
 from __future__ import annotations
@@ -17,7 +18,8 @@ from pathlib import Path
 from typing import Any, Literal
 
 from incsym.atomic import atomic_path
-from incsym.errors import IncsymError, Location, SpecError
+from incsym.errors import IncsymError, Location, ScenarioError, SpecError
+from incsym.figures import save_figure
 from incsym.model.spec import Spec, Tree
 
 Layout = Literal["auto", "dot", "tidy"]
@@ -27,13 +29,26 @@ GAP = 0.18  # inches between neighbouring label boxes
 ROW = 0.42  # inches between the centre lines of two depths, beyond the boxes' height
 
 
-def _label(n: str, probs: dict[str, float] | None) -> str:
-    return n if probs is None else f"{n}\\nP={probs.get(n, 0.0):.3g}"
-
-
 def node_text(n: str, probs: dict[str, float] | None) -> str:
-    """The text drawn in node `n`'s box: its symbol, and P(node) on a second line."""
+    """The text drawn in node `n`'s box: its symbol, and P(node) below it (``P=0.125``)."""
     return n if probs is None else f"{n}\nP={probs.get(n, 0.0):.3g}"
+
+
+def scenario_probabilities(spec: Spec, scenario_file: str | Path) -> dict[str, float]:
+    """P(node) of every node of `spec` under the scenario's ground truth (total probability
+    over the leaves below it); the scenario's spec must have every symbol of `spec`."""
+    from incsym.scenario import load_scenario
+
+    sc = load_scenario(scenario_file)
+    probs: dict[str, float] = {}
+    for t in sc.spec.trees:
+        probs.update(sc.node_probability(t))
+    missing = [n for t in spec.trees for n in t.nodes if n not in probs]
+    if missing:
+        raise ScenarioError(Location(str(scenario_file), 0, "spec"),
+                            f'the scenario is for spec "{sc.spec.name}", which lacks '
+                            f'symbol "{missing[0]}" of {spec.file}')
+    return probs
 
 
 def tree_dot(spec: Spec, probs: dict[str, float] | None = None) -> str:
@@ -44,7 +59,8 @@ def tree_dot(spec: Spec, probs: dict[str, float] | None = None) -> str:
         lines.append(f'    label="{t.name} (max_objects={t.max_objects})";')
         for n in t.nodes:
             shape = "ellipse" if t.is_leaf(n) else "box"
-            lines.append(f'    "{n}" [shape={shape}, label="{_label(n, probs)}", '
+            label = node_text(n, probs).replace("\n", "\\n")  # DOT's line break
+            lines.append(f'    "{n}" [shape={shape}, label="{label}", '
                          f'tooltip="{t.levels[t.depth[n]]}"];')
         for n in t.nodes:
             for c in t.children[n]:
@@ -77,13 +93,18 @@ def write_tree(spec: Spec, out: Path, probs: dict[str, float] | None = None,
     if layout == "dot" and dot is None:
         raise IncsymError('graphviz "dot" is not on PATH; install graphviz (e.g. apt-get '
                           "install graphviz) or use --layout tidy")
-    with atomic_path(out, suffix=ext) as tmp:
-        if dot is not None:
+    if dot is not None:
+        with atomic_path(out, suffix=ext) as tmp:
             tmp.write_bytes(_run_dot(dot, tree_dot(spec, probs), ext[1:]))
-        else:
-            fig, _ = tree_figure(spec, probs)
-            _save(fig, tmp, ext[1:])
-    return "dot" if dot is not None else "tidy"
+        return "dot"
+    import matplotlib.pyplot as plt
+
+    fig, _ = tree_figure(spec, probs)
+    try:
+        save_figure(fig, out)
+    finally:
+        plt.close(fig)
+    return "tidy"
 
 
 def _run_dot(dot: str, source: str, fmt: str) -> bytes:
@@ -207,14 +228,3 @@ def tree_figure(spec: Spec, probs: dict[str, float] | None = None) -> tuple[Any,
                                  fontsize=FONT_SIZE, gid=f"node-{a}",
                                  bbox=dict(box, fc="#dbe9f6" if t.is_leaf(a) else "white"))
     return fig, artists
-
-
-def _save(fig: Any, path: Path, fmt: str) -> None:
-    import matplotlib.pyplot as plt
-
-    plt.rcParams["svg.hashsalt"] = "incsym"
-    meta = {"Date": None} if fmt == "svg" else {"Software": None}
-    try:
-        fig.savefig(path, format=fmt, dpi=150, metadata=meta)
-    finally:
-        plt.close(fig)

@@ -320,6 +320,74 @@ def test_figure_bars_show_the_counts_of_results_json(default_run, index: int) ->
         plt.close(fig)
 
 
+def _drawn(fig):  # type: ignore[no-untyped-def]
+    """The figure's axes, drawn, and its bars and bar labels by gid (pixels known)."""
+    fig.canvas.draw()
+    (ax,) = fig.axes
+    bars = {p.get_gid(): p for p in ax.patches if (p.get_gid() or "").startswith("bar-")}
+    labels = {t.get_gid(): t for t in ax.texts if (t.get_gid() or "").startswith("label-")}
+    return ax, bars, labels
+
+
+def test_figure_ticks_sit_under_their_bars_and_the_axes_hold_every_bar_and_label(
+        default_run) -> None:  # type: ignore[no-untyped-def]
+    import matplotlib.pyplot as plt
+
+    events, _ = default_run
+    for e in events:
+        fig = event_figure(e)
+        try:
+            ax, bars, labels = _drawn(fig)
+            order = [a for a, _ in action_order(e)]
+            centres = [[bars[f"bar-{v}-{a}"].get_x() + bars[f"bar-{v}-{a}"].get_width() / 2
+                        for v in ("incremental", "baseline")] for a in order]
+            assert list(ax.get_xticks()) == pytest.approx([sum(c) / 2 for c in centres])
+            assert [t.get_text() for t in ax.get_xticklabels()] == order
+            tallest = max(b.get_height() for b in bars.values())
+            assert ax.get_ylim()[0] == 0 and ax.get_ylim()[1] > tallest
+            inside = ax.get_window_extent(fig.canvas.get_renderer())
+            assert labels
+            for gid, t in labels.items():
+                box = t.get_window_extent(fig.canvas.get_renderer())
+                assert (inside.x0 <= box.x0 and box.x1 <= inside.x1 and inside.y0 <= box.y0
+                        and box.y1 <= inside.y1), f"{gid} leaves the axes"
+        finally:
+            plt.close(fig)
+
+
+def test_each_bar_shows_its_own_systems_mean_s_for_a_shared_action() -> None:
+    import matplotlib.pyplot as plt
+
+    from incsym.sim.compare import EventResult
+    from incsym.sim.simulate import TrialResult
+
+    sc = load_scenario("scenarios/yield_sign.yaml", trials=4, seed=0)
+
+    def trials(system: str, picks: list[tuple[str, float]]) -> list[TrialResult]:
+        return [TrialResult(i, system, {"sign": "yield_sign"}, "c1", s, a)  # type: ignore[arg-type]
+                for i, (a, s) in enumerate(picks)]
+
+    # both systems choose yield_in_1 twice, at different s: baseline 1 and 1, incremental 3, 4
+    e = EventResult(sc, draw_worlds(sc), {
+        "baseline": trials("baseline", [("yield_in_1", 1.0), ("yield_in_1", 1.0),
+                                        ("proceed", 0.0), ("infeasible", 0.0)]),
+        "incremental": trials("incremental", [("yield_in_1", 3.0), ("yield_in_1", 4.0),
+                                              ("yield_in_4", 4.0), ("yield_in_3", 3.0)])})
+    fig = event_figure(e)
+    try:
+        _, bars, labels = _drawn(fig)
+        assert bars["bar-baseline-yield_in_1"].get_height() == 2
+        assert bars["bar-incremental-yield_in_1"].get_height() == 2
+        assert labels["label-baseline-yield_in_1"].get_text() == "2\ns=1"
+        assert labels["label-incremental-yield_in_1"].get_text() == "2\ns=3.5"
+        assert labels["label-incremental-yield_in_4"].get_text() == "1\ns=4"
+    finally:
+        plt.close(fig)
+    # the report's rows give the same per-system mean s
+    rows = report_text([e]).splitlines()
+    assert "yield_in_1                  2   1.00            2   3.50" in rows
+
+
 def test_the_written_figures_are_that_figure(default_run, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     import matplotlib.pyplot as plt
 
@@ -327,6 +395,10 @@ def test_the_written_figures_are_that_figure(default_run, tmp_path: Path) -> Non
     for e in events:
         assert (out / f"{e.name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         svg = (out / f"{e.name}.svg").read_text()
+        for ext in ("png", "svg"):  # no date and no tool version (the same bytes every run)
+            data = (out / f"{e.name}.{ext}").read_bytes()
+            for word in (b"Matplotlib v", b"matplotlib.org", b"<dc:date>", b"Software"):
+                assert word not in data, (ext, word)
         for v in ("incremental", "baseline"):
             for a, _ in action_order(e):
                 assert f'<g id="bar-{v}-{a}">' in svg

@@ -14,7 +14,14 @@ from helpers import ROOT, SPECS, UNREALIZABLE
 from incsym.cli import main
 from incsym.model import load_spec, load_spec_text
 from incsym.model.spec import Spec
-from incsym.render import dot_program, node_text, tree_dot, tree_figure, write_tree
+from incsym.render import (
+    dot_program,
+    node_text,
+    scenario_probabilities,
+    tree_dot,
+    tree_figure,
+    write_tree,
+)
 from incsym.scenario import load_scenario
 
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
@@ -191,3 +198,77 @@ def test_real_graphviz_labels_every_node_with_its_symbol(path: Path, tmp_path: P
     svg = out.read_text()
     for n in spec.symbols:
         assert f">{n}</text>" in svg
+
+
+def _leaf_sum(spec: Spec, scenario: Path) -> dict[str, float]:
+    """P(node) from the scenario's YAML: the ground-truth probabilities of the leaves below."""
+    import yaml
+
+    truth = yaml.safe_load(scenario.read_text())["ground_truth"]
+    out: dict[str, float] = {}
+    for t in spec.trees:
+        def below(n: str, t: Any = t) -> float:
+            kids = t.children[n]
+            return sum(below(c) for c in kids) if kids else float(truth[t.name].get(n, 0.0))
+        out.update({n: below(n) for n in t.nodes})
+    return out
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
+def test_probability_labels_are_the_scenarios_total_probabilities(path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    sc = load_scenario(path)
+    want = _leaf_sum(sc.spec, path)
+    assert any(0 < p < 1 for p in want.values())
+    fig, artists = tree_figure(sc.spec, scenario_probabilities(sc.spec, path))
+    try:
+        assert {n: a.get_text() for n, a in artists.items()} == {
+            n: f"{n}\nP={p:.3g}" for n, p in want.items()}
+    finally:
+        plt.close(fig)
+    dot = tree_dot(sc.spec, scenario_probabilities(sc.spec, path))
+    for n, p in want.items():
+        assert f'label="{n}\\nP={p:.3g}"' in dot
+
+
+def test_probabilities_of_another_spec_are_refused() -> None:
+    r = CliRunner().invoke(main, ["tree", "specs/stop_sign.yaml", "--probabilities",
+                                  "scenarios/yield_sign.yaml"])
+    assert r.exit_code == 2
+    assert r.stderr == ('Error: scenarios/yield_sign.yaml: spec: the scenario is for spec '
+                        '"yield_sign", which lacks symbol "sign_red" of specs/stop_sign.yaml\n')
+
+
+@pytest.mark.parametrize("path", SPECS, ids=lambda p: p.stem)
+def test_each_parent_is_centred_over_its_children(path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    spec = load_spec(path.relative_to(ROOT))
+    fig, boxes, _ = _boxes(spec, None)
+    try:
+        for t in spec.trees:
+            for n in t.nodes:
+                kids = t.children[n]
+                if not kids:
+                    continue
+                first, last = boxes[kids[0]], boxes[kids[-1]]
+                below = (first.x0 + first.x1 + last.x0 + last.x1) / 4
+                assert (boxes[n].x0 + boxes[n].x1) / 2 == pytest.approx(below, abs=0.5), n
+    finally:
+        plt.close(fig)
+
+
+def test_figure_files_carry_no_date_or_tool_version(tmp_path: Path,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    import matplotlib
+
+    _no_dot(monkeypatch, tmp_path)
+    spec = load_spec("specs/traffic_signs.yaml")
+    for ext in ("svg", "png"):
+        out = tmp_path / f"t.{ext}"
+        assert write_tree(spec, out) == "tidy"
+        data = out.read_bytes()
+        for word in (b"Matplotlib v", b"matplotlib.org", matplotlib.__version__.encode(),
+                     b"<dc:date>", b"Software"):
+            assert word not in data, (ext, word)

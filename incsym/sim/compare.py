@@ -17,8 +17,9 @@ from pathlib import Path
 from typing import Any
 
 from incsym import __version__
-from incsym.atomic import atomic_path, atomic_write_text
+from incsym.atomic import atomic_write_text
 from incsym.errors import Location, ScenarioError
+from incsym.figures import save_figure
 from incsym.scenario.loader import Scenario, load_scenario
 from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds
 from incsym.sim.stats import ci95, small_sample_warning, spread_note, summary
@@ -275,7 +276,6 @@ def event_figure(e: EventResult) -> Any:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    plt.rcParams["svg.hashsalt"] = "incsym"
     labels = [a for a, _ in action_order(e)]
     xs = list(range(len(labels)))
     w = 0.38
@@ -302,17 +302,6 @@ def event_figure(e: EventResult) -> Any:
     ax.spines[["top", "right"]].set_visible(False)
     fig.tight_layout()
     return fig
-
-
-def save_figure(fig: Any, final: Path) -> None:
-    """Write `fig` to `final` (.png or .svg) atomically, without dates or tool versions."""
-    import matplotlib.pyplot as plt
-
-    ext = final.suffix[1:]
-    meta = {"Date": None} if ext == "svg" else {"Software": None}
-    plt.rcParams["svg.hashsalt"] = "incsym"
-    with atomic_path(final, suffix=f".{ext}") as tmp:
-        fig.savefig(tmp, format=ext, dpi=150, metadata=meta)
 
 
 def write_figure(e: EventResult, out_dir: Path) -> list[Path]:
