@@ -9,8 +9,13 @@
      +-- UnrealizableError    the GR(1) game has no winning controller (exit 1)
      +-- VacuityError         realizable only because the environment is stuck (exit 1)
      +-- SimulationError      a simulated run that cannot finish, or an internal fault (exit 1)
+     +-- ControllerFault      a controller whose answer breaks the spec (exit 1)
+     +-- TimeLimitReached     --timeout ran out (exit 124)
 
-The CLI turns each into one ``Error: ...`` line with its exit code.
+The CLI turns each into one ``Error: ...`` line with its exit code. Exit codes
+of the command line: 0 ok; 1 unrealizable, vacuous or a failed check; 2 bad
+input; 3 an internal error (a bug: any other exception); 124 time limit
+reached; 130 interrupted (Ctrl-C); 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
@@ -84,3 +89,15 @@ class SimulationError(IncsymError):
     """A simulated trial that cannot finish (the car stands still) or breaks a guarantee."""
 
     exit_code = 1
+
+
+class ControllerFault(IncsymError):
+    """A controller that gives no answer, or a wrong one, to an admissible perception."""
+
+    exit_code = 1
+
+
+class TimeLimitReached(IncsymError):
+    """The command ran out of the time given by --timeout."""
+
+    exit_code = 124

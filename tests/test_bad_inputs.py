@@ -1,8 +1,10 @@
-"""Bad specs: each file of tests/fixtures/bad/ is rejected with exactly one `Error:` line.
+"""Bad specs and scenarios: each fixture is rejected with exactly one `Error:` line.
 
-Every fixture is a small variation of specs/stop_sign.yaml with one fault; its
-first line, ``# expect: Error: FILE:LINE: key.path: message``, is the exact line
-the CLI must print on stderr (exit 2, nothing on stdout, no traceback).
+Every file of tests/fixtures/bad/ is a small variation of specs/stop_sign.yaml
+with one fault, every file of tests/fixtures/bad_scenarios/ one of
+scenarios/yield_sign.yaml; its first line, ``# expect: Error: FILE:LINE:
+key.path: message``, is the exact line the CLI must print on stderr (exit 2,
+nothing on stdout, no traceback, nothing written).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from incsym.cli import main
 ROOT = Path(__file__).resolve().parent.parent
 BAD_DIR = ROOT / "tests" / "fixtures" / "bad"
 BAD = sorted(BAD_DIR.glob("*.yaml"))
+BAD_SCENARIOS = sorted((ROOT / "tests" / "fixtures" / "bad_scenarios").glob("*.yaml"))
 PREFIX = b"# expect: "
 
 
@@ -86,3 +89,22 @@ def test_subprocess_exit_code_and_no_traceback(name: str, tmp_path: Path) -> Non
     assert proc.returncode == 2, proc.stderr
     assert proc.stdout == ""
     assert proc.stderr.rstrip("\n") == _expected(path)
+
+
+def test_scenario_corpus_is_complete() -> None:
+    names = {p.stem for p in BAD_SCENARIOS}
+    assert {"level_by_name_and_depth", "level_by_depth_and_name", "distance_twice",
+            "depth_arabic_digit", "depth_fullwidth_digit", "spec_empty",
+            "spec_folder"} <= names
+
+
+@pytest.mark.parametrize("path", BAD_SCENARIOS, ids=lambda p: p.stem)
+def test_compare_rejects_a_bad_scenario_with_the_expected_line(path: Path,
+                                                               tmp_path: Path) -> None:
+    assert re.match(rf"Error: {re.escape(_rel(path))}:[1-9][0-9]*: \S", _expected(path))
+    r = CliRunner().invoke(main, ["compare", _rel(path), "--trials", "2", "--out",
+                                  str(tmp_path / "out")])
+    assert r.exception is None or isinstance(r.exception, SystemExit), repr(r.exception)
+    assert (r.exit_code, r.stdout) == (2, "")
+    assert r.stderr.rstrip("\n") == _expected(path)
+    assert not (tmp_path / "out").exists()

@@ -31,10 +31,17 @@ from incsym.model.spec import (
     Spec,
     Tree,
 )
-from incsym.model.yamlsrc import Node, load_located, load_located_text
+from incsym.model.yamlsrc import Node, decode_input, load_located_text, read_input
+from incsym.names import (
+    KEYWORDS,
+    MAX_LENGTH,
+    bit_clash,
+    reserved_reason,
+    reserved_summary,
+    syntax_problem,
+)
 
-NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-RESERVED = {"X", "true", "false", "TRUE", "FALSE", "moving", "stationary", "exactly"}
+RESERVED = frozenset(KEYWORDS)
 TOP_KEYS = ("name", "description", "trees", "perception", "layout", "actions", "define", "rules",
             "synthesis")
 # '\A \A' and '\E \E' need an empty sys_init or env_init in omega; incsym always
@@ -77,8 +84,15 @@ def _got(node: Node) -> str:
 
 
 def _show(value: Any) -> str:
-    text = repr(value) if not isinstance(value, str) else f'"{value}"'
+    text = repr(value) if not isinstance(value, str) else f'"{_escape(value)}"'
     return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _escape(text: str) -> str:
+    """`text` with line breaks and other control characters written as escapes."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def _str(node: Node, what: str = "a string") -> str:
@@ -89,13 +103,43 @@ def _str(node: Node, what: str = "a string") -> str:
 
 def _name(node: Node, what: str = "name") -> str:
     value = node.value if node.kind == "scalar" else None
-    if isinstance(value, bool) or not isinstance(value, str) or not NAME_RE.match(value):
-        raise SpecError(node.loc, f"{what} must be an identifier (letters, digits, _; not "
-                        f"starting with a digit); got {_got(node)}")
-    if value in RESERVED:
-        raise SpecError(node.loc, f'"{value}" is a reserved word; reserved: '
-                        f'{", ".join(sorted(RESERVED))}')
+    if not isinstance(value, str) or isinstance(value, bool):
+        hint = ""
+        if node.plain_text is not None and isinstance(value, bool | None | int | float):
+            kind = ("a boolean" if isinstance(value, bool) else "null" if value is None
+                    else "a number")
+            hint = (f"; YAML reads the unquoted {node.plain_text} as {kind}, quote it "
+                    f'("{node.plain_text}") if it is meant as a name')
+        raise SpecError(node.loc, f"{what} must be an identifier ({IDENTIFIER}); got "
+                        f"{_got(node)}{hint}")
+    _check_ident(value, node.loc, what)
     return value
+
+
+def identifier(node: Node, what: str) -> str:
+    """The identifier in `node`, refused (located) if any engine reserves it."""
+    return _name(node, what)
+
+
+def suggest(word: str, known: Iterable[str]) -> str:
+    """' (did you mean "x"?)' for the closest of `known`, or ''."""
+    hint = difflib.get_close_matches(word, list(known), n=1)
+    return f' (did you mean "{hint[0]}"?)' if hint else ""
+
+
+IDENTIFIER = f"an ASCII letter, then letters, digits or _, at most {MAX_LENGTH} characters"
+
+
+def _check_ident(value: str, loc: Location, what: str) -> None:
+    """Refuse `value` unless every engine can take it as a name (see incsym.names)."""
+    problem = syntax_problem(value)
+    if problem is not None:
+        raise SpecError(loc, f"{what} must be an identifier ({IDENTIFIER}); got "
+                        f"{_show(value)}: {problem}")
+    reason = reserved_reason(value)
+    if reason is not None:
+        raise SpecError(loc, f"{what} {_show(value)} is {reason}; rename it "
+                        f"({reserved_summary()})")
 
 
 def _bool(node: Node) -> bool:
@@ -130,10 +174,11 @@ def _seq(node: Node, what: str) -> list[Node]:
 
 # --- entry points -----------------------------------------------------------
 def load_spec(path: str | Path, display: str | None = None) -> Spec:
-    """Load and validate the spec at `path`."""
+    """Load and validate the spec at `path` (read once, within the input limit)."""
     p = Path(path)
-    root = load_located(p, display)
-    return build_spec(root, p.read_bytes())
+    name = display if display is not None else str(p)
+    raw = read_input(p, display)
+    return build_spec(load_located_text(decode_input(raw, name), name), raw)
 
 
 def load_spec_text(text: str, name: str = "<spec>") -> Spec:
@@ -175,6 +220,7 @@ def build_spec(root: Node, raw: bytes) -> Spec:
         if a in taken:
             raise SpecError(a_node.loc, f'action "{a}" is already a {taken[a]}; actions, tree '
                             "symbols and tree variables need distinct names")
+    _check_bit_names(trees, actions.names, cast(Node, actions_node.get("names")))
     defines = _defines(root.get("define"), taken, set(actions.names))
     rules = _rules(root.get("rules"), root.child_loc("rules"))
     rules = tuple(_expand_rule(r, defines) for r in rules)
@@ -203,6 +249,28 @@ def build_spec(root: Node, raw: bytes) -> Spec:
     _check_expr_names(spec, actions.stationary, st_loc, allow_env=False, allow_next=False,
                       allow_motion=False)
     return spec
+
+
+def _check_bit_names(trees: tuple[Tree, ...], actions: tuple[str, ...], names_node: Node) -> None:
+    """No variable may be named like an omega bit of an integer variable (``sign_0``).
+
+    The integer variables are each tree slot and its ``_cell`` variable; the
+    variables are those plus the actions.
+    """
+    owner: dict[str, Tree] = {}
+    for t in trees:
+        for slot in t.slots():
+            owner[slot] = owner[f"{slot}_cell"] = t
+    variables: list[tuple[str, str, Location]] = [
+        (v, f'variable "{v}" of tree "{t.name}"', t.loc) for v, t in owner.items()]
+    variables += [(a, f'action "{a}"', n.loc) for a, n in zip(actions, names_node.value,
+                                                            strict=True)]
+    for name, what, loc in variables:
+        v = bit_clash(name, owner)
+        if v is not None:
+            raise SpecError(loc, f'{what} has the name of a bit of the integer variable "{v}" '
+                            f'(tree "{owner[v].name}"): omega names its bits {v}_0, {v}_1, ...; '
+                            f"rename the {'action' if what.startswith('action') else 'tree'}")
 
 
 # --- trees ------------------------------------------------------------------
@@ -236,10 +304,7 @@ def _tree(item: Node, tname: str) -> Tree:
                             f"refinements; got {_got(cnode)}")
         for pname, lst in cnode.items():
             ploc = cnode.child_loc(pname)
-            if not NAME_RE.match(pname) or pname in RESERVED:
-                raise SpecError(ploc, f'symbol "{pname}" must be an identifier (letters, '
-                                "digits, _; not starting with a digit) and not one of the "
-                                f'reserved words {", ".join(sorted(RESERVED))}')
+            _check_ident(pname, ploc, "symbol")
             if lst.kind == "scalar" and lst.value is None:
                 names: list[str] = []
             else:
@@ -329,17 +394,17 @@ def _depth_table(node: Node, trees: tuple[Tree, ...]) -> tuple[tuple[float, int]
     locs: dict[float, Location] = {}
     for key, val in node.items():
         kloc = node.child_loc(key)
-        try:
-            dist = float(key)
-        except ValueError:
-            dist = math.nan
-        if not math.isfinite(dist):
-            raise SpecError(kloc, f'distance must be a finite number >= 0; got "{key}"')
+        parsed = distance_key(key)
+        if parsed is None:
+            raise SpecError(kloc, f"distance must be a number >= 0 in ASCII digits (e.g. 4 or "
+                            f"2.5); got {_show(key)}")
+        dist = parsed
         if dist < 0:
             raise SpecError(kloc, f"distance must be >= 0; got {key}")
         if dist in locs:
-            raise SpecError(kloc, f"distance {dist:g} is listed twice (first at line "
-                            f"{locs[dist].line})")
+            first = next(k for k, _ in node.items() if distance_key(k) == dist)
+            raise SpecError(kloc, f'distance {dist:g} is listed twice: as "{first}" (line '
+                            f'{locs[dist].line}) and as "{key}"; list each distance once')
         depth = _level(val, trees)
         out.append((dist, depth))
         locs[dist] = kloc
@@ -354,6 +419,18 @@ def _depth_table(node: Node, trees: tuple[Tree, ...]) -> tuple[tuple[float, int]
     return tuple(out)
 
 
+_DISTANCE_RE = re.compile(r"-?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)")
+
+
+def distance_key(key: str) -> float | None:
+    """The distance that the mapping key `key` writes (ASCII decimal: 4, 2.5, .5), or None.
+
+    Stricter than `float`, which also takes "1e3", "1_0", "inf" and non-ASCII
+    digits such as "٣".
+    """
+    return float(key) if _DISTANCE_RE.fullmatch(key) else None
+
+
 def _depth_name(depth: int, trees: tuple[Tree, ...]) -> str:
     """`depth` with its level name when all `trees` agree on one, e.g. ``2 (shape)``."""
     if depth < 0:
@@ -366,11 +443,8 @@ def _depth_name(depth: int, trees: tuple[Tree, ...]) -> str:
 def _entry_loc(table: Node, dist: float) -> Location:
     """Location of the entry for `dist` in the distance table `table`."""
     for key, _ in table.items():
-        try:
-            if float(key) == dist:
-                return table.child_loc(key)
-        except ValueError:
-            continue
+        if distance_key(key) == dist:
+            return table.child_loc(key)
     return table.loc
 
 
@@ -617,9 +691,7 @@ def _defines(node: Node | None, taken: dict[str, str],
                         f'{{may_stop: "light & !green_light"}}; got {_got(node)}')
     for name, val in node.items():
         loc = node.child_loc(name)
-        if not NAME_RE.match(name) or name in RESERVED:
-            raise SpecError(loc, f'"{name}" is not a usable name (an identifier, not one of '
-                            f"{', '.join(sorted(RESERVED))})")
+        _check_ident(name, loc, "definition name")
         if name in taken or name in actions:
             what = taken.get(name, "action")
             raise SpecError(loc, f'"{name}" is already a {what}; a definition needs a new name')

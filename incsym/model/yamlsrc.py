@@ -7,6 +7,7 @@ validators can say ``FILE:LINE: key.path: message``.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,6 +27,7 @@ class Node:
     kind: str = "scalar"  # scalar | map | seq
     keys: dict[str, Location] = field(default_factory=dict)
     key_line: int = 0  # line of the mapping key that holds this value (0: none)
+    plain_text: str | None = None  # an unquoted scalar as written (for "quote it" hints)
 
     # --- mapping helpers -------------------------------------------------
     def is_map(self) -> bool:
@@ -68,22 +70,52 @@ def _join(path: str, key: str | int) -> str:
     return f"{path}.{key}" if path else key
 
 
-def load_located(path: Path, display: str | None = None) -> Node:
-    """Parse `path` as YAML (safe loader only) into a located `Node` tree."""
+def read_input(path: Path, display: str | None = None) -> bytes:
+    """The bytes of the input file `path`, refused past `limits.current().max_input_bytes`.
+
+    At most that many bytes (plus one) are read, so ``/dev/zero`` or a huge
+    file is refused at once, before any parsing.
+    """
+    from incsym import limits
+
     name = display if display is not None else str(path)
+    cap = limits.current().max_input_bytes
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, "rb") as fh:
+            raw = fh.read(cap + 1)
     except FileNotFoundError:
+        if path.is_symlink():
+            raise SpecError(Location(name, 0, ""), f"a symbolic link to {os.readlink(path)}, "
+                            "which does not exist") from None
         raise SpecError(Location(name, 0, ""), "no such file") from None
+    except IsADirectoryError:
+        raise SpecError(Location(name, 0, ""), "is a folder; give a YAML file") from None
+    except OSError as exc:
+        raise SpecError(Location(name, 0, ""), f"cannot read file: {exc.strerror or exc}"
+                        ) from None
+    if len(raw) > cap:
+        raise SpecError(Location(name, 0, ""), f"larger than the input limit of "
+                        f"{limits.show_size(cap)}; raise it with `incsym --max-input-size "
+                        "SIZE ...` (or INCSYM_MAX_INPUT_SIZE) if the file is meant to be "
+                        "this big")
+    return raw
+
+
+def decode_input(raw: bytes, name: str) -> str:
+    """`raw` as UTF-8 text, or a located error naming the first bad byte."""
+    try:
+        return raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raw = path.read_bytes()
         line = raw[: exc.start].count(b"\n") + 1
         raise SpecError(Location(name, line, ""), f"not UTF-8 text: byte "
                         f"0x{raw[exc.start]:02x} cannot be decoded; save the file as "
                         "UTF-8") from None
-    except OSError as exc:
-        raise SpecError(Location(name, 0, ""), f"cannot read file: {exc.strerror or exc}") from None
-    return load_located_text(text, name)
+
+
+def load_located(path: Path, display: str | None = None) -> Node:
+    """Parse `path` as YAML (safe loader only) into a located `Node` tree."""
+    name = display if display is not None else str(path)
+    return load_located_text(decode_input(read_input(path, display), name), name)
 
 
 def load_located_text(text: str, name: str) -> Node:
@@ -92,6 +124,14 @@ def load_located_text(text: str, name: str) -> Node:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except RecursionError:
         raise SpecError(Location(name, 0, ""), "not valid YAML: nested too deeply") from None
+    except yaml.reader.ReaderError as exc:
+        line = text[: exc.position].count("\n") + 1
+        col = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+        what = "a NUL byte" if exc.character in ("\0", 0) else (
+            f"the character U+{ord(exc.character):04X}" if isinstance(exc.character, str)
+            else "a special character")
+        raise SpecError(Location(name, line, ""), f"not valid YAML: {what} at column {col}; "
+                        "YAML text may not contain control characters") from None
     except yaml.YAMLError as exc:
         line, message = _yaml_problem(exc)
         raise SpecError(Location(name, line, ""), f"not valid YAML: {message}") from None
@@ -190,4 +230,4 @@ def _convert_node(node: yaml.Node, name: str, path: str, guard: _Guard, depth: i
         raise SpecError(loc, f'"{node.value}" is not a valid {_tag(node.tag)} value') from None
     finally:
         loader.dispose()
-    return Node(value, loc, "scalar")
+    return Node(value, loc, "scalar", plain_text=node.value if node.style is None else None)

@@ -14,10 +14,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import cast
 
-from incsym.errors import Location, ScenarioError
+from incsym.errors import Location, ScenarioError, SpecError
 from incsym.model import Spec, load_spec
+from incsym.model.loader import distance_key, identifier, suggest
 from incsym.model.spec import Perception, Tree
-from incsym.model.yamlsrc import Node, load_located
+from incsym.model.yamlsrc import Node, decode_input, load_located_text, read_input
 
 ABSENT = "absent"
 KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth", "resolution",
@@ -76,35 +77,41 @@ def load_scenario(path: str | Path, trials: int | None = None,
                   seed: int | None = None) -> Scenario:
     """Load `path`, its spec, and validate the probabilities against the trees."""
     p = Path(path)
-    root = load_located(p)
+    raw = read_input(p)
+    root = load_located_text(decode_input(raw, str(p)), str(p))
     if not root.is_map():
         raise _err(root.loc, f"a scenario is a mapping with keys {', '.join(KEYS)}")
     for key, _ in root.items():
         if key not in KEYS:
-            raise _err(root.child_loc(key), f'unknown key "{key}"; valid keys: '
-                       f"{', '.join(KEYS)}")
+            raise _err(root.child_loc(key), f'unknown key "{key}"{suggest(key, KEYS)}; valid '
+                       f"keys: {', '.join(KEYS)}")
     for key in ("name", "spec", "ground_truth"):
         if root.get(key) is None:
             raise _err(Location(root.loc.file, root.loc.line, key),
                        f'missing required key "{key}"')
     name_node = cast(Node, root.get("name"))
-    from incsym.model.loader import NAME_RE
-
-    if not isinstance(name_node.value, str) or not NAME_RE.match(name_node.value):
-        raise _err(name_node.loc, "name must be an identifier (letters, digits, _; it names "
-                   f"the event's output files); got {name_node.plain()!r}")
+    try:
+        name = identifier(name_node, "name")
+    except SpecError as exc:
+        raise _err(exc.loc, exc.message) from None
     spec_node = cast(Node, root.get("spec"))
     if spec_node.is_map():
         # an embedded spec: validated like a spec file, located in this file
         from incsym.model.loader import build_spec
 
-        spec = build_spec(spec_node, p.read_bytes())
+        spec = build_spec(spec_node, raw)
         spec_path = Path(os.path.normpath(p))
     else:
+        what = ("spec must be the path of a spec file (relative to this file) or an "
+                "embedded spec mapping")
         if not isinstance(spec_node.value, str):
-            raise _err(spec_node.loc, "spec must be the path of a spec file (relative to this "
-                       "file) or an embedded spec mapping")
+            raise _err(spec_node.loc, f"{what}; got {spec_node.plain()!r}")
+        if not spec_node.value.strip():
+            raise _err(spec_node.loc, f"{what}; got an empty string")
         spec_path = Path(os.path.normpath(p.parent / spec_node.value))
+        if spec_path.is_dir():
+            raise _err(spec_node.loc, f'spec "{spec_node.value}" is a folder ({spec_path}); '
+                       "give the spec file")
         if not spec_path.exists():
             raise _err(spec_node.loc, f'spec file "{spec_node.value}" not found (looked at '
                        f"{spec_path})")
@@ -116,7 +123,8 @@ def load_scenario(path: str | Path, trials: int | None = None,
     event = spec.trees[0].name if ev is None else str(ev.value)
     if event not in trees:
         assert ev is not None
-        raise _err(ev.loc, f'unknown event tree "{event}"; trees: {", ".join(trees)}')
+        raise _err(ev.loc, f'unknown event tree "{event}"{suggest(event, trees)}; trees: '
+                   f'{", ".join(trees)}')
     n_trials = _int(root.get("trials"), 100, 1, 1_000_000)
     n_seed = _int(root.get("seed"), 0, 0, 2**63 - 1)
     gt = _ground_truth(cast(Node, root.get("ground_truth")), trees, event)
@@ -130,7 +138,8 @@ def load_scenario(path: str | Path, trials: int | None = None,
         bad_actions = tuple(str(x.value) for x in bad.value)
         for x in bad.value:
             if x.value not in spec.actions.names:
-                raise _err(x.loc, f'unknown action "{x.value}"; actions: '
+                raise _err(x.loc, f'unknown action "{x.value}"'
+                           f"{suggest(str(x.value), spec.actions.names)}; actions: "
                            f"{', '.join(spec.actions.names)}")
     desc = root.get("description")
     if desc is not None and not isinstance(desc.value, str):
@@ -139,7 +148,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
     missed = _faults(root.get("faults"), trees)
     placement = _placement(root.get("placement"), trees)
     return Scenario(
-        name=str(name_node.value), file=_display(Path(os.path.normpath(p))),
+        name=name, file=_display(Path(os.path.normpath(p))),
         description=str(desc.value) if desc else "",
         spec_path=spec_path, spec=spec, event=event,
         trials=trials if trials is not None else n_trials,
@@ -174,7 +183,8 @@ def _ground_truth(node: Node, trees: dict[str, Tree], event: str) -> dict[str, d
     for tname, dist in node.items():
         loc = node.child_loc(tname)
         if tname not in trees:
-            raise _err(loc, f'unknown tree "{tname}"; trees: {", ".join(trees)}')
+            raise _err(loc, f'unknown tree "{tname}"{suggest(tname, trees)}; trees: '
+                       f'{", ".join(trees)}')
         tree = trees[tname]
         if not dist.is_map():
             raise _err(dist.loc, f"expected {{leaf: probability}}; leaves of {tname}: "
@@ -185,7 +195,8 @@ def _ground_truth(node: Node, trees: dict[str, Tree], event: str) -> dict[str, d
             if leaf != ABSENT and leaf not in tree.leaves:
                 hint = (f'"{leaf}" is a derived symbol; its probability follows from its '
                         "leaves. " if leaf in tree.nodes else "")
-                raise _err(lloc, f'{hint}unknown ground symbol "{leaf}"; leaves of {tname}: '
+                raise _err(lloc, f'{hint}unknown ground symbol "{leaf}"'
+                           f"{suggest(leaf, (*tree.leaves, ABSENT))}; leaves of {tname}: "
                            f"{', '.join(tree.leaves)} (or {ABSENT})")
             probs[leaf] = _prob(pnode)
         total = sum(probs.values())
@@ -213,8 +224,8 @@ def _resolution(node: Node | None, trees: dict[str, Tree],
     for tname in given:
         if tname not in trees:
             assert node is not None
-            raise _err(node.child_loc(tname), f'unknown tree "{tname}"; trees: '
-                       f"{', '.join(trees)}")
+            raise _err(node.child_loc(tname), f'unknown tree "{tname}"{suggest(tname, trees)}; '
+                       f"trees: {', '.join(trees)}")
     for tname, tree in trees.items():
         if tname not in given:
             # deterministic: each level is resolved where the spec says it can be
@@ -227,27 +238,34 @@ def _resolution(node: Node | None, trees: dict[str, Tree],
             raise _err(tnode.loc, f"expected {{level: {{distance: probability}}}}; levels of "
                        f"{tname}: {', '.join(tree.levels)}")
         levels: dict[int, tuple[tuple[float, float], ...]] = {}
+        level_keys: dict[int, tuple[str, Location]] = {}
         for lname, table in tnode.items():
             lloc = tnode.child_loc(lname)
-            if lname in tree.levels:
-                depth = tree.levels.index(lname)
-            elif lname.isdigit() and int(lname) <= tree.height:
-                depth = int(lname)
-            else:
-                raise _err(lloc, f'unknown level "{lname}" of tree "{tname}"; levels: '
-                           f"{', '.join(tree.levels)}")
+            depth = _level_depth(lname, tree, lloc)
+            if depth in level_keys:
+                first, floc = level_keys[depth]
+                raise _err(lloc, f'level {depth} ({tree.levels[depth]}) of tree "{tname}" is '
+                           f'given twice: as "{first}" (line {floc.line}) and as "{lname}"; '
+                           "give each level once, by name or by depth")
+            level_keys[depth] = (lname, lloc)
             if not table.is_map():
                 raise _err(table.loc, "expected {distance: probability resolved by then}")
             rows: list[tuple[float, float]] = []
+            seen: dict[float, tuple[str, Location]] = {}
             for dkey, pnode in table.items():
-                try:
-                    dist = float(dkey)
-                except ValueError:
-                    raise _err(table.child_loc(dkey), f'distance must be a number; got "{dkey}"'
-                               ) from None
+                dloc = table.child_loc(dkey)
+                dist = distance_key(dkey)
+                if dist is None:
+                    raise _err(dloc, "distance must be a number >= 0 in ASCII digits (e.g. 4 "
+                               f'or 2.5); got "{_escape(dkey)}"')
                 if dist < 0 or dist > spec.perception.horizon + 1e-9:
-                    raise _err(table.child_loc(dkey), f"distance must be within 0.."
+                    raise _err(dloc, f"distance must be within 0.."
                                f"{spec.perception.horizon:g} (the spec's horizon); got {dkey}")
+                if dist in seen:
+                    first, floc = seen[dist]
+                    raise _err(dloc, f'distance {dist:g} is listed twice: as "{first}" (line '
+                               f'{floc.line}) and as "{dkey}"; list each distance once')
+                seen[dist] = (dkey, dloc)
                 rows.append((dist, _prob(pnode)))
             rows.sort(key=lambda r: -r[0])
             for (d1, p1), (d2, p2) in itertools.pairwise(rows):
@@ -269,6 +287,28 @@ def _resolution(node: Node | None, trees: dict[str, Tree],
                                f"likely resolved than {tree.levels[j - 1]} at distance {d:g} "
                                f"({pj:g} > {pi:g})")
     return out
+
+
+def _level_depth(lname: str, tree: Tree, loc: Location) -> int:
+    """The depth that a `resolution` key names: a level name, or a depth in ASCII digits."""
+    if lname in tree.levels:
+        return tree.levels.index(lname)
+    if lname.isascii() and lname.isdigit():
+        depth = int(lname)
+        if depth <= tree.height:
+            return depth
+        raise _err(loc, f'depth {depth} is deeper than tree "{tree.name}" (depths '
+                   f"0..{tree.height}: {', '.join(tree.levels)})")
+    if lname.isdigit():
+        raise _err(loc, f'"{lname}" is not a depth: write depths with the ASCII digits 0..'
+                   f'{tree.height}; levels of tree "{tree.name}": {", ".join(tree.levels)}')
+    raise _err(loc, f'unknown level "{_escape(lname)}"{suggest(lname, tree.levels)} of tree '
+               f'"{tree.name}"; levels: {", ".join(tree.levels)} (or a depth 0..{tree.height})')
+
+
+def _escape(text: str) -> str:
+    return text if text.isprintable() else "".join(
+        c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def _step(rows: tuple[tuple[float, float], ...], distance: float) -> float:

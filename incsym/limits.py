@@ -1,0 +1,129 @@
+"""Bounds on work: input size, state size and wall-clock time.
+
+* `Limits.max_input_bytes`: every YAML input (spec, scenario, trace) is read
+  up to this many bytes before parsing; a longer one is refused.
+* `Limits.max_state_bits`: the game's state bits (one per action, and per
+  object slot the bits of its knowledge and cell variables); a spec above the
+  budget is refused before translation, naming the biggest contributors.
+* `time_limit(seconds)`: raises `TimeLimitReached` in the main thread when the
+  time is up. Code stuck in C (a long CUDD operation) cannot be interrupted
+  from Python; with `hard=True` a watchdog thread ends the process
+  (`os._exit`) a grace period later, after the same message.
+
+The CLI sets the limits for one command with `use` (options `--max-input-size`
+and `--max-state-bits` of `incsym`, or `INCSYM_MAX_INPUT_SIZE` and
+`INCSYM_MAX_STATE_BITS`); library callers get the defaults.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import signal
+import sys
+import threading
+from collections.abc import Iterator
+from contextvars import ContextVar
+from dataclasses import dataclass
+from types import FrameType
+
+from incsym.errors import TimeLimitReached
+
+MiB = 1024 * 1024
+TIME_LIMIT_EXIT = 124
+GRACE_SECONDS = 2.0
+
+
+@dataclass(frozen=True)
+class Limits:
+    """The bounds of one run."""
+
+    max_input_bytes: int = 8 * MiB
+    max_state_bits: int = 256
+
+
+_DEFAULT = Limits()
+_CURRENT: ContextVar[Limits | None] = ContextVar("incsym_limits", default=None)
+
+
+def current() -> Limits:
+    """The limits in force (the defaults unless `use` set others)."""
+    return _CURRENT.get() or _DEFAULT
+
+
+@contextlib.contextmanager
+def use(limits: Limits) -> Iterator[Limits]:
+    """Run the block under `limits`."""
+    token = _CURRENT.set(limits)
+    try:
+        yield limits
+    finally:
+        _CURRENT.reset(token)
+
+
+_SIZE_RE = re.compile(r"([0-9]+)\s*([kKmMgG]i?[bB]?|[bB])?")
+_UNITS = {"": 1, "b": 1, "k": 1024, "m": MiB, "g": 1024 * MiB}
+
+
+def parse_size(text: str) -> int:
+    """Bytes in `text`: a whole number, optionally with k, M or G (powers of 1024)."""
+    m = _SIZE_RE.fullmatch(text.strip())
+    if not m:
+        raise ValueError(f'"{text}" is not a size; write a whole number of bytes, or one '
+                         "with k, M or G (e.g. 64M)")
+    unit = (m.group(2) or "")[:1].lower()
+    return int(m.group(1)) * _UNITS[unit]
+
+
+def show_size(n: int) -> str:
+    """`n` bytes as the largest exact unit (8 MiB, 512 KiB, 1000 bytes)."""
+    for unit, size in (("GiB", 1024 * MiB), ("MiB", MiB), ("KiB", 1024)):
+        if n >= size and n % size == 0:
+            return f"{n // size} {unit}"
+    return f"{n} bytes"
+
+
+# --- wall-clock time ---------------------------------------------------------
+def time_limit_message(seconds: float) -> str:
+    return (f"time limit reached: stopped after {seconds:g} s (--timeout); nothing was "
+            "written, earlier outputs are unchanged")
+
+
+@contextlib.contextmanager
+def time_limit(seconds: float | None, hard: bool = False) -> Iterator[None]:
+    """Raise `TimeLimitReached` if the block runs longer than `seconds` (None: no limit).
+
+    Uses SIGALRM, so only in the main thread of a POSIX process. With `hard`,
+    a watchdog ends the process with exit code 124 if the main thread has not
+    stopped `GRACE_SECONDS` after the limit (it was stuck in C code).
+    """
+    if seconds is None:
+        yield
+        return
+    if threading.current_thread() is not threading.main_thread() or \
+            not hasattr(signal, "setitimer"):
+        raise RuntimeError("time_limit needs the main thread of a POSIX process")
+    message = time_limit_message(seconds)
+    done = threading.Event()
+
+    def on_alarm(_sig: int, _frame: FrameType | None) -> None:
+        raise TimeLimitReached(message)
+
+    def watchdog() -> None:
+        if not done.wait(seconds + GRACE_SECONDS) and hard:
+            with contextlib.suppress(Exception):
+                sys.stdout.flush()
+            os.write(2, f"Error: {message}\n".encode())
+            os._exit(TIME_LIMIT_EXIT)
+
+    old = signal.signal(signal.SIGALRM, on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    dog = threading.Thread(target=watchdog, name="incsym-timeout", daemon=True)
+    dog.start()
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+        done.set()
