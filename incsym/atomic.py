@@ -1,16 +1,50 @@
-"""Atomic output files: write to a temporary file beside the target, then rename.
+"""Atomic outputs: single files, and sets of files published together.
 
-Files get the usual permissions (0666 less the umask), not mkstemp's 0600, so
-results, figures and controllers are readable by others and by CI.
+Single files (`atomic_path`, `atomic_write_text`) are written to a temporary
+file beside the target and renamed over it, so a reader sees the old file or
+the new one, never a part.
+
+An output set (`OutputSet`) is the files of one result that belong together:
+compare's results.json, trials.csv and figures; a controller's header and BDD.
+They are written into a private run folder ``DIR/.incsym/<set>/<run>/`` and
+published by one atomic rename: the symbolic link ``DIR/.incsym/<set>/current``
+is replaced by one that points at the new run folder. Each file is reached as
+``DIR/<file>``, a relative symbolic link to ``.incsym/<set>/current/<file>``, so
+every documented path keeps working and always resolves into one complete set:
+the previous one until the rename, the new one after it. A run that crashes or
+is killed before the rename leaves the previous set untouched, plus an
+unpublished run folder that a later publish deletes; nothing it leaves can make
+a later run fail.
+
+Publishing takes an exclusive lock (``flock`` on ``DIR/.incsym/lock``), so
+concurrent runs into one DIR publish one after the other and never remove
+each other's files; a reader that needs a consistent pair of files
+(`Controller.load`) resolves ``current`` once under a shared lock. The
+previous set is kept for readers that resolved it a moment ago; older run
+folders are deleted. Nothing is written outside DIR.
+
+Files get the usual permissions (0666 less the umask), not mkstemp's 0600.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
+import shutil
+import socket
 import tempfile
+import time
 from collections.abc import Iterator
 from pathlib import Path
+from types import TracebackType
+
+from incsym.errors import OutputError
+
+STATE_DIR = ".incsym"
+CURRENT = "current"
+_PUBLISHED = ".published"
+_STALE_SECONDS = 24 * 3600
 
 
 def _umask() -> int:
@@ -19,16 +53,61 @@ def _umask() -> int:
     return mask
 
 
+def _why(exc: OSError) -> str:
+    return exc.strerror or str(exc)
+
+
+def ensure_dir(path: Path, what: str = "output folder") -> Path:
+    """Create the folder `path` (and its parents) or raise an `OutputError` naming it."""
+    if path.is_symlink() and not path.exists():
+        raise OutputError(f"{what} {path}: a symbolic link to {os.readlink(path)}, which does "
+                          "not exist; remove the link or give another folder")
+    if path.exists() and not path.is_dir():
+        raise OutputError(f"{what} {path}: exists and is not a folder; give a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise OutputError(f"{what} {path}: cannot create it: a file or dangling link is in "
+                          "its way") from None
+    except OSError as exc:
+        raise OutputError(f"{what} {path}: cannot create it: {_why(exc)}") from None
+    return path
+
+
+def check_writable(path: Path, what: str = "output folder") -> Path:
+    """Create the folder `path` if needed and prove that files can be made in it."""
+    ensure_dir(path, what)
+    try:
+        fd, probe = tempfile.mkstemp(dir=str(path), prefix=".incsym-probe-")
+    except OSError as exc:
+        raise OutputError(f"{what} {path}: cannot write there: {_why(exc)}") from None
+    os.close(fd)
+    os.unlink(probe)
+    return path
+
+
 @contextlib.contextmanager
 def atomic_path(path: Path, suffix: str = "") -> Iterator[Path]:
-    """Yield a temporary path beside `path`; on success it replaces `path`."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=str(path.parent), prefix=f".{path.name}.", suffix=suffix)
+    """Yield a temporary path beside `path`; on success it replaces `path`.
+
+    Any failure to create, write or rename is an `OutputError` naming `path`
+    (never the hidden temporary file).
+    """
+    if path.is_dir() and not path.is_symlink():
+        raise OutputError(f"cannot write {path}: it is a folder")
+    ensure_dir(path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=str(path.parent), prefix=f".{path.name}.", suffix=suffix)
+    except OSError as exc:
+        raise OutputError(f"cannot write {path}: {_why(exc)}") from None
     os.close(fd)
     try:
-        yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
+        try:
+            yield Path(tmp)
+            os.chmod(tmp, 0o666 & ~_umask())
+            os.replace(tmp, path)
+        except OSError as exc:
+            raise OutputError(f"cannot write {path}: {_why(exc)}") from None
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -38,3 +117,208 @@ def atomic_write_text(path: Path, text: str) -> None:
     """Write `text` to `path` atomically."""
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
+
+
+# --- output sets ---------------------------------------------------------------
+@contextlib.contextmanager
+def locked(out_dir: Path, exclusive: bool) -> Iterator[None]:
+    """Hold the lock of `out_dir`'s output sets (shared for readers).
+
+    A reader of a folder without output sets, or one it cannot write, reads
+    without the lock.
+    """
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    lock = out_dir / STATE_DIR / "lock"
+    try:
+        flags = (os.O_RDWR | os.O_CREAT) if exclusive else os.O_RDONLY
+        fd = os.open(lock, flags, 0o666)
+    except OSError as exc:
+        if exclusive:
+            raise OutputError(f"output folder {out_dir}: cannot lock it: {_why(exc)}") from None
+        yield
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+        yield
+    finally:
+        os.close(fd)
+
+
+def resolve_member(path: Path) -> Path:
+    """The real file behind `path` (a set member's link resolves into one run folder)."""
+    return Path(os.path.realpath(path))
+
+
+def _host() -> str:
+    return "".join(c if c.isalnum() else "-" for c in socket.gethostname())[:40] or "host"
+
+
+class OutputSet:
+    """Files written privately, then published into `out_dir` at once (see the module)."""
+
+    def __init__(self, out_dir: Path, name: str) -> None:
+        if not name or "/" in name or name.startswith("."):
+            raise ValueError(f"bad output set name {name!r}")
+        self.out_dir = out_dir
+        self.name = name
+        self.base = out_dir / STATE_DIR / name
+        check_writable(out_dir)
+        ensure_dir(self.base)
+        try:
+            self.run = Path(tempfile.mkdtemp(dir=str(self.base),
+                                             prefix=f"run-{_host()}-{os.getpid()}-"))
+        except OSError as exc:
+            raise OutputError(f"output folder {out_dir}: cannot write there: {_why(exc)}"
+                              ) from None
+        os.chmod(self.run, 0o777 & ~_umask())
+        self.members: list[str] = []
+        self.published = False
+
+    def __enter__(self) -> OutputSet:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        if not self.published:
+            self.discard()
+
+    def path(self, filename: str) -> Path:
+        """Where to write the member `filename` (a plain file name) before publishing."""
+        if not filename or "/" in filename or filename.startswith(".") or \
+                filename == STATE_DIR:
+            raise ValueError(f"bad member name {filename!r}")
+        if filename not in self.members:
+            self.members.append(filename)
+        return self.run / filename
+
+    def write_text(self, filename: str, text: str) -> Path:
+        p = self.path(filename)
+        try:
+            p.write_text(text, encoding="utf-8")
+        except OSError as exc:
+            raise OutputError(f"cannot write {self.out_dir / filename}: {_why(exc)}") from None
+        return p
+
+    def final(self, filename: str) -> Path:
+        """The path by which readers reach the member `filename`."""
+        return self.out_dir / filename
+
+    def discard(self) -> None:
+        shutil.rmtree(self.run, ignore_errors=True)
+
+    def publish(self) -> list[Path]:
+        """Make the members the current set of `out_dir`; return their reader paths."""
+        mode = 0o666 & ~_umask()
+        try:
+            for f in self.members:
+                p = self.run / f
+                os.chmod(p, mode)
+                _fsync(p)
+            _fsync(self.run)
+            with locked(self.out_dir, exclusive=True):
+                old = _current(self.base)
+                for f in self.members:
+                    _link(self.out_dir / f, f"{STATE_DIR}/{self.name}/{CURRENT}/{f}")
+                _link(self.base / CURRENT, self.run.name)
+                _fsync(self.base)
+                self.published = True
+                # marked only now, under the lock: a publisher cleaning up never
+                # mistakes a run folder that is still to be published for an old one
+                (self.run / _PUBLISHED).touch()
+                if old is not None and old != self.run.name:
+                    for f in _members(self.base / old) - set(self.members):
+                        _unlink_ours(self.out_dir / f, self.name)
+                _clean(self.base, keep={self.run.name, old})
+        except OSError as exc:
+            raise OutputError(f"cannot publish into {self.out_dir}: {_why(exc)}") from None
+        return [self.final(f) for f in self.members]
+
+
+def _fsync(path: Path) -> None:
+    with contextlib.suppress(OSError):
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def _current(base: Path) -> str | None:
+    try:
+        target = os.readlink(base / CURRENT)
+    except OSError:
+        return None
+    return target if (base / target).is_dir() else None
+
+
+def _members(run: Path) -> set[str]:
+    try:
+        return {p.name for p in run.iterdir() if not p.name.startswith(".")}
+    except OSError:
+        return set()
+
+
+def _link(at: Path, target: str) -> None:
+    """Make `at` a symbolic link to `target`, replacing what is there atomically."""
+    if at.is_dir() and not at.is_symlink():
+        raise OutputError(f"cannot write {at}: a folder is in the way")
+    if at.is_symlink() and os.readlink(at) == target:
+        return
+    tmp = at.with_name(f".{at.name}.link-{os.getpid()}-{time.monotonic_ns()}")
+    try:
+        os.symlink(target, tmp)
+    except OSError as exc:
+        if exc.errno in (errno.EPERM, errno.ENOSYS, errno.EOPNOTSUPP, errno.ENOTSUP):
+            raise OutputError(f"output folder {at.parent}: its file system does not support "
+                              "symbolic links, which incsym uses to publish a set of files "
+                              "at once; give a folder on another file system") from None
+        raise
+    try:
+        os.replace(tmp, at)
+    finally:
+        if tmp.is_symlink():
+            tmp.unlink()
+
+
+def _unlink_ours(at: Path, name: str) -> None:
+    """Remove `at` if it is this set's link (never a file or link someone else made)."""
+    with contextlib.suppress(OSError):
+        if at.is_symlink() and os.readlink(at).startswith(f"{STATE_DIR}/{name}/{CURRENT}/"):
+            at.unlink()
+
+
+def _clean(base: Path, keep: set[str | None]) -> None:
+    """Delete run folders that are neither `keep` nor in progress in a live process."""
+    host = _host()
+    now = time.time()
+    with contextlib.suppress(OSError):
+        for entry in list(base.iterdir()):
+            if not entry.name.startswith("run-") or entry.name in keep or not entry.is_dir():
+                continue
+            if (entry / _PUBLISHED).exists() or _abandoned(entry, host, now):
+                shutil.rmtree(entry, ignore_errors=True)
+
+
+def _abandoned(run: Path, host: str, now: float) -> bool:
+    """Whether the unpublished run folder `run` belongs to no live process."""
+    parts = run.name.split("-")
+    try:
+        pid = int(parts[-2])
+    except (IndexError, ValueError):
+        return True
+    if "-".join(parts[1:-2]) != host:
+        try:
+            return now - run.stat().st_mtime > _STALE_SECONDS
+        except OSError:
+            return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except OSError:
+        return False
+    return False

@@ -5,6 +5,7 @@
      |    +-- TraceError       a play trace that does not fit the spec (exit 2)
      |    +-- ScenarioError    a bad scenario, or one the spec's assumptions forbid
      +-- ControllerFileError  a saved controller that does not fit the spec (exit 2)
+     +-- OutputError          an output file or folder that cannot be written (exit 2)
      +-- AssumptionViolation  an environment move the assumptions forbid (exit 1)
      +-- UnrealizableError    the GR(1) game has no winning controller (exit 1)
      +-- VacuityError         realizable only because the environment is stuck (exit 1)
@@ -63,6 +64,12 @@ class ScenarioError(SpecError):
 
 class ControllerFileError(IncsymError):
     """A controller file that cannot be used with this spec."""
+
+    exit_code = 2
+
+
+class OutputError(IncsymError):
+    """An output file or folder that cannot be written (named, never its temporary file)."""
 
     exit_code = 2
 

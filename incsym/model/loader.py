@@ -221,6 +221,7 @@ def build_spec(root: Node, raw: bytes) -> Spec:
             raise SpecError(a_node.loc, f'action "{a}" is already a {taken[a]}; actions, tree '
                             "symbols and tree variables need distinct names")
     _check_bit_names(trees, actions.names, cast(Node, actions_node.get("names")))
+    _check_state_budget(state_bit_contributors(trees, layout, perception.horizon, actions))
     defines = _defines(root.get("define"), taken, set(actions.names))
     rules = _rules(root.get("rules"), root.child_loc("rules"))
     rules = tuple(_expand_rule(r, defines) for r in rules)
@@ -249,6 +250,52 @@ def build_spec(root: Node, raw: bytes) -> Spec:
     _check_expr_names(spec, actions.stationary, st_loc, allow_env=False, allow_next=False,
                       allow_motion=False)
     return spec
+
+
+def state_bit_contributors(trees: tuple[Tree, ...], layout: Layout, horizon: float,
+                           actions: Actions) -> list[tuple[int, str, Location]]:
+    """Where the game's state bits come from: (bits, what, where), largest first.
+
+    The same count as `GR1Spec.bits`: per object slot, the bits of its knowledge
+    (0..number of symbols) and of its cell (0..cells within the horizon); one
+    bit per action.
+    """
+    cells = len(layout.cells_within(horizon))
+    cell_bits = max(1, cells.bit_length())
+    out: list[tuple[int, str, Location]] = []
+    for t in trees:
+        n = len(t.slots())
+        kb = max(1, len(t.nodes).bit_length())
+        slots = f"{n} slot{'s' if n > 1 else ''}"
+        out.append((n * kb, f'tree "{t.name}" {n * kb} ({slots} x {kb} bits for '
+                    f"{len(t.nodes)} symbols, line {t.loc.line})", t.loc))
+        out.append((n * cell_bits, f'layout {n * cell_bits} for tree "{t.name}" ({slots} x '
+                    f"{cell_bits} bits for the {cells} cells within the horizon {horizon:g}, "
+                    f"line {layout.loc.line})", layout.loc))
+    na = len(actions.names)
+    out.append((na, f"actions {na} ({na} action{'s' if na > 1 else ''}, line "
+                f"{actions.loc.line})", actions.loc))
+    return sorted(out, key=lambda e: -e[0])
+
+
+def state_bits(spec: Spec) -> int:
+    """The state bits of `spec`'s game (`GR1Spec.bits` of either variant)."""
+    return sum(b for b, _, _ in state_bit_contributors(spec.trees, spec.layout,
+                                                        spec.perception.horizon, spec.actions))
+
+
+def _check_state_budget(parts: list[tuple[int, str, Location]]) -> None:
+    """Refuse a game above `limits.current().max_state_bits`, naming the biggest parts."""
+    from incsym import limits
+
+    budget = limits.current().max_state_bits
+    total = sum(b for b, _, _ in parts)
+    if total <= budget:
+        return
+    top = "; ".join(what for _, what, _ in parts[:3])
+    raise SpecError(parts[0][2], f"the game needs {total} state bits, more than the budget of "
+                    f"{budget}; biggest contributors: {top}; simplify the spec or raise the "
+                    "budget with `incsym --max-state-bits N ...` (or INCSYM_MAX_STATE_BITS)")
 
 
 def _check_bit_names(trees: tuple[Tree, ...], actions: tuple[str, ...], names_node: Node) -> None:

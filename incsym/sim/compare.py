@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from incsym import __version__
-from incsym.atomic import atomic_path, atomic_write_text
+from incsym.atomic import OutputSet, atomic_path
 from incsym.errors import Location, ScenarioError
 from incsym.scenario.loader import Scenario, load_scenario
 from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds
@@ -232,23 +232,37 @@ def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
                 seed: int | None = None, out_dir: Path | None = None, figures: bool = True,
                 progress: Callable[[int], None] | None = None) -> tuple[list[EventResult],
                                                                            list[Path]]:
-    """Run every scenario, write results.json, trials.csv and figures to `out_dir`."""
+    """Run every scenario; write results.json, trials.csv and figures to `out_dir`.
+
+    The files are one output set (`incsym.atomic.OutputSet` named "compare"):
+    they are published together after the last trial, so a reader of
+    `out_dir` finds the previous complete set or the new one. `out_dir` is
+    checked for writing before the first trial.
+    """
     scenarios = [p if isinstance(p, Scenario) else load_scenario(p, trials, seed)
                  for p in paths]
     seen: dict[str, str] = {}
     for sc in scenarios:
-        if sc.name in seen:
+        key = sc.name.lower()
+        if key in seen:
             raise ScenarioError(Location(sc.file, 1, "name"), f'event name "{sc.name}" is '
-                                f"also the name of {seen[sc.name]}; each event needs its own "
-                                "name (it names the output files)")
-        seen[sc.name] = sc.file
-    events = [run_event(sc, progress) for sc in scenarios]
+                                f"also the name of {seen[key]} (names that differ only in "
+                                "case count as one); each event needs its own name (it names "
+                                "the output files)")
+        seen[key] = sc.file
     written: list[Path] = []
-    if out_dir is not None:
-        atomic_write_text(out_dir / "results.json", results_json(events, seed, trials))
-        atomic_write_text(out_dir / "trials.csv", trials_csv(events))
-        written += [out_dir / "results.json", out_dir / "trials.csv"]
-        if figures:
-            for e in events:
-                written += write_figure(e, out_dir)
+    out = OutputSet(out_dir, "compare") if out_dir is not None else None
+    try:
+        events = [run_event(sc, progress) for sc in scenarios]
+        if out is not None:
+            out.write_text("results.json", results_json(events, seed, trials))
+            out.write_text("trials.csv", trials_csv(events))
+            if figures:
+                for e in events:
+                    for p in write_figure(e, out.run):
+                        out.path(p.name)
+            written = out.publish()
+    finally:
+        if out is not None and not out.published:
+            out.discard()
     return events, written

@@ -3,11 +3,13 @@
 A controller is never enumerated to run it. `Controller.initial` answers the
 first perception, `Controller.step` each next one; both first check the
 perception against the environment assumptions and name the violated one.
-Saved as a JSON header plus dd's JSON dump of the strategy BDDs.
+Saved as a JSON header plus a node table of the strategy BDDs (`bddio`),
+published together as one output set.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import time
 from dataclasses import dataclass
@@ -15,14 +17,15 @@ from pathlib import Path
 from typing import Any
 
 from incsym import __version__
-from incsym.atomic import atomic_path, atomic_write_text
-from incsym.errors import AssumptionViolation, ControllerFileError, IncsymError
+from incsym.atomic import OutputSet, locked, resolve_member
+from incsym.errors import AssumptionViolation, ControllerFault, ControllerFileError
 from incsym.quiet import silenced
+from incsym.synth import bddio
 from incsym.synth.omega_engine import GOAL, Game, Solution, build_game, make_transducer, solve
 from incsym.translate.gr1 import GR1Spec
 
 State = dict[str, Any]
-FORMAT = "incsym-controller/1"
+FORMAT = "incsym-controller/2"
 
 
 @dataclass
@@ -32,6 +35,11 @@ class Controller:
     game: Game
     impl: Any
     init: Any
+    source: Path | None = None  # the file it was loaded from, for messages
+
+    def who(self) -> str:
+        """`the controller` or `the controller FILE` (when loaded from a file)."""
+        return f"the controller {self.source}" if self.source else "the controller"
 
     @property
     def gr1(self) -> GR1Spec:
@@ -81,9 +89,10 @@ class Controller:
         aut = self.aut
         u = aut.let(dict(env), self.init)
         if u == aut.false:
-            raise AssumptionViolation(
-                f"initial perception {self.show(env)} is outside the winning region"
-            )
+            raise ControllerFault(
+                f"{self.who()} has no answer to the admissible initial perception "
+                f"{self.show(env)}: the controller is at fault, not the perception (a "
+                "controller of a realizable spec answers every admissible initial perception)")
         pick = self._pick(u, [*self.sys_vars, GOAL])
         state: State = dict(env)
         state.update(pick)
@@ -97,11 +106,10 @@ class Controller:
         vals.update({f"{k}'": v for k, v in env_next.items()})
         u = aut.let(vals, self.impl)
         if u == aut.false:
-            raise IncsymError(
-                f"the controller has no answer to {self.show(env_next)} from {self.show(state)}"
-                " (a dead end of the strategy: the perception is admissible, but the"
-                " controller was not built to answer it)"
-            )
+            raise ControllerFault(
+                f"{self.who()} has no answer to {self.show(env_next)} from {self.show(state)}"
+                " (a dead end of the strategy: the perception is admissible, so the"
+                " controller is at fault)")
         primed = [f"{v}'" for v in [*self.sys_vars, GOAL]]
         pick = self._pick(u, primed)
         out: State = dict(env_next)
@@ -139,10 +147,18 @@ class Controller:
 
     # --- persistence ---------------------------------------------------
     def save(self, path: Path) -> None:
-        """Write the controller atomically: `<path>` (JSON header) and its BDD dump."""
+        """Write the controller as one output set: `path` (header) and its BDD file.
+
+        The pair is published at once (`incsym.atomic.OutputSet`): a reader finds
+        the previous pair or the new one, never a mix. The header records the
+        SHA-256 of the BDD file, of the spec source and of the emitted GR(1)
+        game (variables, formulas, settings).
+        """
         gr1 = self.gr1
-        path.parent.mkdir(parents=True, exist_ok=True)
-        bdd_path = path.with_suffix(".bdd.json")
+        bdd_name = path.name.removesuffix(".json") + ".bdd.json"
+        with silenced():
+            table = bddio.dump({"impl": self.impl, "init": self.init})
+        bdd_text = json.dumps(table, separators=(",", ":")) + "\n"
         header = {
             "format": FORMAT,
             "incsym_version": __version__,
@@ -162,52 +178,114 @@ class Controller:
                 for k, v in gr1.variables.items()
             },
             "goal_range": list(self.aut.vars[GOAL]["dom"]),
-            "bdd_file": bdd_path.name,
+            "bdd_file": bdd_name,
+            "bdd_sha256": hashlib.sha256(bdd_text.encode()).hexdigest(),
             "strategy_nodes": self.size(),
         }
-        with atomic_path(bdd_path, suffix=".json") as tmp_bdd, silenced():
-            self.aut.bdd.dump(str(tmp_bdd), roots={"impl": self.impl, "init": self.init})
-        atomic_write_text(path, json.dumps(header, indent=2) + "\n")
+        with OutputSet(path.parent, path.name.removesuffix(".json")) as out:
+            out.write_text(bdd_name, bdd_text)
+            out.write_text(path.name, json.dumps(header, indent=2) + "\n")
+            out.publish()
 
     @classmethod
     def load(cls, path: Path, gr1: GR1Spec) -> Controller:
-        """Reload a saved controller for `gr1` without re-solving the game."""
-        try:
-            header = json.loads(path.read_text())
-        except (OSError, ValueError) as exc:
-            raise ControllerFileError(f"{path}: cannot read controller: {exc}") from None
-        if not isinstance(header, dict):
-            raise ControllerFileError(f"{path}: not an incsym controller (expected a JSON "
-                                      "object)")
-        if header.get("format") != FORMAT:
-            raise ControllerFileError(f"{path}: not an incsym controller (format "
-                                      f"{header.get('format')!r}, expected {FORMAT!r})")
+        """Reload a saved controller for `gr1` without re-solving the game.
+
+        Refuses (`ControllerFileError`, naming the file) a header of another
+        format, spec or variant, a BDD file whose SHA-256 differs from the
+        header's, and a BDD over variables this spec's game does not have.
+        """
+        header_raw, bdd_raw, bdd_path = _read_pair(path)
+        header = _header(path, header_raw)
         if header.get("gr1_sha256") != gr1.digest():
             raise ControllerFileError(
                 f"{path}: was synthesized for a different spec or variant "
                 f"({header.get('spec')}, {header.get('variant')}); run `incsym synth` again")
         try:
             lo, hi = (int(x) for x in header["goal_range"])
-            bdd_file = path.parent / str(header["bdd_file"])
         except (KeyError, TypeError, ValueError):
-            raise ControllerFileError(f"{path}: damaged controller header (goal_range, "
-                                      "bdd_file); run `incsym synth` again") from None
-        try:
-            json.loads(bdd_file.read_text())
-        except (OSError, ValueError) as exc:
-            raise ControllerFileError(f"{bdd_file}: cannot read the strategy BDD: {exc}; run "
+            raise ControllerFileError(f"{path}: damaged controller header (goal_range); run "
                                       "`incsym synth` again") from None
+        if hashlib.sha256(bdd_raw).hexdigest() != header.get("bdd_sha256"):
+            raise ControllerFileError(
+                f"{bdd_path}: does not match its header {path} (the SHA-256 differs: the "
+                "two files come from different runs or one was edited); run `incsym synth` "
+                "again")
+        try:
+            table = json.loads(bdd_raw)
+        except ValueError as exc:
+            raise ControllerFileError(f"{bdd_path}: damaged strategy BDD (not JSON: {exc}); "
+                                      "run `incsym synth` again") from None
         game = build_game(gr1)
         game.aut.declare_variables(**{GOAL: (lo, hi)})
         game.aut.varlist["impl"] = [*gr1.sys_vars, GOAL]
+        with silenced():
+            game.aut.prime_varlists()
         try:
             with silenced():
-                game.aut.prime_varlists()
-                roots = game.aut.bdd.load(str(bdd_file))
-            return cls(game, roots["impl"], roots["init"])
-        except Exception as exc:  # dd raises assorted errors on foreign dumps
-            raise ControllerFileError(f"{bdd_file}: not a strategy BDD of this spec ({exc}); "
+                roots = bddio.load(table, game.aut.bdd)
+        except bddio.BddFileError as exc:
+            raise ControllerFileError(f"{bdd_path}: not a strategy BDD of this spec: {exc}; "
                                       "run `incsym synth` again") from None
+        if set(roots) != {"impl", "init"}:
+            raise ControllerFileError(f"{bdd_path}: not a strategy BDD (roots "
+                                      f"{', '.join(sorted(roots)) or 'none'}, expected impl "
+                                      "and init); run `incsym synth` again")
+        return cls(game, roots["impl"], roots["init"], path)
+
+
+HEADER_MAX_BYTES = 64 * 1024 * 1024
+BDD_MAX_BYTES = 2 * 1024 * 1024 * 1024
+
+
+def _read_bounded(path: Path, cap: int, what: str) -> bytes:
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(cap + 1)
+    except FileNotFoundError:
+        raise ControllerFileError(f"{path}: no such {what}; run `incsym synth` again"
+                                  ) from None
+    except IsADirectoryError:
+        raise ControllerFileError(f"{path}: is a folder, not a {what}") from None
+    except OSError as exc:
+        raise ControllerFileError(f"{path}: cannot read the {what}: "
+                                  f"{exc.strerror or exc}") from None
+    if len(raw) > cap:
+        raise ControllerFileError(f"{path}: larger than {cap} bytes; not an incsym {what}")
+    return raw
+
+
+def _read_pair(path: Path) -> tuple[bytes, bytes, Path]:
+    """The header bytes, the BDD bytes and the BDD path, read from one published set."""
+    with locked(path.parent, exclusive=False):
+        real = resolve_member(path)
+        header_raw = _read_bounded(real, HEADER_MAX_BYTES, "controller")
+        header = _header(path, header_raw)
+        name = header.get("bdd_file")
+        if not isinstance(name, str) or not name or Path(name).name != name or \
+                name.startswith("."):
+            raise ControllerFileError(f"{path}: damaged controller header (bdd_file must name "
+                                      "a file beside the header); run `incsym synth` again")
+        bdd_raw = _read_bounded(real.parent / name, BDD_MAX_BYTES, "strategy BDD")
+    return header_raw, bdd_raw, path.parent / name
+
+
+def _header(path: Path, raw: bytes) -> dict[str, Any]:
+    try:
+        header = json.loads(raw)
+    except ValueError as exc:
+        raise ControllerFileError(f"{path}: not an incsym controller (not JSON: {exc})"
+                                  ) from None
+    if not isinstance(header, dict):
+        raise ControllerFileError(f"{path}: not an incsym controller (expected a JSON object)")
+    fmt = header.get("format")
+    if fmt == "incsym-controller/1":
+        raise ControllerFileError(f"{path}: made by an older incsym (format {fmt}, which does "
+                                  "not hash its BDD); run `incsym synth` again")
+    if fmt != FORMAT:
+        raise ControllerFileError(f"{path}: not an incsym controller (format {fmt!r}, "
+                                  f"expected {FORMAT!r})")
+    return header
 
 
 def _assumptions(bad: list[str]) -> str:
