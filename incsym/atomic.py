@@ -75,14 +75,34 @@ def ensure_dir(path: Path, what: str = "output folder") -> Path:
 
 
 def check_writable(path: Path, what: str = "output folder") -> Path:
-    """Create the folder `path` if needed and prove that files can be made in it."""
-    ensure_dir(path, what)
-    try:
-        fd, probe = tempfile.mkstemp(dir=str(path), prefix=".incsym-probe-")
-    except OSError as exc:
-        raise OutputError(f"{what} {path}: cannot write there: {_why(exc)}") from None
-    os.close(fd)
-    os.unlink(probe)
+    """Prove that the folder `path` exists, or could be created, and takes new files.
+
+    Creates nothing: the nearest existing folder on the way is checked with
+    `os.access` (and for a read-only file system), so a run that fails later
+    leaves no empty output folder behind.
+    """
+    if path.is_symlink() and not path.exists():
+        raise OutputError(f"{what} {path}: a symbolic link to {os.readlink(path)}, which does "
+                          "not exist; remove the link or give another folder")
+    probe = path
+    while not probe.exists() and not probe.is_symlink():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if probe.exists() and not probe.is_dir():
+        if probe == path:
+            raise OutputError(f"{what} {path}: exists and is not a folder; give a folder")
+        raise OutputError(f"{what} {path}: cannot create it: {probe} is not a folder")
+    if probe.is_symlink() and not probe.exists():
+        raise OutputError(f"{what} {path}: cannot create it: {probe} is a symbolic link to "
+                          f"{os.readlink(probe)}, which does not exist")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        reason = "Permission denied"
+        with contextlib.suppress(OSError, AttributeError):
+            if os.statvfs(probe).f_flag & os.ST_RDONLY:
+                reason = "Read-only file system"
+        verb = "cannot write there" if probe == path else f"cannot create it in {probe}"
+        raise OutputError(f"{what} {path}: {verb}: {reason}")
     return path
 
 
@@ -167,16 +187,24 @@ class OutputSet:
         self.name = name
         self.base = out_dir / STATE_DIR / name
         check_writable(out_dir)
-        ensure_dir(self.base)
-        try:
-            self.run = Path(tempfile.mkdtemp(dir=str(self.base),
-                                             prefix=f"run-{_host()}-{os.getpid()}-"))
-        except OSError as exc:
-            raise OutputError(f"output folder {out_dir}: cannot write there: {_why(exc)}"
-                              ) from None
-        os.chmod(self.run, 0o777 & ~_umask())
+        self._run: Path | None = None
         self.members: list[str] = []
         self.published = False
+
+    @property
+    def run(self) -> Path:
+        """The private run folder (created on first use)."""
+        if self._run is None:
+            ensure_dir(self.out_dir)
+            ensure_dir(self.base)
+            try:
+                self._run = Path(tempfile.mkdtemp(dir=str(self.base),
+                                                  prefix=f"run-{_host()}-{os.getpid()}-"))
+            except OSError as exc:
+                raise OutputError(f"output folder {self.out_dir}: cannot write there: "
+                                  f"{_why(exc)}") from None
+            os.chmod(self._run, 0o777 & ~_umask())
+        return self._run
 
     def __enter__(self) -> OutputSet:
         return self
@@ -208,7 +236,8 @@ class OutputSet:
         return self.out_dir / filename
 
     def discard(self) -> None:
-        shutil.rmtree(self.run, ignore_errors=True)
+        if self._run is not None:
+            shutil.rmtree(self._run, ignore_errors=True)
 
     def publish(self) -> list[Path]:
         """Make the members the current set of `out_dir`; return their reader paths."""

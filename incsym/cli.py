@@ -1,13 +1,23 @@
-"""The `incsym` command line: each command parses, makes one library call, prints."""
+"""The `incsym` command line: each command parses, makes one library call, prints.
+
+Every failure ends in one ``Error:`` line on stderr, the last thing printed,
+and a documented exit code (`EXIT_CODES`). `entry` is the console script: it
+also turns SIGTERM into a clean stop and ends the process with `os._exit`, so
+no library teardown message (dd.cudd's "Still N nodes referenced") can follow
+the last line.
+"""
 
 from __future__ import annotations
 
 import functools
 import json
+import os
+import signal
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar, cast
+from types import FrameType
+from typing import Any, NoReturn, TypeVar, cast
 
 import click
 
@@ -15,41 +25,204 @@ from incsym import __version__
 
 F = TypeVar("F", bound=Callable[..., Any])
 
+EXIT_CODES = (
+    (0, "success (realizable, verified, as expected)"),
+    (1, "a negative answer: unrealizable, vacuous, a failed check or verification, an "
+        "inadmissible perception, a faulty controller"),
+    (2, "bad input: a spec, scenario, trace, controller or option that cannot be used, an "
+        "input or state size over its limit, an output that cannot be written"),
+    (3, "internal error: a bug in incsym (please report it; INCSYM_DEBUG=1 shows the "
+        "traceback)"),
+    (124, "time limit reached (--timeout)"),
+    (130, "interrupted (Ctrl-C)"),
+    (141, "the output pipe was closed (e.g. `| head`)"),
+    (143, "terminated (SIGTERM)"),
+)
+
+_HARD_TIMEOUT = False  # set by `entry`: --timeout also kills a run stuck in C code
+
+
+class Terminated(BaseException):
+    """SIGTERM arrived; unwinds like Ctrl-C so temporary files are removed."""
+
+
+def _one_line(text: str) -> str:
+    """`text` as one line: line breaks and control characters written as escapes."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def _debug() -> bool:
+    return os.environ.get("INCSYM_DEBUG", "") not in ("", "0")
+
+
+def report_failure(exc: BaseException) -> int:
+    """Print the one `Error:` line for `exc` (after its traceback with INCSYM_DEBUG=1).
+
+    Returns the exit code.
+    """
+    from incsym.errors import IncsymError
+
+    if isinstance(exc, BrokenPipeError):
+        _quiet_stdout()
+        return 141
+    if _debug():
+        import traceback
+
+        traceback.print_exception(exc, file=sys.stderr)
+    if isinstance(exc, IncsymError):
+        code, message = exc.exit_code, str(exc)
+    elif isinstance(exc, KeyboardInterrupt):
+        code, message = 130, ("interrupted; nothing half-written was kept, earlier outputs "
+                              "are unchanged")
+    elif isinstance(exc, Terminated):
+        code, message = 143, ("terminated (SIGTERM); nothing half-written was kept, earlier "
+                              "outputs are unchanged")
+    elif isinstance(exc, MemoryError):
+        code, message = 3, ("out of memory; try a smaller spec (see `incsym --max-state-bits`) "
+                            "or a machine with more memory")
+    elif isinstance(exc, OSError):
+        where = f"{exc.filename}: " if exc.filename else ""
+        code, message = 2, f"{where}{exc.strerror or exc}"
+    else:
+        text = str(exc).strip().splitlines()
+        detail = f": {text[0][:200]}" if text else ""
+        code, message = 3, (f"internal error ({type(exc).__name__}{detail}); this is a bug in "
+                            f"incsym {__version__}: please report it with the command line and "
+                            "its input files (INCSYM_DEBUG=1 shows the traceback)")
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        _quiet_stdout()
+    click.echo(f"Error: {_one_line(message)}", err=True)
+    return code
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null (after a closed pipe), so exiting prints nothing more."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):
+        pass
+
 
 def _errors(fn: F) -> F:
-    """Turn every IncsymError into one `Error:` line and its exit code."""
+    """Run a command: limits in force, `--timeout` applied, every failure one `Error:` line."""
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
-        from incsym.errors import IncsymError
+        from incsym import limits
 
+        timeout = kwargs.pop("timeout", None)
+        if timeout is not None and _HARD_TIMEOUT:
+            limits.supervise(timeout)  # returns in the child; the parent exits
         try:
-            return fn(*args, **kwargs)
-        except IncsymError as exc:
-            click.echo(f"Error: {exc}", err=True)
-            sys.exit(exc.exit_code)
-        except OSError as exc:  # an output we cannot write (or an input we cannot read)
-            where = f"{exc.filename}: " if exc.filename else ""
-            click.echo(f"Error: {where}{exc.strerror or exc}", err=True)
-            sys.exit(2)
+            with limits.time_limit(timeout):
+                return fn(*args, **kwargs)
+        except (SystemExit, click.exceptions.Exit, click.ClickException):
+            raise
+        except BaseException as exc:  # the last line of defence
+            sys.exit(report_failure(exc))
 
     return wrapper  # type: ignore[return-value]
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _Group(click.Group):
+    def format_epilog(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        with formatter.section("Exit codes"):
+            formatter.write_dl([(str(c), w) for c, w in EXIT_CODES])
+        super().format_epilog(ctx, formatter)
+
+
+def _size(_ctx: click.Context, _param: click.Parameter, value: str | None) -> int | None:
+    if value is None:
+        return None
+    from incsym.limits import parse_size
+
+    try:
+        return parse_size(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]},
+             epilog="""\b
+Examples:
+  incsym synth specs/stop_sign.yaml
+  incsym --max-state-bits 512 synth big.yaml --timeout 600
+  INCSYM_DEBUG=1 incsym verify specs/stop_sign.yaml""")
 @click.version_option(__version__, prog_name="incsym")
-def main() -> None:
+@click.option("--max-input-size", "max_input", metavar="SIZE", callback=_size,
+              envvar="INCSYM_MAX_INPUT_SIZE", show_envvar=True,
+              help="Refuse YAML inputs (specs, scenarios, traces) larger than this, before "
+              "parsing: bytes, or with k, M or G (default 8M).")
+@click.option("--max-state-bits", "max_bits", type=click.IntRange(1), metavar="N",
+              envvar="INCSYM_MAX_STATE_BITS", show_envvar=True,
+              help="Refuse specs whose game needs more state bits than this, before "
+              "translating (default 256); the message names the biggest contributors.")
+@click.pass_context
+def main(ctx: click.Context, max_input: int | None, max_bits: int | None) -> None:
     """Verified reactive driving maneuvers from incremental symbolic perception.
 
     YAML specs declare refinement trees, perception, a cell layout, actions
     and rules; incsym turns them into a GR(1) game, solves it with omega and
-    runs the controller.
+    runs the controller. Every failure prints one `Error:` line (the last
+    line) and exits with one of the codes below.
     """
+    from incsym import limits
+
+    d = limits.Limits()
+    ctx.with_resource(limits.use(limits.Limits(
+        max_input_bytes=max_input if max_input is not None else d.max_input_bytes,
+        max_state_bits=max_bits if max_bits is not None else d.max_state_bits)))
+
+
+def _on_sigterm(_sig: int, _frame: FrameType | None) -> None:
+    raise Terminated
+
+
+def entry() -> NoReturn:
+    """The `incsym` console script: run `main`, then end the process with its exit code."""
+    global _HARD_TIMEOUT
+    _HARD_TIMEOUT = True
+    signal.signal(signal.SIGTERM, _on_sigterm)
+    code: int
+    try:
+        rv = main.main(prog_name="incsym", standalone_mode=False)
+        code = rv if isinstance(rv, int) else 0
+    except SystemExit as exc:
+        if exc.code is None or isinstance(exc.code, int):
+            code = exc.code or 0
+        else:
+            click.echo(f"Error: {_one_line(str(exc.code))}", err=True)
+            code = 1
+    except click.exceptions.Abort:  # Ctrl-C outside a command (while parsing)
+        code = report_failure(KeyboardInterrupt())
+    except click.ClickException as exc:
+        exc.show()
+        code = exc.exit_code
+    except BaseException as exc:  # anything outside a command body
+        code = report_failure(exc)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            if stream is sys.stdout:
+                code = code or 141
+    os._exit(code)
 
 
 SPEC = click.argument("spec_file", metavar="SPEC.yaml", type=click.Path(dir_okay=False))
 BASELINE = click.option("--baseline", is_flag=True,
                         help="Perception exposes only exact (ground) symbols.")
+
+
+TIMEOUT = click.option("--timeout", type=click.FloatRange(0, min_open=True), metavar="SECONDS",
+                       help="Stop after this many seconds of the whole command: exit 124, "
+                       "nothing written, earlier outputs unchanged.")
 
 
 def _variant(baseline: bool) -> Any:
@@ -76,97 +249,120 @@ def _variant(baseline: bool) -> Any:
 @click.option("--cross-check", is_flag=True,
               help="Also decide realizability with tulip and with gr1py (explicit-state: "
               "small specs only) and fail on any disagreement.")
+@TIMEOUT
 @_errors
 def synth(spec_files: tuple[str, ...], baseline: bool, engine: str, out_dir: str,
           as_json: bool, mealy_file: str | None, max_states: int, do_verify: bool,
           cross_check: bool) -> None:
     """Synthesize a controller for each SPEC.yaml and save it.
 
-    Exit 0 if every spec is realizable, 1 if one is unrealizable or vacuous,
-    2 on bad input.
-    """
-    from incsym.errors import IncsymError
-    from incsym.synth.run import run_synth
+    The controller is saved in --out as NAME.VARIANT.controller.json and
+    .controller.bdd.json, published together. Exit 0 if every spec is
+    realizable (and verified), 1 if one is unrealizable, vacuous, fails
+    verification or the solvers disagree, 2 on bad input, 124 at --timeout.
 
+    \b
+    Examples:
+      incsym synth specs/stop_sign.yaml
+      incsym synth specs/traffic_light.yaml specs/yield_sign.yaml --out ctl
+      incsym synth specs/work_zone.yaml --cross-check --timeout 300
+    """
     if mealy_file and len(spec_files) != 1:
         raise click.UsageError("--mealy takes exactly one SPEC.yaml")
     if mealy_file and not mealy_file.endswith(".dot"):
         raise click.UsageError("--mealy writes DOT: give a FILE.dot (render it with "
                                "graphviz, e.g. dot -Tsvg FILE.dot -o FILE.svg)")
-    reports = []
-    worst = 0
-    for spec_file in spec_files:
-        if cross_check and engine != "omega":
-            raise click.UsageError("--cross-check compares against the omega engine; "
-                                   "drop --engine tulip")
-        if cross_check:
-            from incsym.model import load_spec
-            from incsym.translate import translate
-
-            bits = translate(load_spec(spec_file), _variant(baseline)).bits()
-            if bits > 10:
-                click.echo(f"Warning: {spec_file}: {bits} state bits; gr1py is explicit-state "
-                           "and may take minutes (11 bits took about 260 s here)", err=True)
-        rep = run_synth(spec_file, _variant(baseline), engine, Path(out_dir), do_verify,
-                        cross_check)
-        reports.append(rep)
-        if not as_json:
-            if len(spec_files) > 1 and len(reports) > 1:
-                click.echo("")
-            click.echo(_summary(spec_file, rep), nl=False)
-        if rep.disagreement:
-            assert rep.cross_check is not None
-            votes = ", ".join(f"{k}={'realizable' if v else 'unrealizable'}"
-                              for k, v in rep.cross_check.items())
-            click.echo(f"Error: {spec_file}: the solvers disagree on realizability: {votes}; "
-                       "please report this spec", err=True)
-            worst = max(worst, 1)
-        elif not rep.realizable:
-            if rep.engine == "omega":
-                from incsym.atomic import atomic_write_text
-                from incsym.explain.core import explain, format_explanation, trace_yaml
-
-                rep.explanation = explain(rep.gr1)
-                cp = rep.explanation.counter_play
-                if cp is not None:
-                    path = Path(out_dir) / f"{rep.gr1.name}.{rep.gr1.variant}.counterplay.yaml"
-                    atomic_write_text(path, trace_yaml(rep.gr1, cp))
-                if not as_json:
-                    click.echo(format_explanation(rep.gr1, rep.explanation), nl=False)
-                    if cp is not None:
-                        click.echo(f"wrote {path}")
-            click.echo(f"Error: {spec_file}: unrealizable ({_variant(baseline)}): no "
-                       "controller meets the guarantees against every admissible environment",
-                       err=True)
-            worst = max(worst, 1)
-        elif rep.vacuous:
-            first = next(f for f in rep.findings if f.severity == "error")
-            click.echo(f"Error: {spec_file}: realizable only vacuously: {first.message}",
-                       err=True)
-            worst = max(worst, 1)
-        elif rep.verified is False:
-            click.echo(f"Error: {spec_file}: the synthesized controller fails verification: "
-                       f"{rep.verify_message}", err=True, nl=False)
-            worst = max(worst, 1)
-        elif mealy_file:
-            from incsym.atomic import atomic_write_text
-            from incsym.synth.mealy import MealyTooLarge, enumerate_mealy, mealy_dot
-
-            if rep.controller is None:
-                raise IncsymError("--mealy needs the omega engine")
-            try:
-                machine = enumerate_mealy(rep.controller, max_states)
-            except MealyTooLarge as exc:
-                raise IncsymError(str(exc)) from None
-            atomic_write_text(Path(mealy_file), mealy_dot(rep.controller, machine))
-            if not as_json:
-                click.echo(f"mealy       {len(machine.states)} states, "
-                           f"{len(machine.edges)} transitions -> {mealy_file}")
+    if cross_check and engine != "omega":
+        raise click.UsageError("--cross-check compares against the omega engine; "
+                               "drop --engine tulip")
+    reports: list[Any] = []
+    failures: list[tuple[int, str]] = []  # printed last, one Error line each
+    try:
+        for spec_file in spec_files:
+            _synth_one(spec_file, baseline, engine, Path(out_dir), as_json, mealy_file,
+                       max_states, do_verify, cross_check, len(spec_files) > 1 and
+                       bool(reports), reports, failures)
+    except BaseException:
+        for _, message in failures:
+            click.echo(f"Error: {_one_line(message)}", err=True)
+        raise
     if as_json:
         payload = [r.to_json() for r in reports]
         click.echo(json.dumps(payload[0] if len(payload) == 1 else payload, indent=2))
-    if worst:
-        sys.exit(worst)
+    for _, message in failures:
+        click.echo(f"Error: {_one_line(message)}", err=True)
+    if failures:
+        sys.exit(max(code for code, _ in failures))
+
+
+def _synth_one(spec_file: str, baseline: bool, engine: str, out_dir: Path, as_json: bool,
+               mealy_file: str | None, max_states: int, do_verify: bool, cross_check: bool,
+               blank_line: bool, reports: list[Any], failures: list[tuple[int, str]]) -> None:
+    """Synthesize one spec of `incsym synth`; record its failure instead of printing it."""
+    from incsym.errors import IncsymError
+    from incsym.synth.run import run_synth
+
+    variant = _variant(baseline)
+    if cross_check:
+        from incsym.model import load_spec
+        from incsym.translate import translate
+
+        bits = translate(load_spec(spec_file), variant).bits()
+        if bits > 10:
+            click.echo(f"Warning: {spec_file}: {bits} state bits; gr1py is explicit-state "
+                       "and may take minutes (11 bits took about 260 s here)", err=True)
+    rep = run_synth(spec_file, variant, engine, out_dir, do_verify, cross_check)
+    reports.append(rep)
+    if not as_json:
+        if blank_line:
+            click.echo("")
+        click.echo(_summary(spec_file, rep), nl=False)
+    if rep.disagreement:
+        assert rep.cross_check is not None
+        votes = ", ".join(f"{k}={'realizable' if v else 'unrealizable'}"
+                          for k, v in rep.cross_check.items())
+        failures.append((1, f"{spec_file}: the solvers disagree on realizability: {votes}; "
+                            "please report this spec"))
+    elif not rep.realizable:
+        if rep.engine == "omega":
+            from incsym.atomic import atomic_write_text
+            from incsym.explain.core import explain, format_explanation, trace_yaml
+
+            rep.explanation = explain(rep.gr1)
+            cp = rep.explanation.counter_play
+            if cp is not None:
+                path = out_dir / f"{rep.gr1.name}.{rep.gr1.variant}.counterplay.yaml"
+                atomic_write_text(path, trace_yaml(rep.gr1, cp))
+            if not as_json:
+                click.echo(format_explanation(rep.gr1, rep.explanation), nl=False)
+                if cp is not None:
+                    click.echo(f"wrote {path}")
+        failures.append((1, f"{spec_file}: unrealizable ({variant}): no controller meets the "
+                            "guarantees against every admissible environment"))
+    elif rep.vacuous:
+        first = next(f for f in rep.findings if f.severity == "error")
+        failures.append((1, f"{spec_file}: realizable only vacuously: {first.message}"))
+    elif rep.verified is False:
+        head, _, table = rep.verify_message.partition("\n")
+        if not as_json and table:
+            click.echo(f"counterexample  {head}")
+            click.echo(table, nl=not table.endswith("\n"))
+        failures.append((1, f"{spec_file}: the synthesized controller fails verification: "
+                            f"{head}"))
+    elif mealy_file:
+        from incsym.atomic import atomic_write_text
+        from incsym.synth.mealy import MealyTooLarge, enumerate_mealy, mealy_dot
+
+        if rep.controller is None:
+            raise IncsymError("--mealy needs the omega engine")
+        try:
+            machine = enumerate_mealy(rep.controller, max_states)
+        except MealyTooLarge as exc:
+            raise IncsymError(str(exc)) from None
+        atomic_write_text(Path(mealy_file), mealy_dot(rep.controller, machine))
+        if not as_json:
+            click.echo(f"mealy       {len(machine.states)} states, "
+                       f"{len(machine.edges)} transitions -> {mealy_file}")
 
 
 def _summary(spec_file: str, rep: Any) -> str:
@@ -328,6 +524,7 @@ def verify(spec_file: str, baseline: bool, ctrl_file: str | None, out_dir: str) 
 @BASELINE
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Where to write the counter-play trace.")
+@TIMEOUT
 @_errors
 def explain(spec_file: str, baseline: bool, out_dir: str) -> None:
     """Say why SPEC.yaml is unrealizable: a minimal core and a counter-play.
@@ -336,9 +533,14 @@ def explain(spec_file: str, baseline: bool, out_dir: str) -> None:
     unrealizable (each with its file:line); the counter-play is a sequence of
     perceptions by which the environment defeats every controller, written as
     an `incsym play` trace. For a realizable spec, the vacuity findings.
-    Exit 1 unrealizable (explained), 0 realizable, 2 bad input.
+    Exit 1 unrealizable (explained), 0 realizable, 2 bad input, 124 at --timeout.
+
+    \b
+    Examples:
+      incsym explain specs/unrealizable/stop_sign_contradiction.yaml
+      incsym explain big.yaml --out why --timeout 120
     """
-    from incsym.atomic import atomic_write_text
+    from incsym.atomic import atomic_write_text, check_writable
     from incsym.explain.core import explain as explain_spec
     from incsym.explain.core import format_explanation, trace_yaml
     from incsym.model import load_spec
@@ -347,6 +549,7 @@ def explain(spec_file: str, baseline: bool, out_dir: str) -> None:
     from incsym.translate import translate
 
     gr1 = translate(load_spec(spec_file), _variant(baseline))
+    check_writable(Path(out_dir))
     res = synthesize(gr1)
     if res.controller is not None:
         findings = check_game(res.game) + check_controller(res.game, res.controller.impl,
@@ -371,6 +574,7 @@ def explain(spec_file: str, baseline: bool, out_dir: str) -> None:
 @click.argument("folders", nargs=-1, type=click.Path(file_okay=False, exists=True),
                 metavar="[DIR ...]")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@TIMEOUT
 @_errors
 def batch(folders: tuple[str, ...], as_json: bool) -> None:
     """Synthesize every spec under DIR, both variants.
@@ -379,9 +583,15 @@ def batch(folders: tuple[str, ...], as_json: bool) -> None:
     `incsym examples`). Specs under a folder named `unrealizable` are expected
     to be unrealizable;
     every other spec is expected to be realizable, verified and free of
-    vacuity errors. Exit 0 when every outcome is as expected, 1 otherwise.
+    vacuity errors. Exit 0 when every outcome is as expected, 1 otherwise, 2 on
+    bad arguments, 124 at --timeout (for the whole batch).
+
+    \b
+    Examples:
+      incsym batch
+      incsym batch specs more-specs --json --timeout 900
     """
-    from incsym.errors import IncsymError
+    from incsym.errors import IncsymError, TimeLimitReached
     from incsym.examples import shipped_specs
     from incsym.synth.run import run_synth
 
@@ -400,6 +610,8 @@ def batch(folders: tuple[str, ...], as_json: bool) -> None:
         for variant in ("incremental", "baseline"):
             try:
                 rep = run_synth(f, variant, "omega", None, verify=True)
+            except TimeLimitReached:
+                raise
             except IncsymError as exc:
                 ok_all = False
                 rows.append({"spec": str(f), "variant": variant, "expected": expect,
@@ -422,7 +634,7 @@ def batch(folders: tuple[str, ...], as_json: bool) -> None:
                        f"{row['variant']:<11}  expected {row['expected']:<12}  got "
                        f"{row['got']:<12}  {row['seconds']:.3f}s")
             if "error" in row:
-                click.echo(f"      Error: {row['error']}")
+                click.echo(f"      because {_one_line(row['error'])}")
         click.echo(f"{sum(row['ok'] for row in rows)} of {len(rows)} as expected")
     if not ok_all:
         sys.exit(1)
@@ -460,13 +672,20 @@ def table(spec_file: str, baseline: bool, as_json: bool, limit: int) -> None:
 @BASELINE
 @click.option("-v", "--verbose", is_flag=True, help="List every candidate tried.")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@TIMEOUT
 @_errors
 def analyze(spec_file: str, baseline: bool, verbose: bool, as_json: bool) -> None:
     """How good must perception be? Smallest horizon, coarsest resolution.
 
     Searches, for the rule set and for the rule set without each sys_safety
     rule, the smallest horizon and then the coarsest per-distance resolution at
-    which the spec stays realizable (and free of vacuity errors).
+    which the spec stays realizable (and free of vacuity errors). Exit 0, 2 on
+    bad input, 124 at --timeout.
+
+    \b
+    Examples:
+      incsym analyze specs/stop_sign.yaml -v
+      incsym analyze specs/traffic_signs.yaml --json --timeout 600
     """
     from incsym.analyze.depth import analyze as analyze_spec
     from incsym.analyze.depth import drivers, format_analysis
@@ -541,13 +760,24 @@ def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
               show_default=True, help="Directory for results.json, trials.csv and figures.")
 @click.option("--json", "as_json", is_flag=True, help="Print results.json instead of the table.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no report (files only).")
+@TIMEOUT
 @_errors
 def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, out_dir: str,
             as_json: bool, quiet: bool) -> None:
     """Compare the baseline and the incremental car on paired trials.
 
     With no SCENARIO arguments, runs the shipped default: both events of the
-    paper's case study II (traffic light, yield sign), 100 trials each.
+    paper's case study II (traffic light, yield sign), 100 trials each. The
+    files in --out (results.json, trials.csv, one figure per event) are
+    published together after the last trial: a reader finds the previous set
+    or the new one, never a mix. Exit 0, 1 unrealizable or vacuous, 2 bad
+    input (--out is checked before the first trial), 124 at --timeout.
+
+    \b
+    Examples:
+      incsym compare
+      incsym compare scenarios/yield_sign.yaml --trials 1000 --seed 7 --out runs/y7
+      incsym compare --json --timeout 600 > results.json
     """
     import time
 
@@ -622,4 +852,4 @@ def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | N
 
 
 if __name__ == "__main__":  # pragma: no cover
-    main()
+    entry()

@@ -6,9 +6,10 @@
   object slot the bits of its knowledge and cell variables); a spec above the
   budget is refused before translation, naming the biggest contributors.
 * `time_limit(seconds)`: raises `TimeLimitReached` in the main thread when the
-  time is up. Code stuck in C (a long CUDD operation) cannot be interrupted
-  from Python; with `hard=True` a watchdog thread ends the process
-  (`os._exit`) a grace period later, after the same message.
+  time is up. Code stuck in C (a long CUDD call holds the GIL) cannot be
+  interrupted from Python, so the command line also runs the command in a
+  child process (`supervise`) and kills it a grace period later, with the
+  same message and exit code 124.
 
 The CLI sets the limits for one command with `use` (options `--max-input-size`
 and `--max-state-bits` of `incsym`, or `INCSYM_MAX_INPUT_SIZE` and
@@ -23,6 +24,7 @@ import re
 import signal
 import sys
 import threading
+import time
 from collections.abc import Iterator
 from contextvars import ContextVar
 from dataclasses import dataclass
@@ -33,6 +35,7 @@ from incsym.errors import TimeLimitReached
 MiB = 1024 * 1024
 TIME_LIMIT_EXIT = 124
 GRACE_SECONDS = 2.0
+_SI_KERNEL = 0x80  # siginfo si_code of a signal the kernel raised (a Ctrl-C at the terminal)
 
 
 @dataclass(frozen=True)
@@ -86,17 +89,16 @@ def show_size(n: int) -> str:
 
 # --- wall-clock time ---------------------------------------------------------
 def time_limit_message(seconds: float) -> str:
-    return (f"time limit reached: stopped after {seconds:g} s (--timeout); nothing was "
-            "written, earlier outputs are unchanged")
+    return (f"time limit reached: stopped after {seconds:g} s (--timeout); files not "
+            "completed were discarded, earlier outputs are unchanged")
 
 
 @contextlib.contextmanager
-def time_limit(seconds: float | None, hard: bool = False) -> Iterator[None]:
+def time_limit(seconds: float | None) -> Iterator[None]:
     """Raise `TimeLimitReached` if the block runs longer than `seconds` (None: no limit).
 
-    Uses SIGALRM, so only in the main thread of a POSIX process. With `hard`,
-    a watchdog ends the process with exit code 124 if the main thread has not
-    stopped `GRACE_SECONDS` after the limit (it was stuck in C code).
+    Uses SIGALRM, so only in the main thread of a POSIX process, and only
+    between Python bytecodes: a long CUDD call finishes first (see `supervise`).
     """
     if seconds is None:
         yield
@@ -105,25 +107,56 @@ def time_limit(seconds: float | None, hard: bool = False) -> Iterator[None]:
             not hasattr(signal, "setitimer"):
         raise RuntimeError("time_limit needs the main thread of a POSIX process")
     message = time_limit_message(seconds)
-    done = threading.Event()
 
     def on_alarm(_sig: int, _frame: FrameType | None) -> None:
         raise TimeLimitReached(message)
 
-    def watchdog() -> None:
-        if not done.wait(seconds + GRACE_SECONDS) and hard:
-            with contextlib.suppress(Exception):
-                sys.stdout.flush()
-            os.write(2, f"Error: {message}\n".encode())
-            os._exit(TIME_LIMIT_EXIT)
-
     old = signal.signal(signal.SIGALRM, on_alarm)
     signal.setitimer(signal.ITIMER_REAL, seconds)
-    dog = threading.Thread(target=watchdog, name="incsym-timeout", daemon=True)
-    dog.start()
     try:
         yield
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
-        done.set()
+
+
+def supervise(seconds: float) -> None:
+    """Make the time limit hard: fork, and return in the child that runs the command.
+
+    The parent waits. A child that is still running `GRACE_SECONDS` after the
+    limit (stuck in C code, which holds the GIL, so no thread of its own could
+    stop it) is killed; the parent then prints the time-limit message and
+    exits 124. Otherwise the parent exits with the child's code. A SIGTERM or
+    SIGINT sent to the parent alone is passed on; a Ctrl-C at the terminal
+    reaches both processes, and the parent leaves it to the child.
+
+    Needs `os.fork` and `signal.sigtimedwait` (Linux); elsewhere it returns at
+    once and only `time_limit` applies.
+    """
+    if not hasattr(os, "fork") or not hasattr(signal, "sigtimedwait"):
+        return
+    sys.stdout.flush()
+    sys.stderr.flush()
+    watched = {signal.SIGINT, signal.SIGTERM, signal.SIGCHLD}
+    signal.pthread_sigmask(signal.SIG_BLOCK, watched)
+    pid = os.fork()
+    if pid == 0:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, watched)
+        return
+    deadline = time.monotonic() + seconds + GRACE_SECONDS
+    while True:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            code = os.waitstatus_to_exitcode(status)
+            os._exit(code if code >= 0 else 128 - code)
+        left = deadline - time.monotonic()
+        if left <= 0:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            os.write(2, f"Error: {time_limit_message(seconds)}\n".encode())
+            os._exit(TIME_LIMIT_EXIT)
+        info = signal.sigtimedwait(watched, min(left, 0.5))
+        if info is not None and info.si_signo != signal.SIGCHLD:
+            from_terminal = info.si_code == _SI_KERNEL
+            if not from_terminal:
+                os.kill(pid, info.si_signo)

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, cast
 
 from incsym.columns import columns
-from incsym.errors import AssumptionViolation, TraceError
+from incsym.errors import AssumptionViolation, ControllerFault, TraceError
 from incsym.model.yamlsrc import Node, load_located
 from incsym.synth.controller import Controller, State, show_slot, step_header, step_row
 from incsym.translate.gr1 import GR1Spec
@@ -80,19 +80,29 @@ def _step(item: Node, gr1: GR1Spec) -> dict[str, int]:
 
 
 def run_trace(ctrl: Controller, inputs: list[dict[str, int]]) -> list[Step]:
-    """Step `ctrl` through `inputs`; raises AssumptionViolation on a bad input."""
+    """Step `ctrl` through `inputs`.
+
+    Raises `AssumptionViolation` for a perception the assumptions forbid (the
+    trace's fault) and `ControllerFault` for a controller that has no answer to
+    an admissible perception or answers with actions that break a guarantee
+    (the controller's fault); both name the step.
+    """
     steps: list[Step] = []
-    try:
-        state = ctrl.initial(inputs[0])
-    except AssumptionViolation as exc:
-        raise AssumptionViolation(f"step 0: {exc}") from None
-    steps.append(Step(0, state))
-    for i, env in enumerate(inputs[1:], start=1):
+    prev: State | None = None
+    for i, env in enumerate(inputs):
         try:
-            state = ctrl.step(state, env)
-        except AssumptionViolation as exc:
-            raise AssumptionViolation(f"step {i}: {exc}") from None
+            state = ctrl.initial(env) if prev is None else ctrl.step(prev, env)
+        except (AssumptionViolation, ControllerFault) as exc:
+            raise type(exc)(f"step {i}: {exc}") from None
+        broken = (ctrl.game.broken("sys_init", state) if prev is None else
+                  ctrl.game.broken("sys_safety", prev, state))
+        if broken:
+            raise ControllerFault(
+                f"step {i}: {ctrl.who()} answers {ctrl.show(state)}, which breaks the "
+                f"guarantee {'; '.join(broken[:3])}: the controller is at fault, not the "
+                "trace (`incsym verify` checks a saved controller)")
         steps.append(Step(i, state))
+        prev = state
     return steps
 
 

@@ -88,6 +88,10 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
     t0 = time.perf_counter()
     gr1 = translate(spec, variant)
     timings["translate"] = time.perf_counter() - t0
+    if out_dir is not None:
+        from incsym.atomic import check_writable
+
+        check_writable(out_dir)  # before solving, not after
     if engine == "tulip":
         from incsym.synth import tulip_engine
 

@@ -1,0 +1,5 @@
+"""`python -m incsym`: the command line."""
+
+from incsym.cli import entry
+
+entry()
