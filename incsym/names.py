@@ -14,6 +14,10 @@ below are copied from the lexers of the installed versions:
 * gr1c, `src/gr1c_scan.l` (`True`, `False`; an identifier starts with a letter);
 * gr1py 0.3.1, `gr1py/form/gr1c.py`: PLY tries the tokens `True` and `False`
   before identifiers, so `Trueish` is read as `True` followed by `ish`;
+* gr1py 0.3.1 also evaluates every formula with Python's `eval`
+  (`gr1py/tstruct.py`), with ``v_next`` for the next value of ``v``
+  (`gr1py/form/util.py`): Python's keywords (`keyword.kwlist`) are reserved,
+  and `next_clash` finds a variable named like another's ``_next``;
 * slugs, `tools/StructuredSlugsParser/slugs/compiler.py` (`tokenize`);
 * incsym's own rule language and files: `X`, `exactly`, `moving`,
   `stationary`, `true`, `false`; `none` (nothing known, in perception tables
@@ -27,6 +31,7 @@ spec's integer variables). Names starting with ``_`` belong to the solvers
 
 from __future__ import annotations
 
+import keyword
 import re
 from collections.abc import Iterable
 
@@ -63,9 +68,12 @@ KEYWORDS: dict[str, str] = {
     "none": "nothing known or perceived, in incsym perception tables and traces",
     "absent": "no object, in an incsym scenario's ground truth",
 }
+for _word in keyword.kwlist:
+    KEYWORDS.setdefault(_word, "a Python keyword: gr1py evaluates formulas as Python")
 """Every reserved word and what it means where it is reserved."""
 
-CLASSES = "any capitalisation of true and false, and names starting with True, False or _"
+CLASSES = ("Python's keywords (and, class, def, in, lambda, ...), any capitalisation of true "
+           "and false, and names starting with True, False or _")
 """The reserved classes of names, as the error messages list them."""
 
 
@@ -117,8 +125,18 @@ def _char(c: str) -> str:
 
 def reserved_summary() -> str:
     """The reserved set in one line, for error messages."""
-    return (f"reserved words: {', '.join(sorted(KEYWORDS, key=str.lower))}; also reserved: "
-            f"{CLASSES}")
+    words = sorted((w for w in KEYWORDS if not keyword.iskeyword(w)), key=str.lower)
+    return f"reserved words: {', '.join(words)}; also reserved: {CLASSES}"
+
+
+def next_clash(name: str, variables: Iterable[str]) -> str | None:
+    """The variable whose gr1py next-value name (``v_next``) `name` is, or None."""
+    if name.endswith("_next"):
+        base = name[: -len("_next")]
+        for v in variables:
+            if v == base:
+                return v
+    return None
 
 
 def bit_clash(name: str, int_vars: Iterable[str]) -> str | None:

@@ -36,6 +36,7 @@ from incsym.names import (
     KEYWORDS,
     MAX_LENGTH,
     bit_clash,
+    next_clash,
     reserved_reason,
     reserved_summary,
     syntax_problem,
@@ -299,7 +300,8 @@ def _check_state_budget(parts: list[tuple[int, str, Location]]) -> None:
 
 
 def _check_bit_names(trees: tuple[Tree, ...], actions: tuple[str, ...], names_node: Node) -> None:
-    """No variable may be named like an omega bit of an integer variable (``sign_0``).
+    """No variable may be named like an omega bit (``sign_0``) or a gr1py next value
+    (``go_next``) of another variable.
 
     The integer variables are each tree slot and its ``_cell`` variable; the
     variables are those plus the actions.
@@ -312,12 +314,19 @@ def _check_bit_names(trees: tuple[Tree, ...], actions: tuple[str, ...], names_no
         (v, f'variable "{v}" of tree "{t.name}"', t.loc) for v, t in owner.items()]
     variables += [(a, f'action "{a}"', n.loc) for a, n in zip(actions, names_node.value,
                                                             strict=True)]
+    every = [v for v, _, _ in variables]
     for name, what, loc in variables:
+        kind = "action" if what.startswith("action") else "tree"
         v = bit_clash(name, owner)
         if v is not None:
             raise SpecError(loc, f'{what} has the name of a bit of the integer variable "{v}" '
                             f'(tree "{owner[v].name}"): omega names its bits {v}_0, {v}_1, ...; '
-                            f"rename the {'action' if what.startswith('action') else 'tree'}")
+                            f"rename the {kind}")
+        v = next_clash(name, every)
+        if v is not None:
+            raise SpecError(loc, f'{what} has the name of the next value of the variable "{v}": '
+                            f"gr1py (incsym synth --cross-check) writes it {v}_next; rename "
+                            f"the {kind}")
 
 
 # --- trees ------------------------------------------------------------------
