@@ -163,15 +163,21 @@ def _run_all_in(folder: str, names: dict[str, str]) -> dict[str, Any]:
     return run_all(write_case(Path(folder), names))
 
 
-def run_all_isolated(folder: Path, names: dict[str, str]) -> dict[str, Any]:
-    """`run_all` in a forked child process, so its BDD managers (which incsym keeps
-    for the life of a process, about 600 MB for one case) go when it ends."""
+def isolated(fn: Any, *args: Any) -> Any:
+    """`fn(*args)` in a forked child process, so the BDD managers it makes (which
+    incsym keeps for the life of a process: about 600 MB for one `run_all`) go
+    when the child ends. Exceptions (failed asserts) come back to the caller."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     ctx = multiprocessing.get_context("fork")
     with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
-        return pool.submit(_run_all_in, str(folder), names).result()
+        return pool.submit(fn, *args).result()
+
+
+def run_all_isolated(folder: Path, names: dict[str, str]) -> dict[str, Any]:
+    """`run_all` on `write_case(folder, names)`, in a forked child (`isolated`)."""
+    return isolated(_run_all_in, str(folder), names)
 
 
 def spec_name(c: Case) -> str:

@@ -9,6 +9,7 @@ names of an accepted spec changed, every outcome must stay the same.
 
 from __future__ import annotations
 
+import copy
 import keyword
 import random
 import re
@@ -30,6 +31,7 @@ from names_harness import (
     ROLES,
     check_output,
     invoke,
+    isolated,
     run_all_isolated,
     spec_doc,
     write_case,
@@ -242,7 +244,7 @@ def _mutate(doc: Any, rnd: random.Random, value: Any) -> Any:
     elif op == "same_kind":
         here = parent[last]
         pool = [_get(doc, q) for q in paths if type(_get(doc, q)) is type(here)]
-        parent[last] = rnd.choice(pool) if pool else value
+        parent[last] = copy.deepcopy(rnd.choice(pool)) if pool else value  # never a cycle
     elif op == "delete":
         del parent[last]
     elif op == "duplicate" and isinstance(parent, list):
@@ -258,8 +260,28 @@ def _get(doc: Any, path: tuple[Any, ...]) -> Any:
     return doc
 
 
+def _mutant_commands(path: str) -> str:
+    """Every command on the mutated spec at `path`; the outcome as an event label."""
+    p = Path(path)
+    out = str(p.parent / "o")
+    r = invoke(["synth", path, "--out", out, "--timeout", "120"])
+    if r.exit_code == 2 and r.stdout == "":
+        assert r.stderr.startswith(f"Error: {p}"), r.stderr
+        return "refused at load"
+    for args in (["verify", path, "--out", out],
+                 ["explain", path, "--out", out, "--timeout", "120"],
+                 ["table", path], ["analyze", path, "--timeout", "120"],
+                 ["spec", path, "--format", "json"], ["tree", path],
+                 ["synth", path, "--engine", "tulip", "--out", out, "--timeout", "120"]):
+        rr = CliRunner().invoke(main, args)
+        assert rr.exception is None or isinstance(rr.exception, SystemExit), args
+        check_output(args, rr.exit_code, rr.output)
+        assert rr.exit_code in (0, 1, 2), (args, rr.output)
+    return f"accepted: synth exit {r.exit_code}"
+
+
 @pytest.mark.slow
-@settings(max_examples=150, deadline=None, derandomize=True,
+@settings(max_examples=400, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.integers(0, 2**32), st.lists(VALUES, min_size=1, max_size=3),
        st.sampled_from(["tiny", "stop_sign", "traffic_light"]))
@@ -275,16 +297,9 @@ def test_yaml_mutations_never_crash_any_command(seed: int, values: list[Any],
     with tempfile.TemporaryDirectory() as d:
         p = Path(d) / "m.yaml"
         p.write_text(yaml.safe_dump(doc, sort_keys=False, allow_unicode=True))
-        r = invoke(["synth", str(p), "--out", str(Path(d) / "o"), "--timeout", "120"])
+        r = invoke(["spec", str(p)])  # the loader in this process, the rest in a child
         if r.exit_code == 2 and r.stdout == "":
             assert r.stderr.startswith(f"Error: {p}"), r.stderr
             event("refused at load")
             return
-        event(f"accepted: synth exit {r.exit_code}")
-        for args in (["verify", str(p), "--out", str(Path(d) / "o")],
-                     ["explain", str(p), "--out", str(Path(d) / "o"), "--timeout", "120"],
-                     ["table", str(p)], ["spec", str(p), "--format", "json"]):
-            rr = CliRunner().invoke(main, args)
-            assert rr.exception is None or isinstance(rr.exception, SystemExit), args
-            check_output(args, rr.exit_code, rr.output)
-            assert rr.exit_code in (0, 1, 2), (args, rr.output)
+        event(isolated(_mutant_commands, str(p)))
