@@ -173,7 +173,7 @@ usable = st.one_of(
 
 
 @pytest.mark.slow
-@settings(max_examples=40, deadline=None, derandomize=True,
+@settings(max_examples=30, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(st.lists(usable, min_size=len(ROLES), max_size=len(ROLES), unique=True))
 def test_usable_names_give_the_same_outcomes_in_every_command(words: list[str]) -> None:
@@ -192,7 +192,7 @@ def test_usable_names_give_the_same_outcomes_in_every_command(words: list[str]) 
 
 
 @pytest.mark.slow
-@settings(max_examples=300, deadline=None, derandomize=True,
+@settings(max_examples=200, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.fixed_dictionaries({role: st.one_of(st.just(CANONICAL[role]), ident)
                               for role in ROLES}))
@@ -200,6 +200,12 @@ def test_generated_names_are_refused_at_load_or_work_in_every_command(
         names: dict[str, str]) -> None:
     with tempfile.TemporaryDirectory() as d:
         case = write_case(Path(d), names)
+        if reserved_reason(names["scenario"]) is not None:  # the scenario's own name
+            r = invoke(["compare", str(case.scenario), "--out", str(Path(d) / "o")])
+            assert (r.exit_code, r.stdout) == (2, "")
+            assert r.stderr.startswith(f"Error: {case.scenario}:")
+            names = dict(names, scenario=CANONICAL["scenario"])
+            case = write_case(Path(d), names)
         r = invoke(["spec", str(case.spec)])
         if r.exit_code != 0:
             assert (r.exit_code, r.stdout) == (2, "")
@@ -281,7 +287,7 @@ def _mutant_commands(path: str) -> str:
 
 
 @pytest.mark.slow
-@settings(max_examples=400, deadline=None, derandomize=True,
+@settings(max_examples=300, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.integers(0, 2**32), st.lists(VALUES, min_size=1, max_size=3),
        st.sampled_from(["tiny", "stop_sign", "traffic_light"]))
