@@ -60,12 +60,13 @@ def one_error(stderr: str) -> str:
 # --- bounds ---------------------------------------------------------------------------
 def test_dev_zero_is_refused_at_once() -> None:
     t0 = time.perf_counter()
-    code, out, err = cli("spec", "/dev/zero")
-    assert time.perf_counter() - t0 < 5
-    assert (code, out) == (2, "")
-    assert err == ("Error: /dev/zero: larger than the input limit of 8 MiB; raise it with "
-                   "`incsym --max-input-size SIZE ...` (or INCSYM_MAX_INPUT_SIZE) if the "
-                   "file is meant to be this big\n")
+    for fmt in ("yaml", "gr1c", "slugsin", "structuredslugs"):
+        code, out, err = cli("spec", "/dev/zero", "--from", fmt)
+        assert (code, out) == (2, "")
+        assert err == ("Error: /dev/zero: larger than the input limit of 8 MiB; raise it with "
+                       "`incsym --max-input-size SIZE ...` (or INCSYM_MAX_INPUT_SIZE) if the "
+                       "file is meant to be this big\n")
+    assert time.perf_counter() - t0 < 10
 
 
 def test_a_huge_rules_file_is_refused_before_parsing(tmp_path: Path) -> None:
@@ -471,8 +472,8 @@ def test_a_controller_that_breaks_the_spec_is_blamed_not_the_trace(tmp_path: Pat
     assert code == 1
     assert err == (f"Error: step 0: the controller {tmp_path / 'neg.controller.json'} answers "
                    "{sign=none, do=-}, which breaks the guarantee actions exactly_one: "
-                   "exclusivity of actions (specs/stop_sign.yaml:23); rule start_moving: move "
-                   "(specs/stop_sign.yaml:32): the controller is at fault, not the trace "
+                   "exclusivity of actions (specs/stop_sign.yaml:24); rule start_moving: move "
+                   "(specs/stop_sign.yaml:33): the controller is at fault, not the trace "
                    "(`incsym verify` checks a saved controller)\n")
     # no initial answer at all
     mute = Controller(good.game, good.impl, good.game.aut.false)
@@ -534,3 +535,14 @@ def test_saved_controllers_round_trip_exactly() -> None:
             table = bddio.dump({"impl": ctrl.impl, "init": ctrl.init})
             back = bddio.load(json.loads(json.dumps(table)), ctrl.game.aut.bdd)
             assert back["impl"] == ctrl.impl and back["init"] == ctrl.init
+
+
+def test_a_gr1c_file_over_the_state_budget_names_its_widest_variables(tmp_path: Path) -> None:
+    p = tmp_path / "wide.spc"
+    p.write_text("ENV: a b;\nSYS: c x [0,1000];\nSYSGOAL: []<> c;\n")
+    code, out, err = cli("--max-state-bits", "8", "synth", str(p), "--out", str(tmp_path / "o"))
+    assert (code, out) == (2, "")
+    assert err == (f"Error: {p}: the game needs 13 state bits, more than the budget of 8, over "
+                   "4 variables (widest: x 10, a 1, b 1); raise the budget with `incsym "
+                   "--max-state-bits N ...` (or INCSYM_MAX_STATE_BITS)\n")
+    assert cli("--max-state-bits", "13", "spec", str(p))[0] == 0

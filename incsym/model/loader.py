@@ -43,6 +43,9 @@ from incsym.names import (
 )
 
 RESERVED = frozenset(KEYWORDS)
+# The identifier rule as far as one JSON-schema pattern can state it (an ASCII letter
+# first, at most 64 characters); incsym.names decides, and explains a refusal.
+NAME_RE = re.compile(rf"^[A-Za-z][A-Za-z0-9_]{{0,{MAX_LENGTH - 1}}}$")
 TOP_KEYS = ("name", "description", "trees", "perception", "layout", "actions", "define", "rules",
             "synthesis")
 # '\A \A' and '\E \E' need an empty sys_init or env_init in omega; incsym always
@@ -475,11 +478,11 @@ def _depth_table(node: Node, trees: tuple[Tree, ...]) -> tuple[tuple[float, int]
     return tuple(out)
 
 
-_DISTANCE_RE = re.compile(r"-?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)")
+_DISTANCE_RE = re.compile(r"[0-9]+(?:\.[0-9]*)?|\.[0-9]+")
 
 
 def distance_key(key: str) -> float | None:
-    """The distance that the mapping key `key` writes (ASCII decimal: 4, 2.5, .5), or None.
+    """The distance that the mapping key `key` writes (ASCII decimal >= 0: 4, 2.5, .5), or None.
 
     Stricter than `float`, which also takes "1e3", "1_0", "inf" and non-ASCII
     digits such as "٣".
