@@ -534,7 +534,8 @@ def test_a_second_run_from_the_cli_writes_the_same_bytes(default_run, tmp_path: 
     assert r.exit_code == 0, r.output
     names = ["results.json", "trials.csv", "traffic_light.png", "traffic_light.svg",
              "yield_sign.png", "yield_sign.svg"]
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names)
+    # the published set (links) and the private folder it is published from
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([*names, ".incsym"])
     for name in names:
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
     lines = r.stdout.splitlines()

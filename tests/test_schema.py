@@ -318,14 +318,13 @@ STRICTER_EXAMPLES: list[dict[str, tuple[Kind, str]]] = [
     {"layout: {straight: N, target: c}": (
         "spec", _stop_sign_with("layout:\n  straight: 5\n",
                                 "layout:\n  straight: 5\n  target: c0\n"))},
-    {key: ("spec", LONG_ROAD.replace("KEY", key)) for key in ("1_0", "+5", "-0")},
     {"description": ("trace", "description: 5\nsteps:\n  - {}\n")},
 ]
 
 
 @pytest.mark.parametrize(("what", "examples"),
                          list(zip([w for w, _ in STRICTER], STRICTER_EXAMPLES, strict=True)),
-                         ids=["layout", "distance", "description"])
+                         ids=["layout", "description"])
 def test_each_stricter_example_is_loaded_but_refused_by_the_schema(
         what: str, examples: dict[str, tuple[Kind, str]], tmp_path: Path) -> None:
     from incsym.model import load_spec_text

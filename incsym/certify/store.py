@@ -3,8 +3,9 @@
 ``DIR/<name>.<variant>.counterstrategy.json`` is the header (format, spec,
 its SHA-256 and the GR(1) digest it was computed for, settings, variables,
 memory, the SHA-256 of the node table); ``...counterstrategy.bdd.json`` holds
-the node table of `init`, `move` and `update` (`incsym.certify.bddio`). Both
-are written atomically, the node table first.
+the node table of `init`, `move` and `update` (`incsym.certify.bddio`). The
+two are one output set (`incsym.atomic.OutputSet`), published together, and
+are read back from one published set.
 """
 
 from __future__ import annotations
@@ -16,10 +17,10 @@ from pathlib import Path
 from typing import Any
 
 from incsym import __version__
-from incsym.atomic import atomic_write_text
+from incsym.atomic import OutputSet, locked, resolve_member
 from incsym.certify import bddio
 from incsym.certify.counter import CounterStrategy, declare_memory
-from incsym.errors import IncsymError
+from incsym.errors import ControllerFileError, IncsymError
 from incsym.quiet import silenced
 from incsym.synth.omega_engine import Game, build_game
 from incsym.translate.gr1 import GR1Spec
@@ -90,20 +91,38 @@ def save(cs: CounterStrategy, path: Path) -> None:
         "bdd_nodes": len(table["nodes"]),
         "ranks": cs.stats.get("ranks"),
     }
-    path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(bdd_path, table_text)
-    atomic_write_text(path, json.dumps(header, indent=2) + "\n")
+    with OutputSet(path.parent, path.name.removesuffix(".json")) as out:
+        out.write_text(bdd_path.name, table_text)
+        out.write_text(path.name, json.dumps(header, indent=2) + "\n")
+        out.publish()
 
 
 def load(path: Path, gr1: GR1Spec) -> LoadedCertificate:
     """Read a certificate for `gr1` into a fresh game (no solving)."""
+    try:
+        return _load(path, gr1)
+    except ControllerFileError as exc:  # the bounded readers' messages
+        raise CertificateFileError(str(exc)) from None
+
+
+def _load(path: Path, gr1: GR1Spec) -> LoadedCertificate:
     def bad(msg: str) -> CertificateFileError:
         return CertificateFileError(f"{path}: {msg}; run `incsym synth` again")
 
-    try:
-        header = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise CertificateFileError(f"{path}: cannot read the counter-strategy: {exc}") from None
+    from incsym.synth.controller import BDD_MAX_BYTES, HEADER_MAX_BYTES, read_bounded
+
+    with locked(path.parent, exclusive=False):  # header and table from one published set
+        real = resolve_member(path)
+        try:
+            header = json.loads(read_bounded(real, HEADER_MAX_BYTES, "counter-strategy"))
+        except ValueError as exc:
+            raise CertificateFileError(f"{path}: cannot read the counter-strategy: {exc}"
+                                       ) from None
+        name = header.get("bdd_file") if isinstance(header, dict) else None
+        raw = None
+        if isinstance(name, str) and name and Path(name).name == name and \
+                not name.startswith("."):
+            raw = read_bounded(real.parent / name, BDD_MAX_BYTES, "counter-strategy BDD")
     if not isinstance(header, dict) or header.get("format") != FORMAT:
         got = header.get("format") if isinstance(header, dict) else None
         raise CertificateFileError(f"{path}: not an incsym counter-strategy (format {got!r}, "
@@ -122,10 +141,9 @@ def load(path: Path, gr1: GR1Spec) -> LoadedCertificate:
         if not k.startswith("_") or not k[1:].isidentifier() or k in gr1.variables or \
                 not 0 <= lo <= hi:
             raise bad(f"damaged header (memory variable {k!r} with range {lo}..{hi})")
-    try:
-        text = bdd_file.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise bad(f"cannot read the node table {bdd_file}: {exc.strerror or exc}") from None
+    if raw is None:
+        raise bad("damaged header (bdd_file must name a file beside the header)")
+    text = raw.decode("utf-8", errors="replace")
     if hashlib.sha256(text.encode()).hexdigest() != want:
         raise bad(f"the node table {bdd_file.name} does not match its hash in the header")
     game = build_game(gr1)

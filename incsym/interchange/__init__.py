@@ -61,17 +61,19 @@ def load_gr1(path: str | Path, variant: str = "incremental", fmt: str | None = N
     if variant == "baseline":
         raise IncsymError(f"{path}: --baseline applies to incsym's YAML specs (refinement trees); "
                           f"this is a {kind} file")
+    from incsym.limits import check_state_bits
+
     if kind == "gr1c":
         from incsym.interchange.gr1c import load_gr1c
 
-        return load_gr1c(path, gr1c_init or "ALL_ENV_EXIST_SYS_INIT")
+        return check_state_bits(load_gr1c(path, gr1c_init or "ALL_ENV_EXIST_SYS_INIT"))
     if kind == "slugsin":
         from incsym.interchange.slugsin import load_slugsin
 
-        return load_slugsin(path)
+        return check_state_bits(load_slugsin(path))
     from incsym.interchange.structured import load_structuredslugs
 
-    return load_structuredslugs(path)
+    return check_state_bits(load_structuredslugs(path))
 
 
 def export(gr1: GR1Spec, fmt: str) -> str:

@@ -92,7 +92,9 @@ class ForeignSpec:
 
 def read_source(path: str | Path) -> str:
     """The text of a foreign spec file (a file that is not UTF-8 is a located error)."""
-    raw = Path(path).read_bytes()
+    from incsym.model.yamlsrc import read_input
+
+    raw = read_input(Path(path))  # at most the input limit, before parsing
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:

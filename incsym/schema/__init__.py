@@ -31,7 +31,7 @@ Kind = Literal["spec", "scenario", "trace"]
 KINDS: tuple[Kind, ...] = ("spec", "scenario", "trace")
 DRAFT = "http://json-schema.org/draft-07/schema#"
 #: A distance as a mapping key: a plain decimal number >= 0 (the YAML key's text).
-DISTANCE = r"^([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$"
+DISTANCE = r"^([0-9]+(\.[0-9]*)?|\.[0-9]+)$"
 IDENT = NAME_RE.pattern
 
 
@@ -63,7 +63,7 @@ LEVEL = {
     "description": "a level: a name from the tree's `levels`, a depth number (0 = the root), "
                    "or none (-1: nothing)",
     "oneOf": [{"type": "string", "pattern": IDENT, "not": {"enum": sorted(RESERVED)}},
-              {"type": "integer", "minimum": -1}],
+              {"const": "none"}, {"type": "integer", "minimum": -1}],
 }
 
 
@@ -204,8 +204,7 @@ PROBABILITY = {"type": "number", "minimum": 0, "maximum": 1, "description": "a p
 
 
 def _scenario() -> dict[str, Any]:
-    name = {"type": "string", "pattern": IDENT, "description": "the event's name; names its "
-            "output files (unique within one compare)"}
+    name = _ident("the event's name; names its output files (unique within one compare)")
     return _obj({
         "name": name,
         "description": {"type": "string", "description": "free text"},

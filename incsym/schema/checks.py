@@ -33,6 +33,20 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           (r"a finite number", r"got nan", r"got inf", r"must be an integer",
            r"expected an integer", r"expected a level name or depth number; got -?[0-9]+\.0$",
            r"expected a whole number of cells 0\.\.1000; got [0-9]+\.0$")),
+    Check("all", "Names are ASCII identifiers matched in full (a trailing line break is not "
+          "ignored), at most 64 characters, and reserved by no engine: besides the listed "
+          "words, no capitalisation of true or false, and no name starting with True, False "
+          "or _ (see the semantics, section 6).",
+          (r"must be an identifier", r"is reserved: ", r"is a reserved word")),
+    Check("spec", "Tree and action names are not names that omega or gr1py give other "
+          "variables: `<v>_<digits>` (the bits of an integer variable `v`, a tree slot or "
+          "its cell) and `<v>_next` (gr1py's next value of `v`).",
+          (r"has the name of a bit of the integer variable", r"has the name of the next "
+           r"value")),
+    Check("spec", "The game's state bits (one per action; per object slot, those of its "
+          "knowledge and its cell) are within the budget of `--max-state-bits` (default "
+          "256).",
+          (r"state bits, more than the budget",)),
     Check("spec", "Every formula parses in the rule language (operators, parentheses, "
           "`sym@d`, `sym@lo..hi`, `exactly(sym)`, at most 100 levels of nesting).",
           (r"malformed expression",)),
@@ -79,7 +93,10 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           (r"spec file .* not found", r"unknown event tree", r"unknown tree",
            r"unknown ground symbol", r"is a derived symbol", r"unknown level .* of tree",
            r"unknown action", r"ground_truth: missing tree", r"unknown fault",
-           r"cannot read file")),
+           r"cannot read file", r"is a folder .*; give the spec file", r"is not a depth")),
+    Check("scenario", "`resolution` gives each level of a tree once, by name or by depth, "
+          "and each distance once (4 and 4.0 are one distance).",
+          (r"is given twice", r"is listed twice")),
     Check("scenario", "Probabilities are consistent: each tree's sum to 1, the event's object "
           "is never absent, P(resolved) never falls as the car gets closer, a level is never "
           "more likely than the level above it, distances lie within the spec's horizon, and "
@@ -101,9 +118,6 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
 STRICTER: tuple[tuple[str, str], ...] = (
     ("`layout: {straight: N, target: c}`", "the loader ignores `target` beside `straight`; "
      "the straight layout's target is always `c0`"),
-    ("distance keys such as `1_0`, `+5` or `-0`", "the loader reads any text Python's "
-     "`float()` takes; the schema wants the key's text to be a plain decimal number >= 0 "
-     "(`10`, `5`, `0`, `2.5`)"),
     ("a trace's `description` that is not a string", "the loader does not look at it"),
 )
 

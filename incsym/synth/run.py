@@ -115,6 +115,10 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
 
         raise IncsymError(f"{spec_path}: --engine tulip and --cross-check have no gr1c ALL_INIT "
                           "semantics (tulip's qinit '\\A \\A' differs); use the omega engine")
+    if out_dir is not None:
+        from incsym.atomic import check_writable
+
+        check_writable(out_dir)  # before solving, not after
     if engine == "tulip":
         from incsym.synth import tulip_engine
 
