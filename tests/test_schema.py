@@ -25,7 +25,17 @@ from incsym.examples import root
 from incsym.model import load_spec
 from incsym.model.yamlsrc import load_located
 from incsym.scenario import load_scenario
-from incsym.schema import KINDS, SEMANTIC_CHECKS, Check, Kind, schema, schema_file, schema_text
+from incsym.schema import (
+    KINDS,
+    READINGS,
+    SEMANTIC_CHECKS,
+    STRICTER,
+    Check,
+    Kind,
+    schema,
+    schema_file,
+    schema_text,
+)
 from incsym.schema.reference import render
 
 jsonschema = pytest.importorskip("jsonschema")
@@ -34,18 +44,31 @@ SHIPPED = sorted(root().rglob("*.yaml"))
 GOOD = sorted((ROOT / "tests" / "fixtures" / "good").rglob("*.yaml"))
 BAD_SPECS = sorted((ROOT / "tests" / "fixtures" / "bad").glob("*.yaml"))
 BAD_SCENARIOS = sorted((ROOT / "tests" / "fixtures" / "bad_scenarios").glob("*.yaml"))
+GOOD_TRACES = ROOT / "tests" / "fixtures" / "good" / "traces"
 BAD_TRACES = sorted((ROOT / "tests" / "fixtures" / "bad_traces").glob("*.yaml"))
 STOP = "specs/stop_sign.yaml"
 
 
 def _kind(path: Path) -> Kind:
-    """What a file is: by its folder, else (bad fixtures) by its top-level keys."""
+    """What a file is, by its folder: a scenario or a trace there, else a spec."""
     parts = path.parts
     if "scenarios" in parts or "bad_scenarios" in parts:
         return "scenario"
     if "traces" in parts or "bad_traces" in parts:
         return "trace"
     return "spec"
+
+
+def _trace_spec(path: Path) -> str:
+    """The spec a trace fixture is played on: its ``# spec: FILE`` line (FILE relative to
+    the fixture), else the stop sign."""
+    for line in path.read_text().splitlines():
+        if not line.startswith("#"):
+            break
+        if line.startswith("# spec: "):
+            spec = path.parent / line.removeprefix("# spec: ")
+            return os.path.relpath(spec, ROOT)
+    return STOP
 
 
 def _load(path: Path, kind: Kind) -> None:
@@ -55,10 +78,10 @@ def _load(path: Path, kind: Kind) -> None:
     elif kind == "scenario":
         load_scenario(path.relative_to(ROOT))
     else:
+        from incsym.interchange import load_gr1
         from incsym.play.trace import load_trace
-        from incsym.translate import translate
 
-        load_trace(path, translate(load_spec(STOP), "incremental"))
+        load_trace(path, load_gr1(_trace_spec(path)))
 
 
 def _errors(path: Path, kind: Kind) -> list[str]:
@@ -70,7 +93,7 @@ def _errors(path: Path, kind: Kind) -> list[str]:
 
 def _message(exc: IncsymError) -> str:
     """The loader's message without its ``FILE:LINE: key.path:`` prefix."""
-    return str(exc)
+    return exc.message if isinstance(exc, SpecError) else str(exc)
 
 
 def _check_of(kind: Kind, message: str) -> Check | None:
@@ -198,7 +221,8 @@ def test_bad_scenarios_print_the_expected_line(path: Path, tmp_path: Path) -> No
 
 @pytest.mark.parametrize("path", BAD_TRACES, ids=lambda p: p.stem)
 def test_bad_traces_print_the_expected_line(path: Path, tmp_path: Path) -> None:
-    r = CliRunner().invoke(main, ["play", STOP, "--inputs", str(path.relative_to(ROOT))])
+    r = CliRunner().invoke(main, ["play", _trace_spec(path), "--inputs",
+                                  str(path.relative_to(ROOT))])
     assert r.exit_code == 2 and r.stdout == ""
     assert r.stderr.rstrip("\n") == _expected(path)
 
@@ -210,7 +234,8 @@ def test_the_yaml_reference_is_generated_from_the_schemas() -> None:
         doc.write_text(render(text))
         text = doc.read_text()
     assert text == render(text)
-    for name in ("spec-keys", "scenario-keys", "trace-keys", "semantic-checks", "stricter"):
+    for name in ("spec-keys", "scenario-keys", "trace-keys", "semantic-checks", "stricter",
+                 "yaml-readings"):
         assert f"<!-- generated: {name} -->" in text
     for c in SEMANTIC_CHECKS:
         assert c.rule in text
@@ -243,11 +268,12 @@ def test_the_readme_short_reference_is_a_spec_both_accept() -> None:
 
 
 def test_the_reference_examples_are_files_both_accept(tmp_path: Path) -> None:
+    from incsym.interchange import load_gr1
     from incsym.model import load_spec_text
     from incsym.play.trace import load_trace
     from incsym.translate import translate
 
-    modeline, spec, sc, trace, *rest = _yaml_blocks(ROOT / "docs" / "yaml-reference.md")
+    modeline, spec, sc, trace, plain, *rest = _yaml_blocks(ROOT / "docs" / "yaml-reference.md")
     assert rest == [] and modeline.startswith("# yaml-language-server: $schema=")
     _valid(spec, "spec")
     load_spec_text(spec)
@@ -261,3 +287,109 @@ def test_the_reference_examples_are_files_both_accept(tmp_path: Path) -> None:
     _valid(trace, "trace")
     (tmp_path / "t.yaml").write_text(trace)
     assert len(load_trace(tmp_path / "t.yaml", translate(load_spec(STOP), "incremental"))) == 3
+    # the trace of an imported spec, on a gr1c file that declares the variables it names
+    _valid(plain, "trace")
+    (tmp_path / "plain.yaml").write_text(plain)
+    imported = load_gr1(GOOD_TRACES / "imported.spc")
+    assert "ENV: request level [0,2];" in (GOOD_TRACES / "imported.spc").read_text()
+    steps = load_trace(tmp_path / "plain.yaml", imported)
+    assert [{imported.variables[v].shown: x for v, x in st.items()} for st in steps] == [
+        {"request": False, "level": 0}, {"request": True, "level": 2},
+        {"request": False, "level": 1}]
+
+
+def _stop_sign_with(old: str, new: str) -> str:
+    text = (ROOT / STOP).read_text()
+    assert text.count(old) == 1, old
+    return text.replace(old, new)
+
+
+#: a spec with a long straight road, for distance keys up to 10
+LONG_ROAD = """name: long_road
+trees: [{name: thing, root: r}]
+perception: {horizon: 10, resolution: {KEY: 0}}
+layout: {straight: 10}
+actions: {names: [go], stationary: "false"}
+rules: {}
+"""
+
+#: per entry of STRICTER: each form it names (in backticks), as a whole file of its kind
+STRICTER_EXAMPLES: list[dict[str, tuple[Kind, str]]] = [
+    {"layout: {straight: N, target: c}": (
+        "spec", _stop_sign_with("layout:\n  straight: 5\n",
+                                "layout:\n  straight: 5\n  target: c0\n"))},
+    {"description": ("trace", "description: 5\nsteps:\n  - {}\n")},
+]
+
+
+@pytest.mark.parametrize(("what", "examples"),
+                         list(zip([w for w, _ in STRICTER], STRICTER_EXAMPLES, strict=True)),
+                         ids=["layout", "description"])
+def test_each_stricter_example_is_loaded_but_refused_by_the_schema(
+        what: str, examples: dict[str, tuple[Kind, str]], tmp_path: Path) -> None:
+    from incsym.model import load_spec_text
+    from incsym.model.yamlsrc import load_located_text
+    from incsym.play.trace import load_trace
+    from incsym.translate import translate
+
+    assert set(examples) == set(re.findall(r"`([^`]+)`", what)), "an example of every form"
+    for form, (kind, text) in examples.items():
+        if kind == "spec":
+            load_spec_text(text)
+        else:
+            (tmp_path / "t.yaml").write_text(text)
+            load_trace(tmp_path / "t.yaml", translate(load_spec(STOP), "incremental"))
+        instance = load_located_text(text, "<example>").plain()
+        complaints = list(jsonschema.Draft7Validator(schema(kind)).iter_errors(instance))
+        assert complaints, f"the schema accepts {form}"
+
+
+def _yaml12(text: str) -> object:
+    """A plain scalar as YAML 1.2's core schema reads it (the YAML 1.2.2 spec, 10.3.2)."""
+    if re.fullmatch(r"null|Null|NULL|~|", text):
+        return None
+    if re.fullmatch(r"true|True|TRUE|false|False|FALSE", text):
+        return text.lower() == "true"
+    if re.fullmatch(r"[-+]?[0-9]+", text):
+        return int(text, 10)
+    if re.fullmatch(r"0o[0-7]+", text):
+        return int(text[2:], 8)
+    if re.fullmatch(r"0x[0-9a-fA-F]+", text):
+        return int(text[2:], 16)
+    if re.fullmatch(r"[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?", text):
+        return float(text)
+    return text
+
+
+@pytest.mark.parametrize(("text", "loader", "editor", "instead"), READINGS,
+                         ids=[r[0] for r in READINGS])
+def test_values_the_loader_and_editors_read_differently(text: str, loader: object,
+                                                        editor: object, instead: str) -> None:
+    from incsym.model.yamlsrc import load_located_text
+
+    got = load_located_text(f"v: {text}\n", "<value>").plain()["v"]
+    assert (type(got), got) == (type(loader), loader)
+    assert (type(_yaml12(text)), _yaml12(text)) == (type(editor), editor)
+    for written in re.findall(r"`([^`]+)`", instead):
+        both = load_located_text(f"v: {written}\n", "<value>").plain()["v"]
+        assert both == _yaml12(written) and type(both) is type(_yaml12(written)), written
+
+
+def test_the_reference_examples_of_those_values_hold(tmp_path: Path) -> None:
+    sc = (ROOT / "scenarios" / "yield_sign.yaml").read_text()
+    assert "trials: 100" in sc
+    (tmp_path / "scenarios").mkdir()
+    (tmp_path / "specs").mkdir()
+    spec = (ROOT / "specs" / "yield_sign.yaml").read_text()
+    (tmp_path / "specs" / "yield_sign.yaml").write_text(spec)
+    (tmp_path / "scenarios" / "octal.yaml").write_text(sc.replace("trials: 100", "trials: 010"))
+    assert load_scenario(tmp_path / "scenarios" / "octal.yaml").trials == 8
+    assert _yaml12("010") == 10
+    from incsym.model import load_spec_text
+
+    text = _stop_sign_with("horizon: 5\n", "horizon: 5e0\n")
+    with pytest.raises(SpecError, match=r'a finite number > 0; got "5e0"'):
+        load_spec_text(text)
+    assert _yaml12("5e0") == 5.0
+    doc = (ROOT / "docs" / "yaml-reference.md").read_text()
+    assert 'finite number > 0; got "5e0"`)' in doc.replace("\n", " ")

@@ -31,7 +31,22 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           "whole numbers are written without a decimal point (`2`, not `2.0`, which a schema "
           "takes as an integer).",
           (r"a finite number", r"got nan", r"got inf", r"must be an integer",
-           r"expected an integer")),
+           r"expected an integer", r"expected a level name or depth number; got -?[0-9]+\.0$",
+           r"expected a whole number of cells 0\.\.1000; got [0-9]+\.0$")),
+    Check("all", "Names are ASCII identifiers matched in full (a trailing line break is not "
+          "ignored), at most 64 characters, and reserved by no engine: besides the listed "
+          "words, no capitalisation of true or false, and no name starting with True, False "
+          "or _ (see the semantics, section 6).",
+          (r"must be an identifier", r"is reserved: ", r"is a reserved word")),
+    Check("spec", "Tree and action names are not names that omega or gr1py give other "
+          "variables: `<v>_<digits>` (the bits of an integer variable `v`, a tree slot or "
+          "its cell) and `<v>_next` (gr1py's next value of `v`).",
+          (r"has the name of a bit of the integer variable", r"has the name of the next "
+           r"value")),
+    Check("spec", "The game's state bits (one per action; per object slot, those of its "
+          "knowledge and its cell) are within the budget of `--max-state-bits` (default "
+          "256).",
+          (r"state bits, more than the budget",)),
     Check("spec", "Every formula parses in the rule language (operators, parentheses, "
           "`sym@d`, `sym@lo..hi`, `exactly(sym)`, at most 100 levels of nesting).",
           (r"malformed expression",)),
@@ -78,7 +93,10 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           (r"spec file .* not found", r"unknown event tree", r"unknown tree",
            r"unknown ground symbol", r"is a derived symbol", r"unknown level .* of tree",
            r"unknown action", r"ground_truth: missing tree", r"unknown fault",
-           r"cannot read file")),
+           r"cannot read file", r"is a folder .*; give the spec file", r"is not a depth")),
+    Check("scenario", "`resolution` gives each level of a tree once, by name or by depth, "
+          "and each distance once (4 and 4.0 are one distance).",
+          (r"is given twice", r"is listed twice")),
     Check("scenario", "Probabilities are consistent: each tree's sum to 1, the event's object "
           "is never absent, P(resolved) never falls as the car gets closer, a level is never "
           "more likely than the level above it, distances lie within the spec's horizon, and "
@@ -87,18 +105,35 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           (r"they must sum to 1", r"must have its object in every trial",
            r"must not fall as the car gets closer", r"is more likely resolved than",
            r"distance must be within", r"it must be 0 there", r"it must be 1 there")),
-    Check("trace", "Each step names object slots of the spec, and symbols and horizon cells "
-          "that exist in it.",
-          (r"unknown object slot", r"unknown symbol .* for slot", r"unknown cell .*node@cell")),
+    Check("trace", "Each step has the form of the spec it is played on. For a YAML spec it "
+          "maps object slots of the spec to `node@cell` (a symbol and a horizon cell of the "
+          "spec) or `none`; for a gr1c or slugs file it maps the file's environment variables "
+          "to `true`/`false` (Booleans) or an integer in the variable's domain.",
+          (r"unknown object slot", r"unknown symbol .* for slot", r"unknown cell .*node@cell",
+           r'expected "node@cell" or "none"', r"unknown environment variable",
+           r"is Boolean: give true or false", r"takes an integer in")),
 )
 
 #: Where the schemas refuse what the loaders let through (the schema states the intent).
 STRICTER: tuple[tuple[str, str], ...] = (
     ("`layout: {straight: N, target: c}`", "the loader ignores `target` beside `straight`; "
      "the straight layout's target is always `c0`"),
-    ("distance keys such as `1_0`, `+5` or `-0`", "the loader reads any text Python's "
-     "`float()` takes; the schema wants a plain decimal number >= 0"),
     ("a trace's `description` that is not a string", "the loader does not look at it"),
-    ("`yes`, `no`, `on`, `off` as booleans", "the loader reads YAML 1.1, where they are "
-     "booleans; editors read YAML 1.2, where they are strings: write `true` and `false`"),
+)
+
+#: Plain values that the loaders (YAML 1.1) and editors (YAML 1.2) read differently: what
+#: you write, the loader's value, the editor's value, and what to write instead.
+READINGS: tuple[tuple[str, object, object, str], ...] = (
+    ("010", 8, 10, "`8` or `10`: no leading zeros (YAML 1.1 reads them as octal)"),
+    ("0o10", "0o10", 8, "`8`"),
+    ("0b11", 3, "0b11", "`3`"),
+    ("1_000", 1000, "1_000", "`1000`"),
+    ("1:30", 90, "1:30", "`90` (YAML 1.1 reads base 60)"),
+    ("5e0", "5e0", 5.0, "`5` or `5.0` (a YAML 1.1 float needs a point, and a sign in "
+     "its exponent)"),
+    ("2.5e2", "2.5e2", 250.0, "`250` or `2.5e+2`"),
+    ("yes", True, "yes", "`true`"),
+    ("no", False, "no", "`false`"),
+    ("on", True, "on", "`true`"),
+    ("off", False, "off", "`false`"),
 )

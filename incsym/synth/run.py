@@ -120,6 +120,10 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
             from incsym.errors import IncsymError
 
             raise IncsymError(f"{spec_path}: {why}")
+    if out_dir is not None:
+        from incsym.atomic import check_writable
+
+        check_writable(out_dir)  # before solving, not after
     if engine == "tulip":
         from incsym.synth import tulip_engine
 
