@@ -22,6 +22,7 @@ from typing import Any, NoReturn, TypeVar, cast
 import click
 
 from incsym import __version__
+from incsym.interchange import EXPORT_FORMATS, FORMATS, GR1C_INITS
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -219,13 +220,11 @@ SPEC = click.argument("spec_file", metavar="SPEC.yaml", type=click.Path(dir_okay
 ANY_SPEC = click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
 BASELINE = click.option("--baseline", is_flag=True,
                         help="Perception exposes only exact (ground) symbols.")
-INPUT_FORMATS = ("yaml", "gr1c", "slugsin", "structuredslugs")
-FORMAT = click.option("--format", "fmt", type=click.Choice(INPUT_FORMATS),
+FORMAT = click.option("--format", "fmt", type=click.Choice(FORMATS),
                       help="Read SPEC as this format (default: from the extension: .yaml, "
                       ".spc (gr1c), .slugsin, .structuredslugs).")
-GR1C_INIT = click.option("--gr1c-init", type=click.Choice(["ALL_ENV_EXIST_SYS_INIT",
-                                                           "ALL_INIT"], case_sensitive=False),
-                         metavar="ALL_ENV_EXIST_SYS_INIT|ALL_INIT",
+GR1C_INIT = click.option("--gr1c-init", type=click.Choice(GR1C_INITS, case_sensitive=False),
+                         metavar="|".join(GR1C_INITS),
                          help="gr1c's initial condition, as gr1c -n: ALL_ENV_EXIST_SYS_INIT "
                          "(gr1c's default) or ALL_INIT (gr1c files only).")
 
@@ -366,11 +365,12 @@ def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str |
             from incsym.atomic import atomic_write_text
             from incsym.explain.core import explain, format_explanation, trace_yaml
 
-            rep.explanation = explain(rep.gr1, rep.certificate)
+            checked = rep.certified is True
+            rep.explanation = explain(rep.gr1, rep.certificate, checked=checked)
             cp = rep.explanation.counter_play
             if cp is not None:
                 path = out_dir / f"{rep.gr1.name}.{rep.gr1.variant}.counterplay.yaml"
-                atomic_write_text(path, trace_yaml(rep.gr1, cp))
+                atomic_write_text(path, trace_yaml(rep.gr1, cp, checked))
             if not as_json:
                 click.echo(format_explanation(rep.gr1, rep.explanation), nl=False)
                 if cp is not None:
@@ -405,8 +405,10 @@ def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str |
             raise IncsymError(str(exc)) from None
         atomic_write_text(Path(mealy_file), mealy_dot(rep.controller, machine))
         if not as_json:
+            empty = ("  (no initial state, so no play: the spec is realizable without one)"
+                     if not machine.initial else "")
             click.echo(f"mealy       {len(machine.states)} states, "
-                       f"{len(machine.edges)} transitions -> {mealy_file}")
+                       f"{len(machine.edges)} transitions -> {mealy_file}{empty}")
 
 
 def _summary(spec_file: str, rep: Any) -> str:
@@ -445,9 +447,14 @@ def _summary(spec_file: str, rep: Any) -> str:
         lines.append(f"verified    {'yes' if rep.verified else 'NO'} (independent check of "
                      "init, safety, dead ends, liveness)")
     if rep.certified is not None:
+        ran = ", ".join(c.replace("_", " ").replace("env moves", "moves")
+                        for c in rep.certificate_checks)
+        note = f"; {rep.certificate_check_note}" if rep.certificate_check_note else ""
         lines.append(f"certified   {'yes' if rep.certified else 'NO'} (independent check of the "
-                     "environment's counter-strategy: init, env safety, moves, memory, env "
-                     "goals, sys goals)")
+                     f"environment's counter-strategy: {ran}{note})")
+    elif rep.certificate is not None:
+        lines.append("certified   not checked (--no-verify; incsym verify SPEC --counter checks "
+                     "the saved counter-strategy)")
     elif rep.certificate_note:
         lines.append(f"certified   no certificate: {rep.certificate_note}")
     lines += [f"vacuity     {f}" for f in rep.findings]
@@ -464,11 +471,11 @@ def _summary(spec_file: str, rep: Any) -> str:
 @main.command()
 @ANY_SPEC
 @BASELINE
-@click.option("--format", "fmt", type=click.Choice(["text", "json", "slugsin", "gr1c"]),
+@click.option("--format", "fmt", type=click.Choice(["text", "json", *EXPORT_FORMATS]),
               default="text", show_default=True,
               help="text and json: incsym's GR(1) spec with the origin of every formula; "
               "slugsin and gr1c: the same game for the native solver.")
-@click.option("--from", "from_fmt", type=click.Choice(INPUT_FORMATS),
+@click.option("--from", "from_fmt", type=click.Choice(FORMATS),
               help="Read SPEC as this format (default: from the extension).")
 @GR1C_INIT
 @click.option("-o", "--output", type=click.Path(dir_okay=False),
@@ -491,7 +498,7 @@ def spec(spec_file: str, baseline: bool, fmt: str, from_fmt: str | None, gr1c_in
     from incsym.translate.tulip_out import to_json, to_text
 
     gr1 = _load(spec_file, baseline, from_fmt, gr1c_init)
-    if fmt in ("slugsin", "gr1c"):
+    if fmt in EXPORT_FORMATS:
         from incsym.interchange import export
 
         text = export(gr1, fmt)
@@ -553,7 +560,9 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
     """Run the controller of SPEC over the perceptions in TRACE.yaml.
 
     A step maps each object slot to node@cell (YAML specs) or each
-    environment variable to its value (gr1c and slugs files, e.g. {x: true}).
+    environment variable to its value (gr1c and slugs files, e.g. {x: true});
+    an omitted slot is none, an omitted Boolean false, an omitted integer the
+    low end of its range.
 
     \b
     Examples:
@@ -670,7 +679,8 @@ def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: st
 @GR1C_INIT
 @click.option("--against", "against", type=click.Path(dir_okay=False), metavar="SPEC2",
               help="Play the counter-strategy against the controller of SPEC2 (a realizable "
-              "spec with the same variables) instead of a weakened spec's.")
+              "spec with the same variables, read with the same --baseline, --format and "
+              "--gr1c-init) instead of a weakened spec's.")
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="With --against: SPEC2's controller saved by `incsym synth` (else "
               "synthesize it now).")
@@ -686,8 +696,9 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
     unrealizable (each with its file:line); the counter-play is a play of the
     environment's certified counter-strategy (checked as `incsym verify
     --counter` does) against the controller of the spec without one core
-    member, or of SPEC2 (--against), written as an `incsym play` trace. For
-    a realizable spec, the vacuity findings. Exit 1 unrealizable (explained),
+    member, or of SPEC2 (--against; read with the same --baseline, --format
+    and --gr1c-init as SPEC), written as an `incsym play` trace. For a
+    realizable spec, the vacuity findings. Exit 1 unrealizable (explained),
     0 realizable, 2 bad input, 124 at --timeout.
 
     \b
@@ -698,12 +709,11 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
       incsym explain big.yaml --out why --timeout 120
     """
     from incsym.atomic import atomic_write_text, check_writable
-    from incsym.errors import IncsymError
     from incsym.explain.core import explain as explain_spec
-    from incsym.explain.core import format_explanation, trace_yaml
-    from incsym.synth.controller import Controller, synthesize
-    from incsym.synth.run import certified, checked_controller
-    from incsym.synth.vacuity import check_controller, check_game
+    from incsym.explain.core import format_explanation, opponent, trace_yaml
+    from incsym.synth.controller import synthesize
+    from incsym.synth.run import certified
+    from incsym.synth.vacuity import reported
     from incsym.verify.counter import format_failure
 
     if ctrl_file and not against:
@@ -713,35 +723,23 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
     check_writable(Path(out_dir))
     res = synthesize(gr1)
     if res.controller is not None:
-        findings = check_game(res.game) + check_controller(res.game, res.controller.impl,
-                                                           res.controller.init)
-        if gr1.source_format != "yaml":  # the source tool's verdict decides
-            from dataclasses import replace
-
-            findings = [replace(f, severity="warning") for f in findings]
+        findings = reported(res.game, res.controller)
         click.echo(f"{spec_file} is realizable ({gr1.variant}); nothing to explain")
         for f in findings:
             click.echo(f"vacuity     {f}")
         if any(f.severity == "error" for f in findings):
             sys.exit(1)
         return
-    opponent = None
-    if against:
-        g2 = _load(against, baseline)
-        mine = {v: (i.owner, i.kind, i.lo, i.hi) for v, i in gr1.variables.items()}
-        theirs = {v: (i.owner, i.kind, i.lo, i.hi) for v, i in g2.variables.items()}
-        if mine != theirs:
-            raise IncsymError(f"{against}: its variables differ from those of {spec_file}; "
-                              "--against needs a spec over the same variables and ranges")
-        opponent = (Controller.load(Path(ctrl_file), g2) if ctrl_file
-                    else checked_controller(g2, against))
+    rival = None
+    if against:  # SPEC2 is read as SPEC is: the same --baseline, --format and --gr1c-init
+        rival = opponent(gr1, _load(against, baseline, fmt, gr1c_init), against, ctrl_file)
     cs, crep, note = certified(gr1)
     if crep is not None and crep.failure is not None:
         click.echo(f"Error: {spec_file}: the counter-strategy fails its independent check: "
                    f"{format_failure(gr1, crep.failure)}", err=True, nl=False)
         sys.exit(1)
     del note  # no certificate: explain_spec says why in its note
-    ex = explain_spec(gr1, cs, opponent, against or "")
+    ex = explain_spec(gr1, cs, rival, against or "")
     click.echo(format_explanation(gr1, ex), nl=False)
     if crep is not None:
         click.echo(f"certified: the counter-strategy passed its independent check "
@@ -852,8 +850,7 @@ def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None
     gr1 = _load(spec_file, baseline, fmt, gr1c_init)
     rows = permissive_table(gr1, limit)
     if as_json:
-        click.echo(json.dumps([{"perception": r.perception, "always": list(r.always),
-                                "sometimes": list(r.sometimes)} for r in rows], indent=2))
+        click.echo(json.dumps([r.to_json() for r in rows], indent=2))
     else:
         click.echo(format_table(gr1, rows), nl=False)
 

@@ -21,7 +21,12 @@ The reader follows gr1c's own lexer and grammar (``src/gr1c_scan.l``,
 - ``ENVTRANS`` may prime only environment variables; a second ``ENVINIT``
   (``SYSINIT``) after one with a formula is an error; under the default
   initial condition ALL_ENV_EXIST_SYS_INIT, ``ENVINIT`` mentions only
-  environment and ``SYSINIT`` only system variables.
+  environment and ``SYSINIT`` only system variables; "no variables
+  declared" is checked first, as gr1c does;
+- a number with a decimal point is refused, a deliberate difference (gr1c's
+  lexer takes ``[0-9]+([.][0-9]+)?`` and ``strtol`` silently drops the
+  fraction); a last line that is a comment without a newline is refused, as
+  gr1c's comment rule ``"#".*"\n"`` makes it a syntax error there.
 
 Semantics (``check_realizable`` in ``src/solve.c``): the Mealy game in
 which the system wins once the environment breaks ``ENVTRANS``; declared
@@ -40,6 +45,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+from incsym.interchange import GR1C_INITS
 from incsym.interchange.errors import ExportError, InterchangeError
 from incsym.interchange.foreign import (
     ForeignFormula,
@@ -48,7 +54,7 @@ from incsym.interchange.foreign import (
     build,
     read_source,
 )
-from incsym.interchange.slugsin import check_exportable
+from incsym.interchange.writers import MAX_NODES, check_exportable, refuse_gr1c_default
 from incsym.model.spec import PARTS, Part
 from incsym.quiet import deep_recursion
 from incsym.translate.formula import (
@@ -61,15 +67,16 @@ from incsym.translate.formula import (
     FNot,
     FOr,
     Lit,
-    Same,
     conj,
     disj,
+    expand_bits,
     expand_same,
+    fold,
+    tree_size,
     variables,
 )
-from incsym.translate.gr1 import GR1Spec
+from incsym.translate.gr1 import GR1Spec, Tagged
 
-GR1C_INITS = ("ALL_ENV_EXIST_SYS_INIT", "ALL_INIT")
 MAX_NESTING = 200  # parentheses and negations; deeper formulas are refused, located
 KEYWORDS = {"ENV:": "E_VARS", "SYS:": "S_VARS", "ENVINIT:": "E_INIT", "ENVTRANS:": "E_TRANS",
             "ENVGOAL:": "E_GOAL", "SYSINIT:": "S_INIT", "SYSTRANS:": "S_TRANS",
@@ -134,6 +141,11 @@ def _lex(text: str, file: str) -> list[Tok]:
             word = lexeme.strip(" \t\r")
             start = end - len(word)
             out.append(Tok(KEYWORDS[word], word, line, start - line_start + 1, start, end))
+        elif kind == "COMMENT" and end == len(text):
+            raise InterchangeError(file, line, col, "a comment ends with a newline in gr1c (its "
+                                   "lexer's rule is \"#\".*\"\\n\", so gr1c refuses a last "
+                                   "line that is a comment without one); end the file with a "
+                                   "newline")
         elif kind not in ("SPACE", "COMMENT"):
             out.append(Tok(kind, lexeme, line, col, pos, end))
         pos = end
@@ -232,8 +244,10 @@ class _Parser:
         t = self.next()
         if t.kind != "NUMBER":
             raise self.error(t, f"expected a number for {what}; got {_what(t)}")
-        if "." in t.text:
-            raise self.error(t, f"expected a nonnegative integer for {what}; got {t.text}")
+        if "." in t.text:  # gr1c's lexer takes it, and strtol stops at the "."
+            raise self.error(t, f"expected a nonnegative integer for {what}; got {t.text} "
+                             f"(gr1c would silently read it as {t.text.split('.')[0]}; incsym "
+                             "refuses it: write the integer you mean)")
         return t
 
     def init_section(self, head: Tok) -> None:
@@ -390,6 +404,15 @@ class _Parser:
 
     # --- gr1c's checks (check_gr1c_form), in its order ------------------
     def check(self) -> None:
+        """`check_gr1c_form`'s checks in gr1c's order, then incsym's type checks.
+
+        gr1c first asks for some variable, then (under ALL_ENV_EXIST_SYS_INIT)
+        checks the inits' owners, then every section's variables and primes in
+        the order ENVINIT, SYSINIT, ENVTRANS, SYSTRANS, ENVGOAL, SYSGOAL.
+        """
+        if not self.vars:
+            raise self.error(self.toks[0], "no variables declared; declare them in ENV: and "
+                             "SYS:")
         order: list[Part] = ["env_init", "sys_init", "env_safety", "sys_safety", "env_prog",
                              "sys_prog"]
         uses = sorted(self.uses, key=lambda u: (order.index(self.formulas[u[0]].part), u[0]))
@@ -397,7 +420,7 @@ class _Parser:
             part = self.formulas[index].part
             info = self.vars.get(name)
             if info is None:
-                known = ", ".join(self.vars) or "none (declare them in ENV: and SYS:)"
+                known = ", ".join(self.vars)
                 raise self.error(t, f'undeclared variable "{name}"; declared variables: {known}')
             if part == "env_safety" and primed and info.owner == "sys":
                 raise self.error(t, f'ENVTRANS may not use the next value of the system '
@@ -411,9 +434,6 @@ class _Parser:
                                      f"ALL_ENV_EXIST_SYS_INIT, {sec} is over "
                                      f"{want.upper()} variables only (--gr1c-init ALL_INIT "
                                      "allows both)")
-        if not self.vars:
-            raise self.error(self.toks[0], "no variables declared; declare them in ENV: and "
-                             "SYS:")
         for _, name, _, t, used in uses:
             info = self.vars[name]
             if used == "bool" and info.kind == "int":
@@ -462,39 +482,56 @@ def _gr1c_names(gr1: GR1Spec) -> dict[str, str]:
 
 
 def _text(gr1: GR1Spec, names: dict[str, str], f: F) -> str:
-    match f:
-        case Lit(value):
-            return "True" if value else "False"
-        case BVar(name, primed):
-            return names[name] + ("'" if primed else "")
-        case Cmp(name, op, value, primed):
-            info = gr1.variables[name]
-            v = value - info.lo  # gr1c's domains start at 0
-            n = names[name] + ("'" if primed else "")
-            if op == "=":
-                return f"({n} = {v})" if v >= 0 else "False"
-            if op == "<=":
-                return f"({n} <= {v})" if v >= 0 else "False"
-            return f"({n} >= {v})" if v > 0 else "True"
-        case Same():
-            raise AssertionError("expanded before")
-        case FNot(arg):
-            return f"!{_text(gr1, names, arg)}"
-        case FAnd(args) | FOr(args):
-            op, unit, zero = (" & ", "True", "False") if isinstance(f, FAnd) else \
-                (" | ", "False", "True")
-            parts = [_text(gr1, names, a) for a in args]
-            if zero in parts:
-                return zero
-            parts = [p for p in parts if p != unit]
-            if not parts:
-                return unit
-            return parts[0] if len(parts) == 1 else "(" + op.join(parts) + ")"
-        case FImp(left, right):
-            return f"({_text(gr1, names, left)} -> {_text(gr1, names, right)})"
-        case FIff(left, right):
-            return f"({_text(gr1, names, left)} <-> {_text(gr1, names, right)})"
-    raise AssertionError(f)
+    """gr1c text of `f` (no `Same`, no `Bit`: expanded before), fully parenthesized."""
+    def leaf(g: F) -> str:
+        match g:
+            case Lit(value):
+                return "True" if value else "False"
+            case BVar(name, primed):
+                return names[name] + ("'" if primed else "")
+            case Cmp(name, op, value, primed):
+                info = gr1.variables[name]
+                v = value - info.lo  # gr1c's domains start at 0
+                n = names[name] + ("'" if primed else "")
+                if op == "=":
+                    return f"({n} = {v})" if v >= 0 else "False"
+                if op == "<=":
+                    return f"({n} <= {v})" if v >= 0 else "False"
+                return f"({n} >= {v})" if v > 0 else "True"
+        raise AssertionError(g)
+
+    def node(g: F, parts: list[str]) -> str:
+        match g:
+            case FNot():
+                return f"!{parts[0]}"
+            case FAnd() | FOr():
+                op, unit, zero = (" & ", "True", "False") if isinstance(g, FAnd) else \
+                    (" | ", "False", "True")
+                if zero in parts:
+                    return zero
+                parts = [p for p in parts if p != unit]
+                if not parts:
+                    return unit
+                return parts[0] if len(parts) == 1 else "(" + op.join(parts) + ")"
+            case FImp():
+                return f"({parts[0]} -> {parts[1]})"
+            case FIff():
+                return f"({parts[0]} <-> {parts[1]})"
+        raise AssertionError(g)
+
+    return fold(f, leaf, node)
+
+
+def _written(gr1: GR1Spec, t: Tagged) -> F:
+    """`t`'s formula as gr1c can take it: ``x' = x`` and integer bits over the values."""
+    ranges = {v: (i.lo, i.hi) for v, i in gr1.variables.items() if i.kind == "int"}
+    f = expand_bits(expand_same(t.formula, ranges), ranges)
+    size = tree_size(f)
+    if size > MAX_NODES:
+        raise ExportError(f"{gr1.name}: {t.origin} is {size} operators written out for gr1c "
+                          f"(gr1c has no shared subformulas and compares integers only with "
+                          f"numbers); incsym writes at most {MAX_NODES}; use slugsin instead")
+    return f
 
 
 def to_gr1c(gr1: GR1Spec) -> str:
@@ -513,8 +550,8 @@ def to_gr1c(gr1: GR1Spec) -> str:
         raise ExportError(f"{gr1.name}: gr1c's initial conditions are ALL_ENV_EXIST_SYS_INIT "
                           f"(qinit '\\A \\E') and ALL_INIT; this spec has qinit "
                           f"'{gr1.settings.qinit}'")
+    refuse_gr1c_default(gr1)
     names = _gr1c_names(gr1)
-    ranges = {v: (i.lo, i.hi) for v, i in gr1.variables.items() if i.kind == "int"}
     lines = [f"# {gr1.name} ({gr1.variant}), written by incsym from {gr1.file or gr1.name}",
              f"# solve with: gr1c{' -n ALL_INIT' if all_init else ''} FILE.spc"]
     for v, info in gr1.variables.items():
@@ -541,7 +578,7 @@ def to_gr1c(gr1: GR1Spec) -> str:
                         f"{gr1.name}: gr1c's default initial condition ALL_ENV_EXIST_SYS_INIT "
                         f"needs {heads[part][:-1]} over {want.upper()} variables only; "
                         f"{t.origin} mentions {gr1.label(bad[0])}")
-        texts = [_text(gr1, names, expand_same(t.formula, ranges)) for t in items]
+        texts = [_text(gr1, names, _written(gr1, t)) for t in items]
         if part in ("env_init", "sys_init"):
             body = " & ".join(texts)
         elif part in ("env_safety", "sys_safety"):
