@@ -86,7 +86,9 @@ def test_a_damaged_entry_is_rebuilt(private: Path) -> None:
     gr1 = translate(load_spec(STOP))
     checked_controller(gr1, str(STOP))
     entry = private / "controllers" / cache_key(gr1)
-    for f in entry.iterdir():
+    damaged = [f for f in entry.iterdir() if f.is_file()]  # the published members
+    assert sorted(f.name for f in damaged) == ["controller.bdd.json", "controller.json"]
+    for f in damaged:
         f.write_text("{ not json")
     ctrl = checked_controller(translate(load_spec(STOP)), str(STOP))
     assert ctrl.initial({"sign": 0, "sign_cell": 0})["move"] is True

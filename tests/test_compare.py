@@ -162,10 +162,86 @@ def test_fewer_than_30_trials_warn_and_keep_intervals_within_the_range_of_s(
         assert ev["warnings"] == [warning.removeprefix("warning: ")]
         for sysd in ev["systems"].values():
             assert 0.0 <= sysd["ci95_s"][0] <= sysd["mean_s"] <= sysd["ci95_s"][1] <= 4.0
+    # the traffic light's paired differences are 3, 2, 3: mean 8/3, sd sqrt(1/3), and
+    # t(0.975, 2) = 4.302652730 (t tables); 8/3 + 1.43 = 4.10 is cut to s_max = 4
+    light = data["events"][0]
+    assert _diffs(light) == [3.0, 2.0, 3.0]
+    half = 4.302652730 * math.sqrt(1 / 3) / math.sqrt(3)
+    assert light["paired_difference"]["mean"] == pytest.approx(8 / 3, abs=1e-6)
+    assert light["paired_difference"]["ci95"] == pytest.approx([8 / 3 - half, 4.0], abs=1e-6)
+    assert ("paired difference (incremental - baseline): mean 2.67  95% CI [1.23, 4.00]; "
+            "incremental ahead in 3, equal in 0, behind in 0 trials") in lines
     r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
                                   "scenarios/yield_sign.yaml", "--trials", "4", "--baseline"])
     assert r.stdout.splitlines()[1] == warning.replace("3 trials", "4 trials")
     assert r.stdout.splitlines()[-1] == "  mean s 0.75  median s 1  95% CI [0.00, 1.55]"
+
+
+def _diffs(ev: dict) -> list[float]:  # type: ignore[type-arg]
+    """s(incremental) - s(baseline) per trial, from an event of results.json."""
+    inc, base = (ev["systems"][v]["s"] for v in ("incremental", "baseline"))
+    return [a - b for a, b in zip(inc, base, strict=True)]
+
+
+def test_paired_differences_of_two_trials_are_cut_to_plus_minus_s_max(tmp_path: Path) -> None:
+    # seed 2: differences 2 and 3, mean 2.5, sd sqrt(1/2), t(0.975, 1) = 12.706204736;
+    # the t interval [-3.85, 8.85] is cut to [-s_max, s_max] = [-4, 4] (not to [0, 4])
+    r = CliRunner().invoke(main, ["compare", "scenarios/yield_sign.yaml", "--trials", "2",
+                                  "--seed", "2", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    (ev,) = json.loads((tmp_path / "results.json").read_text())["events"]
+    assert ev["s_range"] == [0.0, 4.0] and _diffs(ev) == [2.0, 3.0]
+    half = 12.706204736 * math.sqrt(1 / 2) / math.sqrt(2)
+    assert ev["paired_difference"]["ci95"] == pytest.approx([2.5 - half, 4.0], abs=1e-6)
+    assert ("paired difference (incremental - baseline): mean 2.50  95% CI [-3.85, 4.00]; "
+            "incremental ahead in 2, equal in 0, behind in 0 trials") in r.stdout.splitlines()
+
+
+def test_no_spread_in_a_small_sample_reports_the_whole_range(tmp_path: Path) -> None:
+    # seed 4: s is 1 and 1 (baseline), 4 and 4 (incremental), so both differences are 3;
+    # two equal values say nothing about the spread
+    r = CliRunner().invoke(main, ["compare", "scenarios/yield_sign.yaml", "--trials", "2",
+                                  "--seed", "4", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    (ev,) = json.loads((tmp_path / "results.json").read_text())["events"]
+    assert [ev["systems"][v]["s"] for v in ("baseline", "incremental")] == [[1.0, 1.0],
+                                                                           [4.0, 4.0]]
+    assert ev["paired_difference"] == {"mean": 3.0, "ci95": [-4.0, 4.0]}
+    assert [ev["systems"][v]["ci95_s"] for v in ("baseline", "incremental")] == [[0.0, 4.0],
+                                                                                [0.0, 4.0]]
+    lines = r.stdout.splitlines()
+    note = "(no spread in 2 trials: the whole range)"
+    assert f"baseline     mean s 1.00  median 1  95% CI [0.00, 4.00] {note}" in lines
+    assert f"incremental  mean s 4.00  median 4  95% CI [0.00, 4.00] {note}" in lines
+    assert (f"paired difference (incremental - baseline): mean 3.00  95% CI [-4.00, 4.00] "
+            f"{note}; incremental ahead in 2, equal in 0, behind in 0 trials") in lines
+
+
+def test_simulate_reports_one_system_with_the_same_statistics(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
+                                  "scenarios/yield_sign.yaml", "--trials", "2", "--seed", "1",
+                                  "--trace", str(tmp_path / "t.json")])
+    assert r.exit_code == 0, r.output
+    trials = json.loads((tmp_path / "t.json").read_text())
+    assert sorted(t["s"] for t in trials) == [3.0, 4.0]
+    assert r.stdout.splitlines() == [
+        "yield_sign (incremental): 2 trials, seed 1",
+        "warning: only 2 trials (fewer than 30): the 95% intervals assume a roughly normal "
+        "mean and are approximate; use --trials 30 or more",
+        *sorted(f"  {t['chosen']:<16}{1:>5}" for t in trials),
+        "  mean s 3.50  median s 3.5  95% CI [0.00, 4.00]",
+        f"wrote {tmp_path / 't.json'}"]
+    # seed 3: the baseline car senses the sign 1 cell ahead in both trials
+    r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
+                                  "scenarios/yield_sign.yaml", "--trials", "2", "--seed", "3",
+                                  "--baseline"])
+    assert r.stdout.splitlines()[-1] == ("  mean s 1.00  median s 1  95% CI [0.00, 4.00] "
+                                         "(no spread in 2 trials: the whole range)")
+    r = CliRunner().invoke(main, ["simulate", "specs/stop_sign.yaml", "--scenario",
+                                  "scenarios/yield_sign.yaml"])
+    assert r.exit_code == 2
+    assert r.stderr == ('Error: scenarios/yield_sign.yaml: spec: the scenario names spec '
+                        '"specs/yield_sign.yaml", not "specs/stop_sign.yaml"\n')
 
 
 def test_results_json_contract(default_run) -> None:  # type: ignore[no-untyped-def]
@@ -244,6 +320,74 @@ def test_figure_bars_show_the_counts_of_results_json(default_run, index: int) ->
         plt.close(fig)
 
 
+def _drawn(fig):  # type: ignore[no-untyped-def]
+    """The figure's axes, drawn, and its bars and bar labels by gid (pixels known)."""
+    fig.canvas.draw()
+    (ax,) = fig.axes
+    bars = {p.get_gid(): p for p in ax.patches if (p.get_gid() or "").startswith("bar-")}
+    labels = {t.get_gid(): t for t in ax.texts if (t.get_gid() or "").startswith("label-")}
+    return ax, bars, labels
+
+
+def test_figure_ticks_sit_under_their_bars_and_the_axes_hold_every_bar_and_label(
+        default_run) -> None:  # type: ignore[no-untyped-def]
+    import matplotlib.pyplot as plt
+
+    events, _ = default_run
+    for e in events:
+        fig = event_figure(e)
+        try:
+            ax, bars, labels = _drawn(fig)
+            order = [a for a, _ in action_order(e)]
+            centres = [[bars[f"bar-{v}-{a}"].get_x() + bars[f"bar-{v}-{a}"].get_width() / 2
+                        for v in ("incremental", "baseline")] for a in order]
+            assert list(ax.get_xticks()) == pytest.approx([sum(c) / 2 for c in centres])
+            assert [t.get_text() for t in ax.get_xticklabels()] == order
+            tallest = max(b.get_height() for b in bars.values())
+            assert ax.get_ylim()[0] == 0 and ax.get_ylim()[1] > tallest
+            inside = ax.get_window_extent(fig.canvas.get_renderer())
+            assert labels
+            for gid, t in labels.items():
+                box = t.get_window_extent(fig.canvas.get_renderer())
+                assert (inside.x0 <= box.x0 and box.x1 <= inside.x1 and inside.y0 <= box.y0
+                        and box.y1 <= inside.y1), f"{gid} leaves the axes"
+        finally:
+            plt.close(fig)
+
+
+def test_each_bar_shows_its_own_systems_mean_s_for_a_shared_action() -> None:
+    import matplotlib.pyplot as plt
+
+    from incsym.sim.compare import EventResult
+    from incsym.sim.simulate import TrialResult
+
+    sc = load_scenario("scenarios/yield_sign.yaml", trials=4, seed=0)
+
+    def trials(system: str, picks: list[tuple[str, float]]) -> list[TrialResult]:
+        return [TrialResult(i, system, {"sign": "yield_sign"}, "c1", s, a)  # type: ignore[arg-type]
+                for i, (a, s) in enumerate(picks)]
+
+    # both systems choose yield_in_1 twice, at different s: baseline 1 and 1, incremental 3, 4
+    e = EventResult(sc, draw_worlds(sc), {
+        "baseline": trials("baseline", [("yield_in_1", 1.0), ("yield_in_1", 1.0),
+                                        ("proceed", 0.0), ("infeasible", 0.0)]),
+        "incremental": trials("incremental", [("yield_in_1", 3.0), ("yield_in_1", 4.0),
+                                              ("yield_in_4", 4.0), ("yield_in_3", 3.0)])})
+    fig = event_figure(e)
+    try:
+        _, bars, labels = _drawn(fig)
+        assert bars["bar-baseline-yield_in_1"].get_height() == 2
+        assert bars["bar-incremental-yield_in_1"].get_height() == 2
+        assert labels["label-baseline-yield_in_1"].get_text() == "2\ns=1"
+        assert labels["label-incremental-yield_in_1"].get_text() == "2\ns=3.5"
+        assert labels["label-incremental-yield_in_4"].get_text() == "1\ns=4"
+    finally:
+        plt.close(fig)
+    # the report's rows give the same per-system mean s
+    rows = report_text([e]).splitlines()
+    assert "yield_in_1                  2   1.00            2   3.50" in rows
+
+
 def test_the_written_figures_are_that_figure(default_run, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     import matplotlib.pyplot as plt
 
@@ -251,6 +395,10 @@ def test_the_written_figures_are_that_figure(default_run, tmp_path: Path) -> Non
     for e in events:
         assert (out / f"{e.name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         svg = (out / f"{e.name}.svg").read_text()
+        for ext in ("png", "svg"):  # no date and no tool version (the same bytes every run)
+            data = (out / f"{e.name}.{ext}").read_bytes()
+            for word in (b"Matplotlib v", b"matplotlib.org", b"<dc:date>", b"Software"):
+                assert word not in data, (ext, word)
         for v in ("incremental", "baseline"):
             for a, _ in action_order(e):
                 assert f'<g id="bar-{v}-{a}">' in svg
@@ -386,7 +534,8 @@ def test_a_second_run_from_the_cli_writes_the_same_bytes(default_run, tmp_path: 
     assert r.exit_code == 0, r.output
     names = ["results.json", "trials.csv", "traffic_light.png", "traffic_light.svg",
              "yield_sign.png", "yield_sign.svg"]
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names)
+    # the published set (links) and the private folder it is published from
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([*names, ".incsym"])
     for name in names:
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
     lines = r.stdout.splitlines()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -194,9 +195,19 @@ def test_gr1c_integer_ranges_are_enforced_in_the_owners_init_and_safety() -> Non
      '2:11: expected a section (ENV:, SYS:, ENVINIT:, ENVTRANS:, ENVGOAL:, SYSINIT:, SYSTRANS:, '
      'SYSGOAL:) at the start of a line; got "ENVINIT"'),
     ("ENV: x;\nSYS: y [0,1.5];\n", "2:11: expected a nonnegative integer for the upper bound of "
-     "a domain [0,n]; got 1.5"),
+     "a domain [0,n]; got 1.5 (gr1c would silently read it as 1; incsym refuses it: write the "
+     "integer you mean)"),
+    ("ENV: x [0,3];\nSYS: y;\nSYSGOAL: []<> x >= 2.5;\n", "3:20: expected a nonnegative integer "
+     "for the comparison x >=; got 2.5 (gr1c would silently read it as 2; incsym refuses it: "
+     "write the integer you mean)"),
+    ("ENV: x;\nSYS: y;\nSYSGOAL: []<> y;\n# the end", '4:1: a comment ends with a newline in '
+     'gr1c (its lexer\'s rule is "#".*"\\n", so gr1c refuses a last line that is a comment '
+     "without one); end the file with a newline"),
+    ("SYSGOAL: []<> y;\nENVGOAL: []<> x;\n", "1:1: no variables declared; declare them in ENV: "
+     "and SYS:"),
 ])
 def test_gr1c_faults_are_located(text: str, error: str) -> None:
+    """Each fault as gr1c finds it: its lexer, its grammar, check_gr1c_form in its order."""
     from incsym.interchange.errors import InterchangeError
 
     with pytest.raises(InterchangeError) as exc:
@@ -245,7 +256,7 @@ def _cert_args(cs: Any) -> tuple[Any, ...]:
 # --- reading slugs --------------------------------------------------------------
 @pytest.mark.parametrize(("text", "error"), [
     ("[INPUT]\na\n[OUTPUT]\nb\n[ENV_INIT]\nb\n",
-     "6:1: [ENV_INIT] may not mention b (a output variable); it may mention: input"),
+     "6:1: [ENV_INIT] may not mention b (an output variable); it may mention: input"),
     ("[INPUT]\na\n[OUTPUT]\nb\n[ENV_TRANS]\n| a b'\n",
      "6:5: [ENV_TRANS] may not mention b' (a next output variable); it may mention: input, next "
      "input, output"),
@@ -306,7 +317,8 @@ def test_structured_slugs_precedence_as_its_grammar(written: str, meant: str) ->
     spec, f = _structured(written)
     _, g = _structured(meant)
     game = build_game(spec)
-    assert to_bdd(f, game.aut) == to_bdd(g, game.aut)
+    dom = _conj(game.aut, [u for t, u in game.conjuncts if t.origin.kind == "domain"])
+    assert dom & to_bdd(f, game.aut) == dom & to_bdd(g, game.aut)
 
 
 @pytest.mark.parametrize(("line", "holds"), [
@@ -428,6 +440,70 @@ def test_gr1c_export_shifts_domains_and_refuses_what_gr1c_lacks(tmp_path: Path) 
         "variables only; SYS_INIT#1: | a x (m.slugsin:6) mentions a")
 
 
+# specs on which gr1c's default rule and slugs' rule differ: SYSINIT cannot hold
+NO_START = [
+    # gr1c: no initial state, realizable; its slugsin gets ENV_INIT 0 (no initial state)
+    ("a.spc", "ENV: x;\nSYS: y;\nSYSINIT: y & !y;\n", 0, {"slugsin": 0, "gr1c": 0}),
+    # slugs: unrealizable (the initial input has no answer); gr1c cannot say so
+    ("b.slugsin", "[INPUT]\nx\n[OUTPUT]\ny\n[SYS_INIT]\n& y ! y\n", 1,
+     {"slugsin": 1, "gr1c": 2}),
+    # both inits impossible: realizable for both tools
+    ("c.slugsin", "[INPUT]\nx\n[OUTPUT]\ny\n[ENV_INIT]\n& x ! x\n[SYS_INIT]\n& y ! y\n", 0,
+     {"slugsin": 0, "gr1c": 0}),
+    ("d.spc", "ENV: x;\nSYS: y;\nENVINIT: x & !x;\nSYSINIT: y & !y;\n", 0,
+     {"slugsin": 0, "gr1c": 0}),
+]
+
+
+@pytest.mark.parametrize(("name", "text", "verdict", "exports"), NO_START,
+                         ids=[n for n, *_ in NO_START])
+def test_export_keeps_the_verdict_when_sys_init_cannot_hold(
+        tmp_path: Path, name: str, text: str, verdict: int, exports: dict[str, int]) -> None:
+    spec = tmp_path / name
+    spec.write_text(text)
+    r = CliRunner().invoke(main, ["synth", str(spec), "--out", str(tmp_path)])
+    assert r.exit_code == verdict, r.output
+    for fmt, ext in (("slugsin", ".slugsin"), ("gr1c", ".spc")):
+        out = tmp_path / f"out_{spec.stem}{ext}"
+        e = CliRunner().invoke(main, ["spec", str(spec), "--format", fmt, "-o", str(out)])
+        if exports[fmt] == 2:
+            assert e.exit_code == 2
+            assert e.stderr == (
+                f"Error: {spec.stem}: SYS_INIT cannot hold (SYS_INIT#1: & y ! y ({spec}:6)) "
+                "while ENV_INIT can, so the spec is unrealizable (an initial input has no "
+                "initial answer); gr1c's default ALL_ENV_EXIST_SYS_INIT calls such a file "
+                "realizable (it has no initial state at all), so no gr1c file has this "
+                "verdict\n")
+            continue
+        assert e.exit_code == 0, e.output
+        back = CliRunner().invoke(main, ["synth", str(out), "--out", str(tmp_path)])
+        assert back.exit_code == exports[fmt], (fmt, back.output)
+    if name == "a.spc":
+        written = (tmp_path / "out_a.slugsin").read_text()
+        assert written.split("[ENV_INIT]\n")[1].splitlines()[:2] == [
+            "# gr1c's ALL_ENV_EXIST_SYS_INIT: SYSINIT cannot hold, so gr1c finds no initial "
+            "state and calls the spec realizable; ENV_INIT 0 says the same to slugs", "0"]
+
+
+def test_a_yaml_spec_whose_sys_init_cannot_hold_is_not_written_for_gr1c(tmp_path: Path) -> None:
+    text = Path("specs/stop_sign.yaml").read_text().replace(
+        '    - name: start_moving\n      formula: "move"',
+        '    - name: start_moving\n      formula: "move & stop"')
+    spec = tmp_path / "stuck.yaml"
+    spec.write_text(text)
+    r = CliRunner().invoke(main, ["synth", str(spec), "--out", str(tmp_path)])
+    assert r.exit_code == 1  # no initial answer (exactly one action at a time)
+    g = CliRunner().invoke(main, ["spec", str(spec), "--format", "gr1c"])
+    assert g.exit_code == 2
+    assert g.stderr.startswith("Error: stop_sign: sys_init cannot hold (actions exactly_one: "
+                               f"exclusivity of actions ({spec}:")
+    assert g.stderr.endswith("so no gr1c file has this verdict\n")
+    out = tmp_path / "stuck.slugsin"
+    s = CliRunner().invoke(main, ["spec", str(spec), "--format", "slugsin", "-o", str(out)])
+    assert s.exit_code == 0
+    assert CliRunner().invoke(main, ["synth", str(out), "--out", str(tmp_path)]).exit_code == 1
+
+
 def test_cli_spec_exports_and_reads_back(tmp_path: Path) -> None:
     out = tmp_path / "stop.slugsin"
     r = CliRunner().invoke(main, ["spec", "specs/stop_sign.yaml", "--format", "slugsin", "-o",
@@ -482,15 +558,84 @@ def test_play_table_and_mealy_on_an_imported_spec(tmp_path: Path) -> None:
     assert b.exit_code == 1
     assert b.stderr == (f"Error: step 0: initial perception {{x=0}} violates the environment "
                         f"assumption ENVINIT#1: x ({spec}:3)\n")
+    # every choice is a complete assignment: "!y" (y false) is not "-" (no choice at all)
     t = CliRunner().invoke(main, ["table", str(spec)])
     assert t.exit_code == 0, t.output
-    assert t.stdout.splitlines()[0].split() == ["env", "always", "allowed", "in", "some",
-                                                "contexts"]
+    assert t.stdout == ("env  always allowed  in some contexts\n"
+                        "!x   !y, y           -\n"
+                        "x    y               !y\n")
+    j = CliRunner().invoke(main, ["table", str(spec), "--json"])
+    assert json.loads(j.stdout) == [
+        {"perception": {"x": False}, "always": [{"y": False}, {"y": True}], "sometimes": []},
+        {"perception": {"x": True}, "always": [{"y": True}], "sometimes": [{"y": False}]}]
     dot = tmp_path / "m.dot"
     m = CliRunner().invoke(main, ["synth", str(spec), "--mealy", str(dot), "--out",
                                   str(tmp_path)])
     assert m.exit_code == 0, m.output
-    assert 'label="x=1, y=1' in dot.read_text()
+    assert f"mealy       5 states, 10 transitions -> {dot}" in m.stdout.splitlines()
+    assert dot.read_text() == """digraph "two_gr1c_mealy" {
+  rankdir=LR;
+  node [shape=box, fontsize=9]; "init" [shape=point];
+  s0 [label="x=1, y=1\\ngoal 0"];
+  s1 [label="x=0, y=0\\ngoal 1"];
+  s2 [label="x=1, y=0\\ngoal 1"];
+  s3 [label="x=0, y=0\\ngoal 0"];
+  s4 [label="x=1, y=0\\ngoal 0"];
+  "init" -> s0;
+  s0 -> s1;
+  s0 -> s2;
+  s1 -> s3;
+  s1 -> s4;
+  s2 -> s3;
+  s2 -> s4;
+  s3 -> s3;
+  s3 -> s0;
+  s4 -> s3;
+  s4 -> s0;
+}
+"""
+
+
+def test_mealy_follows_the_gr1c_initial_conditions(tmp_path: Path) -> None:
+    # gr1c's tests/specs/count_onestep.spc: under ALL_INIT every y in 0..2 is a start
+    spec = tmp_path / "count.spc"
+    spec.write_text("ENV: ;\nSYS: y [0,2];\nENVINIT: ;\nENVTRANS:;\nENVGOAL: ;\n\nSYSINIT: ;\n"
+                    "SYSTRANS: ;\nSYSGOAL: []<>(y = 1 & y != 0);\n")
+    dot = tmp_path / "c.dot"
+    r = CliRunner().invoke(main, ["synth", str(spec), "--gr1c-init", "ALL_INIT", "--mealy",
+                                  str(dot), "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    assert [ln for ln in dot.read_text().splitlines() if "->" in ln or "label" in ln] == [
+        '  s0 [label="y=0"];', '  s1 [label="y=1"];', '  s2 [label="y=2"];',
+        '  "init" -> s0;', '  "init" -> s1;', '  "init" -> s2;',
+        "  s0 -> s1;", "  s1 -> s0;", "  s2 -> s1;"]
+    # the default rule: one answer to the (empty) initial perception
+    d = CliRunner().invoke(main, ["synth", str(spec), "--mealy", str(dot), "--out",
+                                  str(tmp_path)])
+    assert d.exit_code == 0, d.output
+    assert sum('"init" ->' in ln for ln in dot.read_text().splitlines()) == 1
+    # realizable for gr1c without any initial state: an empty machine, exit 0
+    none = tmp_path / "none.spc"
+    none.write_text("ENV: x;\nSYS: y [0,2];\nSYSINIT: y = 3;\n")
+    e = CliRunner().invoke(main, ["synth", str(none), "--mealy", str(dot), "--out",
+                                  str(tmp_path)])
+    assert e.exit_code == 0, e.output
+    assert (f"mealy       0 states, 0 transitions -> {dot}  (no initial state, so no play: the "
+            "spec is realizable without one)") in e.stdout.splitlines()
+    assert dot.read_text() == ('digraph "none_gr1c_mealy" {\n  rankdir=LR;\n'
+                               '  node [shape=box, fontsize=9]; "init" [shape=point];\n}\n')
+
+
+def test_play_takes_an_omitted_integer_at_the_low_end_of_its_range(tmp_path: Path) -> None:
+    spec = tmp_path / "r.structuredslugs"
+    spec.write_text("[INPUT]\nx: 2...5\n[OUTPUT]\ny: 0...9\n[SYS_TRANS]\ny' = x' + 1\n")
+    trace = tmp_path / "t.yaml"
+    trace.write_text("steps:\n  - {}\n  - {x: 4}\n  -\n")
+    p = CliRunner().invoke(main, ["play", str(spec), "--inputs", str(trace), "--json"])
+    assert p.exit_code == 0, p.output
+    steps = json.loads(p.stdout)
+    assert [s["env"] for s in steps] == [{"x": 2}, {"x": 4}, {"x": 2}]
+    assert [s["sys"]["y"] for s in steps[1:]] == [5, 3]
 
 
 def test_explain_imported_spec_names_the_files_lines(tmp_path: Path) -> None:
@@ -552,10 +697,24 @@ def test_deep_nesting_is_refused_with_a_location() -> None:
                    "d")
     with pytest.raises(InterchangeError, match=r"^d:4:\d+: formula nested deeper than 150 "):
         parse_structuredslugs("[INPUT]\nx\n[SYS_TRANS]\n" + "(" * 300 + "x" + ")" * 300, "d")
+    with pytest.raises(InterchangeError) as exc:  # the first level past the limit
+        parse_structuredslugs("[INPUT]\nx\n[SYS_TRANS]\n" + "(" * 150 + "x" + ")" * 150, "d")
+    assert str(exc.value) == "d:4:151: formula nested deeper than 150 levels"
     with pytest.raises(InterchangeError, match=r"^d:4:\d+: formula nested deeper than 500 "):
         parse_slugsin("[INPUT]\nx\n[SYS_TRANS]\n" + "! ^ x " * 600 + "x", "d")
     chain = parse_slugsin("[OUTPUT]\ny\n[SYS_TRANS]\n" + "& y' " * 400 + "y'\n", "c")
     assert synthesize(build(chain)).solution.realizable  # long chains are flattened
+
+
+@pytest.mark.parametrize("depth", [17, 60, 140])
+@pytest.mark.parametrize("body", ["b' | a", "x' + 1 = x", "(x' + 1) = x & !b"])
+def test_deep_but_legal_nesting_reads_as_without_it(depth: int, body: str) -> None:
+    from incsym.interchange.structured import parse_structuredslugs
+
+    head = "[INPUT]\na\nx: 0...3\n[OUTPUT]\nb\n[SYS_TRANS]\n"
+    deep = parse_structuredslugs(head + "(" * depth + body + ")" * depth + "\n", "d")
+    flat = parse_structuredslugs(head + body + "\n", "d")
+    assert deep.formulas[0].formula == flat.formulas[0].formula
 
 
 def test_an_imported_specs_vacuity_findings_only_warn(tmp_path: Path) -> None:
@@ -574,3 +733,28 @@ def test_an_imported_specs_vacuity_findings_only_warn(tmp_path: Path) -> None:
     assert tulip.stderr == (f"Error: {spec}: --engine tulip and --cross-check have no gr1c "
                             "ALL_INIT semantics (tulip's qinit '\\A \\A' differs); use the "
                             "omega engine\n")
+
+
+def test_tulip_and_cross_check_compare_only_where_the_init_rules_coincide(
+        tmp_path: Path) -> None:
+    stuck = tmp_path / "stuck.spc"
+    stuck.write_text("ENV: x;\nSYS: y;\nSYSINIT: y & !y;\n")
+    why = (f"Error: {stuck}: --engine tulip and --cross-check decide qinit '\\A \\E', which "
+           "differs here from gr1c's rule: SYSINIT cannot hold: gr1c's ALL_ENV_EXIST_SYS_INIT "
+           "then calls the spec realizable (no initial state), qinit '\\A \\E' unrealizable "
+           "(ENVINIT can hold and has no initial answer); use the omega engine\n")
+    for extra in (["--engine", "tulip"], ["--cross-check"]):
+        r = CliRunner().invoke(main, ["synth", str(stuck), *extra, "--out", str(tmp_path)])
+        assert r.exit_code == 2 and r.stdout == "" and r.stderr == why, r.output
+    # a satisfiable SYSINIT: the rules coincide, and all three solvers are asked
+    fine = tmp_path / "fine.spc"
+    fine.write_text("ENV: x;\nSYS: y;\nSYSINIT: y;\nSYSTRANS: [] (y' <-> x');\n")
+    c = CliRunner().invoke(main, ["synth", str(fine), "--cross-check", "--out", str(tmp_path)])
+    assert c.exit_code == 0, c.output
+    assert ("cross-check native yes  omega yes  tulip yes  gr1py yes  (agree)"
+            in c.stdout.splitlines())
+    # no initial state on either side: both rules call it realizable
+    none = tmp_path / "none.spc"
+    none.write_text("ENV: x;\nSYS: y;\nENVINIT: x & !x;\nSYSINIT: y & !y;\n")
+    t = CliRunner().invoke(main, ["synth", str(none), "--engine", "tulip"])
+    assert t.exit_code == 0 and "realizable  yes" in t.stdout.splitlines(), t.output

@@ -404,6 +404,16 @@ def _chunk(bounds: tuple[int, int]) -> tuple[int, dict[Any, list[TrialResult]] |
         return lo, None
 
 
+def _worker_start() -> None:
+    """A forked worker leaves signals to its parent: SIGTERM ends it silently (the
+    parent's handler would raise in it and print a traceback), SIGINT is ignored
+    (the parent stops the pool)."""
+    import signal
+
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def run_trials(sims: dict[K, Simulator], worlds: list[World], keep_steps: bool = False,
                jobs: int = 1, progress: Callable[[int], None] | None = None,
                parallel_seconds: float = PARALLEL_SECONDS) -> dict[K, list[TrialResult]]:
@@ -446,7 +456,7 @@ def run_trials(sims: dict[K, Simulator], worlds: list[World], keep_steps: bool =
     bounds = [(lo, min(n, lo + size)) for lo in range(first, n, size)]
     _WORK = (dict(sims), worlds, keep_steps)
     try:
-        with mp.get_context("fork").Pool(jobs) as pool:
+        with mp.get_context("fork").Pool(jobs, initializer=_worker_start) as pool:
             for lo, part in pool.imap(_chunk, bounds):
                 hi = min(n, lo + size)
                 if part is None:

@@ -1,7 +1,11 @@
 """Enumerate a symbolic controller into an explicit Mealy machine (small ones only).
 
 The machine is the controller as `incsym play` runs it: from each state, for
-every admissible perception, the one reaction `Controller.step` picks.
+every admissible perception, the one reaction `Controller.step` picks. Its
+initial states follow the spec's initial-condition rule
+(`incsym.synth.initial.situations`): the answer to each initial perception,
+or, under gr1c's ALL_INIT, every state of ENVINIT & SYSINIT; a spec
+realizable without any initial state has an empty machine.
 Enumeration is refused past a state limit: large controllers stay BDDs.
 """
 
@@ -12,7 +16,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from incsym.errors import IncsymError
+from incsym.synth import initial
 from incsym.synth.controller import Controller, State
+from incsym.synth.game import GOAL
 
 Key = tuple[tuple[str, Any], ...]
 
@@ -32,9 +38,7 @@ def _key(state: State) -> Key:
     return tuple(sorted(state.items()))
 
 
-def _perceptions(ctrl: Controller, constraint: Any) -> list[dict[str, int]]:
-    # the core's picks are typed: bool for Boolean variables, int for integers
-    return list(ctrl.game.space.pick_iter(constraint, list(ctrl.env_vars)))
+
 
 
 def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
@@ -58,9 +62,18 @@ def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
 
     sp = ctrl.game.space
     env_vars = list(ctrl.env_vars)
-    init_env = sp.exist([v for v in sp.vars if v not in env_vars], aut.init["env"])
-    for env in sorted(_perceptions(ctrl, init_env), key=_key):
-        m.initial.append(add(ctrl.initial(env)))
+    starts, care = initial.situations(ctrl.gr1, aut)
+    picks = list(sp.pick_iter(starts, care))  # typed: bool for Boolean variables, int else
+    for sit in sorted(picks, key=_key):
+        if care == env_vars:  # the controller answers the perception
+            m.initial.append(add(ctrl.initial(sit)))
+            continue
+        # gr1c's ALL_INIT: the environment picks the whole state, the controller starts there
+        goal = sp.pick(sp.let(sit, ctrl.init), [GOAL])
+        if goal is None:
+            raise IncsymError(f"the controller cannot start in {ctrl.show(sit)}, a state of "
+                              "ENVINIT & SYSINIT (gr1c's ALL_INIT)")
+        m.initial.append(add({**sit, GOAL: int(goal[GOAL])}))
     while queue:
         i = queue.popleft()
         state = m.states[i]
