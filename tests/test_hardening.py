@@ -144,8 +144,9 @@ def test_timeout_stops_with_124_and_one_line(tmp_path: Path) -> None:
     assert code == 124
     assert err == ("Error: time limit reached: stopped after 0.2 s (--timeout); files not "
                    "completed were discarded, earlier outputs are unchanged\n")
-    code, _, err = cli("compare", "--trials", "5000", "--out", str(tmp_path / "o"),
-                       "--timeout", "1")
+    # far more work than a second (no cache: both controllers are synthesized first)
+    code, _, err = cli("compare", "--trials", "1000000", "--no-cache", "--jobs", "1",
+                       "--out", str(tmp_path / "o"), "--timeout", "1")
     assert code == 124 and not (tmp_path / "o").exists()
 
 

@@ -27,8 +27,6 @@ from typing import Any
 
 from incsym.columns import columns
 from incsym.errors import Location
-from incsym.quiet import silenced
-from incsym.synth import initial
 from incsym.synth.controller import (
     Controller,
     State,
@@ -36,7 +34,7 @@ from incsym.synth.controller import (
     step_row,
     synthesize,
 )
-from incsym.synth.omega_engine import Game, build_game
+from incsym.synth.game import Game, build_game
 from incsym.translate.gr1 import GR1Spec, Tagged
 
 Key = tuple[str, str]
@@ -129,7 +127,7 @@ def _key(t: Tagged) -> Key:
 
 def _realizable_with(game: Game, keep: set[Key]) -> bool:
     """Solve `game` with only the guarantees in `keep` (assumptions unchanged)."""
-    from omega.games import gr1 as ogr1
+    from incsym.synth import fixpoints
 
     aut = game.aut
     saved = (aut.init["sys"], aut.action["sys"], aut.win["[]<>"])
@@ -148,9 +146,7 @@ def _realizable_with(game: Game, keep: set[Key]) -> bool:
                 goals.append(u)
         aut.init["sys"], aut.action["sys"] = init, act
         aut.win["[]<>"] = goals or [aut.true]
-        with silenced():
-            z, _, _ = ogr1.solve_streett_game(aut)
-        return initial.realizable(game.gr1, aut, z)
+        return fixpoints.solve(game).realizable
     finally:
         aut.init["sys"], aut.action["sys"], aut.win["[]<>"] = saved
 

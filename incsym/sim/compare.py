@@ -21,7 +21,7 @@ from incsym.atomic import OutputSet
 from incsym.errors import Location, ScenarioError
 from incsym.figures import save_figure
 from incsym.scenario.loader import Scenario, load_scenario
-from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds
+from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds, run_trials
 from incsym.sim.stats import ci95, small_sample_warning, spread_note, summary
 from incsym.synth.controller import Controller
 from incsym.synth.run import checked_controller
@@ -43,22 +43,24 @@ class EventResult:
         return self.scenario.name
 
 
-def controller_for(sc: Scenario, variant: Variant) -> Controller:
-    """Synthesize (and vacuity-check) the controller of one system."""
-    return checked_controller(translate(sc.spec, variant), sc.spec.file)
+def controller_for(sc: Scenario, variant: Variant, cache: bool = True) -> Controller:
+    """Synthesize (and vacuity-check) the controller of one system, or load it
+    from the controller cache (`cache`)."""
+    return checked_controller(translate(sc.spec, variant), sc.spec.file, cache)
 
 
 def run_event(sc: Scenario, progress: Callable[[int], None] | None = None,
-              keep_steps: bool = False) -> EventResult:
-    """Run every paired trial of `sc` (same worlds for both systems)."""
+              keep_steps: bool = False, jobs: int = 1, cache: bool = True) -> EventResult:
+    """Run every paired trial of `sc` (same worlds for both systems).
+
+    The worlds are drawn once, in trial order, from the scenario's seed; the
+    trials may run on up to `jobs` processes (`run_trials`) and come back in
+    trial order, so the result does not depend on `jobs`.
+    """
     worlds = draw_worlds(sc)
-    sims = {v: Simulator(sc, controller_for(sc, v)) for v in SYSTEMS}
-    out: dict[Variant, list[TrialResult]] = {v: [] for v in SYSTEMS}
-    for i, w in enumerate(worlds):
-        for v in SYSTEMS:
-            out[v].append(sims[v].run(i, w, keep_steps))
-        if progress is not None:
-            progress(1)
+    sims = {v: Simulator(sc, controller_for(sc, v, cache)) for v in SYSTEMS}
+    trials = run_trials(sims, worlds, keep_steps, jobs, progress)
+    out: dict[Variant, list[TrialResult]] = {v: trials[v] for v in SYSTEMS}
     return EventResult(sc, worlds, out)
 
 
@@ -91,15 +93,19 @@ class SystemRun:
 
 def run_system(spec_file: str | Path, scenario_file: str | Path, variant: Variant,
                trials: int | None = None, seed: int | None = None,
-               keep_steps: bool = False) -> SystemRun:
-    """Simulate `variant` of the spec on the worlds of the scenario, which must name that spec."""
+               keep_steps: bool = False, jobs: int = 1, cache: bool = True) -> SystemRun:
+    """Simulate `variant` of the spec on the worlds of the scenario, which must name that spec.
+
+    Trials may run on up to `jobs` processes (`run_trials`); the result does not
+    depend on `jobs`.
+    """
     sc = load_scenario(scenario_file, trials, seed)
     if Path(spec_file).resolve() != sc.spec_path.resolve():
         raise ScenarioError(Location(str(scenario_file), 0, "spec"),
                             f'the scenario names spec "{sc.spec_path}", not "{spec_file}"')
-    sim = Simulator(sc, controller_for(sc, variant))
-    return SystemRun(sc, variant, [sim.run(i, w, keep_steps)
-                                   for i, w in enumerate(draw_worlds(sc))])
+    sim = Simulator(sc, controller_for(sc, variant, cache=cache))
+    return SystemRun(sc, variant, run_trials({variant: sim}, draw_worlds(sc), keep_steps,
+                                             jobs)[variant])
 
 
 def system_text(run: SystemRun) -> str:
@@ -325,8 +331,8 @@ def _num(x: float) -> str:
 
 def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
                 seed: int | None = None, out_dir: Path | None = None, figures: bool = True,
-                progress: Callable[[int], None] | None = None) -> tuple[list[EventResult],
-                                                                           list[Path]]:
+                progress: Callable[[int], None] | None = None, jobs: int = 1,
+                cache: bool = True) -> tuple[list[EventResult], list[Path]]:
     """Run every scenario; write results.json, trials.csv and figures to `out_dir`.
 
     The files are one output set (`incsym.atomic.OutputSet` named "compare"):
@@ -348,7 +354,7 @@ def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
     written: list[Path] = []
     out = OutputSet(out_dir, "compare") if out_dir is not None else None
     try:
-        events = [run_event(sc, progress) for sc in scenarios]
+        events = [run_event(sc, progress, jobs=jobs, cache=cache) for sc in scenarios]
         if out is not None:
             out.write_text("results.json", results_json(events, seed, trials))
             out.write_text("trials.csv", trials_csv(events))
