@@ -144,10 +144,17 @@ def test_timeout_stops_with_124_and_one_line(tmp_path: Path) -> None:
     assert code == 124
     assert err == ("Error: time limit reached: stopped after 0.2 s (--timeout); files not "
                    "completed were discarded, earlier outputs are unchanged\n")
-    # far more work than a second (no cache: both controllers are synthesized first)
-    code, _, err = cli("compare", "--trials", "1000000", "--no-cache", "--jobs", "1",
-                       "--out", str(tmp_path / "o"), "--timeout", "1")
-    assert code == 124 and not (tmp_path / "o").exists()
+    # far more work than a second (no cache: both controllers are synthesized first), in
+    # a process of its own as users run it: inside pytest, a SIGALRM that lands in a gc
+    # callback (hypothesis registers one) is swallowed, and only the console script's
+    # supervisor would still stop the run
+    p = run("compare", "--trials", "1000000", "--no-cache", "--jobs", "1",
+            "--out", str(tmp_path / "o"), "--timeout", "1")
+    assert p.returncode == 124, p.stderr
+    assert one_error(p.stderr) == ("Error: time limit reached: stopped after 1 s (--timeout); "
+                                   "files not completed were discarded, earlier outputs are "
+                                   "unchanged")
+    assert not (tmp_path / "o").exists()
 
 
 def test_timeout_ends_a_run_stuck_in_c_code(tmp_path: Path) -> None:

@@ -69,6 +69,7 @@ class Space:
         self.canonical = list(canonical)
         self.rank = {b: i for i, b in enumerate(self.canonical)}
         self._lits: dict[str, Any] = {}
+        self._bv_cache: dict[tuple[str, Value], dict[str, bool]] = {}
         self._bits_cache: dict[tuple[str, ...], list[str]] = {}
         self._ren_cache: dict[tuple[tuple[str, ...], bool], dict[str, str]] = {}
 
@@ -177,7 +178,15 @@ class Space:
         return u
 
     def bit_values(self, name: str, value: Value) -> dict[str, bool]:
-        """The bits of `name` (``x`` or ``x'``) that encode `value`."""
+        """The bits of `name` (``x`` or ``x'``) that encode `value` (do not mutate)."""
+        key = (name, value)
+        out = self._bv_cache.get(key)
+        if out is None:
+            out = self._bit_values(name, value)
+            self._bv_cache[key] = out
+        return out
+
+    def _bit_values(self, name: str, value: Value) -> dict[str, bool]:
         bits = self.bits_of(name)
         if self.var(name).kind == "bool":
             return {bits[0]: bool(value)}

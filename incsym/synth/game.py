@@ -53,6 +53,8 @@ class Game:
     # results one check leaves for a later one (vacuity: the arena's reachable
     # states and the environment's winning states there)
     facts: dict[str, Any] = field(default_factory=dict, compare=False)
+    # each part's conjunction, for `broken` (built on first use)
+    _parts: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.space is None:
@@ -79,6 +81,11 @@ class Game:
         if nxt is not None:
             vals.update({f"{k}'": v for k, v in nxt.items() if not k.startswith("_")})
         sp = self.space
+        whole = self._parts.get(part)
+        if whole is None:  # one test of the whole part first: most assignments break nothing
+            whole = self._parts[part] = sp.conj([u for _, u in self.of_part(part)])
+        if sp.let(vals, whole) != sp.false:  # then no conjunct is false at `vals` either
+            return []
         return [str(t.origin) for t, u in self.of_part(part) if sp.let(vals, u) == sp.false]
 
 
