@@ -63,11 +63,25 @@ def report_failure(exc: BaseException) -> int:
 
     Returns the exit code.
     """
-    from incsym.errors import IncsymError
-
     if isinstance(exc, BrokenPipeError):
         _quiet_stdout()
         return 141
+    code, message = failure_of(exc)
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        _quiet_stdout()
+    click.echo(f"Error: {_one_line(message)}", err=True)
+    return code
+
+
+def failure_of(exc: BaseException) -> tuple[int, str]:
+    """The exit code and the message (without ``Error:``) of `exc`.
+
+    Prints the traceback first with INCSYM_DEBUG=1.
+    """
+    from incsym.errors import IncsymError
+
     if _debug():
         import traceback
 
@@ -92,12 +106,31 @@ def report_failure(exc: BaseException) -> int:
         code, message = 3, (f"internal error ({type(exc).__name__}{detail}); this is a bug in "
                             f"incsym {__version__}: please report it with the command line and "
                             "its input files (INCSYM_DEBUG=1 shows the traceback)")
+    return code, message
+
+
+def _per_input(failures: list[tuple[int, str]], fn: Callable[[], None]) -> None:
+    """Run one input of a multi-input command; record its failure and go on.
+
+    Bad input (2), an internal error (3) and a negative answer (1) of one input
+    do not stop the others; the time limit, Ctrl-C and SIGTERM stop the command.
+    """
+    from incsym.errors import TimeLimitReached
+
     try:
-        sys.stdout.flush()
-    except (OSError, ValueError):
-        _quiet_stdout()
-    click.echo(f"Error: {_one_line(message)}", err=True)
-    return code
+        fn()
+    except (TimeLimitReached, BrokenPipeError, click.exceptions.Exit, click.ClickException):
+        raise
+    except Exception as exc:
+        failures.append(failure_of(exc))
+
+
+def worst(codes: list[int]) -> int:
+    """The exit code of a command over several inputs: the worst outcome of any input.
+
+    From worst to best: 3 internal error, 2 bad input, 1 a negative answer, 0.
+    """
+    return max(codes, default=0)
 
 
 def _quiet_stdout() -> None:
@@ -246,6 +279,30 @@ def _load(spec_file: str, baseline: bool, fmt: str | None = None,
     return load_gr1(spec_file, _variant(baseline), fmt, gr1c_init)
 
 
+def command_line(name: str, *args: str, baseline: bool = False, fmt: str | None = None,
+                 gr1c_init: str | None = None, out_dir: str | None = None) -> str:
+    """An `incsym` command line to print as advice: it runs as printed (paths quoted).
+
+    Carries the options that decide which game is meant (--baseline, --format,
+    --gr1c-init) and --out when it is not the default folder.
+    """
+    import shlex
+
+    words = ["incsym", name, *args]
+    if baseline:
+        words.append("--baseline")
+    if fmt:
+        words += ["--format", fmt]
+    if gr1c_init:
+        words += ["--gr1c-init", gr1c_init.upper()]
+    if out_dir is not None and Path(out_dir) != Path(DEFAULT_OUT):
+        words += ["--out", out_dir]
+    return shlex.join(words)
+
+
+DEFAULT_OUT = "incsym-out"
+
+
 def _write_or_print(text: str, output: str | None) -> None:
     """Print `text`, or write it to `output` (atomically) and say so."""
     if output is None:
@@ -292,9 +349,10 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
     is saved in --out as NAME.VARIANT.controller.json and .controller.bdd.json,
     published together. For an unrealizable spec, synth computes the
     environment's counter-strategy, checks it independently and saves it
-    beside the controller's place. Exit 0 if every spec is realizable (and
-    verified), 1 if one is unrealizable, vacuous, fails verification or the
-    solvers disagree, 2 on bad input, 124 at --timeout.
+    beside the controller's place. Every SPEC is processed; the exit code is
+    the worst outcome: 0 if every spec is realizable (and verified), 1 if one
+    is unrealizable, vacuous, fails verification or the solvers disagree, 2 on
+    bad input, 3 on an internal error; 124 at --timeout stops at once.
 
     \b
     Examples:
@@ -317,20 +375,29 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
     failures: list[tuple[int, str]] = []  # printed last, one Error line each
     try:
         for spec_file in spec_files:
-            _synth_one(spec_file, baseline, fmt, gr1c_init, engine, Path(out_dir), as_json,
-                       mealy_file, max_states, do_verify, cross_check,
-                       len(spec_files) > 1 and bool(reports), reports, failures)
+            before = len(reports)
+            _per_input(failures, functools.partial(
+                _synth_one, spec_file, baseline, fmt, gr1c_init, engine, Path(out_dir),
+                as_json, mealy_file, max_states, do_verify, cross_check,
+                len(spec_files) > 1 and any(not isinstance(r, dict) for r in reports), reports,
+                failures))
+            if len(reports) == before:  # refused before a report: its error, in its place
+                code, message = failures[-1]
+                reports.append({"file": spec_file, "error": message, "exit_code": code})
     except BaseException:
         for _, message in failures:
             click.echo(f"Error: {_one_line(message)}", err=True)
         raise
     if as_json:
-        payload = [r.to_json() for r in reports]
-        click.echo(json.dumps(payload[0] if len(payload) == 1 else payload, indent=2))
+        payload = [r if isinstance(r, dict) else r.to_json() for r in reports]
+        if len(spec_files) > 1:
+            click.echo(json.dumps(payload, indent=2))
+        elif not isinstance(reports[0], dict):  # one spec refused: only its Error line
+            click.echo(json.dumps(payload[0], indent=2))
     for _, message in failures:
         click.echo(f"Error: {_one_line(message)}", err=True)
     if failures:
-        sys.exit(max(code for code, _ in failures))
+        sys.exit(worst([code for code, _ in failures]))
 
 
 def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
@@ -353,7 +420,9 @@ def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str |
     if not as_json:
         if blank_line:
             click.echo("")
-        click.echo(_summary(spec_file, rep), nl=False)
+        click.echo(_summary(spec_file, rep, command_line(
+            "verify", spec_file, "--counter", baseline=baseline, fmt=fmt, gr1c_init=gr1c_init,
+            out_dir=str(out_dir))), nl=False)
     if rep.disagreement:
         assert rep.cross_check is not None
         votes = ", ".join(f"{k}={'realizable' if v else 'unrealizable'}"
@@ -411,7 +480,7 @@ def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str |
                        f"{len(machine.edges)} transitions -> {mealy_file}{empty}")
 
 
-def _summary(spec_file: str, rep: Any) -> str:
+def _summary(spec_file: str, rep: Any, verify_counter: str) -> str:
     g = rep.gr1
     s = g.settings
     semantics = f"moore={s.moore} plus_one={s.plus_one} qinit={s.qinit}"
@@ -453,8 +522,8 @@ def _summary(spec_file: str, rep: Any) -> str:
         lines.append(f"certified   {'yes' if rep.certified else 'NO'} (independent check of the "
                      f"environment's counter-strategy: {ran}{note})")
     elif rep.certificate is not None:
-        lines.append("certified   not checked (--no-verify; incsym verify SPEC --counter checks "
-                     "the saved counter-strategy)")
+        lines.append(f"certified   not checked (--no-verify; `{verify_counter}` checks the "
+                     "saved counter-strategy)")
     elif rep.certificate_note:
         lines.append(f"certified   no certificate: {rep.certificate_note}")
     lines += [f"vacuity     {f}" for f in rep.findings]
@@ -569,23 +638,33 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
       incsym play specs/stop_sign.yaml --inputs specs/traces/stop_sign_approach.yaml
       incsym play trivial_2var.spc --inputs steps.yaml
     """
-    from incsym.play.trace import format_steps, load_trace, run_trace, steps_json
+    from incsym.errors import UnrealizableError
+    from incsym.play.trace import format_steps, load_trace, play_steps, steps_json
     from incsym.synth.controller import Controller
     from incsym.synth.run import checked_controller
 
     gr1 = _load(spec_file, baseline, fmt, gr1c_init)
     trace = load_trace(Path(inputs), gr1)
-    ctrl = (Controller.load(Path(ctrl_file), gr1) if ctrl_file
-            else checked_controller(gr1, spec_file))
-    steps = run_trace(ctrl, trace)
-    if as_json:
+    try:
+        ctrl = (Controller.load(Path(ctrl_file), gr1) if ctrl_file
+                else checked_controller(gr1, spec_file))
+    except UnrealizableError as exc:
+        why = command_line("explain", spec_file, baseline=baseline, fmt=fmt,
+                           gr1c_init=gr1c_init)
+        raise UnrealizableError(f"{exc}: there is no controller to play; `{why}` says "
+                                "why") from None
+    steps, failure = play_steps(ctrl, trace)
+    if as_json:  # the steps played, also those before a violation
         click.echo(json.dumps(steps_json(gr1, steps), indent=2))
-    else:
+    elif steps:
         click.echo(format_steps(gr1, steps), nl=False)
+    if failure is not None:
+        raise failure
 
 
 @main.command()
-@ANY_SPEC
+@click.argument("spec_files", nargs=-1, required=True, metavar="SPEC...",
+                type=click.Path(dir_okay=False))
 @BASELINE
 @FORMAT
 @GR1C_INIT
@@ -593,13 +672,13 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
               help="Check the environment's counter-strategy that `incsym synth` saved for an "
               "unrealizable SPEC, instead of a controller.")
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
-              help="The saved file to check (default: the one in --out).")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
+              help="The saved file to check (default: the one in --out; one SPEC only).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=DEFAULT_OUT,
               show_default=True, help="Where `incsym synth` saved controllers.")
 @_errors
-def verify(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
-           counter: bool, ctrl_file: str | None, out_dir: str) -> None:
-    """Check a saved controller against SPEC, independently of the solver.
+def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
+           gr1c_init: str | None, counter: bool, ctrl_file: str | None, out_dir: str) -> None:
+    """Check a saved controller against each SPEC, independently of the solver.
 
     Checks the initial answers, every reachable step against the safety
     guarantees, dead ends, and liveness (no fair cycle avoids a goal). With
@@ -607,14 +686,47 @@ def verify(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | Non
     controller: from its initial choices, against every system answer, the
     environment keeps its assumptions and forces a broken guarantee or a play
     that meets every environment goal and misses a system goal for ever.
-    Exit 0 verified, 1 with a counterexample, 2 bad input.
+    Every SPEC is checked; the exit code is the worst outcome: 0 verified, 1
+    with a counterexample, 2 bad input, 3 internal error.
 
     \b
     Examples:
       incsym verify specs/stop_sign.yaml
+      incsym verify specs/traffic_light.yaml specs/yield_sign.yaml --out ctl
       incsym verify specs/unrealizable/stop_sign_contradiction.yaml --counter
       incsym verify trivial_un.spc --counter --out results
     """
+    if ctrl_file and len(spec_files) != 1:
+        raise click.UsageError("--controller names the file of one SPEC; give one SPEC")
+    failures: list[tuple[int, str]] = []
+    printed = False
+    for spec_file in spec_files:
+        out = _Captured()
+        _per_input(failures, functools.partial(
+            _verify_one, spec_file, baseline, fmt, gr1c_init, counter, ctrl_file, out_dir,
+            failures, out))
+        if out.lines:
+            click.echo("\n" * printed + "\n".join(out.lines))
+            printed = True
+    for _, message in failures:
+        click.echo(f"Error: {_one_line(message)}", err=True)
+    if failures:
+        sys.exit(worst([code for code, _ in failures]))
+
+
+class _Captured:
+    """The lines one input of a multi-input command prints (shown after it, then a blank)."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+
+    def __call__(self, text: str) -> None:
+        self.lines += text.rstrip("\n").split("\n")
+
+
+def _verify_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
+                counter: bool, ctrl_file: str | None, out_dir: str,
+                failures: list[tuple[int, str]], echo: _Captured) -> None:
     from incsym.errors import ControllerFileError
     from incsym.synth.controller import Controller
     from incsym.synth.run import controller_path
@@ -622,54 +734,52 @@ def verify(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | Non
     from incsym.verify.check import verify as verify_controller
 
     gr1 = _load(spec_file, baseline, fmt, gr1c_init)
-    flags = (f"{' --baseline' if baseline else ''}"
-             f"{f' --gr1c-init {gr1c_init.upper()}' if gr1c_init else ''}")
+    synth = command_line("synth", spec_file, baseline=baseline, fmt=fmt, gr1c_init=gr1c_init,
+                         out_dir=out_dir)
     if counter:
-        _verify_counter(gr1, spec_file, ctrl_file, out_dir, flags)
+        _verify_counter(gr1, spec_file, ctrl_file, out_dir, synth, failures, echo)
         return
     path = Path(ctrl_file) if ctrl_file else controller_path(Path(out_dir), gr1)
     if not path.exists():
-        raise ControllerFileError(f"{path}: no such controller; run `incsym synth "
-                                  f"{spec_file}{flags}` first")
+        raise ControllerFileError(f"{path}: no such controller; run `{synth}` first")
     ctrl = Controller.load(path, gr1)
     rep = verify_controller(ctrl)
     for name, ok in rep.checks.items():
-        click.echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
-    click.echo(f"reachable       {rep.reachable_states} closed-loop states")
-    click.echo(f"time            {rep.seconds:.3f}s")
+        echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
+    echo(f"reachable       {rep.reachable_states} closed-loop states")
+    echo(f"time            {rep.seconds:.3f}s")
     if rep.counterexample is not None:
-        click.echo(f"counterexample  {rep.counterexample.kind}: {rep.counterexample.message}")
-        click.echo(format_counterexample(ctrl, rep.counterexample), nl=False)
-        click.echo(f"Error: {path}: the controller does not satisfy {spec_file}", err=True)
-        sys.exit(1)
-    click.echo(f"verified        {path} satisfies {spec_file} ({gr1.variant})")
+        echo(f"counterexample  {rep.counterexample.kind}: {rep.counterexample.message}")
+        echo(format_counterexample(ctrl, rep.counterexample))
+        failures.append((1, f"{path}: the controller does not satisfy {spec_file}"))
+        return
+    echo(f"verified        {path} satisfies {spec_file} ({gr1.variant})")
 
 
 def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: str,
-                    flags: str) -> None:
+                    synth: str, failures: list[tuple[int, str]], echo: _Captured) -> None:
     from incsym.certify.store import CertificateFileError, counter_path, load
     from incsym.verify.counter import check_counter, format_failure
 
     path = Path(ctrl_file) if ctrl_file else counter_path(Path(out_dir), gr1)
     if not path.exists():
-        raise CertificateFileError(f"{path}: no such counter-strategy; run `incsym synth "
-                                   f"{spec_file}{flags}` first (it saves one for an "
-                                   "unrealizable spec)")
+        raise CertificateFileError(f"{path}: no such counter-strategy; run `{synth}` first "
+                                   "(it saves one for an unrealizable spec)")
     cert = load(path, gr1)
     rep = check_counter(cert.game, cert.init, cert.move, cert.update, list(cert.memory),
                         cert.empty_init)
     for name, ok in rep.checks.items():
-        click.echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
+        echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
     if rep.note:
-        click.echo(f"note            {rep.note}")
-    click.echo(f"reachable       {rep.reachable_states} closed-loop states")
-    click.echo(f"time            {rep.seconds:.3f}s")
+        echo(f"note            {rep.note}")
+    echo(f"reachable       {rep.reachable_states} closed-loop states")
+    echo(f"time            {rep.seconds:.3f}s")
     if rep.failure is not None:
-        click.echo(f"counterexample  {format_failure(gr1, rep.failure)}", nl=False)
-        click.echo(f"Error: {path}: the counter-strategy does not defeat every controller of "
-                   f"{spec_file}", err=True)
-        sys.exit(1)
-    click.echo(f"certified       {path}: {spec_file} is unrealizable ({gr1.variant})")
+        echo(f"counterexample  {format_failure(gr1, rep.failure)}")
+        failures.append((1, f"{path}: the counter-strategy does not defeat every controller "
+                            f"of {spec_file}"))
+        return
+    echo(f"certified       {path}: {spec_file} is unrealizable ({gr1.variant})")
 
 
 @main.command()

@@ -11,10 +11,12 @@ all of it plain Markdown that renders as usual:
   code, see below).
 * ``<!-- file: NAME -->`` right before a ```` ```yaml ```` block writes the
   block to NAME (later blocks of the same name replace it).
-* ``<!-- $ incsym ... -->`` (anywhere outside a block) is a hidden set-up
-  command: run where it stands, its output not compared, its exit code 0 or 1.
-* ``<!-- setup: NAME -->`` calls the set-up NAME that the test passes in
-  (e.g. one that writes a deliberately corrupted controller).
+* ``<!-- $ incsym ... -->`` on a line of its own (outside a block) is a
+  hidden set-up command: run where it stands, its output not compared, its
+  exit code 0 or 1.
+* ``<!-- setup: NAME -->`` on a line of its own calls the set-up NAME that
+  the test passes in (e.g. one that writes a deliberately corrupted
+  controller).
 
 Expected output matches exactly, line by line, after these normalizations
 (the only ones):
@@ -50,8 +52,8 @@ from incsym.cli import main
 
 BLOCK = re.compile(
     r"(?:<!-- file: (?P<file>[^ ]+) -->\n)?```(?P<lang>\w*)\n(?P<body>.*?)```"
-    r"|<!-- \$ (?P<hidden>incsym [^\n]*?) -->"
-    r"|<!-- setup: (?P<setup>[\w-]+) -->", re.S)
+    r"|^<!-- \$ (?P<hidden>incsym [^\n]*?) -->$"
+    r"|^<!-- setup: (?P<setup>[\w.-]+) -->$", re.S | re.M)
 DURATION = re.compile(r"\d+\.\d+s\b")
 EXIT = re.compile(r"#.*\bexit (\d+)\b")
 

@@ -382,8 +382,8 @@ def test_no_verify_skips_only_the_check_and_says_so(tmp_path: Path) -> None:
     r = CliRunner().invoke(main, ["synth", CONTRA, "--no-verify", "--out", str(tmp_path)])
     assert r.exit_code == 1
     lines = r.stdout.splitlines()
-    assert ("certified   not checked (--no-verify; incsym verify SPEC --counter checks the "
-            "saved counter-strategy)") in lines
+    assert (f"certified   not checked (--no-verify; `incsym verify {CONTRA} --counter --out "
+            f"{tmp_path}` checks the saved counter-strategy)") in lines
     assert ("counter-play: the environment's counter-strategy (not checked: --no-verify), "
             "answering the controller of the spec without sys_safety.prepare_for_hexagon:"
             ) in lines

@@ -129,7 +129,7 @@ def test_cli_verify_catches_a_corrupted_saved_controller(tmp_path: Path,
 def test_cli_verify_without_a_saved_controller_says_what_to_run(tmp_path: Path) -> None:
     r = CliRunner().invoke(main, ["verify", str(STOP), "--out", str(tmp_path)])
     assert r.exit_code == 2
-    assert "run `incsym synth specs/stop_sign.yaml` first" in r.stderr
+    assert f"run `incsym synth specs/stop_sign.yaml --out {tmp_path}` first" in r.stderr
 
 
 def test_synth_verifies_by_default_and_can_skip(tmp_path: Path) -> None:

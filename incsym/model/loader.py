@@ -31,7 +31,13 @@ from incsym.model.spec import (
     Spec,
     Tree,
 )
-from incsym.model.yamlsrc import Node, decode_input, load_located_text, read_input
+from incsym.model.yamlsrc import (
+    Node,
+    decode_input,
+    load_located_text,
+    read_input,
+    refuse_other_kind,
+)
 from incsym.names import (
     KEYWORDS,
     MAX_LENGTH,
@@ -195,6 +201,7 @@ def build_spec(root: Node, raw: bytes) -> Spec:
     if not root.is_map():
         raise SpecError(root.loc, f"a spec must be a mapping with keys {', '.join(TOP_KEYS)}; "
                         f"got {_got(root)}")
+    refuse_other_kind(root, "spec")
     _keys(root, TOP_KEYS, ("name", "trees", "perception", "actions", "rules"))
     name = _name(cast(Node, root.get("name")), "name")
     desc_node = root.get("description")
@@ -431,7 +438,9 @@ def _tree(item: Node, tname: str) -> Tree:
     if res is not None or gua is not None:
         r = _depth_table(res, (tree,)) if res is not None else None
         g = _depth_table(gua, (tree,)) if gua is not None else r
-        tree = Tree(tname, tuple(order), parent, children, levels, max_objects, item.loc, r, g)
+        table = item.child_loc("resolution" if res is not None else "guaranteed")
+        tree = Tree(tname, tuple(order), parent, children, levels, max_objects, item.loc, r, g,
+                    table)
     return tree
 
 
@@ -543,6 +552,13 @@ def _perception(node: Node, trees: tuple[Tree, ...]) -> Perception:
     horizon = _number(cast(Node, node.get("horizon")), "the horizon (in distance units)", True)
     plain_trees = tuple(t for t in trees if t.resolution is None)
     res_node = node.get("resolution")
+    for key in ("resolution", "guaranteed"):
+        if node.get(key) is not None and trees and not plain_trees:
+            owners = ", ".join(f'tree "{t.name}" at line {(t.table_loc or t.loc).line}'
+                               for t in trees)
+            raise SpecError(node.child_loc(key), f"not used: every tree has its own resolution "
+                            f"({owners}), so perception.{key} applies to none; remove it, or "
+                            "remove a tree's own resolution to use this one")
     if res_node is None:
         if plain_trees:
             _missing(node, "resolution", f'tree "{plain_trees[0].name}" has no resolution of '
@@ -578,7 +594,9 @@ def _perception(node: Node, trees: tuple[Tree, ...]) -> Perception:
     if initial not in ("empty", "any"):
         assert ini is not None
         raise SpecError(ini.loc, f'initial must be "empty" or "any"; got {_show(initial)}')
-    return Perception(horizon, res, gua, cast(Any, initial), node.loc)
+    return Perception(horizon, res, gua, cast(Any, initial), node.loc,
+                      node.child_loc("resolution") if res_node is not None else None,
+                      node.child_loc("initial") if ini is not None else node.head())
 
 
 # --- layout -----------------------------------------------------------------

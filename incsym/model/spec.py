@@ -46,6 +46,7 @@ class Tree:
     loc: Location
     resolution: tuple[tuple[float, int], ...] | None = None
     guaranteed: tuple[tuple[float, int], ...] | None = None
+    table_loc: Location | None = None  # the tree's own `resolution` (else `guaranteed`) line
 
     @property
     def root(self) -> Symbol:
@@ -111,6 +112,8 @@ class Perception:
     guaranteed: tuple[tuple[float, int], ...]
     initial: Literal["empty", "any"]
     loc: Location
+    resolution_loc: Location | None = None  # the line of perception.resolution
+    initial_loc: Location | None = None  # perception.initial's line, else perception's own
 
     @staticmethod
     def depth_at(table: tuple[tuple[float, int], ...], distance: float) -> int:
@@ -206,6 +209,10 @@ class Spec:
 
     def resolution(self, tree: Tree) -> tuple[tuple[float, int], ...]:
         return tree.resolution if tree.resolution is not None else self.perception.resolution
+
+    def table_loc(self, tree: Tree) -> Location:
+        """The line of the resolution table that holds for `tree`: its own, else the spec's."""
+        return tree.table_loc or self.perception.resolution_loc or self.perception.loc
 
     def guaranteed(self, tree: Tree) -> tuple[tuple[float, int], ...]:
         if tree.guaranteed is not None:

@@ -231,3 +231,38 @@ def _convert_node(node: yaml.Node, name: str, path: str, guard: _Guard, depth: i
     finally:
         loader.dispose()
     return Node(value, loc, "scalar", plain_text=node.value if node.style is None else None)
+
+
+# The keys that tell the three kinds of incsym YAML file apart (a file of another
+# kind than the command reads gets a message naming its kind, not "unknown key").
+_KIND_KEYS = (("scenario", "ground_truth"), ("trace", "steps"), ("spec", "trees"),
+              ("spec", "rules"))
+_KIND_ADVICE = {
+    "spec": ("a spec", "synthesize it with `incsym synth {file}`"),
+    "scenario": ("a scenario", "run it with `incsym compare {file}`"),
+    "trace": ("a perception trace", "play it on the spec it was written for, with "
+              "`incsym play SPEC --inputs {file}`"),
+}
+
+
+def refuse_other_kind(root: Node, expected: str) -> None:
+    """Refuse `root` (a top-level mapping) if its keys say it is not an `expected` file.
+
+    The message names the key that gives it away and the command that reads it,
+    with the file's path as given (quoted for a shell where needed).
+    """
+    import shlex
+
+    if not root.is_map():
+        return
+    for kind, key in _KIND_KEYS:
+        if root.get(key) is not None:
+            if kind == expected:
+                return
+            loc = root.child_loc(key)
+            what, advice = _KIND_ADVICE[kind]
+            other = {"spec": "a spec", "scenario": "a scenario",
+                     "trace": "a perception trace"}[expected]
+            raise SpecError(Location(loc.file, loc.line, ""),
+                            f'this is {what} (it has "{key}"), not {other}: '
+                            + advice.format(file=shlex.quote(loc.file)))

@@ -15,7 +15,7 @@ from typing import Any, cast
 
 from incsym.columns import columns
 from incsym.errors import AssumptionViolation, ControllerFault, TraceError
-from incsym.model.yamlsrc import Node, load_located
+from incsym.model.yamlsrc import Node, load_located, refuse_other_kind
 from incsym.synth.controller import Controller, State, show_slot, step_header, step_row
 from incsym.translate.gr1 import GR1Spec
 
@@ -34,6 +34,7 @@ class Step:
 def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:
     """Parse a trace file into one environment assignment per step."""
     root = load_located(path)
+    refuse_other_kind(root, "trace")
     if not root.is_map() or set(root.value) - {"steps", "description"}:
         raise TraceError(root.loc, 'a trace is a mapping with key "steps" (and optional '
                         '"description")')
@@ -118,23 +119,36 @@ def run_trace(ctrl: Controller, inputs: list[dict[str, int]]) -> list[Step]:
     an admissible perception or answers with actions that break a guarantee
     (the controller's fault); both name the step.
     """
+    steps, failure = play_steps(ctrl, inputs)
+    if failure is not None:
+        raise failure
+    return steps
+
+
+def play_steps(ctrl: Controller, inputs: list[dict[str, int]]
+               ) -> tuple[list[Step], AssumptionViolation | ControllerFault | None]:
+    """Play `inputs` as far as they go: the steps before a failure, and the failure.
+
+    The failure is what `run_trace` raises (its message names the step); the
+    steps are those played before it, so a caller can show them.
+    """
     steps: list[Step] = []
     prev: State | None = None
     for i, env in enumerate(inputs):
         try:
             state = ctrl.initial(env) if prev is None else ctrl.step(prev, env)
         except (AssumptionViolation, ControllerFault) as exc:
-            raise type(exc)(f"step {i}: {exc}") from None
+            return steps, type(exc)(f"step {i}: {exc}")
         broken = (ctrl.game.broken("sys_init", state) if prev is None else
                   ctrl.game.broken("sys_safety", prev, state))
         if broken:
-            raise ControllerFault(
+            return steps, ControllerFault(
                 f"step {i}: {ctrl.who()} answers {ctrl.show(state)}, which breaks the "
                 f"guarantee {'; '.join(broken[:3])}: the controller is at fault, not the "
                 "trace (`incsym verify` checks a saved controller)")
         steps.append(Step(i, state))
         prev = state
-    return steps
+    return steps, None
 
 
 def format_steps(gr1: GR1Spec, steps: list[Step]) -> str:

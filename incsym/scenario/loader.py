@@ -18,7 +18,13 @@ from incsym.errors import Location, ScenarioError, SpecError
 from incsym.model import Spec, load_spec
 from incsym.model.loader import distance_key, identifier, suggest
 from incsym.model.spec import Perception, Tree
-from incsym.model.yamlsrc import Node, decode_input, load_located_text, read_input
+from incsym.model.yamlsrc import (
+    Node,
+    decode_input,
+    load_located_text,
+    read_input,
+    refuse_other_kind,
+)
 
 ABSENT = "absent"
 KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth", "resolution",
@@ -81,6 +87,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
     root = load_located_text(decode_input(raw, str(p)), str(p))
     if not root.is_map():
         raise _err(root.loc, f"a scenario is a mapping with keys {', '.join(KEYS)}")
+    refuse_other_kind(root, "scenario")
     for key, _ in root.items():
         if key not in KEYS:
             raise _err(root.child_loc(key), f'unknown key "{key}"{suggest(key, KEYS)}; valid '

@@ -75,8 +75,10 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
     Check("spec", "Perception tables name known levels (the same depth in every tree they "
           "apply to) or depths within the tree, list each distance once, stay within the "
           "horizon, never get coarser as the distance shrinks, and guarantee no more than "
-          "they resolve.",
-          (r"is deeper than the tree", r"unknown level", r"has different depths in different",
+          "they resolve. `perception.resolution` and `perception.guaranteed` are given only "
+          "when some tree has no `resolution` of its own (else nothing would use them).",
+          (r"is deeper than the tree", r"unknown level", r"every tree has its own resolution",
+           r"has different depths in different",
            r"gets coarser as the distance shrinks", r"is listed twice", r"lies beyond the "
            r"horizon", r"guaranteed depth .* exceeds the resolvable depth")),
     Check("spec", "The layout is a graph towards the target: edges join listed cells, no "

@@ -348,21 +348,23 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
     moving = neg(stationary)
     idx = tree.index
     tloc = tree.loc
+    table = spec.table_loc(tree)  # the resolution table that holds for this tree
     # no object <-> no knowledge
     ctx.add("env_safety", FIff(eq(c, 0, True), eq(k, 0, True)),
             Origin("perception", slot, tloc, "no object perceived iff nothing known"))
     # initial
     if spec.perception.initial == "empty":
         ctx.add("env_init", conj([eq(c, 0), eq(k, 0)]),
-                Origin("perception", slot, spec.perception.loc, "initially nothing perceived"))
+                Origin("perception", slot, spec.perception.initial_loc or spec.perception.loc,
+                       "initially nothing perceived"))
     else:
         ctx.add("env_init", FIff(eq(c, 0), eq(k, 0)),
-                Origin("perception", slot, spec.perception.loc, "initial: any admissible"))
+                Origin("perception", slot, spec.perception.initial_loc or spec.perception.loc,
+                       "initial: any admissible"))
         for cell in ctx.horizon_cells:
             adm = [idx[n] for n in admissible(spec, tree, variant, ctx.dist[cell])]
             ctx.add("env_init", imp(eq(c, ctx.cell_index[cell]), in_set(k, adm)),
-                    Origin("perception", slot, spec.perception.loc,
-                           f"initial knowledge resolvable at {cell}"))
+                    Origin("perception", slot, table, f"initial knowledge resolvable at {cell}"))
     # stationary: nothing changes, no new information
     ctx.add("env_safety", imp(stationary, conj([_same(c), _same(k)])),
             Origin("movement", slot, spec.actions.loc, "stationary: no new information"))
@@ -375,7 +377,7 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
         if nodes:
             appear.append(conj([eq(c, ctx.cell_index[cell], True), in_set(k, nodes, True)]))
     ctx.add("env_safety", imp(conj([moving, eq(c, 0)]), disj(appear)),
-            Origin("perception", slot, spec.perception.loc,
+            Origin("perception", slot, table,
                    "new objects appear only at the horizon edge (or where still unseen)"))
     # motion along the layout when moving
     lay = spec.layout
@@ -402,7 +404,7 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
     for cell in ctx.horizon_cells:
         adm = [idx[n] for n in admissible(spec, tree, variant, ctx.dist[cell])]
         ctx.add("env_safety", imp(eq(c, ctx.cell_index[cell], True), in_set(k, adm, True)),
-                Origin("perception", slot, spec.perception.loc,
+                Origin("perception", slot, table,
                        f"resolution at {cell} (distance {ctx.dist[cell]:g})"))
 
 
