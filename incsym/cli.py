@@ -301,6 +301,29 @@ def command_line(name: str, *args: str, baseline: bool = False, fmt: str | None 
 
 
 DEFAULT_OUT = "incsym-out"
+AGAIN = "run `incsym synth` again"  # the library's advice, made concrete by `_advise_synth`
+
+
+class _advise_synth:
+    """Turn a saved file's "run `incsym synth` again" into the command that remakes it.
+
+    `command` is the full `incsym synth` line (`command_line`), with the --out
+    folder that holds the file.
+    """
+
+    def __init__(self, command: str) -> None:
+        self.command = command
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
+                 _tb: Any) -> None:
+        from incsym.errors import IncsymError
+
+        if isinstance(exc, IncsymError) and AGAIN in str(exc):
+            new = type(exc)(str(exc).replace(AGAIN, f"run `{self.command}` again"))
+            raise new from None
 
 
 def _write_or_print(text: str, output: str | None) -> None:
@@ -646,8 +669,13 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
     gr1 = _load(spec_file, baseline, fmt, gr1c_init)
     trace = load_trace(Path(inputs), gr1)
     try:
-        ctrl = (Controller.load(Path(ctrl_file), gr1) if ctrl_file
-                else checked_controller(gr1, spec_file))
+        if ctrl_file:
+            with _advise_synth(command_line("synth", spec_file, baseline=baseline, fmt=fmt,
+                                            gr1c_init=gr1c_init,
+                                            out_dir=str(Path(ctrl_file).parent))):
+                ctrl = Controller.load(Path(ctrl_file), gr1)
+        else:
+            ctrl = checked_controller(gr1, spec_file)
     except UnrealizableError as exc:
         why = command_line("explain", spec_file, baseline=baseline, fmt=fmt,
                            gr1c_init=gr1c_init)
@@ -735,14 +763,15 @@ def _verify_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str 
 
     gr1 = _load(spec_file, baseline, fmt, gr1c_init)
     synth = command_line("synth", spec_file, baseline=baseline, fmt=fmt, gr1c_init=gr1c_init,
-                         out_dir=out_dir)
+                         out_dir=str(Path(ctrl_file).parent) if ctrl_file else out_dir)
     if counter:
         _verify_counter(gr1, spec_file, ctrl_file, out_dir, synth, failures, echo)
         return
     path = Path(ctrl_file) if ctrl_file else controller_path(Path(out_dir), gr1)
     if not path.exists():
         raise ControllerFileError(f"{path}: no such controller; run `{synth}` first")
-    ctrl = Controller.load(path, gr1)
+    with _advise_synth(synth):
+        ctrl = Controller.load(path, gr1)
     rep = verify_controller(ctrl)
     for name, ok in rep.checks.items():
         echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
@@ -765,7 +794,8 @@ def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: st
     if not path.exists():
         raise CertificateFileError(f"{path}: no such counter-strategy; run `{synth}` first "
                                    "(it saves one for an unrealizable spec)")
-    cert = load(path, gr1)
+    with _advise_synth(synth):
+        cert = load(path, gr1)
     rep = check_counter(cert.game, cert.init, cert.move, cert.update, list(cert.memory),
                         cert.empty_init)
     for name, ok in rep.checks.items():
@@ -842,7 +872,11 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
         return
     rival = None
     if against:  # SPEC2 is read as SPEC is: the same --baseline, --format and --gr1c-init
-        rival = opponent(gr1, _load(against, baseline, fmt, gr1c_init), against, ctrl_file)
+        with _advise_synth(command_line("synth", against, baseline=baseline, fmt=fmt,
+                                        gr1c_init=gr1c_init,
+                                        out_dir=str(Path(ctrl_file).parent) if ctrl_file
+                                        else None)):
+            rival = opponent(gr1, _load(against, baseline, fmt, gr1c_init), against, ctrl_file)
     cs, crep, note = certified(gr1)
     if crep is not None and crep.failure is not None:
         click.echo(f"Error: {spec_file}: the counter-strategy fails its independent check: "
@@ -1099,8 +1133,10 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     paper's case study II (traffic light, yield sign), 100 trials each. The
     files in --out (results.json, trials.csv, one figure per event) are
     published together after the last trial: a reader finds the previous set
-    or the new one, never a mix. Exit 0, 1 unrealizable or vacuous, 2 bad
-    input (--out is checked before the first trial), 124 at --timeout.
+    or the new one, never a mix. Every SCENARIO is read before the first
+    trial, and each bad one is reported (then nothing runs). Exit 0, 1
+    unrealizable or vacuous, 2 bad input (--out is checked before the first
+    trial), 124 at --timeout.
 
     \b
     Examples:
@@ -1116,7 +1152,14 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
 
     paths = [Path(p) for p in scenarios] or default_scenarios()
     t0 = time.perf_counter()
-    loaded = [load_scenario(p, trials, seed) for p in paths]
+    loaded: list[Any] = []
+    failures: list[tuple[int, str]] = []  # every scenario is read before the first trial
+    for p in paths:
+        _per_input(failures, lambda p=p: loaded.append(load_scenario(p, trials, seed)))
+    if failures:
+        for _, message in failures:
+            click.echo(f"Error: {_one_line(message)}", err=True)
+        sys.exit(worst([code for code, _ in failures]))
     total = sum(sc.trials for sc in loaded)
     show_bar = not quiet and not as_json and sys.stderr.isatty()
     with click.progressbar(length=total, label="trials", file=sys.stderr,

@@ -231,3 +231,32 @@ def test_a_trees_own_resolution_is_the_origin_of_its_formulas() -> None:
     perception = _line_of("specs/traffic_light.yaml", "perception:")
     assert ("-- perception light: initially nothing perceived (specs/traffic_light.yaml:"
             f"{perception})") in out
+
+
+def test_compare_reports_every_bad_scenario_and_runs_nothing(here: Path) -> None:
+    (here / "bad_scenario.yaml").write_text("name: s\n")
+    r = run("compare", "bad.yaml", "scenarios/yield_sign.yaml", "bad_scenario.yaml",
+            "--out", "res")
+    assert r.exit_code == 2
+    assert r.stderr.splitlines() == [
+        'Error: bad.yaml:2: foo: unknown key "foo"; valid keys: name, description, spec, '
+        "event, trials, seed, ground_truth, resolution, faults, placement, bad_actions",
+        'Error: bad_scenario.yaml:1: spec: missing required key "spec"']
+    assert not (here / "res").exists()
+
+
+@pytest.mark.parametrize("command", [
+    ["verify", "specs/stop_sign.yaml"],
+    ["play", "specs/stop_sign.yaml", "--inputs", "specs/traces/stop_sign_approach.yaml"],
+])
+def test_a_controller_of_another_spec_names_the_synth_that_remakes_it(
+        here: Path, command: list[str]) -> None:
+    assert run("synth", "specs/work_zone.yaml", "--out", "w").exit_code == 0
+    r = run(*command, "--controller", "w/work_zone.incremental.controller.json")
+    assert r.exit_code == 2
+    assert r.stderr == ("Error: w/work_zone.incremental.controller.json: was synthesized for a "
+                        "different spec or variant (work_zone, incremental); run `incsym synth "
+                        "specs/stop_sign.yaml --out w` again\n")
+    assert run_advice(advice(r)[0]).exit_code == 0
+    again = run(*command, "--controller", "w/stop_sign.incremental.controller.json")
+    assert again.exit_code == 0, again.output
