@@ -1155,7 +1155,7 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     loaded: list[Any] = []
     failures: list[tuple[int, str]] = []  # every scenario is read before the first trial
     for p in paths:
-        _per_input(failures, lambda p=p: loaded.append(load_scenario(p, trials, seed)))
+        _per_input(failures, functools.partial(_load_into, loaded, p, trials, seed))
     if failures:
         for _, message in failures:
             click.echo(f"Error: {_one_line(message)}", err=True)
@@ -1174,6 +1174,12 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     click.echo(report_text(events), nl=False)
     click.echo(f"wrote {', '.join(str(p) for p in written)}")
     click.echo(f"time {time.perf_counter() - t0:.2f}s")
+
+
+def _load_into(loaded: list[Any], path: Path, trials: int | None, seed: int | None) -> None:
+    from incsym.scenario import load_scenario
+
+    loaded.append(load_scenario(path, trials, seed))
 
 
 @main.command()
