@@ -1147,7 +1147,6 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     import time
 
     from incsym.examples import default_scenarios
-    from incsym.scenario import load_scenario
     from incsym.sim.compare import report_text, results_json, run_compare
 
     paths = [Path(p) for p in scenarios] or default_scenarios()
