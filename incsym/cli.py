@@ -144,17 +144,34 @@ def _quiet_stdout() -> None:
 
 
 def _errors(fn: F) -> F:
-    """Run a command: limits in force, `--timeout` applied, every failure one `Error:` line."""
+    """Run a command: limits in force, `--timeout` applied, every failure one `Error:` line.
+
+    `-q/--quiet` silences stdout for the whole command (the body sees `quiet`
+    only if it takes it); `-v/--verbose` reaches a body that takes it.
+    """
+    import inspect
+
+    takes = inspect.signature(fn).parameters
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        import contextlib
+
         from incsym import limits
 
         timeout = kwargs.pop("timeout", None)
+        quiet = bool(kwargs.get("quiet"))
+        for name in ("quiet", "verbose"):
+            if name not in takes:
+                kwargs.pop(name, None)
         if timeout is not None and _HARD_TIMEOUT:
             limits.supervise(timeout)  # returns in the child; the parent exits
         try:
-            with limits.time_limit(timeout):
+            with contextlib.ExitStack() as stack:
+                stack.enter_context(limits.time_limit(timeout))
+                if quiet:
+                    stack.enter_context(contextlib.redirect_stdout(
+                        stack.enter_context(open(os.devnull, "w"))))
                 return fn(*args, **kwargs)
         except (SystemExit, click.exceptions.Exit, click.ClickException):
             raise
@@ -164,7 +181,74 @@ def _errors(fn: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+# `incsym --help` lists the commands in the order of work, one section each.
+SECTIONS = (
+    ("Write", ("examples", "schema")),
+    ("Check", ("spec", "tree", "table", "analyze")),
+    ("Synthesize", ("synth", "verify")),
+    ("Run", ("play", "simulate")),
+    ("Compare", ("compare",)),
+    ("Explain", ("explain",)),
+    ("Batch", ("batch", "sweep", "bench")),
+)
+
+# Old spellings, per command: they work for one release, are not shown in any
+# help, and print one `Note:` line on stderr (README, "Renamed options").
+ALIASES: dict[str, dict[str, str]] = {
+    "synth": {"--format": "--from"},
+    "verify": {"--format": "--from"},
+    "play": {"--format": "--from", "--inputs": "--trace"},
+    "explain": {"--format": "--from"},
+    "table": {"--format": "--from", "--limit": "--max-states"},
+    "spec": {"--format": "--to"},
+    "simulate": {"--trace": "--output"},
+}
+
+
+class _Command(click.Command):
+    """A command that still takes its old option spellings (`ALIASES`), unlisted."""
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        aliases = ALIASES.get(self.name or "", {})
+        out: list[str] = []
+        for i, arg in enumerate(args):
+            if arg == "--":
+                out += args[i:]
+                break
+            name, eq, value = arg.partition("=")
+            if name in aliases:
+                new = aliases[name]
+                click.echo(f"Note: `incsym {self.name} {name}` is now `{new}`; the old "
+                           "spelling works until the next release", err=True)
+                arg = f"{new}{eq}{value}"
+            out.append(arg)
+        return super().parse_args(ctx, out)
+
+
 class _Group(click.Group):
+    command_class = _Command
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        """The commands in the order of work (`SECTIONS`), any others after them."""
+        order = [n for _, names in SECTIONS for n in names if n in self.commands]
+        return order + sorted(set(self.commands) - set(order))
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        cmds = {n: c for n in self.list_commands(ctx)
+                if (c := self.get_command(ctx, n)) is not None and not c.hidden}
+        if not cmds:
+            return
+        limit = formatter.width - 6 - max(len(n) for n in cmds)
+        placed: set[str] = set()
+        for title, names in (*SECTIONS, ("Other", tuple(cmds))):
+            width = max(len(n) for n in cmds)
+            rows = [(n.ljust(width), cmds[n].get_short_help_str(limit)) for n in names
+                    if n in cmds and n not in placed]
+            placed.update(n.strip() for n, _ in rows)
+            if rows:
+                with formatter.section(f"{title} commands"):
+                    formatter.write_dl(rows)
+
     def format_epilog(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
         with formatter.section("Exit codes"):
             formatter.write_dl([(str(c), w) for c, w in EXIT_CODES])
@@ -253,9 +337,20 @@ SPEC = click.argument("spec_file", metavar="SPEC.yaml", type=click.Path(dir_okay
 ANY_SPEC = click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
 BASELINE = click.option("--baseline", is_flag=True,
                         help="Perception exposes only exact (ground) symbols.")
-FORMAT = click.option("--format", "fmt", type=click.Choice(FORMATS),
+FORMAT = click.option("--from", "fmt", type=click.Choice(FORMATS),
                       help="Read SPEC as this format (default: from the extension: .yaml, "
                       ".spc (gr1c), .slugsin, .structuredslugs).")
+QUIET = click.option("-q", "--quiet", is_flag=True,
+                     help="Print nothing on stdout (files are still written; a failure still "
+                     "prints its Error: line and exit code).")
+
+
+def _verbose(text: str = "More detail (the same output where this command has no more "
+             "to say).") -> Callable[[F], F]:
+    return click.option("-v", "--verbose", is_flag=True, help=text)
+
+
+VERBOSE = _verbose()
 GR1C_INIT = click.option("--gr1c-init", type=click.Choice(GR1C_INITS, case_sensitive=False),
                          metavar="|".join(GR1C_INITS),
                          help="gr1c's initial condition, as gr1c -n: ALL_ENV_EXIST_SYS_INIT "
@@ -283,7 +378,7 @@ def command_line(name: str, *args: str, baseline: bool = False, fmt: str | None 
                  gr1c_init: str | None = None, out_dir: str | None = None) -> str:
     """An `incsym` command line to print as advice: it runs as printed (paths quoted).
 
-    Carries the options that decide which game is meant (--baseline, --format,
+    Carries the options that decide which game is meant (--baseline, --from,
     --gr1c-init) and --out when it is not the default folder.
     """
     import shlex
@@ -292,7 +387,7 @@ def command_line(name: str, *args: str, baseline: bool = False, fmt: str | None 
     if baseline:
         words.append("--baseline")
     if fmt:
-        words += ["--format", fmt]
+        words += ["--from", fmt]
     if gr1c_init:
         words += ["--gr1c-init", gr1c_init.upper()]
     if out_dir is not None and Path(out_dir) != Path(DEFAULT_OUT):
@@ -360,6 +455,8 @@ def _write_or_print(text: str, output: str | None) -> None:
 @click.option("--cross-check", is_flag=True,
               help="Also decide realizability with tulip and with gr1py (explicit-state: "
               "small specs only) and fail on any disagreement.")
+@QUIET
+@VERBOSE
 @TIMEOUT
 @_errors
 def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
@@ -385,6 +482,7 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
       incsym synth arbiter4.spc                       # gr1c's semantics
       incsym synth trivial_partwin.spc --gr1c-init ALL_INIT
       incsym synth water_reservoir.structuredslugs --mealy water.dot
+      incsym synth spec.txt --from gr1c                # another extension
     """
     if mealy_file and len(spec_files) != 1:
         raise click.UsageError("--mealy takes exactly one SPEC.yaml")
@@ -563,45 +661,51 @@ def _summary(spec_file: str, rep: Any, verify_counter: str) -> str:
 @main.command()
 @ANY_SPEC
 @BASELINE
-@click.option("--format", "fmt", type=click.Choice(["text", "json", *EXPORT_FORMATS]),
+@click.option("--to", "to_fmt", type=click.Choice(["text", "json", *EXPORT_FORMATS]),
               default="text", show_default=True,
               help="text and json: incsym's GR(1) spec with the origin of every formula; "
               "slugsin and gr1c: the same game for the native solver.")
-@click.option("--from", "from_fmt", type=click.Choice(FORMATS),
-              help="Read SPEC as this format (default: from the extension).")
+@click.option("--json", "as_json", is_flag=True, help="The same as --to json.")
+@FORMAT
 @GR1C_INIT
-@click.option("-o", "--output", type=click.Path(dir_okay=False),
+@click.option("-o", "--output", type=click.Path(dir_okay=False), metavar="FILE",
               help="Write to FILE instead of printing.")
+@QUIET
+@VERBOSE
 @_errors
-def spec(spec_file: str, baseline: bool, fmt: str, from_fmt: str | None, gr1c_init: str | None,
-         output: str | None) -> None:
+def spec(spec_file: str, baseline: bool, to_fmt: str, as_json: bool, fmt: str | None,
+         gr1c_init: str | None, output: str | None) -> None:
     """Print the emitted GR(1) spec of SPEC with the origin of each formula.
 
-    With --format slugsin or gr1c, write the spec for slugs or gr1c instead:
+    With --to slugsin or gr1c, write the spec for slugs or gr1c instead:
     integers bit-blasted as slugs does, or shifted to gr1c's [0,n] domains.
 
     \b
     Examples:
       incsym spec specs/stop_sign.yaml
-      incsym spec specs/stop_sign.yaml --format slugsin -o stop_sign.slugsin
-      incsym spec specs/stop_sign.yaml --format gr1c -o stop_sign.spc
-      incsym spec arbiter4.spc --format slugsin
+      incsym spec specs/stop_sign.yaml --json
+      incsym spec specs/stop_sign.yaml --to slugsin -o stop_sign.slugsin
+      incsym spec specs/stop_sign.yaml --to gr1c -o stop_sign.spc
+      incsym spec arbiter4.spc --to slugsin
     """
     from incsym.translate.tulip_out import to_json, to_text
 
-    gr1 = _load(spec_file, baseline, from_fmt, gr1c_init)
-    if fmt in EXPORT_FORMATS:
+    if as_json and to_fmt not in ("text", "json"):
+        raise click.UsageError(f"--json prints incsym's JSON; drop --to {to_fmt} or --json")
+    to_fmt = "json" if as_json else to_fmt
+    gr1 = _load(spec_file, baseline, fmt, gr1c_init)
+    if to_fmt in EXPORT_FORMATS:
         from incsym.interchange import export
 
-        text = export(gr1, fmt)
+        text = export(gr1, to_fmt)
     else:
-        text = to_text(gr1) if fmt == "text" else to_json(gr1)
+        text = to_text(gr1) if to_fmt == "text" else to_json(gr1)
     _write_or_print(text, output)
 
 
 @main.command()
 @SPEC
-@click.option("-o", "--output", type=click.Path(dir_okay=False),
+@click.option("-o", "--output", type=click.Path(dir_okay=False), metavar="FILE",
               help="Write .dot, .svg or .png instead of printing DOT.")
 @click.option("--probabilities", "scenario_file", type=click.Path(dir_okay=False),
               metavar="SC.yaml", help="Annotate nodes with P(node) from a scenario's ground "
@@ -609,6 +713,8 @@ def spec(spec_file: str, baseline: bool, fmt: str, from_fmt: str | None, gr1c_in
 @click.option("--layout", type=click.Choice(["auto", "dot", "tidy"]), default="auto",
               show_default=True, help="How .svg/.png are laid out: graphviz dot, incsym's "
               "own tidy layout (matplotlib), or auto: dot when it is installed, else tidy.")
+@QUIET
+@VERBOSE
 @_errors
 def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: str) -> None:
     """Draw the refinement tree(s) of SPEC.yaml.
@@ -638,14 +744,17 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: 
 
 @main.command()
 @ANY_SPEC
-@click.option("--inputs", "inputs", required=True, type=click.Path(dir_okay=False),
-              metavar="TRACE.yaml", help="Perceptions, one step each.")
+@click.option("--trace", "inputs", required=True, type=click.Path(dir_okay=False),
+              metavar="TRACE.yaml", help="The perception trace to play: perceptions, one "
+              "step each.")
 @BASELINE
 @FORMAT
 @GR1C_INIT
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="A controller saved by `incsym synth` (else synthesize now).")
 @click.option("--json", "as_json", is_flag=True, help="Print the steps as JSON.")
+@QUIET
+@VERBOSE
 @_errors
 def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
          ctrl_file: str | None, as_json: bool) -> None:
@@ -658,8 +767,9 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
 
     \b
     Examples:
-      incsym play specs/stop_sign.yaml --inputs specs/traces/stop_sign_approach.yaml
-      incsym play trivial_2var.spc --inputs steps.yaml
+      incsym play specs/stop_sign.yaml --trace specs/traces/stop_sign_approach.yaml
+      incsym play specs/stop_sign.yaml --baseline --trace specs/traces/stop_sign_baseline.yaml
+      incsym play trivial_2var.spc --trace steps.yaml --json
     """
     from incsym.errors import UnrealizableError
     from incsym.play.trace import format_steps, load_trace, play_steps, steps_json
@@ -703,9 +813,14 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
               help="The saved file to check (default: the one in --out; one SPEC only).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=DEFAULT_OUT,
               show_default=True, help="Where `incsym synth` saved controllers.")
+@click.option("--json", "as_json", is_flag=True, help="Print the checks as JSON (a list for "
+              "several SPECs).")
+@QUIET
+@VERBOSE
 @_errors
 def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
-           gr1c_init: str | None, counter: bool, ctrl_file: str | None, out_dir: str) -> None:
+           gr1c_init: str | None, counter: bool, ctrl_file: str | None, out_dir: str,
+           as_json: bool) -> None:
     """Check a saved controller against each SPEC, independently of the solver.
 
     Checks the initial answers, every reachable step against the safety
@@ -722,20 +837,29 @@ def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
       incsym verify specs/stop_sign.yaml
       incsym verify specs/traffic_light.yaml specs/yield_sign.yaml --out ctl
       incsym verify specs/unrealizable/stop_sign_contradiction.yaml --counter
-      incsym verify trivial_un.spc --counter --out results
+      incsym verify trivial_un.spc --counter --out results --json
     """
     if ctrl_file and len(spec_files) != 1:
         raise click.UsageError("--controller names the file of one SPEC; give one SPEC")
     failures: list[tuple[int, str]] = []
     printed = False
+    results: list[dict[str, Any]] = []
     for spec_file in spec_files:
         out = _Captured()
+        before = len(failures)
         _per_input(failures, functools.partial(
             _verify_one, spec_file, baseline, fmt, gr1c_init, counter, ctrl_file, out_dir,
             failures, out))
-        if out.lines:
+        if out.json is not None:
+            results.append(out.json)
+        elif len(failures) > before:
+            results.append({"file": spec_file, "error": failures[-1][1],
+                            "exit_code": failures[-1][0]})
+        if out.lines and not as_json:
             click.echo("\n" * printed + "\n".join(out.lines))
             printed = True
+    if as_json and (len(spec_files) > 1 or "error" not in results[0]):
+        click.echo(json.dumps(results if len(spec_files) > 1 else results[0], indent=2))
     for _, message in failures:
         click.echo(f"Error: {_one_line(message)}", err=True)
     if failures:
@@ -747,6 +871,7 @@ class _Captured:
 
     def __init__(self) -> None:
         self.lines: list[str] = []
+        self.json: dict[str, Any] | None = None  # the input's report for --json
 
     def __call__(self, text: str) -> None:
         self.lines += text.rstrip("\n").split("\n")
@@ -773,6 +898,12 @@ def _verify_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str 
     with _advise_synth(synth):
         ctrl = Controller.load(path, gr1)
     rep = verify_controller(ctrl)
+    cex = rep.counterexample
+    echo.json = {"file": spec_file, "variant": gr1.variant, "controller": str(path),
+                 "checks": rep.checks, "reachable_states": rep.reachable_states,
+                 "seconds": round(rep.seconds, 6), "verified": cex is None,
+                 "counterexample": None if cex is None else {"kind": cex.kind,
+                                                              "message": cex.message}}
     for name, ok in rep.checks.items():
         echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
     echo(f"reachable       {rep.reachable_states} closed-loop states")
@@ -798,6 +929,10 @@ def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: st
         cert = load(path, gr1)
     rep = check_counter(cert.game, cert.init, cert.move, cert.update, list(cert.memory),
                         cert.empty_init)
+    echo.json = {"file": spec_file, "variant": gr1.variant, "counterstrategy": str(path),
+                 "checks": rep.checks, "note": rep.note or None,
+                 "reachable_states": rep.reachable_states, "seconds": round(rep.seconds, 6),
+                 "certified": rep.failure is None}
     for name, ok in rep.checks.items():
         echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
     if rep.note:
@@ -819,24 +954,28 @@ def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: st
 @GR1C_INIT
 @click.option("--against", "against", type=click.Path(dir_okay=False), metavar="SPEC2",
               help="Play the counter-strategy against the controller of SPEC2 (a realizable "
-              "spec with the same variables, read with the same --baseline, --format and "
+              "spec with the same variables, read with the same --baseline, --from and "
               "--gr1c-init) instead of a weakened spec's.")
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="With --against: SPEC2's controller saved by `incsym synth` (else "
               "synthesize it now).")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=DEFAULT_OUT,
               show_default=True, help="Where to write the counter-play trace.")
+@click.option("--json", "as_json", is_flag=True, help="Print the core and the counter-play "
+              "as JSON (as synth --json does under `explanation`).")
+@QUIET
+@VERBOSE
 @TIMEOUT
 @_errors
 def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
-            against: str | None, ctrl_file: str | None, out_dir: str) -> None:
+            against: str | None, ctrl_file: str | None, out_dir: str, as_json: bool) -> None:
     """Say why SPEC is unrealizable: a minimal core and a counter-play.
 
     The core is the smallest set of named guarantees that is still
     unrealizable (each with its file:line); the counter-play is a play of the
     environment's certified counter-strategy (checked as `incsym verify
     --counter` does) against the controller of the spec without one core
-    member, or of SPEC2 (--against; read with the same --baseline, --format
+    member, or of SPEC2 (--against; read with the same --baseline, --from
     and --gr1c-init as SPEC), written as an `incsym play` trace. For a
     realizable spec, the vacuity findings. Exit 1 unrealizable (explained),
     0 realizable, 2 bad input, 124 at --timeout.
@@ -847,10 +986,11 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
       incsym explain specs/unrealizable/stop_sign_contradiction.yaml --against specs/stop_sign.yaml
       incsym explain trivial_un.spc
       incsym explain big.yaml --out why --timeout 120
+      incsym explain specs/unrealizable/stop_sign_contradiction.yaml --json
     """
     from incsym.atomic import atomic_write_text, check_writable
     from incsym.explain.core import explain as explain_spec
-    from incsym.explain.core import format_explanation, opponent, trace_yaml
+    from incsym.explain.core import explanation_json, format_explanation, opponent, trace_yaml
     from incsym.synth.controller import synthesize
     from incsym.synth.run import certified
     from incsym.synth.vacuity import reported
@@ -864,14 +1004,20 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
     res = synthesize(gr1)
     if res.controller is not None:
         findings = reported(res.game, res.controller)
-        click.echo(f"{spec_file} is realizable ({gr1.variant}); nothing to explain")
-        for f in findings:
-            click.echo(f"vacuity     {f}")
+        if as_json:
+            click.echo(json.dumps({"file": spec_file, "variant": gr1.variant, "realizable": True,
+                                   "findings": [{"severity": f.severity, "kind": f.kind,
+                                                 "message": f.message} for f in findings]},
+                                  indent=2))
+        else:
+            click.echo(f"{spec_file} is realizable ({gr1.variant}); nothing to explain")
+            for f in findings:
+                click.echo(f"vacuity     {f}")
         if any(f.severity == "error" for f in findings):
             sys.exit(1)
         return
     rival = None
-    if against:  # SPEC2 is read as SPEC is: the same --baseline, --format and --gr1c-init
+    if against:  # SPEC2 is read as SPEC is: the same --baseline, --from and --gr1c-init
         with _advise_synth(command_line("synth", against, baseline=baseline, fmt=fmt,
                                         gr1c_init=gr1c_init,
                                         out_dir=str(Path(ctrl_file).parent) if ctrl_file
@@ -884,14 +1030,21 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
         sys.exit(1)
     del note  # no certificate: explain_spec says why in its note
     ex = explain_spec(gr1, cs, rival, against or "")
-    click.echo(format_explanation(gr1, ex), nl=False)
-    if crep is not None:
-        click.echo(f"certified: the counter-strategy passed its independent check "
-                   f"({crep.reachable_states} closed-loop states, {crep.seconds:.3f}s)")
+    path = Path(out_dir) / f"{gr1.name}.{gr1.variant}.counterplay.yaml"
     if ex.counter_play is not None:
-        path = Path(out_dir) / f"{gr1.name}.{gr1.variant}.counterplay.yaml"
         atomic_write_text(path, trace_yaml(gr1, ex.counter_play))
-        click.echo(f"wrote {path}")
+    if as_json:
+        click.echo(json.dumps({"file": spec_file, "variant": gr1.variant, "realizable": False,
+                               **explanation_json(ex), "certified": crep is not None,
+                               "counterplay_file": str(path) if ex.counter_play else None},
+                              indent=2))
+    else:
+        click.echo(format_explanation(gr1, ex), nl=False)
+        if crep is not None:
+            click.echo(f"certified: the counter-strategy passed its independent check "
+                       f"({crep.reachable_states} closed-loop states, {crep.seconds:.3f}s)")
+        if ex.counter_play is not None:
+            click.echo(f"wrote {path}")
     click.echo(f"Error: {spec_file}: unrealizable ({gr1.variant})", err=True)
     sys.exit(1)
 
@@ -900,6 +1053,8 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
 @click.argument("folders", nargs=-1, type=click.Path(file_okay=False, exists=True),
                 metavar="[DIR ...]")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@QUIET
+@VERBOSE
 @TIMEOUT
 @_errors
 def batch(folders: tuple[str, ...], as_json: bool) -> None:
@@ -972,8 +1127,11 @@ def batch(folders: tuple[str, ...], as_json: bool) -> None:
 @FORMAT
 @GR1C_INIT
 @click.option("--json", "as_json", is_flag=True, help="Print the rows as JSON.")
-@click.option("--limit", type=click.IntRange(1), default=2000, show_default=True,
-              help="Refuse more reachable perceptions than this.")
+@click.option("--max-states", "limit", type=click.IntRange(1), default=2000, show_default=True,
+              metavar="N", help="Refuse more reachable perceptions (knowledge states, one row "
+              "each) than N.")
+@QUIET
+@VERBOSE
 @_errors
 def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
           as_json: bool, limit: int) -> None:
@@ -987,6 +1145,7 @@ def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None
     \b
     Examples:
       incsym table specs/stop_sign.yaml
+      incsym table specs/traffic_signs.yaml --max-states 10000
       incsym table trivial_2var.spc --json
     """
     from incsym.analyze.table import format_table, permissive_table
@@ -1002,8 +1161,9 @@ def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None
 @main.command()
 @SPEC
 @BASELINE
-@click.option("-v", "--verbose", is_flag=True, help="List every candidate tried.")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@QUIET
+@_verbose("List every candidate tried.")
 @TIMEOUT
 @_errors
 def analyze(spec_file: str, baseline: bool, verbose: bool, as_json: bool) -> None:
@@ -1045,7 +1205,8 @@ def analyze(spec_file: str, baseline: bool, verbose: bool, as_json: bool) -> Non
               "shipped ones.")
 @click.option("--json", "as_json", is_flag=True, help="Print the list (or what was copied) "
               "as JSON.")
-@click.option("-q", "--quiet", is_flag=True, help="Print nothing (the files are still copied).")
+@QUIET
+@VERBOSE
 @_errors
 def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
     """List the shipped specs, traces and scenarios, or copy them into DIR.
@@ -1088,6 +1249,8 @@ def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
 @click.argument("kind", type=click.Choice(["spec", "scenario", "trace"]))
 @click.option("-o", "--output", type=click.Path(dir_okay=False), metavar="FILE",
               help="Write the schema to FILE instead of printing it.")
+@QUIET
+@VERBOSE
 @_errors
 def schema(kind: str, output: str | None) -> None:
     """Print the JSON Schema (draft-07) of a spec, scenario or trace file.
@@ -1122,7 +1285,8 @@ def schema(kind: str, output: str | None) -> None:
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Directory for results.json, trials.csv and figures.")
 @click.option("--json", "as_json", is_flag=True, help="Print results.json instead of the table.")
-@click.option("-q", "--quiet", is_flag=True, help="No progress bar, no report (files only).")
+@QUIET
+@VERBOSE
 @TIMEOUT
 @_errors
 def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, out_dir: str,
@@ -1182,23 +1346,61 @@ def _load_into(loaded: list[Any], path: Path, trials: int | None, seed: int | No
 
 
 @main.command()
-@SPEC
-@click.option("--scenario", "scenario_file", required=True, type=click.Path(dir_okay=False),
-              metavar="SC.yaml")
+@click.argument("scenario_file", metavar="SC.yaml", type=click.Path(dir_okay=False))
+@click.option("--scenario", "old_scenario", hidden=True, type=click.Path(dir_okay=False))
 @BASELINE
 @click.option("--trials", type=click.IntRange(1, 1_000_000), help="Override the trial count.")
 @click.option("--seed", type=click.IntRange(0), help="Override the seed.")
-@click.option("--trace", "trace_file", type=click.Path(dir_okay=False),
-              help="Write every trial's steps (perception, actions) as JSON.")
+@click.option("-o", "--output", "trace_file", type=click.Path(dir_okay=False),
+              metavar="FILE.json", help="Also write every trial's steps (perception, actions) "
+              "as JSON to FILE.json.")
+@click.option("--json", "as_json", is_flag=True, help="Print the counts and statistics as "
+              "JSON (the fields of one system in compare's results.json).")
+@QUIET
+@VERBOSE
 @_errors
-def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | None,
-             seed: int | None, trace_file: str | None) -> None:
-    """Simulate one system of SPEC.yaml on the worlds of SC.yaml."""
-    from incsym.sim.compare import run_system, system_text, system_trace_json
+def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trials: int | None,
+             seed: int | None, trace_file: str | None, as_json: bool) -> None:
+    """Simulate one system on the worlds of SC.yaml (its spec: the scenario's).
 
+    The same worlds `incsym compare` draws, for the incremental car or, with
+    --baseline, the baseline: counts of the action chosen at the first
+    sensing, mean, median and 95% CI of s. Exit 0, 1 unrealizable or
+    vacuous, 2 bad input.
+
+    \b
+    Examples:
+      incsym simulate scenarios/yield_sign.yaml
+      incsym simulate scenarios/traffic_light.yaml --baseline --trials 1000 --seed 7
+      incsym simulate scenarios/yield_sign.yaml -o trials.json --json
+    """
+    from incsym.scenario import load_scenario
+    from incsym.sim.compare import (
+        run_system,
+        s_range,
+        system_json,
+        system_text,
+        system_trace_json,
+    )
+
+    if old_scenario is not None:  # the old form: simulate SPEC.yaml --scenario SC.yaml
+        click.echo("Note: `incsym simulate SPEC --scenario SC` is now `incsym simulate SC` "
+                   "(the scenario names its spec); the old form works until the next "
+                   "release", err=True)
+        spec_file, scenario_file = scenario_file, old_scenario
+    else:
+        spec_file = str(load_scenario(scenario_file, trials, seed).spec_path)
     run = run_system(spec_file, scenario_file, _variant(baseline), trials, seed,
                      keep_steps=trace_file is not None)
-    click.echo(system_text(run), nl=False)
+    if as_json:
+        sc = run.scenario
+        click.echo(json.dumps({"name": sc.name, "scenario": scenario_file,
+                               "spec": str(sc.spec_path), "variant": run.variant,
+                               "seed": sc.seed, "trials": len(run.trials),
+                               **system_json(run.trials, list(sc.spec.actions.names),
+                                             s_range(sc))}, indent=2))
+    else:
+        click.echo(system_text(run), nl=False)
     if trace_file:
         _write_or_print(system_trace_json(run), trace_file)
 

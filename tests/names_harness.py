@@ -113,7 +113,7 @@ def run_all(c: Case) -> dict[str, Any]:
     """Every command on the case; the name-independent part of each outcome."""
     out = c.folder / "out"
     got: dict[str, Any] = {}
-    r = invoke(["spec", str(c.spec), "--format", "json"])
+    r = invoke(["spec", str(c.spec), "--to", "json"])
     got["spec"] = (r.exit_code, len(json.loads(r.stdout)["formulas"]) if r.exit_code == 0
                    else None)
     for variant in ([], ["--baseline"]):
@@ -126,10 +126,10 @@ def run_all(c: Case) -> dict[str, Any]:
     r = invoke(["synth", str(c.spec), "--engine", "tulip", "--out", str(out)])
     got["tulip"] = (r.exit_code, _num(r"realizable\s+(\w+)", r.stdout))
     actions = yaml.safe_load(c.spec.read_text(encoding="utf-8"))["actions"]["names"]
-    r = invoke(["play", str(c.spec), "--inputs", str(c.trace), "--json"])
+    r = invoke(["play", str(c.spec), "--trace", str(c.trace), "--json"])
     got["play"] = (r.exit_code, [[actions.index(a) for a in s["actions"]]
                                  for s in json.loads(r.stdout)] if r.exit_code == 0 else None)
-    r = invoke(["play", str(c.spec), "--inputs", str(c.trace), "--controller",
+    r = invoke(["play", str(c.spec), "--trace", str(c.trace), "--controller",
                 str(out / f"{spec_name(c)}.incremental.controller.json")])
     got["play_saved"] = r.exit_code
     r = invoke(["explain", str(c.spec), "--out", str(out)])
@@ -140,7 +140,7 @@ def run_all(c: Case) -> dict[str, Any]:
     got["synth_unreal"] = (r.exit_code, _num(r"cross-check (.*)", r.stdout))
     counterplay = out / f"{spec_name(c)}.incremental.counterplay.yaml"
     if counterplay.exists():
-        got["play_counterplay"] = invoke(["play", str(c.spec), "--inputs",
+        got["play_counterplay"] = invoke(["play", str(c.spec), "--trace",
                                           str(counterplay)]).exit_code
     r = invoke(["table", str(c.spec), "--json"])
     got["table"] = (r.exit_code, len(json.loads(r.stdout)) if r.exit_code == 0 else None)
@@ -153,7 +153,7 @@ def run_all(c: Case) -> dict[str, Any]:
     got["compare"] = (r.exit_code, [e["systems"]["incremental"]["mean_s"]
                                     for e in json.loads(r.stdout)["events"]]
                       if r.exit_code == 0 else None)
-    got["simulate"] = invoke(["simulate", str(c.spec), "--scenario", str(c.scenario)]).exit_code
+    got["simulate"] = invoke(["simulate", str(c.scenario)]).exit_code
     r = invoke(["batch", str(c.batch), "--json"])
     got["batch"] = (r.exit_code, [(row["variant"], row["got"]) for row in json.loads(r.stdout)])
     return got

@@ -144,7 +144,7 @@ def test_synth_no_verify_names_the_check_to_run(here: Path) -> None:
 
 
 def test_play_of_an_unrealizable_spec_points_to_explain(here: Path) -> None:
-    r = run("play", CONTRA, "--inputs", "specs/traces/stop_sign_approach.yaml")
+    r = run("play", CONTRA, "--trace", "specs/traces/stop_sign_approach.yaml")
     assert r.exit_code == 1
     assert r.stderr == (f"Error: {CONTRA}: unrealizable (incremental): there is no controller "
                         f"to play; `incsym explain {CONTRA}` says why\n")
@@ -156,7 +156,7 @@ def test_play_of_an_unrealizable_spec_points_to_explain(here: Path) -> None:
     (["synth", "scenarios/yield_sign.yaml"], "a scenario", "ground_truth", 19),
     (["compare", "specs/work_zone.yaml"], "a spec", "trees", 0),
     (["synth", "specs/traces/stop_sign_approach.yaml"], "a perception trace", "steps", 0),
-    (["play", "specs/stop_sign.yaml", "--inputs", "specs/work_zone.yaml"], "a spec", "trees", 0),
+    (["play", "specs/stop_sign.yaml", "--trace", "specs/work_zone.yaml"], "a spec", "trees", 0),
 ])
 def test_a_file_of_another_kind_is_named_with_its_command(here: Path, args: list[str],
                                                           kind: str, key: str,
@@ -196,7 +196,7 @@ VIOLATION = ("Error: step 5: perception {sign=stop_sign@c2} after {sign=none, do
 
 
 def test_play_prints_the_steps_up_to_the_violation() -> None:
-    r = run("play", "specs/stop_sign.yaml", "--inputs", "specs/traces/stop_sign_baseline.yaml")
+    r = run("play", "specs/stop_sign.yaml", "--trace", "specs/traces/stop_sign_baseline.yaml")
     assert r.exit_code == 1
     assert r.stdout == "".join(f"{line}\n" for line in [
         "step  sign  actions", *(f"{i}     none  move" for i in range(5))])
@@ -204,7 +204,7 @@ def test_play_prints_the_steps_up_to_the_violation() -> None:
 
 
 def test_play_json_prints_the_steps_up_to_the_violation() -> None:
-    r = run("play", "specs/stop_sign.yaml", "--inputs", "specs/traces/stop_sign_baseline.yaml",
+    r = run("play", "specs/stop_sign.yaml", "--trace", "specs/traces/stop_sign_baseline.yaml",
             "--json")
     assert r.exit_code == 1
     steps = json.loads(r.stdout)
@@ -247,7 +247,7 @@ def test_compare_reports_every_bad_scenario_and_runs_nothing(here: Path) -> None
 
 @pytest.mark.parametrize("command", [
     ["verify", "specs/stop_sign.yaml"],
-    ["play", "specs/stop_sign.yaml", "--inputs", "specs/traces/stop_sign_approach.yaml"],
+    ["play", "specs/stop_sign.yaml", "--trace", "specs/traces/stop_sign_approach.yaml"],
 ])
 def test_a_controller_of_another_spec_names_the_synth_that_remakes_it(
         here: Path, command: list[str]) -> None:

@@ -302,12 +302,13 @@ def test_verify_counter_refuses_damaged_and_foreign_certificates(tmp_path: Path)
                                       str(saved)])
     assert wrong.exit_code == 2
     assert wrong.stderr == (f"Error: {saved}: was computed for a different spec or variant "
-                            "(stop_sign_contradiction, incremental); run `incsym synth` again\n")
+                            "(stop_sign_contradiction, incremental); run `incsym synth "
+                            f"{CONTRA} --baseline --out {tmp_path}` again\n")
     table.write_text(table.read_text().replace('"roots":{', '"roots": {'))
     r = CliRunner().invoke(main, ["verify", CONTRA, "--counter", "--out", str(tmp_path)])
     assert r.exit_code == 2
     assert r.stderr == (f"Error: {saved}: the node table {table.name} does not match its hash "
-                        "in the header; run `incsym synth` again\n")
+                        f"in the header; run `incsym synth {CONTRA} --out {tmp_path}` again\n")
     missing = CliRunner().invoke(main, ["verify", "specs/unrealizable/stop_sign_short_horizon"
                                         ".yaml", "--counter", "--out", str(tmp_path)])
     assert missing.exit_code == 2
@@ -351,7 +352,7 @@ def test_explain_plays_the_certificate_against_a_controller_of_choice(tmp_path: 
         f"  broken at step 6: rule never_brake_at_the_line: X(stop_sign@0) -> X(!stop) "
         f"({CONTRA}:42)"]
     trace = tmp_path / "stop_sign_contradiction.incremental.counterplay.yaml"
-    played = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--inputs", str(trace)])
+    played = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--trace", str(trace)])
     assert played.exit_code == 0, played.output
     assert played.stdout.splitlines()[-1].split() == ["6", "stop_sign@c0", "stop"]
     other = CliRunner().invoke(main, ["explain", CONTRA, "--against", "specs/work_zone.yaml"])
@@ -423,15 +424,15 @@ def test_explain_against_reads_spec2_as_spec_and_a_controller_that_cannot_start_
     # gr1c's trivial_partwin under ALL_INIT: the start x ze y zs = 1011 loses
     spec = tmp_path / "partwin.txt"
     spec.write_text(PARTWIN)
-    same = CliRunner().invoke(main, ["explain", str(spec), "--format", "gr1c", "--gr1c-init",
+    same = CliRunner().invoke(main, ["explain", str(spec), "--from", "gr1c", "--gr1c-init",
                                      "ALL_INIT", "--against", str(spec), "--out",
                                      str(tmp_path)])
     assert same.exit_code == 1 and "Traceback" not in same.output
-    # SPEC2 is read with --format gr1c and ALL_INIT too, where it is unrealizable
+    # SPEC2 is read with --from gr1c and ALL_INIT too, where it is unrealizable
     assert same.stderr == f"Error: {spec}: unrealizable (gr1c_all_init)\n"
     other = tmp_path / "starts_at_1010.txt"
     other.write_text(PARTWIN.replace("SYSINIT: y;", "SYSINIT: y & !zs;"))
-    r = CliRunner().invoke(main, ["explain", str(spec), "--format", "gr1c", "--gr1c-init",
+    r = CliRunner().invoke(main, ["explain", str(spec), "--from", "gr1c", "--gr1c-init",
                                   "ALL_INIT", "--against", str(other), "--out", str(tmp_path)])
     assert r.exit_code == 1, r.output
     out = r.stdout.splitlines()

@@ -78,7 +78,7 @@ def test_mealy_export_refuses_large_machines(tmp_path: Path) -> None:
 
 
 def test_spec_json_lists_every_formula_with_origin() -> None:
-    r = CliRunner().invoke(main, ["spec", "specs/stop_sign.yaml", "--format", "json"])
+    r = CliRunner().invoke(main, ["spec", "specs/stop_sign.yaml", "--to", "json"])
     d = json.loads(r.stdout)
     assert d["settings"] == {"moore": False, "plus_one": False, "qinit": "\\A \\E"}
     rules = [f for f in d["formulas"] if f["origin"]["kind"] == "rule"]

@@ -171,8 +171,8 @@ def test_fewer_than_30_trials_warn_and_keep_intervals_within_the_range_of_s(
     assert light["paired_difference"]["ci95"] == pytest.approx([8 / 3 - half, 4.0], abs=1e-6)
     assert ("paired difference (incremental - baseline): mean 2.67  95% CI [1.23, 4.00]; "
             "incremental ahead in 3, equal in 0, behind in 0 trials") in lines
-    r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
-                                  "scenarios/yield_sign.yaml", "--trials", "4", "--baseline"])
+    r = CliRunner().invoke(main, ["simulate", "scenarios/yield_sign.yaml", "--trials", "4",
+                                  "--baseline"])
     assert r.stdout.splitlines()[1] == warning.replace("3 trials", "4 trials")
     assert r.stdout.splitlines()[-1] == "  mean s 0.75  median s 1  95% CI [0.00, 1.55]"
 
@@ -218,9 +218,8 @@ def test_no_spread_in_a_small_sample_reports_the_whole_range(tmp_path: Path) -> 
 
 
 def test_simulate_reports_one_system_with_the_same_statistics(tmp_path: Path) -> None:
-    r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
-                                  "scenarios/yield_sign.yaml", "--trials", "2", "--seed", "1",
-                                  "--trace", str(tmp_path / "t.json")])
+    r = CliRunner().invoke(main, ["simulate", "scenarios/yield_sign.yaml", "--trials", "2",
+                                  "--seed", "1", "-o", str(tmp_path / "t.json")])
     assert r.exit_code == 0, r.output
     trials = json.loads((tmp_path / "t.json").read_text())
     assert sorted(t["s"] for t in trials) == [3.0, 4.0]
@@ -232,15 +231,18 @@ def test_simulate_reports_one_system_with_the_same_statistics(tmp_path: Path) ->
         "  mean s 3.50  median s 3.5  95% CI [0.00, 4.00]",
         f"wrote {tmp_path / 't.json'}"]
     # seed 3: the baseline car senses the sign 1 cell ahead in both trials
-    r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
-                                  "scenarios/yield_sign.yaml", "--trials", "2", "--seed", "3",
-                                  "--baseline"])
+    r = CliRunner().invoke(main, ["simulate", "scenarios/yield_sign.yaml", "--trials", "2",
+                                  "--seed", "3", "--baseline"])
     assert r.stdout.splitlines()[-1] == ("  mean s 1.00  median s 1  95% CI [0.00, 4.00] "
                                          "(no spread in 2 trials: the whole range)")
+    # the old form, SPEC --scenario SC, still works (SPEC must be the scenario's own)
     r = CliRunner().invoke(main, ["simulate", "specs/stop_sign.yaml", "--scenario",
                                   "scenarios/yield_sign.yaml"])
     assert r.exit_code == 2
-    assert r.stderr == ('Error: scenarios/yield_sign.yaml: spec: the scenario names spec '
+    assert r.stderr == ("Note: `incsym simulate SPEC --scenario SC` is now `incsym simulate SC` "
+                        "(the scenario names its spec); the old form works until the next "
+                        "release\n"
+                        'Error: scenarios/yield_sign.yaml: spec: the scenario names spec '
                         '"specs/yield_sign.yaml", not "specs/stop_sign.yaml"\n')
 
 

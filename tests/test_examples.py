@@ -101,11 +101,10 @@ def test_readme_commands_run_on_the_copies(tmp_path: Path, monkeypatch: pytest.M
     # the copied spec prints exactly the golden text (same relative path, same lines)
     r = CliRunner().invoke(main, ["spec", "specs/stop_sign.yaml"])
     assert r.stdout == (ROOT / "tests/golden/stop_sign.incremental.txt").read_text()
-    r = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--inputs",
+    r = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--trace",
                                   "specs/traces/stop_sign_approach.yaml"])
     assert r.exit_code == 0, r.output
-    r = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
-                                  "scenarios/yield_sign.yaml", "--trials", "5"])
+    r = CliRunner().invoke(main, ["simulate", "scenarios/yield_sign.yaml", "--trials", "5"])
     assert r.exit_code == 0, r.output
     assert r.stdout.startswith("yield_sign (incremental): 5 trials, seed 2023\n")
 

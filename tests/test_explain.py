@@ -104,7 +104,7 @@ def test_cli_explain_prints_core_and_writes_the_trace(tmp_path: Path) -> None:
         in r.stdout
     out = tmp_path / "stop_sign_contradiction.incremental.counterplay.yaml"
     assert out.exists()
-    r2 = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--inputs", str(out)])
+    r2 = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--trace", str(out)])
     assert r2.exit_code == 0, "the counter-play perceptions are admissible for stop_sign too"
     assert r.stderr == f"Error: {CONTRA}: unrealizable (incremental)\n"
 

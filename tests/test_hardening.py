@@ -260,7 +260,7 @@ def test_no_teardown_message_follows_an_error(tmp_path: Path) -> None:
     assert p.returncode == 2
     assert one_error(p.stderr) == (
         f"Error: {bdd}: not a strategy BDD of this spec: node 0 refers to a variable or node "
-        "that does not exist before it; run `incsym synth` again")
+        f"that does not exist before it; run `incsym synth {STOP} --out {out}` again")
     assert p.stderr.count("\n") == 1
 
 
@@ -328,7 +328,7 @@ def test_nothing_is_written_into_the_working_folder(tmp_path: Path) -> None:
     out = tmp_path / "o"
     for args in (["synth", str(ROOT / STOP), "--out", str(out)],
                  ["verify", str(ROOT / STOP), "--out", str(out)],
-                 ["play", str(ROOT / STOP), "--inputs",
+                 ["play", str(ROOT / STOP), "--trace",
                   str(ROOT / "specs/traces/stop_sign_approach.yaml"),
                   "--controller", str(out / "stop_sign.incremental.controller.json")]):
         p = run(*args, cwd=work)
@@ -431,10 +431,11 @@ def test_a_bdd_from_another_spec_is_refused_in_verify_and_play(tmp_path: Path) -
     _, other = _saved(tmp_path, str(_edited_stop_sign(tmp_path)), "b")
     bdd.resolve().write_bytes(other.read_bytes())
     msg = (f"Error: {bdd}: does not match its header {header} (the SHA-256 differs: the two "
-           "files come from different runs or one was edited); run `incsym synth` again\n")
+           "files come from different runs or one was edited); run `incsym synth "
+           f"{STOP} --out {header.parent}` again\n")
     code, _, err = cli("verify", STOP, "--controller", str(header))
     assert (code, err) == (2, msg)
-    code, _, err = cli("play", STOP, "--inputs", "specs/traces/stop_sign_approach.yaml",
+    code, _, err = cli("play", STOP, "--trace", "specs/traces/stop_sign_approach.yaml",
                        "--controller", str(header))
     assert (code, err) == (2, msg)
 
@@ -456,7 +457,8 @@ def test_a_bdd_file_naming_another_specs_bdd_is_refused(tmp_path: Path) -> None:
     real.write_text(json.dumps(h))
     code, _, err = cli("verify", STOP, "--controller", str(header))
     assert (code, err) == (2, f"Error: {header}: damaged controller header (bdd_file must name "
-                              "a file beside the header); run `incsym synth` again\n")
+                              f"a file beside the header); run `incsym synth {STOP} --out "
+                              f"{header.parent}` again\n")
 
 
 def test_a_controller_that_breaks_the_spec_is_blamed_not_the_trace(tmp_path: Path) -> None:
@@ -467,7 +469,7 @@ def test_a_controller_that_breaks_the_spec_is_blamed_not_the_trace(tmp_path: Pat
     # its initial relation negated: it answers, but against the initial guarantees
     neg = Controller(good.game, good.impl, ~good.init)
     neg.save(tmp_path / "neg.controller.json")
-    code, _, err = cli("play", STOP, "--inputs", trace, "--controller",
+    code, _, err = cli("play", STOP, "--trace", trace, "--controller",
                        str(tmp_path / "neg.controller.json"))
     assert code == 1
     assert err == (f"Error: step 0: the controller {tmp_path / 'neg.controller.json'} answers "
@@ -478,7 +480,7 @@ def test_a_controller_that_breaks_the_spec_is_blamed_not_the_trace(tmp_path: Pat
     # no initial answer at all
     mute = Controller(good.game, good.impl, good.game.aut.false)
     mute.save(tmp_path / "mute.controller.json")
-    code, _, err = cli("play", STOP, "--inputs", trace, "--controller",
+    code, _, err = cli("play", STOP, "--trace", trace, "--controller",
                        str(tmp_path / "mute.controller.json"))
     assert code == 1
     assert err == (f"Error: step 0: the controller {tmp_path / 'mute.controller.json'} has no "
@@ -489,7 +491,7 @@ def test_a_controller_that_breaks_the_spec_is_blamed_not_the_trace(tmp_path: Pat
     # answers with any exclusive choice of actions: no rule respected
     wrong = Controller(good.game, good.game.aut.action["env"] & _sys_moves(good), good.init)
     wrong.save(tmp_path / "wrong.controller.json")
-    code, _, err = cli("play", STOP, "--inputs", "specs/traces/stop_sign_approach.yaml",
+    code, _, err = cli("play", STOP, "--trace", "specs/traces/stop_sign_approach.yaml",
                        "--controller", str(tmp_path / "wrong.controller.json"))
     assert code == 1, err
     assert err.startswith(f"Error: step 1: the controller {tmp_path / 'wrong.controller.json'} "
@@ -521,7 +523,7 @@ def test_a_controller_of_format_1_asks_for_synth_again(tmp_path: Path) -> None:
     code, _, err = cli("verify", STOP, "--controller", str(header))
     assert (code, err) == (2, f"Error: {header}: made by an older incsym (format "
                               "incsym-controller/1, which does not hash its BDD); run "
-                              "`incsym synth` again\n")
+                              f"`incsym synth {STOP} --out {header.parent}` again\n")
 
 
 def test_saved_controllers_round_trip_exactly() -> None:

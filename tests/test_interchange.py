@@ -465,7 +465,7 @@ def test_export_keeps_the_verdict_when_sys_init_cannot_hold(
     assert r.exit_code == verdict, r.output
     for fmt, ext in (("slugsin", ".slugsin"), ("gr1c", ".spc")):
         out = tmp_path / f"out_{spec.stem}{ext}"
-        e = CliRunner().invoke(main, ["spec", str(spec), "--format", fmt, "-o", str(out)])
+        e = CliRunner().invoke(main, ["spec", str(spec), "--to", fmt, "-o", str(out)])
         if exports[fmt] == 2:
             assert e.exit_code == 2
             assert e.stderr == (
@@ -493,20 +493,20 @@ def test_a_yaml_spec_whose_sys_init_cannot_hold_is_not_written_for_gr1c(tmp_path
     spec.write_text(text)
     r = CliRunner().invoke(main, ["synth", str(spec), "--out", str(tmp_path)])
     assert r.exit_code == 1  # no initial answer (exactly one action at a time)
-    g = CliRunner().invoke(main, ["spec", str(spec), "--format", "gr1c"])
+    g = CliRunner().invoke(main, ["spec", str(spec), "--to", "gr1c"])
     assert g.exit_code == 2
     assert g.stderr.startswith("Error: stop_sign: sys_init cannot hold (actions exactly_one: "
                                f"exclusivity of actions ({spec}:")
     assert g.stderr.endswith("so no gr1c file has this verdict\n")
     out = tmp_path / "stuck.slugsin"
-    s = CliRunner().invoke(main, ["spec", str(spec), "--format", "slugsin", "-o", str(out)])
+    s = CliRunner().invoke(main, ["spec", str(spec), "--to", "slugsin", "-o", str(out)])
     assert s.exit_code == 0
     assert CliRunner().invoke(main, ["synth", str(out), "--out", str(tmp_path)]).exit_code == 1
 
 
 def test_cli_spec_exports_and_reads_back(tmp_path: Path) -> None:
     out = tmp_path / "stop.slugsin"
-    r = CliRunner().invoke(main, ["spec", "specs/stop_sign.yaml", "--format", "slugsin", "-o",
+    r = CliRunner().invoke(main, ["spec", "specs/stop_sign.yaml", "--to", "slugsin", "-o",
                                   str(out)])
     assert r.exit_code == 0 and r.stdout == f"wrote {out}\n"
     assert out.read_text() == to_slugsin(translate(load_spec(Path("specs/stop_sign.yaml"))))
@@ -514,7 +514,7 @@ def test_cli_spec_exports_and_reads_back(tmp_path: Path) -> None:
     assert s.exit_code == 0, s.output
     assert "semantics   slugs (moore=False plus_one=False qinit=\\A \\E)" in s.stdout
     assert f"saved       {tmp_path / 'stop.slugs.controller.json'}" in s.stdout
-    g = CliRunner().invoke(main, ["spec", "specs/stop_sign.yaml", "--format", "gr1c"])
+    g = CliRunner().invoke(main, ["spec", "specs/stop_sign.yaml", "--to", "gr1c"])
     assert g.exit_code == 0 and g.stdout.startswith("# stop_sign (incremental), written by incsym")
     assert "ENV: sign [0,4] sign_cell [0,6];" in g.stdout
 
@@ -525,10 +525,10 @@ def test_cli_format_detection_and_its_errors(tmp_path: Path) -> None:
     r = CliRunner().invoke(main, ["synth", str(odd)])
     assert r.exit_code == 2
     assert r.stderr.startswith(f"Error: {odd}: cannot tell the format from the extension '.txt'")
-    ok = CliRunner().invoke(main, ["synth", str(odd), "--format", "gr1c", "--out",
+    ok = CliRunner().invoke(main, ["synth", str(odd), "--from", "gr1c", "--out",
                                    str(tmp_path)])
     assert ok.exit_code == 0, ok.output
-    base = CliRunner().invoke(main, ["synth", str(odd), "--format", "gr1c", "--baseline"])
+    base = CliRunner().invoke(main, ["synth", str(odd), "--from", "gr1c", "--baseline"])
     assert base.exit_code == 2
     assert base.stderr == (f"Error: {odd}: --baseline applies to incsym's YAML specs "
                            "(refinement trees); this is a gr1c file\n")
@@ -549,12 +549,12 @@ def test_play_table_and_mealy_on_an_imported_spec(tmp_path: Path) -> None:
                     "SYSGOAL: []<> (y & x) & []<> !y;\n")
     trace = tmp_path / "t.yaml"
     trace.write_text("steps:\n  - {x: true}\n  - {x: false}\n  - {x: true}\n")
-    p = CliRunner().invoke(main, ["play", str(spec), "--inputs", str(trace)])
+    p = CliRunner().invoke(main, ["play", str(spec), "--trace", str(trace)])
     assert p.exit_code == 0, p.output
     assert p.stdout == "step  env  sys\n0     x    y\n1     -    -\n2     x    -\n"
     bad = tmp_path / "bad.yaml"
     bad.write_text("steps:\n  - {x: false}\n")
-    b = CliRunner().invoke(main, ["play", str(spec), "--inputs", str(bad)])
+    b = CliRunner().invoke(main, ["play", str(spec), "--trace", str(bad)])
     assert b.exit_code == 1
     assert b.stderr == (f"Error: step 0: initial perception {{x=0}} violates the environment "
                         f"assumption ENVINIT#1: x ({spec}:3)\n")
@@ -631,7 +631,7 @@ def test_play_takes_an_omitted_integer_at_the_low_end_of_its_range(tmp_path: Pat
     spec.write_text("[INPUT]\nx: 2...5\n[OUTPUT]\ny: 0...9\n[SYS_TRANS]\ny' = x' + 1\n")
     trace = tmp_path / "t.yaml"
     trace.write_text("steps:\n  - {}\n  - {x: 4}\n  -\n")
-    p = CliRunner().invoke(main, ["play", str(spec), "--inputs", str(trace), "--json"])
+    p = CliRunner().invoke(main, ["play", str(spec), "--trace", str(trace), "--json"])
     assert p.exit_code == 0, p.output
     steps = json.loads(p.stdout)
     assert [s["env"] for s in steps] == [{"x": 2}, {"x": 4}, {"x": 2}]

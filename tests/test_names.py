@@ -277,7 +277,7 @@ def _mutant_commands(path: str) -> str:
     for args in (["verify", path, "--out", out],
                  ["explain", path, "--out", out, "--timeout", "120"],
                  ["table", path], ["analyze", path, "--timeout", "120"],
-                 ["spec", path, "--format", "json"], ["tree", path],
+                 ["spec", path, "--to", "json"], ["tree", path],
                  ["synth", path, "--engine", "tulip", "--out", out, "--timeout", "120"]):
         rr = CliRunner().invoke(main, args)
         assert rr.exception is None or isinstance(rr.exception, SystemExit), args

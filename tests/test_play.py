@@ -38,7 +38,7 @@ def test_baseline_reacts_only_when_the_exact_sign_is_seen() -> None:
 
 
 def test_cli_play_prints_one_row_per_step() -> None:
-    r = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--inputs",
+    r = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--trace",
                                   "specs/traces/stop_sign_approach.yaml"])
     assert r.exit_code == 0, r.output
     lines = r.stdout.splitlines()
@@ -65,7 +65,7 @@ def test_inadmissible_perceptions_are_rejected(tmp_path: Path, steps: str,
     assert ctrl is not None
     with pytest.raises(AssumptionViolation, match=message):
         run_trace(ctrl, load_trace(trace, gr1))
-    r = CliRunner().invoke(main, ["play", str(STOP), "--inputs", str(trace)])
+    r = CliRunner().invoke(main, ["play", str(STOP), "--trace", str(trace)])
     assert r.exit_code == 1
     assert r.stderr.startswith("Error: step ") and "perception {sign=" in r.stderr
     assert "violates the environment assumption" in r.stderr
@@ -84,6 +84,6 @@ def test_inadmissible_perceptions_are_rejected(tmp_path: Path, steps: str,
 def test_malformed_traces_exit_2(tmp_path: Path, body: str, message: str) -> None:
     trace = tmp_path / "t.yaml"
     trace.write_text(body + "\n")
-    r = CliRunner().invoke(main, ["play", str(STOP), "--inputs", str(trace)])
+    r = CliRunner().invoke(main, ["play", str(STOP), "--trace", str(trace)])
     assert r.exit_code == 2
     assert r.stderr.startswith("Error: ") and message in r.stderr

@@ -221,7 +221,7 @@ def test_bad_scenarios_print_the_expected_line(path: Path, tmp_path: Path) -> No
 
 @pytest.mark.parametrize("path", BAD_TRACES, ids=lambda p: p.stem)
 def test_bad_traces_print_the_expected_line(path: Path, tmp_path: Path) -> None:
-    r = CliRunner().invoke(main, ["play", _trace_spec(path), "--inputs",
+    r = CliRunner().invoke(main, ["play", _trace_spec(path), "--trace",
                                   str(path.relative_to(ROOT))])
     assert r.exit_code == 2 and r.stdout == ""
     assert r.stderr.rstrip("\n") == _expected(path)

@@ -93,8 +93,8 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
     with silenced():
         percepts = list(aut.pick_iter(seen_env, care_vars=env))
     if len(percepts) > limit:
-        raise IncsymError(f"{len(percepts)} reachable perceptions exceed --limit {limit}; "
-                          "raise --limit to list them all")
+        raise IncsymError(f"{len(percepts)} reachable perceptions exceed --max-states {limit}; "
+                          "raise --max-states to list them all")
     rows: list[Row] = []
     for p in sorted(percepts, key=lambda d: sorted(d.items())):
         p = {k: (bool(v) if gr1.variables[k].kind == "bool" else int(v)) for k, v in p.items()}

@@ -303,3 +303,18 @@ def opponent(gr1: GR1Spec, other: GR1Spec, name: str,
     if controller_file:
         return Controller.load(Path(controller_file), other)
     return checked_controller(other, name)
+
+
+def explanation_json(ex: Explanation) -> dict[str, Any]:
+    """The explanation as JSON (`incsym explain --json`, and synth's `explanation`)."""
+    cp = ex.counter_play
+    return {
+        "core": [{"label": g.label, "file": g.loc.file if g.loc else None,
+                  "line": g.loc.line if g.loc else None, "text": g.text} for g in ex.core],
+        "counter_play": None if cp is None else {
+            "weakened_by": None if cp.weakened_by is None else cp.weakened_by.label,
+            "against": cp.against or None,
+            "loop_start": cp.loop_start,
+            "violated": cp.violated,
+            "steps": len(cp.steps)},
+        "note": ex.note}

@@ -35,7 +35,7 @@ def detect_format(path: str | Path, fmt: str | None = None) -> str:
         return EXTENSIONS[ext]
     known = ", ".join(f"{e} ({f})" for e, f in EXTENSIONS.items())
     raise IncsymError(f"{path}: cannot tell the format from the extension {ext or '(none)'!r}; "
-                      f"known extensions: {known}; or give --format "
+                      f"known extensions: {known}; or give --from "
                       f"{'|'.join(FORMATS)}")
 
 

@@ -241,7 +241,7 @@ _KIND_ADVICE = {
     "spec": ("a spec", "synthesize it with `incsym synth {file}`"),
     "scenario": ("a scenario", "run it with `incsym compare {file}`"),
     "trace": ("a perception trace", "play it on the spec it was written for, with "
-              "`incsym play SPEC --inputs {file}`"),
+              "`incsym play SPEC --trace {file}`"),
 }
 
 

@@ -120,7 +120,7 @@ def system_text(run: SystemRun) -> str:
 
 
 def system_trace_json(run: SystemRun) -> str:
-    """Every trial of `run` with its steps (perception, actions), as `simulate --trace` writes."""
+    """Every trial of `run` with its steps (perception, actions), as `simulate -o` writes."""
     payload = [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
                 "s": r.s, "chosen": r.chosen, "steps": r.steps} for r in run.trials]
     return json.dumps(payload, indent=1) + "\n"

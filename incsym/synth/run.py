@@ -49,6 +49,8 @@ class SynthReport:
         return any(f.severity == "error" for f in self.findings)
 
     def to_json(self) -> dict[str, Any]:
+        from incsym.explain.core import explanation_json
+
         g = self.gr1
         return {
             "spec": g.name,
@@ -70,18 +72,8 @@ class SynthReport:
             "certified": self.certified,
             "counterstrategy": str(self.certificate_saved) if self.certificate_saved else None,
             "cross_check": self.cross_check,
-            "explanation": None if self.explanation is None else {
-                "core": [{"label": g.label, "file": g.loc.file if g.loc else None,
-                          "line": g.loc.line if g.loc else None, "text": g.text}
-                         for g in self.explanation.core],
-                "counter_play": None if self.explanation.counter_play is None else {
-                    "weakened_by": (None if self.explanation.counter_play.weakened_by is None
-                                    else self.explanation.counter_play.weakened_by.label),
-                    "against": self.explanation.counter_play.against or None,
-                    "loop_start": self.explanation.counter_play.loop_start,
-                    "violated": self.explanation.counter_play.violated,
-                    "steps": len(self.explanation.counter_play.steps)},
-                "note": self.explanation.note},
+            "explanation": None if self.explanation is None else explanation_json(
+                self.explanation),
             "seconds": {k: round(v, 6) for k, v in self.timings.items()},
         }
 
