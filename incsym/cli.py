@@ -23,6 +23,9 @@ import click
 
 from incsym import __version__
 from incsym.interchange import EXPORT_FORMATS, FORMATS, GR1C_INITS
+from incsym.synth.engines import DEFAULT as DEFAULT_ENGINE
+from incsym.synth.engines import ENGINES
+from incsym.synth.engines import help_text as engine_help
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -357,9 +360,22 @@ GR1C_INIT = click.option("--gr1c-init", type=click.Choice(GR1C_INITS, case_sensi
                          "(gr1c's default) or ALL_INIT (gr1c files only).")
 
 
+NO_CACHE = click.option("--no-cache", "no_cache", is_flag=True,
+                        help="Synthesize the controller even if incsym's cache holds it, and "
+                        "do not store it (cache: $INCSYM_CACHE_DIR, else "
+                        "$XDG_CACHE_HOME/incsym or ~/.cache/incsym).")
+JOBS = click.option("--jobs", "-j", type=click.IntRange(1), default=None, metavar="N",
+                    help="Worker processes for the trials (default: all cores; runs of "
+                    "fewer than 1000 trials use one). Results do not depend on N.")
 TIMEOUT = click.option("--timeout", type=click.FloatRange(0, min_open=True), metavar="SECONDS",
                        help="Stop after this many seconds of the whole command: exit 124, "
                        "nothing written, earlier outputs unchanged.")
+
+
+def _jobs(jobs: int | None) -> int:
+    from incsym.sim.simulate import available_cores
+
+    return available_cores() if jobs is None else jobs
 
 
 def _variant(baseline: bool) -> Any:
@@ -438,9 +454,8 @@ def _write_or_print(text: str, output: str | None) -> None:
 @BASELINE
 @FORMAT
 @GR1C_INIT
-@click.option("--engine", type=click.Choice(["omega", "tulip"]), default="omega",
-              show_default=True, help="omega: incsym's symbolic game and controller; "
-              "tulip: tulip.synth on the emitted GRSpec (realizability only).")
+@click.option("--engine", type=click.Choice(list(ENGINES)), default=DEFAULT_ENGINE,
+              show_default=True, help=engine_help())
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Directory for the saved controller.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report(s) as JSON.")
@@ -489,9 +504,9 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
     if mealy_file and not mealy_file.endswith(".dot"):
         raise click.UsageError("--mealy writes DOT: give a FILE.dot (render it with "
                                "graphviz, e.g. dot -Tsvg FILE.dot -o FILE.svg)")
-    if cross_check and engine != "omega":
-        raise click.UsageError("--cross-check compares against the omega engine; "
-                               "drop --engine tulip")
+    if cross_check and not ENGINES[engine].controllers:
+        raise click.UsageError(f"--cross-check compares the other solvers against a "
+                               f"controller engine; drop --engine {engine}")
     reports: list[Any] = []
     failures: list[tuple[int, str]] = []  # printed last, one Error line each
     try:
@@ -551,7 +566,7 @@ def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str |
         failures.append((1, f"{spec_file}: the solvers disagree on realizability: {votes}; "
                             "please report this spec"))
     elif not rep.realizable:
-        if rep.engine == "omega":
+        if ENGINES[rep.engine].controllers:
             from incsym.atomic import atomic_write_text
             from incsym.explain.core import explain, format_explanation, trace_yaml
 
@@ -588,7 +603,8 @@ def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str |
         from incsym.synth.mealy import MealyTooLarge, enumerate_mealy, mealy_dot
 
         if rep.controller is None:
-            raise IncsymError("--mealy needs the omega engine")
+            raise IncsymError(f"--mealy needs a controller; the {rep.engine} engine "
+                              "decides realizability only")
         try:
             machine = enumerate_mealy(rep.controller, max_states)
         except MealyTooLarge as exc:
@@ -648,7 +664,7 @@ def _summary(spec_file: str, rep: Any, verify_counter: str) -> str:
     elif rep.certificate_note:
         lines.append(f"certified   no certificate: {rep.certificate_note}")
     lines += [f"vacuity     {f}" for f in rep.findings]
-    if rep.engine == "omega" and not rep.findings:
+    if ENGINES[rep.engine].controllers and not rep.findings:
         lines.append("vacuity     no findings")
     lines.append("time        " + "  ".join(f"{k} {v:.3f}s" for k, v in rep.timings.items()))
     if rep.saved:
@@ -753,11 +769,12 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: 
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="A controller saved by `incsym synth` (else synthesize now).")
 @click.option("--json", "as_json", is_flag=True, help="Print the steps as JSON.")
+@NO_CACHE
 @QUIET
 @VERBOSE
 @_errors
 def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
-         ctrl_file: str | None, as_json: bool) -> None:
+         ctrl_file: str | None, as_json: bool, no_cache: bool) -> None:
     """Run the controller of SPEC over the perceptions in TRACE.yaml.
 
     A step maps each object slot to node@cell (YAML specs) or each
@@ -785,7 +802,7 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
                                             out_dir=str(Path(ctrl_file).parent))):
                 ctrl = Controller.load(Path(ctrl_file), gr1)
         else:
-            ctrl = checked_controller(gr1, spec_file)
+            ctrl = checked_controller(gr1, spec_file, cache=not no_cache)
     except UnrealizableError as exc:
         why = command_line("explain", spec_file, baseline=baseline, fmt=fmt,
                            gr1c_init=gr1c_init)
@@ -1090,7 +1107,7 @@ def batch(folders: tuple[str, ...], as_json: bool) -> None:
         expect = "unrealizable" if "unrealizable" in f.parts else "realizable"
         for variant in ("incremental", "baseline"):
             try:
-                rep = run_synth(f, variant, "omega", None, verify=True)
+                rep = run_synth(f, variant, DEFAULT_ENGINE, None, verify=True)
             except TimeLimitReached:
                 raise
             except IncsymError as exc:
@@ -1285,12 +1302,14 @@ def schema(kind: str, output: str | None) -> None:
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Directory for results.json, trials.csv and figures.")
 @click.option("--json", "as_json", is_flag=True, help="Print results.json instead of the table.")
+@JOBS
+@NO_CACHE
 @QUIET
 @VERBOSE
 @TIMEOUT
 @_errors
 def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, out_dir: str,
-            as_json: bool, quiet: bool) -> None:
+            as_json: bool, quiet: bool, jobs: int | None, no_cache: bool) -> None:
     """Compare the baseline and the incremental car on paired trials.
 
     With no SCENARIO arguments, runs the shipped default: both events of the
@@ -1328,7 +1347,8 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     with click.progressbar(length=total, label="trials", file=sys.stderr,
                            hidden=not show_bar) as bar:
         events, written = run_compare(loaded, trials, seed, Path(out_dir),
-                                      progress=bar.update)
+                                      progress=bar.update, jobs=_jobs(jobs),
+                                      cache=not no_cache)
     if as_json:
         click.echo(results_json(events, seed, trials), nl=False)
         return
@@ -1356,11 +1376,14 @@ def _load_into(loaded: list[Any], path: Path, trials: int | None, seed: int | No
               "as JSON to FILE.json.")
 @click.option("--json", "as_json", is_flag=True, help="Print the counts and statistics as "
               "JSON (the fields of one system in compare's results.json).")
+@JOBS
+@NO_CACHE
 @QUIET
 @VERBOSE
 @_errors
 def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trials: int | None,
-             seed: int | None, trace_file: str | None, as_json: bool) -> None:
+             seed: int | None, trace_file: str | None, as_json: bool, jobs: int | None,
+             no_cache: bool) -> None:
     """Simulate one system on the worlds of SC.yaml (its spec: the scenario's).
 
     The same worlds `incsym compare` draws, for the incremental car or, with
@@ -1391,7 +1414,7 @@ def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trial
     else:
         spec_file = str(load_scenario(scenario_file, trials, seed).spec_path)
     run = run_system(spec_file, scenario_file, _variant(baseline), trials, seed,
-                     keep_steps=trace_file is not None)
+                     keep_steps=trace_file is not None, jobs=_jobs(jobs), cache=not no_cache)
     if as_json:
         sc = run.scenario
         click.echo(json.dumps({"name": sc.name, "scenario": scenario_file,
@@ -1403,6 +1426,108 @@ def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trial
         click.echo(system_text(run), nl=False)
     if trace_file:
         _write_or_print(system_trace_json(run), trace_file)
+
+
+@main.group(invoke_without_command=True)
+@click.option("--quick", is_flag=True, help="A small plan (a couple of minutes) instead of the "
+              "full one (`make bench`).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="bench",
+              show_default=True, help="Folder for results.json, RESULTS.md and "
+              "time_vs_states.png.")
+@click.option("--json", "as_json", is_flag=True, help="Print results.json instead of the "
+              "targets table.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress lines (the files are still "
+              "written).")
+@click.option("-v", "--verbose", is_flag=True, help="Print RESULTS.md in full at the end.")
+@click.option("--slugsin", "slugsin_dir", type=click.Path(file_okay=False, exists=True),
+              metavar="DIR", help="Read <case>.slugsin for slugs from DIR when this incsym "
+              "cannot export slugsin itself.")
+@click.pass_context
+@_errors
+def bench(ctx: click.Context, quick: bool, out_dir: str, as_json: bool, quiet: bool,
+          verbose: bool, slugsin_dir: str | None) -> None:
+    """Measure incsym against the targets of its performance issue; write the report.
+
+    Runs the benchmark family P(H, L, b, K) (see `incsym bench generate`), the
+    shipped specs, controller steps, paired trials and `incsym compare` on
+    this machine, side by side; TuLiP's enumerated path under a time cap; and
+    slugs' symbolic strategy when a `slugs` binary is on PATH. Writes
+    DIR/results.json, DIR/RESULTS.md and DIR/time_vs_states.png and prints
+    the targets with what was measured. Exit 0 even when a target is missed
+    (the report says which); 1 if a family member is not realizable,
+    non-vacuous and verified.
+
+    \b
+    Examples:
+      incsym bench --quick --out /tmp/b      # a couple of minutes
+      make bench                             # the full plan, into bench/
+      incsym bench generate --horizon 32 --depth 4 --branching 3 --objects 1 -o p.yaml
+    """
+    if ctx.invoked_subcommand is not None:
+        return
+    from incsym.bench.measure import BenchError
+    from incsym.bench.run import FULL, QUICK, run_bench, write_outputs
+    from incsym.errors import IncsymError
+
+    def log(msg: str) -> None:
+        if not quiet and not as_json:
+            click.echo(msg, err=True)
+
+    try:
+        results = run_bench(QUICK if quick else FULL, log,
+                            Path(slugsin_dir) if slugsin_dir else None)
+    except BenchError as exc:
+        raise IncsymError(str(exc)) from None
+    paths = write_outputs(results, Path(out_dir))
+    if as_json:
+        click.echo(paths[0].read_text(), nl=False)
+        return
+    if verbose:
+        click.echo(paths[1].read_text(), nl=False)
+    else:
+        for t in results["targets"]:
+            met = {True: "met", False: "NOT MET", None: "n/a"}[t["met"]]
+            click.echo(f"{t['id']:<3} {met:<8} {t['target']}: {t['measured']}")
+    click.echo(f"wrote {', '.join(str(p) for p in paths)}")
+
+
+@bench.command("generate")
+@click.option("--horizon", "-H", type=click.IntRange(1, 4096), required=True,
+              help="H: cells on the road (the horizon).")
+@click.option("--depth", "-L", type=click.IntRange(0, 12), required=True,
+              help="L: depth of the refinement tree.")
+@click.option("--branching", "-b", type=click.IntRange(1, 16), required=True,
+              help="b: children of every inner node.")
+@click.option("--objects", "-K", type=click.IntRange(1, 8), default=1, show_default=True,
+              help="K: objects of the tree in view at once.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
+              help="Write the spec to FILE instead of printing it.")
+@_errors
+def bench_generate(horizon: int, depth: int, branching: int, objects: int,
+                   output: str | None) -> None:
+    """Write the benchmark spec P(H, L, b, K) as ordinary spec YAML.
+
+    A full tree of depth L and branching b, K objects in view, a straight road
+    of H cells; every level resolvable everywhere, only presence guaranteed
+    until the exact symbol at the line; the stop-sign rules. Every member is
+    realizable and non-vacuous (incremental variant) and its controller
+    verifies.
+
+    \b
+    Examples:
+      incsym bench generate --horizon 128 --depth 5 --branching 4 -o p128.yaml
+      incsym synth p128.yaml
+    """
+    from incsym.bench.family import family_spec
+
+    text = family_spec(horizon, depth, branching, objects)
+    if output is None:
+        click.echo(text, nl=False)
+    else:
+        from incsym.atomic import atomic_write_text
+
+        atomic_write_text(Path(output), text)
+        click.echo(f"wrote {output}")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -119,8 +119,8 @@ def _base() -> dict[str, Any]:
 def test_near_keyword_names_give_the_same_outcomes_in_every_command(tmp_path: Path) -> None:
     got = run_all_isolated(tmp_path, TRICKY)
     assert got == _base()
-    assert got["synth"][2] == "omega yes  tulip yes  gr1py yes  (agree)"
-    assert got["synth_unreal"][1] == "omega no  tulip no  gr1py no  (agree)"
+    assert got["synth"][2] == "native yes  omega yes  tulip yes  gr1py yes  (agree)"
+    assert got["synth_unreal"][1] == "native no  omega no  tulip no  gr1py no  (agree)"
 
 
 def _variable_roles(n: dict[str, str]) -> list[str]:

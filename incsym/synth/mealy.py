@@ -16,10 +16,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from incsym.errors import IncsymError
-from incsym.quiet import silenced
 from incsym.synth import initial
 from incsym.synth.controller import Controller, State
-from incsym.synth.omega_engine import GOAL
+from incsym.synth.game import GOAL
 
 Key = tuple[tuple[str, Any], ...]
 
@@ -39,9 +38,7 @@ def _key(state: State) -> Key:
     return tuple(sorted(state.items()))
 
 
-def _typed(aut: Any, var: str, v: Any) -> Any:
-    """A picked value as omega's `let` takes it: bool for Boolean variables."""
-    return bool(v) if aut.vars[var.rstrip("'")]["type"] == "bool" else int(v)
+
 
 
 def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
@@ -63,17 +60,16 @@ def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
             queue.append(index[k])
         return index[k]
 
+    sp = ctrl.game.space
     env_vars = list(ctrl.env_vars)
     starts, care = initial.situations(ctrl.gr1, aut)
-    with silenced():
-        picks = list(aut.pick_iter(starts, care_vars=care))
-    for sit in sorted(({k: _typed(aut, k, v) for k, v in p.items()} for p in picks), key=_key):
+    picks = list(sp.pick_iter(starts, care))  # typed: bool for Boolean variables, int else
+    for sit in sorted(picks, key=_key):
         if care == env_vars:  # the controller answers the perception
             m.initial.append(add(ctrl.initial(sit)))
             continue
         # gr1c's ALL_INIT: the environment picks the whole state, the controller starts there
-        with silenced():
-            goal = aut.pick(aut.let(sit, ctrl.init), care_vars=[GOAL])
+        goal = sp.pick(sp.let(sit, ctrl.init), [GOAL])
         if goal is None:
             raise IncsymError(f"the controller cannot start in {ctrl.show(sit)}, a state of "
                               "ENVINIT & SYSINIT (gr1c's ALL_INIT)")
@@ -82,11 +78,9 @@ def enumerate_mealy(ctrl: Controller, max_states: int = 500) -> Mealy:
         i = queue.popleft()
         state = m.states[i]
         vals = {k: v for k, v in state.items() if not k.startswith("_")}
-        succ = aut.let(vals, aut.action["env"])
+        succ = sp.let(vals, aut.action["env"])
         primed = [f"{v}'" for v in env_vars]
-        with silenced():
-            nexts = [{k[:-1]: _typed(aut, k, v) for k, v in p.items()}
-                     for p in aut.pick_iter(succ, care_vars=primed)]
+        nexts = [{k[:-1]: v for k, v in p.items()} for p in sp.pick_iter(succ, primed)]
         for env in sorted(nexts, key=_key):
             j = add(ctrl.step(state, env))
             m.edges.append((i, j))

@@ -9,6 +9,7 @@ from typing import Any
 
 from incsym.model import load_spec
 from incsym.synth.controller import Controller, synthesize
+from incsym.synth.engines import engine as get_engine
 from incsym.synth.vacuity import Finding, reported
 from incsym.translate.gr1 import GR1Spec, Variant, translate
 
@@ -82,7 +83,7 @@ def controller_path(out_dir: Path, gr1: GR1Spec) -> Path:
     return out_dir / f"{gr1.name}.{gr1.variant}.controller.json"
 
 
-def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: str = "omega",
+def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: str = "native",
               out_dir: Path | None = None, verify: bool = True,
               cross_check: bool = False, *, fmt: str | None = None,
               gr1c_init: str | None = None) -> SynthReport:
@@ -104,7 +105,8 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
     else:
         gr1 = load_gr1(spec_path, variant, fmt, gr1c_init)
         timings["load"] = time.perf_counter() - t0
-    if engine == "tulip" or cross_check:
+    eng = get_engine(engine)
+    if not eng.controllers or cross_check:
         from incsym.synth.tulip_engine import refusal
 
         why = refusal(gr1)
@@ -116,14 +118,12 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
         from incsym.atomic import check_writable
 
         check_writable(out_dir)  # before solving, not after
-    if engine == "tulip":
-        from incsym.synth import tulip_engine
-
+    if not eng.controllers:
         t0 = time.perf_counter()
-        ok, _ = tulip_engine.is_realizable(gr1)
-        timings["tulip"] = time.perf_counter() - t0
+        ok = eng.realizable(gr1)
+        timings[engine] = time.perf_counter() - t0
         return SynthReport(str(spec_path), gr1, engine, ok, timings)
-    res = synthesize(gr1)
+    res = synthesize(gr1, engine)
     timings.update(res.timings)
     t0 = time.perf_counter()
     ctrl = res.controller
@@ -142,10 +142,11 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
         from incsym.synth import tulip_engine
 
         t0 = time.perf_counter()
-        report.cross_check = {
-            "omega": res.solution.realizable,
-            "tulip": tulip_engine.is_realizable(gr1, "omega")[0],
-        }
+        report.cross_check = {engine: res.solution.realizable}
+        for other in ("native", "omega"):
+            if other != engine:
+                report.cross_check[other] = get_engine(other).realizable(gr1)
+        report.cross_check["tulip"] = tulip_engine.is_realizable(gr1, "omega")[0]
         st = gr1.settings
         if not st.moore and not st.plus_one and st.qinit == "\\A \\E":
             report.cross_check["gr1py"] = tulip_engine.is_realizable(gr1, "gr1py")[0]
@@ -235,13 +236,41 @@ def certify(report: SynthReport, out_dir: Path | None, check: bool = True) -> No
         report.timings["save"] = time.perf_counter() - t0
 
 
-def checked_controller(gr1: GR1Spec, what: str) -> Controller:
+CACHE_FORMAT = "incsym-controller-cache/1"
+
+
+def cache_key(gr1: GR1Spec, engine: str = "native") -> str:
+    """The controller cache's key for `gr1`: a content hash of the emitted spec.
+
+    `GR1Spec.digest` covers the variables, every formula (so the spec's trees,
+    perception, layout, rules and the variant) and the semantics settings;
+    the incsym version and the engine are added, so an upgrade never reuses
+    an entry.
+    """
+    import hashlib
+
+    from incsym import __version__
+
+    text = f"{CACHE_FORMAT}\n{__version__}\n{engine}\n{gr1.digest()}"
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def checked_controller(gr1: GR1Spec, what: str, cache: bool = True) -> Controller:
     """Synthesize `gr1`'s controller, refusing unrealizable and vacuous specs.
 
-    `what` names the spec in the error messages.
+    `what` names the spec in the error messages. With `cache` (the default),
+    a controller that passed these checks before is loaded from incsym's
+    cache (`incsym.cache`) instead, and a new one is stored there.
     """
-    from incsym.errors import UnrealizableError, VacuityError
+    from incsym.cache import entry, publishing
+    from incsym.errors import IncsymError, UnrealizableError, VacuityError
 
+    where = entry("controllers", cache_key(gr1)) if cache else None
+    if where is not None and (where / "controller.json").is_file():
+        try:
+            return Controller.load(where / "controller.json", gr1)
+        except IncsymError:  # damaged or foreign: synthesize again
+            pass
     res = synthesize(gr1)
     if res.controller is None:
         raise UnrealizableError(f"{what}: unrealizable ({gr1.variant})")
@@ -250,4 +279,10 @@ def checked_controller(gr1: GR1Spec, what: str) -> Controller:
     if bad:
         raise VacuityError(f"{what} ({gr1.variant}): realizable only vacuously: "
                            f"{bad[0].message}")
+    if where is not None:
+        try:
+            with publishing(where) as tmp:
+                ctrl.save(tmp / "controller.json")
+        except OSError:  # an unwritable cache is no error: the controller is still used
+            pass
     return ctrl
