@@ -1502,6 +1502,8 @@ def bench(ctx: click.Context, quick: bool, out_dir: str, as_json: bool, quiet: b
               help="K: objects of the tree in view at once.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False),
               help="Write the spec to FILE instead of printing it.")
+@QUIET
+@VERBOSE
 @_errors
 def bench_generate(horizon: int, depth: int, branching: int, objects: int,
                    output: str | None) -> None:

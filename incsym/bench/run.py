@@ -357,7 +357,7 @@ def _play(b: Bench) -> None:
     reps = -(-b.plan.play_steps // len(steps))
     trace = b.tmp / "long_trace.yaml"
     trace.write_text(yaml.safe_dump({"steps": (steps * reps)[:b.plan.play_steps]}))
-    args = ["play", str(_examples() / "specs" / "stop_sign.yaml"), "--inputs", str(trace)]
+    args = ["play", str(_examples() / "specs" / "stop_sign.yaml"), "--trace", str(trace)]
     cli(args, 1, env=b.env)
     t, _ = cli(args, b.plan.cli_repeats, env=b.env)
     b.out["play"] = {"steps": b.plan.play_steps, "cli": t.to_json()}

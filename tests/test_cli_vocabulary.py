@@ -1,0 +1,324 @@
+"""One option vocabulary: grouped help, examples that work, old spellings, the README tables.
+
+The README's option table and its table of renamed options are generated
+from the click commands (`option_table`, `renamed_table`) and compared here;
+``INCSYM_UPDATE_GOLDEN=1`` rewrites them in README.md.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import shutil
+from pathlib import Path
+
+import click
+import pytest
+from click.testing import CliRunner
+from doccheck import DURATION
+
+from helpers import ROOT
+from incsym.cli import ALIASES, SECTIONS, main
+
+README = ROOT / "README.md"
+STOP = "specs/stop_sign.yaml"
+CONTRA = "specs/unrealizable/stop_sign_contradiction.yaml"
+TRACE = "specs/traces/stop_sign_approach.yaml"
+
+
+def commands() -> dict[str, click.Command]:
+    """Every command by its name as typed (``bench generate`` for a subcommand)."""
+    out: dict[str, click.Command] = {}
+    for name, cmd in main.commands.items():
+        out[name] = cmd
+        if isinstance(cmd, click.Group):
+            out.update({f"{name} {n}": c for n, c in cmd.commands.items()})
+    return out
+
+
+def help_of(name: str) -> str:
+    r = CliRunner().invoke(main, [*name.split(), "--help"], terminal_width=100)
+    assert r.exit_code == 0, r.output
+    return r.output
+
+
+# --- incsym --help ----------------------------------------------------------------------
+def test_help_lists_commands_in_sections_in_the_order_of_work() -> None:
+    text = help_of("")
+    heads = re.findall(r"^(\w+) commands:$", text, re.M)
+    assert heads == ["Write", "Check", "Synthesize", "Run", "Compare", "Explain", "Batch"]
+    listed = re.findall(r"^  (\w+) {2,}", text.split("Write commands:")[1].split("Exit codes")[0],
+                        re.M)
+    assert sorted(listed) == sorted(main.commands) and len(listed) == len(set(listed))
+    order = [n for _, names in SECTIONS for n in names if n in main.commands]
+    assert listed == order
+    assert listed.index("synth") < listed.index("play") < listed.index("compare") < \
+        listed.index("explain") < listed.index("batch")
+
+
+# --- Examples: sections that parse, and the cheap ones run ------------------------------
+def examples_of(text: str) -> list[str]:
+    """The command lines of a help text's ``Examples:`` section (comments dropped)."""
+    block = text.split("Examples:\n", 1)[1]
+    lines = []
+    for line in block.splitlines():
+        if not line.startswith("  ") or not line.strip():
+            break
+        lines.append(shlex.join(shlex.split(line, comments=True)))
+    return lines
+
+
+def _argv(line: str) -> list[str] | None:
+    """The incsym arguments of an example (after `cd DIR &&` or VAR=value), or None."""
+    argv = shlex.split(line)
+    if "&&" in argv:
+        argv = argv[argv.index("&&") + 1:]
+    while argv and re.fullmatch(r"[A-Z_]+=\S*", argv[0]):
+        argv = argv[1:]
+    return argv[1:] if argv and argv[0] == "incsym" else None
+
+
+def _parses(args: list[str]) -> None:
+    """Parse `args` as click would, without running any command."""
+    ctx = main.make_context("incsym", list(args))
+    group: click.Group = main
+    rest = [*getattr(ctx, "_protected_args", []), *ctx.args]
+    while True:
+        _name, cmd, rest = group.resolve_command(ctx, rest)
+        assert cmd is not None
+        ctx = cmd.make_context(_name or "", list(rest), parent=ctx)
+        rest = [*getattr(ctx, "_protected_args", []), *ctx.args]
+        if not isinstance(cmd, click.Group) or not rest:
+            return
+        group = cmd
+
+
+@pytest.fixture
+def shipped(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    for d in ("specs", "scenarios", "schemas"):
+        shutil.copytree(ROOT / "incsym" / "examples" / d, tmp_path / d)
+    (tmp_path / "more-specs").mkdir()
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def test_every_help_has_examples_and_each_parses(shipped: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    total = 0
+    for name in ["", *commands()]:
+        lines = examples_of(help_of(name))
+        assert lines, f"incsym {name} --help has no Examples"
+        own = 0
+        for line in lines:
+            args = _argv(line)
+            if args is None:
+                assert line.startswith("make "), line  # the one non-incsym example: make bench
+                continue
+            _parses(args)  # a follow-up of another command (cd DIR && incsym synth) too
+            own += args[:len(name.split())] == name.split()
+            total += 1
+        assert own, f"incsym {name} --help shows no example of itself"
+    assert total >= 40
+    assert "Note:" not in capsys.readouterr().err  # no example uses an old spelling
+
+
+CHEAP = re.compile(r"--timeout|--cross-check|--trials 1000|traffic_signs.yaml --json|"
+                   r"traffic_signs.yaml --max-states|^compare|^batch|^bench|^examples$")
+
+
+def test_the_cheap_examples_run(shipped: Path) -> None:
+    """Examples over shipped files only, in the order of work, exit 0 (or 1 where expected)."""
+    assert CliRunner().invoke(main, ["synth", CONTRA]).exit_code == 1  # for verify --counter
+    ran = []
+    for name in [n for _, names in SECTIONS for n in names if n in main.commands]:
+        for line in examples_of(help_of(name)):
+            args = _argv(line)
+            if args is None or CHEAP.search(shlex.join(args)):
+                continue
+            paths = [a for a in args if "/" in a or re.search(r"\.[a-z]+$", a)]
+            outputs = {args[i + 1] for i, a in enumerate(args[:-1])
+                       if a in ("-o", "--output", "--out", "--mealy")}
+            if any(not Path(p).exists() for p in paths if p not in outputs):
+                continue  # names a file that is not shipped (a gr1c file, your own spec)
+            r = CliRunner().invoke(main, args)
+            unrealizable = "unrealizable/" in line
+            assert r.exit_code == (1 if unrealizable and name not in ("verify", "spec")
+                                   else 0), (line, r.output)
+            assert "Note:" not in r.stderr, line
+            ran.append(line)
+    assert len(ran) >= 18, ran
+
+
+# --- old spellings: hidden, working, one note ------------------------------------------
+CASES = {  # command -> (arguments before the option, the option's value)
+    "synth": ([STOP, "--out", "o"], "yaml"),
+    "verify": ([STOP, "--out", "o"], "yaml"),
+    "explain": ([CONTRA, "--out", "o"], "yaml"),
+    "table": ([STOP], None),
+    "spec": ([STOP], "json"),
+}
+
+
+def _timeless(text: str) -> str:
+    return DURATION.sub("Ts", text)
+
+
+@pytest.mark.parametrize(("command", "old", "new"),
+                         [(c, o, n) for c, m in ALIASES.items() for o, n in m.items()])
+def test_an_old_spelling_is_hidden_and_works_with_a_note(shipped: Path, command: str, old: str,
+                                                         new: str) -> None:
+    assert CliRunner().invoke(main, ["synth", STOP, "--out", "o"]).exit_code == 0
+    assert not re.search(rf"{re.escape(old)}\b", help_of(command).split("Examples:")[0])
+    assert re.search(rf"{re.escape(new)}\b", help_of(command))
+    values = {"--format": "yaml" if command != "spec" else "json", "--inputs": TRACE,
+              "--limit": "50", "--trace": "t.json"}
+    base = {"synth": [STOP, "--out", "o"], "verify": [STOP, "--out", "o"],
+            "explain": [CONTRA, "--out", "o"], "table": [STOP], "spec": [STOP],
+            "play": [STOP, "--trace", TRACE] if old != "--inputs" else [STOP],
+            "simulate": ["scenarios/yield_sign.yaml", "--trials", "3"]}[command]
+    then = CliRunner().invoke(main, [command, *base, old, values[old]])
+    now = CliRunner().invoke(main, [command, *base, new, values[old]])
+    assert then.exit_code == now.exit_code, (then.output, now.output)
+    assert _timeless(then.stdout) == _timeless(now.stdout)
+    assert then.stderr == (f"Note: `incsym {command} {old}` is now `{new}`; the old spelling "
+                           f"works until the next release\n{now.stderr}")
+    eq = CliRunner().invoke(main, [command, *base, f"{old}={values[old]}"])
+    assert _timeless(eq.stdout) == _timeless(now.stdout)
+
+
+def test_simulate_still_takes_spec_and_scenario(shipped: Path) -> None:
+    old = CliRunner().invoke(main, ["simulate", "specs/yield_sign.yaml", "--scenario",
+                                    "scenarios/yield_sign.yaml", "--trials", "3"])
+    new = CliRunner().invoke(main, ["simulate", "scenarios/yield_sign.yaml", "--trials", "3"])
+    assert (old.exit_code, old.stdout) == (new.exit_code, new.stdout) == (0, new.stdout)
+    assert old.stderr.startswith("Note: `incsym simulate SPEC --scenario SC` is now")
+    assert "--scenario" not in help_of("simulate")
+
+
+# --- -q and --json everywhere ------------------------------------------------------------
+def test_every_command_takes_quiet_and_verbose() -> None:
+    for name, cmd in commands().items():
+        opts = {o for p in cmd.params if isinstance(p, click.Option) for o in p.opts}
+        assert {"-q", "--quiet", "-v", "--verbose"} <= opts, name
+
+
+REPORTS = ("synth", "verify", "play", "explain", "table", "analyze", "compare", "simulate",
+           "batch", "examples", "spec", "bench")
+
+
+def test_every_command_that_reports_takes_json() -> None:
+    for name in REPORTS:
+        opts = {o for p in commands()[name].params for o in getattr(p, "opts", [])}
+        assert "--json" in opts, name
+
+
+def test_quiet_prints_nothing_and_keeps_the_exit_code(shipped: Path) -> None:
+    r = CliRunner().invoke(main, ["play", STOP, "--trace", TRACE, "-q"])
+    assert (r.exit_code, r.stdout, r.stderr) == (0, "", "")
+    r = CliRunner().invoke(main, ["synth", CONTRA, "-q", "--out", "q"])
+    assert r.exit_code == 1 and r.stdout == ""
+    assert r.stderr.startswith(f"Error: {CONTRA}: unrealizable")
+    assert (shipped / "q" / "stop_sign_contradiction.incremental.counterplay.yaml").is_file()
+
+
+def test_verify_explain_and_simulate_report_json(shipped: Path) -> None:
+    import json
+
+    CliRunner().invoke(main, ["synth", STOP])
+    v = json.loads(CliRunner().invoke(main, ["verify", STOP, "--json"]).stdout)
+    assert v["verified"] is True and v["checks"] == {
+        "init_answer": True, "init_guarantee": True, "safety": True, "no_dead_end": True,
+        "liveness": True} and v["reachable_states"] == 8
+    e = CliRunner().invoke(main, ["explain", CONTRA, "--json", "--out", "e"])
+    assert e.exit_code == 1
+    ej = json.loads(e.stdout)
+    assert ej["realizable"] is False and len(ej["core"]) == 5
+    assert ej["counter_play"]["weakened_by"] == "sys_safety.prepare_for_hexagon"
+    s = json.loads(CliRunner().invoke(main, ["simulate", "scenarios/yield_sign.yaml",
+                                             "--json"]).stdout)
+    assert (s["trials"], s["mean_s"], s["actions"]) == (
+        100, 3.32, {"yield_in_4": 53, "yield_in_3": 26, "yield_in_2": 21})
+    sp = CliRunner().invoke(main, ["spec", STOP, "--json"])
+    assert sp.stdout == CliRunner().invoke(main, ["spec", STOP, "--to", "json"]).stdout
+    assert json.loads(sp.stdout)["name"] == "stop_sign"
+
+
+# --- the README tables --------------------------------------------------------------------
+MEANINGS = {
+    "--out": "the output folder (or, for `verify`, where `synth` saved)",
+    "-o, --output": "one output file instead of stdout",
+    "--json": "print the report as JSON",
+    "-q, --quiet": "print nothing on stdout (files are still written; failures still print "
+                   "their `Error:` line)",
+    "-v, --verbose": "more detail where the command has more to say (`analyze`: every "
+                     "candidate; `bench`: RESULTS.md in full)",
+    "--from": "read SPEC as `yaml`, `gr1c`, `slugsin` or `structuredslugs` (default: from "
+              "the extension)",
+    "--to": "the output format of `spec`: `text`, `json`, `slugsin` or `gr1c`",
+    "--trace": "the perception trace to play (an input)",
+    "--max-states": "refuse more states than N (`synth --mealy`: machine states; `table`: "
+                    "reachable perceptions)",
+    "--timeout": "stop the whole command after SECONDS, exit 124",
+    "--baseline": "the baseline variant (exact symbols only)",
+    "-j, --jobs": "worker processes for the trials (default: all cores; the results do not "
+                  "depend on N)",
+    "--no-cache": "synthesize even if incsym's controller cache holds the controller, and do "
+                  "not store it",
+    "--engine": "the solver: `native` (default), `omega` or `tulip` (realizability only)",
+    "--verify/--no-verify": "check the controller (or counter-strategy) independently after "
+                            "synthesis (default: on)",
+}
+
+
+def _key(opt: click.Option) -> str:
+    names = ", ".join(sorted(opt.opts, key=lambda o: (o.startswith("--"), o)))
+    return names + "".join(f"/{o}" for o in opt.secondary_opts)
+
+
+def _first_sentence(text: str) -> str:
+    return re.split(r"(?<=[.;])\s", text.strip(), maxsplit=1)[0].rstrip(".;")
+
+
+def option_table() -> str:
+    rows: dict[str, tuple[str, list[str]]] = {}
+    for name, cmd in commands().items():
+        for p in cmd.params:
+            if isinstance(p, click.Option) and not p.hidden:
+                k = _key(p)
+                meaning = MEANINGS.get(k) or _first_sentence(p.help or "").replace("|", "\\|")
+                if meaning[1:2].islower():
+                    meaning = meaning[0].lower() + meaning[1:]
+                rows.setdefault(k, (meaning, []))[1].append(name)
+    lines = ["| option | meaning | commands |", "|---|---|---|"]
+    for k in sorted(rows, key=lambda k: (-len(rows[k][1]), k.lstrip("-").lower())):
+        meaning, cmds = rows[k]
+        every = len(cmds) == len(commands())
+        lines.append(f"| `{k}` | {meaning} | {'all' if every else ', '.join(cmds)} |")
+    return "\n".join(lines) + "\n"
+
+
+def renamed_table() -> str:
+    lines = ["| command | old spelling (hidden, works until the next release) | now |",
+             "|---|---|---|"]
+    for cmd, m in ALIASES.items():
+        lines += [f"| `{cmd}` | `{old}` | `{new}` |" for old, new in m.items()]
+    lines.append("| `simulate` | `simulate SPEC --scenario SC` | `simulate SC` (the scenario "
+                 "names its spec) |")
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize(("marker", "render"), [("options", option_table),
+                                                ("renamed options", renamed_table)])
+def test_the_readme_tables_match_the_commands(marker: str, render: object) -> None:
+    assert callable(render)
+    text = README.read_text()
+    head = f"<!-- {marker}: generated from the commands by tests/test_cli_vocabulary.py -->\n"
+    assert head in text, head
+    start = text.index(head) + len(head)
+    end = text.index("\n\n", start) + 1
+    want = render()
+    if os.environ.get("INCSYM_UPDATE_GOLDEN") == "1":  # pragma: no cover - maintenance
+        README.write_text(text[:start] + want + text[end:])
+        return
+    assert text[start:end] == want
