@@ -17,6 +17,9 @@ all of it plain Markdown that renders as usual:
 * ``<!-- setup: NAME -->`` on a line of its own calls the set-up NAME that
   the test passes in (e.g. one that writes a deliberately corrupted
   controller).
+* ``<!-- slow -->`` on a line of its own marks the next ```` ```console ````
+  block as slow: its commands run only in the slow suite (they must not set
+  up anything later blocks need).
 
 Expected output matches exactly, line by line, after these normalizations
 (the only ones):
@@ -53,7 +56,8 @@ from incsym.cli import main
 BLOCK = re.compile(
     r"(?:<!-- file: (?P<file>[^ ]+) -->\n)?```(?P<lang>\w*)\n(?P<body>.*?)```"
     r"|^<!-- \$ (?P<hidden>incsym [^\n]*?) -->$"
-    r"|^<!-- setup: (?P<setup>[\w.-]+) -->$", re.S | re.M)
+    r"|^<!-- setup: (?P<setup>[\w.-]+) -->$"
+    r"|^<!-- (?P<slow>slow) -->$", re.S | re.M)
 DURATION = re.compile(r"\d+\.\d+s\b")
 EXIT = re.compile(r"#.*\bexit (\d+)\b")
 
@@ -74,6 +78,7 @@ class Step:
     name: str = ""  # file name or set-up name
     body: str = ""  # file content
     command: Command | None = None
+    slow: bool = False  # in a block after <!-- slow -->
 
 
 def incsym_args(line: str) -> list[str]:
@@ -87,8 +92,11 @@ def incsym_args(line: str) -> list[str]:
 def steps(text: str) -> list[Step]:
     """The document's files, commands and set-ups, in document order."""
     out: list[Step] = []
+    slow = False
     for m in BLOCK.finditer(text):
-        if m.group("hidden"):
+        if m.group("slow"):
+            slow = True
+        elif m.group("hidden"):
             out.append(Step("hidden", command=Command(m.group("hidden"),
                                                       incsym_args(m.group("hidden")))))
         elif m.group("setup"):
@@ -110,7 +118,8 @@ def steps(text: str) -> list[Step]:
                     cmds[-1].expected.append(line)
                 offset += len(line) + 1
                 cmds[-1].end = offset
-            out += [Step("run", command=c) for c in cmds]
+            out += [Step("run", command=c, slow=slow) for c in cmds]
+            slow = False
     return out
 
 
@@ -161,11 +170,13 @@ class Failure:
 
 def run_document(doc: Path, workdir: Path,
                  setups: Mapping[str, Callable[[Path], None]] | None = None,
-                 skip: Callable[[Command], str | None] | None = None) -> list[Failure]:
+                 skip: Callable[[Command], str | None] | None = None,
+                 slow: bool = True) -> list[Failure]:
     """Run every step of `doc` in `workdir` (the current folder); the failures.
 
     `skip(cmd)` may return a reason to leave one shown command out (a file the
-    machine lacks); the caller reports it.
+    machine lacks); the caller reports it. With `slow` False, the blocks
+    marked slow are left out.
     """
     text = doc.read_text()
     update = os.environ.get("INCSYM_UPDATE_GOLDEN") == "1"
@@ -182,7 +193,7 @@ def run_document(doc: Path, workdir: Path,
             continue
         cmd = step.command
         assert cmd is not None
-        if skip is not None and skip(cmd) is not None:
+        if (skip is not None and skip(cmd) is not None) or (step.slow and not slow):
             continue
         r = CliRunner().invoke(main, cmd.args)
         got = r.output.splitlines()

@@ -71,6 +71,18 @@ def _skip_without_peer_file(cmd: Command) -> str | None:
 @pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
 def test_every_shown_output_is_the_commands(doc: Path, tmp_path: Path,
                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    """The fast suite: every block but those marked <!-- slow -->."""
+    copy_examples(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    failures = run_document(doc, tmp_path, SETUPS, _skip_without_peer_file, slow=False)
+    assert failures == [], report(failures)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("doc", [d for d in DOCS if "<!-- slow -->" in d.read_text()],
+                         ids=lambda p: p.name)
+def test_every_shown_output_with_the_slow_blocks(doc: Path, tmp_path: Path,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
     copy_examples(tmp_path)
     monkeypatch.chdir(tmp_path)
     failures = run_document(doc, tmp_path, SETUPS, _skip_without_peer_file)
