@@ -255,6 +255,9 @@ class _Group(click.Group):
     def format_epilog(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
         with formatter.section("Exit codes"):
             formatter.write_dl([(str(c), w) for c, w in EXIT_CODES])
+            formatter.write_paragraph()
+            formatter.write_text("A command given several inputs processes every one and "
+                                 "exits with the worst outcome: 3, then 2, then 1, then 0.")
         super().format_epilog(ctx, formatter)
 
 

@@ -12,6 +12,7 @@ rewrites the documents from a run.
 from __future__ import annotations
 
 import re
+import shlex
 import shutil
 from pathlib import Path
 from typing import Any
@@ -150,3 +151,23 @@ def test_a_drifted_output_is_reported(tmp_path: Path, monkeypatch: pytest.Monkey
     assert [(f.line.split("$ incsym ")[1], f.why) for f in failures] == [
         ("table specs/work_zone.yaml", "output differs"),
         ("table specs/stop_sign.yaml --limit 2   # exit 1", "exit 2, documented 1")]
+
+
+@pytest.mark.parametrize("doc", [*DOCS, ROOT / "docs" / "tutorial.md"], ids=lambda p: p.name)
+def test_every_incsym_line_of_a_shell_block_parses(doc: Path, tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    """Commands shown without output (```sh blocks, e.g. the Quickstart) use today's options."""
+    from test_cli_vocabulary import _argv, _parses
+
+    copy_examples(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    lines = [line for m in re.finditer(r"^```sh\n(.*?)```", doc.read_text(), re.M | re.S)
+             for line in m.group(1).splitlines()]
+    shown = [args for line in lines
+             if (args := _argv(shlex.join(shlex.split(line, comments=True)))) is not None]
+    for args in shown:
+        _parses(args)
+    assert "Note:" not in capsys.readouterr().err
+    if doc.name == "README.md":
+        assert len(shown) >= 15
