@@ -106,16 +106,16 @@ def test_concurrent_publishers_both_succeed(tmp_path: Path) -> None:
 def test_play_and_simulate_reuse_the_cache(private: Path,
                                            monkeypatch: pytest.MonkeyPatch) -> None:
     runner = CliRunner()
-    fresh = runner.invoke(main, ["play", str(STOP), "--inputs", TRACE, "--no-cache"])
+    fresh = runner.invoke(main, ["play", str(STOP), "--trace", TRACE, "--no-cache"])
     assert fresh.exit_code == 0 and not private.exists()
-    first = runner.invoke(main, ["play", str(STOP), "--inputs", TRACE])
+    first = runner.invoke(main, ["play", str(STOP), "--trace", TRACE])
     assert first.stdout == fresh.stdout
-    sim = ["simulate", "specs/yield_sign.yaml", "--scenario", "scenarios/yield_sign.yaml",
+    sim = ["simulate", "scenarios/yield_sign.yaml",
            "--trials", "20"]
     sim_first = runner.invoke(main, sim)
     assert sim_first.exit_code == 0, sim_first.output
     _no_synthesis(monkeypatch)
-    again = runner.invoke(main, ["play", str(STOP), "--inputs", TRACE])
+    again = runner.invoke(main, ["play", str(STOP), "--trace", TRACE])
     assert again.exit_code == 0 and again.stdout == fresh.stdout
     sim_again = runner.invoke(main, sim)
     assert sim_again.exit_code == 0 and sim_again.stdout == sim_first.stdout
