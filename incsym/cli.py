@@ -914,6 +914,16 @@ def _verify_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str 
         return
     path = Path(ctrl_file) if ctrl_file else controller_path(Path(out_dir), gr1)
     if not path.exists():
+        from incsym.certify.store import counter_path
+
+        if not ctrl_file and counter_path(Path(out_dir), gr1).exists():
+            # synth found the spec unrealizable and saved a counter-strategy instead
+            check = command_line("verify", spec_file, "--counter", baseline=baseline, fmt=fmt,
+                                 gr1c_init=gr1c_init, out_dir=out_dir)
+            raise ControllerFileError(
+                f"{path}: no such controller: the spec is unrealizable ({gr1.variant}) and "
+                f"{counter_path(Path(out_dir), gr1)} holds the environment's counter-strategy; "
+                f"check it with `{check}`")
         raise ControllerFileError(f"{path}: no such controller; run `{synth}` first")
     with _advise_synth(synth):
         ctrl = Controller.load(path, gr1)

@@ -173,7 +173,7 @@ def test_a_file_of_another_kind_is_named_with_its_command(here: Path, args: list
     assert done.exit_code == 0, (cmd, done.output)
 
 
-def test_synth_of_the_yield_scenario_says_compare() -> None:
+def test_synth_of_the_yield_scenario_says_compare(here: Path) -> None:
     r = run("synth", "scenarios/yield_sign.yaml")
     assert r.stderr == ('Error: scenarios/yield_sign.yaml:19: this is a scenario (it has '
                         '"ground_truth"), not a spec: run it with `incsym compare '
@@ -260,3 +260,18 @@ def test_a_controller_of_another_spec_names_the_synth_that_remakes_it(
     assert run_advice(advice(r)[0]).exit_code == 0
     again = run(*command, "--controller", "w/stop_sign.incremental.controller.json")
     assert again.exit_code == 0, again.output
+
+
+def test_verify_of_an_unrealizable_spec_points_to_its_counter_strategy(here: Path) -> None:
+    assert run("synth", CONTRA, "--out", "ctl 2", "-q").exit_code == 1
+    r = run("verify", CONTRA, "--out", "ctl 2")
+    assert r.exit_code == 2
+    assert r.stderr == (
+        "Error: ctl 2/stop_sign_contradiction.incremental.controller.json: no such controller: "
+        "the spec is unrealizable (incremental) and ctl 2/stop_sign_contradiction.incremental."
+        "counterstrategy.json holds the environment's counter-strategy; check it with "
+        f"`incsym verify {CONTRA} --counter --out 'ctl 2'`\n")
+    [line] = advice(r)
+    checked = run_advice(line)
+    assert checked.exit_code == 0, checked.output
+    assert "certified" in checked.stdout

@@ -171,8 +171,10 @@ def test_an_old_spelling_is_hidden_and_works_with_a_note(shipped: Path, command:
     assert CliRunner().invoke(main, ["synth", STOP, "--out", "o"]).exit_code == 0
     assert not re.search(rf"{re.escape(old)}\b", help_of(command).split("Examples:")[0])
     assert re.search(rf"{re.escape(new)}\b", help_of(command))
-    values = {"--format": "yaml" if command != "spec" else "json", "--inputs": TRACE,
-              "--limit": "50", "--trace": "t.json"}
+    # values that change the outcome, so an alias that dropped its value would show:
+    # a YAML file read as gr1c is refused, 2 states is under table's 7 rows
+    values = {"--format": "gr1c" if command != "spec" else "json", "--inputs": TRACE,
+              "--limit": "2", "--trace": "t.json"}
     base = {"synth": [STOP, "--out", "o"], "verify": [STOP, "--out", "o"],
             "explain": [CONTRA, "--out", "o"], "table": [STOP], "spec": [STOP],
             "play": [STOP, "--trace", TRACE] if old != "--inputs" else [STOP],
@@ -180,6 +182,9 @@ def test_an_old_spelling_is_hidden_and_works_with_a_note(shipped: Path, command:
     then = CliRunner().invoke(main, [command, *base, old, values[old]])
     now = CliRunner().invoke(main, [command, *base, new, values[old]])
     assert then.exit_code == now.exit_code, (then.output, now.output)
+    default = CliRunner().invoke(main, [command, *base])
+    assert (now.exit_code, _timeless(now.stdout)) != (default.exit_code,
+                                                      _timeless(default.stdout)), old
     assert _timeless(then.stdout) == _timeless(now.stdout)
     assert then.stderr == (f"Note: `incsym {command} {old}` is now `{new}`; the old spelling "
                            f"works until the next release\n{now.stderr}")

@@ -1,6 +1,6 @@
 """An environment counter-strategy for an unrealizable spec, kept symbolic.
 
-The system loses from every state outside its winning region W (omega's
+The system loses from every state outside its winning region W (the native engine's
 solution). There the environment wins the dual game
 
     (∧_i GF Je_i) ∧ (∨_j FG ¬Js_j)   or the system breaks θs / ρs,

@@ -143,9 +143,11 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
 
         t0 = time.perf_counter()
         report.cross_check = {engine: res.solution.realizable}
-        for other in ("native", "omega"):
-            if other != engine:
-                report.cross_check[other] = get_engine(other).realizable(gr1)
+        from incsym.synth.engines import ENGINES
+
+        for other, eng_other in ENGINES.items():  # the other controller engines
+            if other != engine and eng_other.controllers:
+                report.cross_check[other] = eng_other.realizable(gr1)
         report.cross_check["tulip"] = tulip_engine.is_realizable(gr1, "omega")[0]
         st = gr1.settings
         if not st.moore and not st.plus_one and st.qinit == "\\A \\E":

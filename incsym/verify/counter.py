@@ -49,7 +49,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
-from incsym.synth.omega_engine import Game
+from incsym.synth.game import Game
 from incsym.translate.gr1 import GR1Spec, Tagged
 
 CHECKS = ("support", "init", "env_safety", "env_moves", "memory", "env_goals", "sys_goals")
