@@ -27,13 +27,13 @@ SHORT = "specs/unrealizable/stop_sign_short_horizon.yaml"
 CONTRA = "specs/unrealizable/stop_sign_contradiction.yaml"
 
 EXPECTED = {
-    (SHORT, "incremental"): ["21: actions.exclusive", "35: sys_safety.attention_on_presence",
+    (SHORT, "incremental"): ["22: actions.exclusive", "35: sys_safety.attention_on_presence",
                              "37: sys_safety.stop_at_the_line",
                              "41: sys_safety.no_abrupt_stop",
                              "44: sys_prog.move_infinitely_often"],
-    (SHORT, "baseline"): ["21: actions.exclusive", "37: sys_safety.stop_at_the_line",
+    (SHORT, "baseline"): ["22: actions.exclusive", "37: sys_safety.stop_at_the_line",
                           "41: sys_safety.no_abrupt_stop", "44: sys_prog.move_infinitely_often"],
-    (CONTRA, "incremental"): ["20: actions.exclusive", "34: sys_safety.prepare_for_hexagon",
+    (CONTRA, "incremental"): ["21: actions.exclusive", "34: sys_safety.prepare_for_hexagon",
                               "36: sys_safety.stop_at_the_line",
                               "42: sys_safety.never_brake_at_the_line",
                               "45: sys_prog.move_infinitely_often"],

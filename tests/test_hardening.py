@@ -482,7 +482,7 @@ def test_a_controller_that_breaks_the_spec_is_blamed_not_the_trace(tmp_path: Pat
     assert code == 1
     assert err == (f"Error: step 0: the controller {tmp_path / 'neg.controller.json'} answers "
                    "{sign=none, do=-}, which breaks the guarantee actions exactly_one: "
-                   "exclusivity of actions (specs/stop_sign.yaml:24); rule start_moving: move "
+                   "exclusivity of actions (specs/stop_sign.yaml:25); rule start_moving: move "
                    "(specs/stop_sign.yaml:33): the controller is at fault, not the trace "
                    "(`incsym verify` checks a saved controller)\n")
     # no initial answer at all

@@ -707,7 +707,8 @@ def _actions(node: Node) -> Actions:
     if cn is not None:
         for item in _seq(cn, "constraints"):
             cons.append(_rule(item, "sys_safety", "actions.constraints"))
-    return Actions(tuple(names), cast(Any, exclusive), st_expr, st_text, tuple(cons), node.loc)
+    return Actions(tuple(names), cast(Any, exclusive), st_expr, st_text, tuple(cons), node.loc,
+                   ex.loc if ex is not None else None)
 
 
 # --- rules ------------------------------------------------------------------

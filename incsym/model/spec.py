@@ -177,6 +177,12 @@ class Actions:
     stationary_text: str
     constraints: tuple[Rule, ...]
     loc: Location
+    exclusive_loc: Location | None = None  # the `exclusive` key's line, when given
+
+    @property
+    def exclusivity_loc(self) -> Location:
+        """Where the exclusivity formula comes from: `exclusive`, else `actions`."""
+        return self.exclusive_loc or self.loc
 
 
 @dataclass(frozen=True)

@@ -451,7 +451,7 @@ def _actions(ctx: _Ctx) -> None:
     spec = ctx.spec
     acts = spec.actions
     names = [BVar(a) for a in acts.names]
-    o = Origin("actions", acts.exclusive, acts.loc, "exclusivity of actions")
+    o = Origin("actions", acts.exclusive, acts.exclusivity_loc, "exclusivity of actions")
     if acts.exclusive in ("exactly_one", "at_most_one"):
         pairs = [neg(conj([a, b])) for i, a in enumerate(names) for b in names[i + 1:]]
         f = conj(pairs)
