@@ -47,7 +47,9 @@ RESERVED = frozenset(KEYWORDS)
 # first, at most 64 characters); incsym.names decides, and explains a refusal.
 NAME_RE = re.compile(rf"^[A-Za-z][A-Za-z0-9_]{{0,{MAX_LENGTH - 1}}}$")
 TOP_KEYS = ("name", "description", "trees", "perception", "layout", "actions", "define", "rules",
-            "synthesis")
+            "synthesis", "expect")
+#: What a spec may declare it expects of synthesis (`expect:`; `incsym batch` checks it).
+SPEC_EXPECT = ("realizable", "unrealizable")
 # '\A \A' and '\E \E' need an empty sys_init or env_init in omega; incsym always
 # emits domain bounds and perception facts there, so only these two apply.
 QINITS = ("\\A \\E", "\\E \\A")
@@ -232,6 +234,13 @@ def build_spec(root: Node, raw: bytes) -> Spec:
     actions = replace(actions, constraints=tuple(_expand_rule(r, defines)
                                                  for r in actions.constraints))
     settings = _settings(root.get("synthesis"))
+    expect_node = root.get("expect")
+    expect = None
+    if expect_node is not None:
+        if expect_node.value not in SPEC_EXPECT or not isinstance(expect_node.value, str):
+            raise SpecError(root.child_loc("expect"), f"expected one of "
+                            f"{', '.join(SPEC_EXPECT)}; got {_got(expect_node)}")
+        expect = str(expect_node.value)
     spec = Spec(
         name=name,
         file=root.loc.file,
@@ -244,6 +253,8 @@ def build_spec(root: Node, raw: bytes) -> Spec:
         settings=settings,
         source_sha256=hashlib.sha256(raw).hexdigest(),
         symbols=symbols,
+        expect=expect,
+        expect_line=root.child_loc("expect").line if expect_node is not None else 0,
     )
     for rule in (*actions.constraints, *rules):
         _check_rule(spec, rule)

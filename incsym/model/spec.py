@@ -200,6 +200,8 @@ class Spec:
     settings: Settings
     source_sha256: str
     symbols: dict[Symbol, Tree] = field(default_factory=dict)
+    expect: str | None = None  # `expect:` (realizable | unrealizable), for `incsym batch`
+    expect_line: int = 0
 
     def tree_of(self, symbol: Symbol) -> Tree:
         return self.symbols[symbol]

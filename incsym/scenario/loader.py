@@ -23,7 +23,42 @@ from incsym.model.yamlsrc import Node, decode_input, load_located_text, read_inp
 ABSENT = "absent"
 KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth", "resolution",
         "faults", "placement",
-        "bad_actions")
+        "bad_actions", "coupling", "expect")
+#: How a tree's levels become resolvable (`coupling:`): one draw per tree (a finer level
+#: never before a coarser one), or one draw per level (docs/semantics.md, 10.2).
+COUPLINGS = ("nested", "independent")
+SYSTEM_NAMES = ("baseline", "incremental")
+#: What a scenario may declare it expects of its comparison (`expect:`; `incsym batch`).
+EXPECT_KEYS = ("min_mean_s", "max_mean_s", "min_paired_difference", "max_count", "min_count")
+
+
+@dataclass(frozen=True)
+class Expectation:
+    """One threshold of a scenario's `expect:` (checked by `incsym batch`)."""
+
+    kind: str  # one of EXPECT_KEYS
+    system: str | None  # baseline | incremental (None: the paired difference)
+    action: str | None  # max_count / min_count only
+    bound: float
+    loc: Location
+
+    def key(self) -> str:
+        """The dotted key as written: `min_mean_s.incremental`, `max_count.baseline.x`."""
+        return ".".join(x for x in (self.kind, self.system, self.action) if x)
+
+    def holds(self, value: float) -> bool:
+        if self.kind.startswith("min_"):
+            return value >= self.bound - 1e-12
+        return value <= self.bound + 1e-12
+
+    def describe(self) -> str:
+        op = ">=" if self.kind.startswith("min_") else "<="
+        what = {"min_mean_s": "mean s", "max_mean_s": "mean s",
+                "min_paired_difference": "mean paired difference (incremental - baseline)",
+                "max_count": "count", "min_count": "count"}[self.kind]
+        who = f"{self.system} " if self.system else ""
+        act = f" of {self.action}" if self.action else ""
+        return f"{who}{what}{act} {op} {self.bound:g}"
 
 
 @dataclass(frozen=True)
@@ -44,6 +79,12 @@ class Scenario:
     missed_detection: dict[str, float] = field(default_factory=dict)  # tree -> P(missed)
     placement: dict[str, int] = field(default_factory=dict)  # tree -> cells behind the first
     resolution_line: int = 0
+    coupling: dict[str, str] = field(default_factory=dict)  # tree -> independent (else nested)
+    expect: tuple[Expectation, ...] = ()
+
+    def coupling_of(self, tree: str) -> str:
+        """`nested` (one draw per tree, the default) or `independent` (one per level)."""
+        return self.coupling.get(tree, "nested")
 
     def p_resolved(self, tree: str, depth: int, distance: float) -> float:
         """P(depth resolved by the time the object is `distance` away)."""
@@ -128,7 +169,8 @@ def load_scenario(path: str | Path, trials: int | None = None,
     n_trials = _int(root.get("trials"), 100, 1, 1_000_000)
     n_seed = _int(root.get("seed"), 0, 0, 2**63 - 1)
     gt = _ground_truth(cast(Node, root.get("ground_truth")), trees, event)
-    res = _resolution(root.get("resolution"), trees, spec)
+    coupling = _coupling(root.get("coupling"), trees)
+    res = _resolution(root.get("resolution"), trees, spec, coupling)
     bad = root.get("bad_actions")
     if bad is None:
         bad_actions = tuple(a for a in spec.actions.names if a in ("hard_stop", "infeasible"))
@@ -147,6 +189,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
     _check_against_spec(res, trees, spec, root.get("resolution"))
     missed = _faults(root.get("faults"), trees)
     placement = _placement(root.get("placement"), trees)
+    expect = _expect(root.get("expect"), spec)
     return Scenario(
         name=name, file=_display(Path(os.path.normpath(p))),
         description=str(desc.value) if desc else "",
@@ -154,7 +197,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
         trials=trials if trials is not None else n_trials,
         seed=seed if seed is not None else n_seed,
         ground_truth=gt, resolution=res, bad_actions=bad_actions,
-        missed_detection=missed, placement=placement,
+        missed_detection=missed, placement=placement, coupling=coupling, expect=expect,
         resolution_line=(root.child_loc("resolution").line if root.get("resolution")
                          else spec_node.loc.line),
     )
@@ -214,8 +257,8 @@ def _ground_truth(node: Node, trees: dict[str, Tree], event: str) -> dict[str, d
     return out
 
 
-def _resolution(node: Node | None, trees: dict[str, Tree],
-                spec: Spec) -> dict[str, dict[int, tuple[tuple[float, float], ...]]]:
+def _resolution(node: Node | None, trees: dict[str, Tree], spec: Spec,
+                coupling: dict[str, str]) -> dict[str, dict[int, tuple[tuple[float, float], ...]]]:
     out: dict[str, dict[int, tuple[tuple[float, float], ...]]] = {}
     given = {} if node is None else dict(node.items()) if node.is_map() else None
     if given is None:
@@ -276,6 +319,8 @@ def _resolution(node: Node | None, trees: dict[str, Tree],
         for j in range(tree.height + 1):
             levels.setdefault(j, ())
         out[tname] = levels
+        if coupling.get(tname) == "independent":
+            continue  # each level has its own draw: a finer one may be the likelier
         # a deeper level cannot be more likely resolved than a shallower one
         dists = sorted({d for rows in levels.values() for d, _ in rows}, reverse=True)
         for d in dists:
@@ -393,3 +438,82 @@ def _placement(node: Node | None, trees: dict[str, Tree]) -> dict[str, int]:
             raise _err(val.loc, f"expected a whole number of cells 0..1000; got {val.plain()!r}")
         out[tname] = v
     return out
+
+
+def _coupling(node: Node | None, trees: dict[str, Tree]) -> dict[str, str]:
+    """`coupling: independent` (every tree) or `{tree: nested|independent}`; default nested."""
+    if node is None:
+        return {}
+    valid = f"{' or '.join(COUPLINGS)}, or a mapping {{tree: {'|'.join(COUPLINGS)}}}"
+
+    def mode(n: Node) -> str:
+        if n.kind != "scalar" or n.value not in COUPLINGS or not isinstance(n.value, str):
+            raise _err(n.loc, f"expected {valid}; got {n.plain()!r}")
+        return str(n.value)
+
+    if not node.is_map():
+        m = mode(node)
+        return {t: m for t in trees if m != "nested"}
+    out: dict[str, str] = {}
+    for tname, val in node.items():
+        if tname not in trees:
+            raise _err(node.child_loc(tname), f'unknown tree "{tname}"{suggest(tname, trees)}; '
+                       f"trees: {', '.join(trees)}")
+        m = mode(val)
+        if m != "nested":
+            out[tname] = m
+    return out
+
+
+def _number(node: Node, lo: float = -math.inf) -> float:
+    v = node.value if node.kind == "scalar" else None
+    if isinstance(v, bool) or not isinstance(v, int | float) or math.isnan(v) or v < lo:
+        floor = "" if lo == -math.inf else f" >= {lo:g}"
+        raise _err(node.loc, f"expected a number{floor}; got {node.plain()!r}")
+    return float(v)
+
+
+def _systems(node: Node, what: str) -> list[tuple[str, Node, Location]]:
+    if not node.is_map() or not node.value:
+        raise _err(node.loc, f"{what} maps systems ({', '.join(SYSTEM_NAMES)}) to a value, "
+                   f"e.g. {{incremental: 3.0}}")
+    out = []
+    for sys_name, val in node.items():
+        if sys_name not in SYSTEM_NAMES:
+            raise _err(node.child_loc(sys_name), f'unknown system "{sys_name}"'
+                       f"{suggest(sys_name, SYSTEM_NAMES)}; systems: {', '.join(SYSTEM_NAMES)}")
+        out.append((sys_name, val, node.child_loc(sys_name)))
+    return out
+
+
+def _expect(node: Node | None, spec: Spec) -> tuple[Expectation, ...]:
+    """`expect:` thresholds on the comparison (min_mean_s, max_count, ...)."""
+    if node is None:
+        return ()
+    if not node.is_map():
+        raise _err(node.loc, f"expect maps thresholds ({', '.join(EXPECT_KEYS)}) to values, "
+                   "e.g. {min_mean_s: {incremental: 3.0}}")
+    out: list[Expectation] = []
+    for key, val in node.items():
+        loc = node.child_loc(key)
+        if key not in EXPECT_KEYS:
+            raise _err(loc, f'unknown expectation "{key}"{suggest(key, EXPECT_KEYS)}; valid: '
+                       f"{', '.join(EXPECT_KEYS)}")
+        if key == "min_paired_difference":
+            out.append(Expectation(key, None, None, _number(val), loc))
+        elif key in ("min_mean_s", "max_mean_s"):
+            out += [Expectation(key, s, None, _number(v, 0.0), sloc)
+                    for s, v, sloc in _systems(val, key)]
+        else:
+            for s, acts, _ in _systems(val, key):
+                if not acts.is_map() or not acts.value:
+                    raise _err(acts.loc, f"{key}.{s} maps actions to a number of trials, e.g. "
+                               f"{{{spec.actions.names[-1]}: 10}}")
+                for a, v in acts.items():
+                    if a not in spec.actions.names:
+                        raise _err(acts.child_loc(a), f'unknown action "{a}"'
+                                   f"{suggest(a, spec.actions.names)}; actions: "
+                                   f"{', '.join(spec.actions.names)}")
+                    n = _number(v, 0.0)
+                    out.append(Expectation(key, s, a, n, acts.child_loc(a)))
+    return tuple(out)

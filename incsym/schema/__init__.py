@@ -20,8 +20,17 @@ import json
 from pathlib import Path
 from typing import Any, Literal
 
-from incsym.model.loader import EXCLUSIVE, NAME_RE, QINITS, RESERVED, TOP_KEYS, TREE_KEYS
+from incsym.model.loader import (
+    EXCLUSIVE,
+    NAME_RE,
+    QINITS,
+    RESERVED,
+    SPEC_EXPECT,
+    TOP_KEYS,
+    TREE_KEYS,
+)
 from incsym.model.spec import PARTS
+from incsym.scenario.loader import COUPLINGS, SYSTEM_NAMES
 from incsym.schema.checks import READINGS, SEMANTIC_CHECKS, STRICTER, Check
 
 __all__ = ["KINDS", "READINGS", "SEMANTIC_CHECKS", "STRICTER", "Check", "Kind", "modeline",
@@ -176,6 +185,10 @@ def _spec() -> dict[str, Any]:
             "qinit": {"enum": list(QINITS), "default": QINITS[0],
                       "description": "initial-state quantification"},
         }, (), "game semantics (docs/semantics.md, section 7)"),
+        "expect": {"enum": list(SPEC_EXPECT),
+                   "description": "what `incsym batch` expects of both variants (default: "
+                   "realizable, verified and non-vacuous; unrealizable under a folder named "
+                   "unrealizable)"},
     }
     assert tuple(props) == TOP_KEYS
     return {
@@ -201,6 +214,15 @@ _PART_WHAT = {
 }
 
 PROBABILITY = {"type": "number", "minimum": 0, "maximum": 1, "description": "a probability"}
+
+
+NUMBER0 = {"type": "number", "minimum": 0, "description": "a number >= 0"}
+
+
+def _per_system(what: str, value: dict[str, Any]) -> dict[str, Any]:
+    return {"type": "object", "description": f"system (baseline, incremental) -> {what}",
+            "minProperties": 1, "propertyNames": {"enum": list(SYSTEM_NAMES)},
+            "additionalProperties": value}
 
 
 def _scenario() -> dict[str, Any]:
@@ -244,6 +266,24 @@ def _scenario() -> dict[str, Any]:
         "bad_actions": {"type": "array", "description": "actions counted as bad outcomes; "
                         "default: hard_stop and infeasible if the spec has them",
                         "items": {"type": "string"}},
+        "coupling": {"description": "how a tree's levels become resolvable: nested (one draw "
+                     "per tree; a finer level never before a coarser one) or independent (one "
+                     "draw per level; the deepest fired level is known); default nested",
+                     "oneOf": [{"enum": list(COUPLINGS)},
+                               {"type": "object", "description": "tree -> coupling",
+                                "additionalProperties": {"enum": list(COUPLINGS)}}]},
+        "expect": _obj({
+            "min_mean_s": _per_system("lowest acceptable mean s", NUMBER0),
+            "max_mean_s": _per_system("highest acceptable mean s", NUMBER0),
+            "min_paired_difference": {"type": "number", "description": "lowest acceptable "
+                                      "mean of s(incremental) - s(baseline)"},
+            "max_count": _per_system("action -> most trials that may choose it",
+                                     {"type": "object", "minProperties": 1,
+                                      "additionalProperties": NUMBER0}),
+            "min_count": _per_system("action -> fewest trials that must choose it",
+                                     {"type": "object", "minProperties": 1,
+                                      "additionalProperties": NUMBER0}),
+        }, (), "thresholds `incsym batch` checks on the comparison"),
     }, ("name", "spec", "ground_truth"),
         "an incsym scenario: one event's ground truth and resolution probabilities, for "
         "simulation only")

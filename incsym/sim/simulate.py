@@ -6,8 +6,12 @@ random numbers). Level j is resolved at distance d when u <= P_j(d). Because
 P_j(d) never falls as the car approaches and never exceeds P_{j-1}(d), the
 resolved levels form a prefix that only grows, and the chance that level j is
 resolved by distance d is exactly P_j(d), as the scenario states.
-The incremental car perceives the deepest resolved ancestor of the true leaf,
-the baseline only the leaf once it is resolved.
+A tree with `coupling: independent` draws one uniform u_j per level instead:
+level j's own recognition fires at distance d when u_j < P_j(d), and the car
+knows the deepest level that has fired (the coarser ones are implied), so a
+finer level may be known at first detection. The incremental car perceives
+the deepest resolved ancestor of the true leaf, the baseline only the leaf
+once it is resolved.
 
 Performance (Kamale et al., ICRA 2023, Sec. V-B): s = w(c_d ->* c_target),
 the shortest-path weight in TS_C from the cell where the event was first
@@ -37,6 +41,7 @@ class World:
     truth: dict[str, str]  # tree -> leaf or "absent"
     u: dict[str, float]  # tree -> one uniform: the resolution path
     missed: dict[str, bool] = field(default_factory=dict)  # tree -> a missed detection
+    levels: dict[str, tuple[float, ...]] = field(default_factory=dict)  # independent trees
 
 
 @dataclass
@@ -55,31 +60,38 @@ class TrialResult:
 def draw_worlds(sc: Scenario) -> list[World]:
     """All trials' draws, from `sc.seed`, in trial order."""
     rng = random.Random(sc.seed)
-    worlds = []
-    for _ in range(sc.trials):
-        truth: dict[str, str] = {}
-        u: dict[str, float] = {}
-        for tree in sc.spec.trees:
-            r = rng.random()
-            acc = 0.0
-            choice = ABSENT
-            dist = sc.ground_truth[tree.name]
-            for leaf in (*tree.leaves, ABSENT):
-                p = dist.get(leaf, 0.0)
-                if p <= 0:
-                    continue
-                acc += p
-                choice = leaf
-                if r < acc:
-                    break
-            truth[tree.name] = choice
-            u[tree.name] = rng.random()
-        missed: dict[str, bool] = {}
-        for tname, p in sc.missed_detection.items():
-            if p > 0:  # drawn only when asked for, so other scenarios keep their stream
-                missed[tname] = rng.random() < p
-        worlds.append(World(truth, u, missed))
-    return worlds
+    return [draw_world(sc, rng) for _ in range(sc.trials)]
+
+
+def draw_world(sc: Scenario, rng: random.Random) -> World:
+    """One trial's draw from `rng` (`draw_worlds` calls it once per trial, in order)."""
+    truth: dict[str, str] = {}
+    u: dict[str, float] = {}
+    levels: dict[str, tuple[float, ...]] = {}
+    for tree in sc.spec.trees:
+        r = rng.random()
+        acc = 0.0
+        choice = ABSENT
+        dist = sc.ground_truth[tree.name]
+        for leaf in (*tree.leaves, ABSENT):
+            p = dist.get(leaf, 0.0)
+            if p <= 0:
+                continue
+            acc += p
+            choice = leaf
+            if r < acc:
+                break
+        truth[tree.name] = choice
+        u[tree.name] = rng.random()
+        if sc.coupling_of(tree.name) == "independent":
+            # u above stays the draw of level 0, so nested trees keep their stream
+            levels[tree.name] = (u[tree.name],
+                                 *(rng.random() for _ in range(tree.height)))
+    missed: dict[str, bool] = {}
+    for tname, p in sc.missed_detection.items():
+        if p > 0:  # drawn only when asked for, so other scenarios keep their stream
+            missed[tname] = rng.random() < p
+    return World(truth, u, missed, levels)
 
 
 def approach_path(gr1: GR1Spec) -> list[str]:
@@ -112,11 +124,18 @@ class Simulator:
         if world.missed.get(tree_name) and distance > self._forced(tree, leaf) + 1e-9:
             return None  # a missed detection: unseen until the spec forces perception
         resolved = -1
-        for j in range(tree.height + 1):
-            if world.u[tree_name] <= self.sc.p_resolved(tree_name, j, distance):
-                resolved = j
-            else:
-                break
+        own = world.levels.get(tree_name)
+        if own is not None:  # independent: the deepest level whose own draw has fired
+            for j in range(tree.height, -1, -1):
+                if own[j] < self.sc.p_resolved(tree_name, j, distance):
+                    resolved = j
+                    break
+        else:
+            for j in range(tree.height + 1):
+                if world.u[tree_name] <= self.sc.p_resolved(tree_name, j, distance):
+                    resolved = j
+                else:
+                    break
         if self.gr1.variant == "baseline":
             return leaf if resolved >= tree.depth[leaf] else None
         if resolved < 0:
