@@ -752,73 +752,114 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
     sys.exit(1)
 
 
-@main.command()
-@click.argument("folders", nargs=-1, type=click.Path(file_okay=False, exists=True),
-                metavar="[DIR ...]")
-@click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
-@TIMEOUT
-@_errors
-def batch(folders: tuple[str, ...], as_json: bool) -> None:
-    """Synthesize every spec under DIR, both variants.
+def _cores() -> int:
+    from incsym.batch.run import available_cores
 
-    With no DIR: ./specs when it exists, else the shipped examples (see
-    `incsym examples`). Specs under a folder named `unrealizable` are expected
-    to be unrealizable;
-    every other spec is expected to be realizable, verified and free of
-    vacuity errors. Exit 0 when every outcome is as expected, 1 otherwise, 2 on
-    bad arguments, 124 at --timeout (for the whole batch).
+    return available_cores()
+
+
+JOBS = click.option("--jobs", "-j", type=click.IntRange(1), metavar="N",
+                    help="Processes to run at once (default: every core this process may "
+                    "use).")
+
+
+@main.command()
+@click.argument("paths", nargs=-1, type=click.Path(), metavar="[PATH ...]")
+@JOBS
+@click.option("--junit", "junit_file", type=click.Path(dir_okay=False), metavar="FILE",
+              help="Write JUnit XML: one testcase per item and variant, the reason in each "
+              "failure.")
+@click.option("--json", "json_file", type=click.Path(dir_okay=False, allow_dash=True),
+              metavar="FILE", help="Write the results as JSON to FILE (- prints them instead "
+              "of the table).")
+@click.option("--timeout", "item_timeout", type=click.FloatRange(0, min_open=True),
+              metavar="SECONDS", help="Stop an item that runs longer than this; it fails, "
+              "the others go on.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress lines and no table (the exit "
+              "code, the files and the last Error: line only).")
+@click.option("-v", "--verbose", is_flag=True, help="Show each failure's detail (minimal "
+              "core, counterexample table) and the skipped files.")
+@_errors
+def batch(paths: tuple[str, ...], jobs: int | None, junit_file: str | None,
+          json_file: str | None, item_timeout: float | None, quiet: bool,
+          verbose: bool) -> None:
+    """Check every spec and scenario under PATH against its expectations.
+
+    PATH is a spec, a scenario or a folder (searched recursively; files are
+    told apart by content: a spec has trees:, a scenario spec: and
+    ground_truth:; traces and other YAML are skipped). With no PATH: ./specs
+    and ./scenarios when present, else the shipped examples. A spec is
+    expected realizable, non-vacuous and verified in both variants, unless it
+    says `expect: unrealizable` or lies under a folder named unrealizable. A
+    scenario's controllers must be realizable and verified, and its comparison
+    (with its own trials and seed) must meet its `expect:` thresholds
+    (min_mean_s, max_mean_s, min_paired_difference, max_count, min_count).
+
+    Items run in parallel, each in its own process: a crash or --timeout
+    fails that item only. A line per finished item goes to stderr, the table
+    to stdout. Exit 0 when every item met its expectations, 1 when some did
+    not, 2 on bad invocation.
 
     \b
     Examples:
       incsym batch
-      incsym batch specs more-specs --json --timeout 900
+      incsym batch rulebook/ --jobs 4 --junit report.xml --timeout 600
+      incsym batch specs/stop_sign.yaml scenarios/yield_sign.yaml -v
+      incsym batch --json - -q > batch.json
     """
-    from incsym.errors import IncsymError, TimeLimitReached
-    from incsym.examples import shipped_specs
-    from incsym.synth.run import run_synth
+    import time
 
-    roots = [Path(f) for f in folders] or [Path("specs") if Path("specs").is_dir()
-                                           else shipped_specs()]
-    for r in roots:
-        if not r.is_dir():
-            raise click.UsageError(f"{r}: no such folder (give the folders that hold specs)")
-    files = sorted({p for r in roots for p in r.rglob("*.yaml") if "traces" not in p.parts})
-    if not files:
-        raise click.UsageError(f"no spec files (*.yaml) under {', '.join(map(str, roots))}")
-    rows: list[dict[str, Any]] = []
-    ok_all = True
-    for f in files:
-        expect = "unrealizable" if "unrealizable" in f.parts else "realizable"
-        for variant in ("incremental", "baseline"):
-            try:
-                rep = run_synth(f, variant, "omega", None, verify=True)
-            except TimeLimitReached:
-                raise
-            except IncsymError as exc:
-                ok_all = False
-                rows.append({"spec": str(f), "variant": variant, "expected": expect,
-                             "got": "error", "ok": False, "seconds": 0.0,
-                             "error": str(exc)})
-                continue
-            got = ("unrealizable" if not rep.realizable else "vacuous" if rep.vacuous else
-                   "unverified" if rep.verified is False else "realizable")
-            as_expected = got == expect
-            ok_all &= as_expected
-            rows.append({"spec": str(f), "variant": variant, "expected": expect, "got": got,
-                         "ok": as_expected,
-                         "seconds": round(sum(rep.timings.values()), 4)})
-    if as_json:
-        click.echo(json.dumps(rows, indent=2))
-    else:
-        w = max(len(row["spec"]) for row in rows) if rows else 4
-        for row in rows:
-            click.echo(f"{'ok  ' if row['ok'] else 'FAIL'}  {row['spec']:<{w}}  "
-                       f"{row['variant']:<11}  expected {row['expected']:<12}  got "
-                       f"{row['got']:<12}  {row['seconds']:.3f}s")
-            if "error" in row:
-                click.echo(f"      because {_one_line(row['error'])}")
-        click.echo(f"{sum(row['ok'] for row in rows)} of {len(rows)} as expected")
-    if not ok_all:
+    from incsym.atomic import atomic_write_text, check_writable
+    from incsym.batch import (
+        batch_json,
+        default_paths,
+        discover,
+        failure_summary,
+        junit_xml,
+        progress_line,
+        run_items,
+        table,
+    )
+
+    roots = [Path(p) for p in paths] or default_paths()
+    for f in (junit_file, json_file):
+        if f and f != "-":
+            check_writable(Path(f).parent if str(Path(f).parent) else Path("."))
+            if Path(f).is_dir():
+                raise click.UsageError(f"{f}: is a folder; give a file name")
+    items, skipped = discover(roots)
+    if not items:
+        raise click.UsageError(f"no specs or scenarios under {', '.join(map(str, roots))}")
+    to_stdout = json_file == "-"
+    if verbose and not quiet:
+        for sk in skipped:
+            click.echo(f"skipped {sk.shown}: {sk.why}", err=True)
+    done = 0
+
+    def on_done(r: Any) -> None:
+        nonlocal done
+        done += 1
+        if not quiet:
+            click.echo(progress_line(done, len(items), r), err=True)
+
+    t0 = time.perf_counter()
+    results = run_items(items, jobs or _cores(), item_timeout, on_done)
+    seconds = time.perf_counter() - t0
+    if junit_file:
+        atomic_write_text(Path(junit_file), junit_xml(results, seconds))
+    if json_file:
+        text = batch_json(results, skipped, seconds)
+        if to_stdout:
+            click.echo(text, nl=False)
+        else:
+            atomic_write_text(Path(json_file), text)
+    if not quiet and not to_stdout:
+        click.echo(table(results, verbose), nl=False)
+        for f in (junit_file, json_file):
+            if f:
+                click.echo(f"wrote {f}")
+    if not all(r.ok for r in results):
+        click.echo(f"Error: {_one_line(failure_summary(results))}", err=True)
         sys.exit(1)
 
 

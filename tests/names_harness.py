@@ -154,8 +154,10 @@ def run_all(c: Case) -> dict[str, Any]:
                                     for e in json.loads(r.stdout)["events"]]
                       if r.exit_code == 0 else None)
     got["simulate"] = invoke(["simulate", str(c.spec), "--scenario", str(c.scenario)]).exit_code
-    r = invoke(["batch", str(c.batch), "--json"])
-    got["batch"] = (r.exit_code, [(row["variant"], row["got"]) for row in json.loads(r.stdout)])
+    r = invoke(["batch", str(c.batch), "--json", "-", "--jobs", "1"])
+    got["batch"] = (r.exit_code, [(case["name"], case["got"])
+                                  for item in json.loads(r.stdout)["items"]
+                                  for case in item["testcases"]])
     return got
 
 

@@ -122,12 +122,14 @@ def test_compare_and_batch_defaults_run_from_an_empty_folder(tmp_path: Path,
     assert res["events"][0]["spec"] == str(root() / "specs" / "traffic_light.yaml")
     assert res["events"][1]["scenario"] == str(root() / "scenarios" / "yield_sign.yaml")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
-    r = CliRunner().invoke(main, ["batch", "--json"])
+    r = CliRunner().invoke(main, ["batch", "--json", "-", "-q"])
     assert r.exit_code == 0, r.output
-    rows = json.loads(r.stdout)
-    assert len(rows) == 16 and all(row["ok"] for row in rows)
-    assert {Path(row["spec"]).parent for row in rows} == {root() / "specs",
-                                                           root() / "specs" / "unrealizable"}
+    items = json.loads(r.stdout)["items"]
+    assert len(items) == 10 and all(item["ok"] for item in items)
+    assert sum(len(item["testcases"]) for item in items) == 22
+    assert {Path(item["path"]).parent for item in items} == {
+        root() / "specs", root() / "specs" / "unrealizable", root() / "scenarios"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
 def test_the_wheel_carries_every_shipped_file(tmp_path: Path) -> None:

@@ -123,9 +123,7 @@ def test_synth_explains_unrealizable_specs(tmp_path: Path) -> None:
 
 
 def test_batch_treats_the_unrealizable_folder_as_expected() -> None:
-    r = CliRunner().invoke(main, ["batch"])
+    r = CliRunner().invoke(main, ["batch", "specs"])
     assert r.exit_code == 0, r.output
     assert "expected unrealizable  got unrealizable" in r.stdout
-    assert r.stdout.strip().endswith("as expected")
-    first, _, total = r.stdout.strip().splitlines()[-1].partition(" of ")
-    assert first == total.split()[0]
+    assert r.stdout.strip().splitlines()[-1] == "16 of 16 testcases as expected (8 of 8 items)"

@@ -1,0 +1,173 @@
+"""`incsym batch`: discovery, expectations, parallel items, timeouts, JUnit XML and JSON."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from incsym.batch import discover
+from incsym.cli import main
+from incsym.errors import ScenarioError
+from incsym.examples import root
+from incsym.scenario import load_scenario
+
+SPECS = root() / "specs"
+SCENARIOS = root() / "scenarios"
+
+
+def _yield_folder(tmp: Path, trials: int, expect: str = "", name: str = "sc.yaml") -> Path:
+    """A folder with the yield-sign spec and a scenario of `trials` trials naming it."""
+    tmp.mkdir(parents=True, exist_ok=True)
+    if not (tmp / "yield_sign.yaml").exists():
+        shutil.copy(SPECS / "yield_sign.yaml", tmp / "yield_sign.yaml")
+    text = (SCENARIOS / "yield_sign.yaml").read_text()
+    text = text.replace("../specs/yield_sign.yaml", "yield_sign.yaml")
+    text = text.replace("trials: 100", f"trials: {trials}")
+    (tmp / name).write_text(text + expect)
+    return tmp / name
+
+
+def test_batch_over_the_shipped_examples_in_parallel_writes_junit_and_json(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)  # no specs/ here: the shipped examples
+    r = CliRunner().invoke(main, ["batch", "--jobs", "2", "--junit", "out/report.xml",
+                                  "--json", "out/batch.json"])
+    assert r.exit_code == 0, r.output
+    progress = [ln for ln in r.stderr.splitlines() if ln.startswith("[")]
+    assert len(progress) == 10 and all(" ok  " in ln for ln in progress)
+    assert r.stdout.splitlines()[-3] == "22 of 22 testcases as expected (10 of 10 items)"
+    top = ET.parse(tmp_path / "out" / "report.xml").getroot()
+    assert top.tag == "testsuites"
+    assert (top.get("tests"), top.get("failures"), top.get("errors")) == ("22", "0", "0")
+    cases = top.findall("testsuite/testcase")
+    names = sorted((Path(c.get("classname", "")).name, c.get("name")) for c in cases)
+    assert names.count(("yield_sign.yaml", "compare")) == 1
+    assert ("stop_sign_contradiction.yaml", "baseline") in names
+    assert {n for _, n in names} == {"incremental", "baseline", "compare"}
+    assert not any(c.find("failure") is not None or c.find("error") is not None for c in cases)
+    data = json.loads((tmp_path / "out" / "batch.json").read_text())
+    assert data["ok"] and data["summary"]["testcases"] == 22
+    tl = next(i for i in data["items"] if i["path"].endswith("scenarios/traffic_light.yaml"))
+    # the scenario's own 100 trials and seed: the default compare numbers
+    assert (tl["stats"]["trials"], tl["stats"]["seed"]) == (100, 2023)
+    assert tl["stats"]["incremental"]["mean_s"] == pytest.approx(3.79, abs=0.005)
+
+
+def test_a_failing_expectation_fails_the_batch_with_its_reason(tmp_path: Path) -> None:
+    _yield_folder(tmp_path, 40, "expect:\n  min_mean_s: {incremental: 3.5, baseline: 0.5}\n"
+                  "  max_count: {baseline: {infeasible: 5}}\n  min_paired_difference: 1\n")
+    spec = (SPECS / "stop_sign.yaml").read_text()
+    (tmp_path / "stop.yaml").write_text(spec + "expect: unrealizable\n")
+    line = spec.count("\n") + 1
+    r = CliRunner().invoke(main, ["batch", str(tmp_path), "--junit",
+                                  str(tmp_path / "j.xml")])
+    assert r.exit_code == 1, r.output
+    sc = tmp_path / "sc.yaml"
+    n = sc.read_text().count("\n")
+    why = (f"min_mean_s.incremental at {sc}:{n - 2}: expected incremental mean s >= 3.5, got "
+           f"3.325 (95% CI [3.07, 3.58]); max_count.baseline.infeasible at {sc}:{n - 1}: "
+           "expected baseline count of infeasible <= 5, got 12 (40 trials, seed 2023)")
+    assert f"      because {why}\n" in r.stdout
+    stop = tmp_path / "stop.yaml"
+    why_stop = (f"expected unrealizable (expect: at {stop}:{line}), got realizable: a "
+                "controller exists")
+    assert f"      because {why_stop}\n" in r.stdout
+    assert r.stderr.splitlines()[-1] == (
+        f"Error: 2 of 3 items did not meet their expectations: {sc} (compare), {stop} "
+        "(incremental, baseline)")
+    top = ET.parse(tmp_path / "j.xml").getroot()
+    assert (top.get("tests"), top.get("failures"), top.get("errors")) == ("7", "3", "0")
+    failed = {(Path(c.get("classname", "")).name, c.get("name")): c.find("failure")
+              for c in top.iter("testcase") if c.find("failure") is not None}
+    assert set(failed) == {("sc.yaml", "compare"), ("stop.yaml", "incremental"),
+                           ("stop.yaml", "baseline")}
+    f = failed[("sc.yaml", "compare")]
+    assert f is not None and f.get("message") == why
+
+
+def test_an_unexpectedly_unrealizable_spec_names_its_minimal_core(tmp_path: Path) -> None:
+    shutil.copy(SPECS / "unrealizable" / "stop_sign_contradiction.yaml", tmp_path / "c.yaml")
+    r = CliRunner().invoke(main, ["batch", str(tmp_path / "c.yaml"), "--json", "-", "-q"])
+    assert r.exit_code == 1
+    item = json.loads(r.stdout)["items"][0]
+    case = item["testcases"][0]
+    assert case["got"] == "unrealizable"
+    assert case["reason"].startswith("expected realizable (the default for a spec), got "
+                                     "unrealizable: no controller meets the guarantees; "
+                                     f"minimal core: {tmp_path / 'c.yaml'}:")
+    assert case["detail"].startswith("minimal unrealizable core:\n  ")
+
+
+def test_a_hanging_item_is_stopped_by_timeout_while_the_others_pass(tmp_path: Path) -> None:
+    _yield_folder(tmp_path, 1_000_000, name="huge.yaml")  # hours of trials
+    _yield_folder(tmp_path, 30, name="small.yaml")
+    t0 = time.monotonic()
+    r = CliRunner().invoke(main, ["batch", str(tmp_path), "--timeout", "3", "--jobs", "2",
+                                  "--json", str(tmp_path / "b.json")])
+    assert time.monotonic() - t0 < 30
+    assert r.exit_code == 1, r.output
+    data = json.loads((tmp_path / "b.json").read_text())
+    by = {Path(i["path"]).name: i for i in data["items"]}
+    assert by["small.yaml"]["ok"] and by["yield_sign.yaml"]["ok"]
+    huge = by["huge.yaml"]["testcases"]
+    assert [c["got"] for c in huge] == ["timed out"] * 3
+    assert {c["reason"] for c in huge} == {"timed out: stopped after 3 s (--timeout)"}
+    assert {c["kind"] for c in huge} == {"error"}
+
+
+def test_discovery_tells_specs_scenarios_and_other_yaml_apart(tmp_path: Path) -> None:
+    _yield_folder(tmp_path, 30)
+    (tmp_path / "traces").mkdir()
+    shutil.copy(SPECS / "traces" / "stop_sign_approach.yaml", tmp_path / "traces" / "t.yaml")
+    (tmp_path / "ci.yml").write_text("stages: [test]\n")
+    (tmp_path / "broken.yaml").write_text("trees: [\n")
+    items, skipped = discover([tmp_path])
+    assert [(i.kind, i.path.name) for i in items] == [("spec", "broken.yaml"),
+                                                       ("scenario", "sc.yaml"),
+                                                       ("spec", "yield_sign.yaml")]
+    assert sorted(Path(s.shown).name for s in skipped) == ["ci.yml", "t.yaml"]
+
+
+def test_bad_invocations_exit_2_with_one_error_line(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["batch", str(tmp_path / "nope")])
+    assert r.exit_code == 2
+    assert r.stderr == (f"Error: {tmp_path / 'nope'}: no such file or folder (give spec or "
+                        "scenario files, or folders that hold them)\n")
+    (tmp_path / "t.yaml").write_text("steps: []\n")
+    r = CliRunner().invoke(main, ["batch", str(tmp_path / "t.yaml")])
+    assert r.exit_code == 2
+    assert r.stderr == (f"Error: {tmp_path / 't.yaml'}: a trace (for incsym play); give a "
+                        "spec or a scenario\n")
+    r = CliRunner().invoke(main, ["batch", "--jobs", "0"])
+    assert r.exit_code == 2 and "Invalid value for '--jobs'" in r.stderr
+
+
+@pytest.mark.parametrize(("expect", "message"), [
+    ("expect: {min_mean: {incremental: 1}}",
+     'expect.min_mean: unknown expectation "min_mean" (did you mean "min_mean_s"?); valid: '
+     "min_mean_s, max_mean_s, min_paired_difference, max_count, min_count"),
+    ("expect: {min_mean_s: {incremntal: 1}}",
+     'expect.min_mean_s.incremntal: unknown system "incremntal" (did you mean '
+     '"incremental"?); systems: baseline, incremental'),
+    ("expect: {max_count: {baseline: {stop: 1}}}",
+     'expect.max_count.baseline.stop: unknown action "stop"; actions: proceed, yield_in_4, '
+     "yield_in_3, yield_in_2, yield_in_1, infeasible"),
+    ("expect: {min_paired_difference: lots}",
+     "expect.min_paired_difference: expected a number; got 'lots'"),
+    ("coupling: loose",
+     "coupling: expected nested or independent, or a mapping {tree: nested|independent}; got "
+     "'loose'"),
+])
+def test_scenario_expect_and_coupling_are_checked_at_load(tmp_path: Path, expect: str,
+                                                          message: str) -> None:
+    sc = _yield_folder(tmp_path, 30, expect + "\n")
+    line = sc.read_text().count("\n")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(sc)
+    assert str(info.value) == f"{sc}:{line}: {message}"
