@@ -1065,6 +1065,87 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
 
 
 @main.command()
+@click.argument("scenario", metavar="SCENARIO.yaml", type=click.Path(dir_okay=False))
+@click.option("--param", "params", multiple=True, required=True, metavar="KEY=V1,V2,...",
+              help="A numeric key of the scenario (dotted, e.g. resolution.sign.sign_present.4) "
+              "or of its spec (spec.perception.horizon) and its values; several make a grid.")
+@click.option("--trials", type=click.IntRange(1, 1_000_000),
+              help="Paired trials per point (default: the scenario's).")
+@click.option("--seed", type=click.IntRange(0), help="Seed (default: the scenario's).")
+@JOBS
+@click.option("--scheduler", metavar="local|tcp://HOST:PORT",
+              help="Run on Dask: local starts a LocalCluster on 127.0.0.1 with --jobs "
+              "workers; tcp://HOST:PORT uses a running scheduler (docs/sweep.md).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
+              show_default=True, help="Directory for sweep.csv, sweep.json and the figures.")
+@click.option("--json", "as_json", is_flag=True, help="Print sweep.json instead of the table.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress lines, no table (files only).")
+@click.option("-v", "--verbose", is_flag=True, help="Also say what was synthesized and where "
+              "the trials ran.")
+@TIMEOUT
+@_errors
+def sweep(scenario: str, params: tuple[str, ...], trials: int | None, seed: int | None,
+          jobs: int | None, scheduler: str | None, out_dir: str, as_json: bool, quiet: bool,
+          verbose: bool) -> None:
+    """Mean s of both systems over a grid of scenario or spec parameters.
+
+    Each --param KEY=V1,V2,... names a number in SCENARIO.yaml by its dotted
+    key (or one in its spec, after spec.); several make a Cartesian grid.
+    Every point is a paired comparison with the same trial seeds (derived from
+    --seed), so the numbers are identical for any --jobs and any scheduler.
+    Controllers are synthesized once per distinct spec. A point the loader
+    refuses (probabilities that no longer add up, a non-monotone resolution)
+    or whose spec is unrealizable is reported as invalid; the others run.
+    Writes sweep.csv, sweep.json and one figure per parameter
+    (sweep-KEY.png, .svg) into --out, published together. Exit 0, 2 on bad
+    input (also when no point is valid), 124 at --timeout.
+
+    \b
+    Examples:
+      incsym sweep scenarios/yield_sign.yaml --param resolution.sign.sign_present.4=0.2,0.4,0.6
+      incsym sweep scenarios/traffic_light.yaml --param spec.perception.horizon=3,4 --trials 1000
+      incsym sweep sc.yaml --param faults.missed_detection.light=0,0.1,0.2 --scheduler local
+      incsym sweep sc.yaml --param ... --scheduler tcp://10.0.0.5:8786 --trials 100000
+    """
+    import time
+
+    from incsym.atomic import check_writable
+    from incsym.sweep import parse_params, run_sweep
+    from incsym.sweep.output import report_text, sweep_json, write_outputs
+
+    if scheduler is not None and scheduler != "local" and "://" not in scheduler:
+        raise click.BadParameter(f'"{scheduler}": give local or a scheduler address such as '
+                                 "tcp://127.0.0.1:8786", param_hint="'--scheduler'")
+    t0 = time.perf_counter()
+    prm = parse_params(params, Path(scenario))
+    check_writable(Path(out_dir))
+
+    def progress(line: str) -> None:
+        if not quiet and (verbose or not line.startswith("synthesized")):
+            click.echo(line, err=True)
+
+    res = run_sweep(Path(scenario), prm, trials, seed, jobs or _cores(), scheduler, progress)
+    if not any(p.ok for p in res.points):
+        from incsym.errors import IncsymError
+
+        raise IncsymError(f"{scenario}: no valid point in the grid; the first: "
+                          f"{res.points[0].reason}")
+    written = write_outputs(res, Path(out_dir))
+    if as_json:
+        click.echo(sweep_json(res), nl=False)
+        return
+    if quiet:
+        return
+    click.echo(report_text(res), nl=False)
+    click.echo(f"wrote {', '.join(str(p) for p in written)}")
+    if verbose:
+        click.echo(f"ran on {res.executor} ({res.workers} worker"
+                   f"{'s' if res.workers != 1 else ''}), {res.specs} distinct spec"
+                   f"{'s' if res.specs != 1 else ''} synthesized")
+    click.echo(f"time {time.perf_counter() - t0:.2f}s")
+
+
+@main.command()
 @SPEC
 @click.option("--scenario", "scenario_file", required=True, type=click.Path(dir_okay=False),
               metavar="SC.yaml")

@@ -8,6 +8,7 @@ from __future__ import annotations
 import difflib
 import hashlib
 import itertools
+import json
 import math
 import re
 from collections.abc import Iterable
@@ -31,7 +32,7 @@ from incsym.model.spec import (
     Spec,
     Tree,
 )
-from incsym.model.yamlsrc import Node, decode_input, load_located_text, read_input
+from incsym.model.yamlsrc import Node, decode_input, load_located_text, override, read_input
 from incsym.names import (
     KEYWORDS,
     MAX_LENGTH,
@@ -179,12 +180,21 @@ def _seq(node: Node, what: str) -> list[Node]:
 
 
 # --- entry points -----------------------------------------------------------
-def load_spec(path: str | Path, display: str | None = None) -> Spec:
-    """Load and validate the spec at `path` (read once, within the input limit)."""
+def load_spec(path: str | Path, display: str | None = None,
+              overrides: dict[str, Any] | None = None) -> Spec:
+    """Load and validate the spec at `path` (read once, within the input limit).
+
+    `overrides` sets values at dotted key paths first (`yamlsrc.override`; the
+    keys must exist): `incsym sweep`'s spec-level parameters.
+    """
     p = Path(path)
     name = display if display is not None else str(p)
     raw = read_input(p, display)
-    return build_spec(load_located_text(decode_input(raw, name), name), raw)
+    root = load_located_text(decode_input(raw, name), name)
+    if overrides:
+        override(root, overrides)
+        raw += ("\n# overrides " + json.dumps(overrides, sort_keys=True)).encode()
+    return build_spec(root, raw)
 
 
 def load_spec_text(text: str, name: str = "<spec>") -> Spec:

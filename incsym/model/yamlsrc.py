@@ -231,3 +231,47 @@ def _convert_node(node: yaml.Node, name: str, path: str, guard: _Guard, depth: i
     finally:
         loader.dispose()
     return Node(value, loc, "scalar", plain_text=node.value if node.style is None else None)
+
+
+# --- overriding values (incsym sweep) -------------------------------------------
+def lookup(root: Node, dotted: str) -> tuple[Node | None, str, list[str]]:
+    """The node at the dotted key path `dotted`, or (None, the path found, the keys there).
+
+    A mapping key may itself contain dots (a distance such as ``2.5``): at each
+    mapping the longest run of the remaining parts that is a key is taken.
+    List items are reached by their index (``trees.0.max_objects``).
+    """
+    parts = dotted.split(".")
+    node = root
+    found: list[str] = []
+    i = 0
+    while i < len(parts):
+        if node.is_map():
+            for j in range(len(parts), i, -1):
+                key = ".".join(parts[i:j])
+                child = node.get(key)
+                if child is not None:
+                    found.append(key)
+                    node, i = child, j
+                    break
+            else:
+                return None, ".".join(found), [k for k, _ in node.items()]
+        elif node.is_seq():
+            part = parts[i]
+            if not (part.isascii() and part.isdigit()) or int(part) >= len(node.value):
+                return None, ".".join(found), [str(k) for k in range(len(node.value))]
+            found.append(part)
+            node, i = node.value[int(part)], i + 1
+        else:
+            return None, ".".join(found), []
+    return node, ".".join(found), []
+
+
+def override(root: Node, overrides: dict[str, Any]) -> None:
+    """Set each dotted key of `overrides` in `root` (keys must exist, see `lookup`)."""
+    for key, value in overrides.items():
+        node, _, _ = lookup(root, key)
+        if node is None or node.kind != "scalar":
+            raise KeyError(key)
+        node.value = value
+        node.plain_text = None

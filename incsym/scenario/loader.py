@@ -12,13 +12,13 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import cast
+from typing import Any, cast
 
 from incsym.errors import Location, ScenarioError, SpecError
 from incsym.model import Spec, load_spec
 from incsym.model.loader import distance_key, identifier, suggest
 from incsym.model.spec import Perception, Tree
-from incsym.model.yamlsrc import Node, decode_input, load_located_text, read_input
+from incsym.model.yamlsrc import Node, decode_input, load_located_text, override, read_input
 
 ABSENT = "absent"
 KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth", "resolution",
@@ -115,11 +115,20 @@ def _prob(node: Node) -> float:
 
 
 def load_scenario(path: str | Path, trials: int | None = None,
-                  seed: int | None = None) -> Scenario:
-    """Load `path`, its spec, and validate the probabilities against the trees."""
+                  seed: int | None = None, overrides: dict[str, Any] | None = None) -> Scenario:
+    """Load `path`, its spec, and validate the probabilities against the trees.
+
+    `overrides` sets values at dotted key paths before validation (`incsym
+    sweep`): keys under ``spec.`` go to the spec (its file's or the embedded
+    one), the others to the scenario; every key must exist.
+    """
     p = Path(path)
     raw = read_input(p)
     root = load_located_text(decode_input(raw, str(p)), str(p))
+    own = {k: v for k, v in (overrides or {}).items() if not k.startswith("spec.")}
+    of_spec = {k[5:]: v for k, v in (overrides or {}).items() if k.startswith("spec.")}
+    if own and root.is_map():
+        override(root, own)
     if not root.is_map():
         raise _err(root.loc, f"a scenario is a mapping with keys {', '.join(KEYS)}")
     for key, _ in root.items():
@@ -140,7 +149,10 @@ def load_scenario(path: str | Path, trials: int | None = None,
         # an embedded spec: validated like a spec file, located in this file
         from incsym.model.loader import build_spec
 
-        spec = build_spec(spec_node, raw)
+        if of_spec:
+            override(spec_node, of_spec)
+        spec = build_spec(spec_node, raw + (repr(sorted(of_spec.items())).encode()
+                                            if of_spec else b""))
         spec_path = Path(os.path.normpath(p))
     else:
         what = ("spec must be the path of a spec file (relative to this file) or an "
@@ -156,7 +168,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
         if not spec_path.exists():
             raise _err(spec_node.loc, f'spec file "{spec_node.value}" not found (looked at '
                        f"{spec_path})")
-        spec = load_spec(spec_path, _display(spec_path))
+        spec = load_spec(spec_path, _display(spec_path), of_spec or None)
     trees = {t.name: t for t in spec.trees}
     ev = root.get("event")
     if ev is not None and not isinstance(ev.value, str):

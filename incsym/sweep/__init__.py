@@ -1,0 +1,15 @@
+"""`incsym sweep`: mean s over a grid of scenario (and spec) parameters.
+
+* `params.py`: `--param KEY=V1,V2,...` checked against the files, and the grid.
+* `work.py`: the unit of work (`Chunk`), controllers as bytes (`Blob`), trial seeds.
+* `run.py`: points, synthesis once per distinct spec, the executors (`run_sweep`).
+* `output.py`: sweep.csv, sweep.json, the figures and the terminal report.
+"""
+
+from __future__ import annotations
+
+from incsym.sweep.params import Param, ParamError, grid, parse_params
+from incsym.sweep.run import PointResult, SweepResult, run_sweep
+
+__all__ = ["Param", "ParamError", "PointResult", "SweepResult", "grid", "parse_params",
+           "run_sweep"]

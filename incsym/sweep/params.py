@@ -1,0 +1,147 @@
+"""`--param KEY=V1,V2,...`: the swept keys of a scenario (or its spec) and their grid.
+
+A key is the dotted path of a number in the scenario file
+(``resolution.sign.sign_present.4``, ``ground_truth.traction.reduced_traction``,
+``faults.missed_detection.light``) or, after ``spec.``, in its spec
+(``spec.perception.horizon``: a new game, so new controllers). The key must
+exist in the file and hold a number; `trials` and `seed` are set with
+``--trials`` and ``--seed``. Several parameters make a Cartesian grid, the
+first one varying slowest.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from incsym.errors import IncsymError
+from incsym.model.yamlsrc import Node, decode_input, load_located_text, lookup, read_input
+
+Value = int | float
+
+
+class ParamError(IncsymError):
+    """A `--param` that cannot be swept (exit 2)."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One swept key and its values, in the order given."""
+
+    key: str
+    values: tuple[Value, ...]
+
+    @property
+    def is_spec(self) -> bool:
+        """Whether the key is in the spec (each value needs its own synthesis)."""
+        return self.key.startswith("spec.")
+
+
+def _number(text: str, as_int: bool) -> Value | None:
+    t = text.strip()
+    try:
+        if as_int and t.lstrip("+-").isdigit():
+            return int(t)
+        v = float(t)
+    except ValueError:
+        return None
+    if math.isnan(v) or math.isinf(v):
+        return None
+    return int(v) if as_int and v == int(v) else v
+
+
+def _sources(scenario: Path) -> tuple[Node, Node | None, str]:
+    """The scenario's YAML tree, its spec's (None if the spec cannot be read) and the spec's
+    file name as shown."""
+    root = load_located_text(decode_input(read_input(scenario), str(scenario)), str(scenario))
+    spec_node = root.get("spec") if root.is_map() else None
+    if spec_node is None:
+        return root, None, str(scenario)
+    if spec_node.is_map():
+        return root, spec_node, str(scenario)
+    if not isinstance(spec_node.value, str):
+        return root, None, str(scenario)
+    sp = scenario.parent / spec_node.value
+    try:
+        return root, load_located_text(decode_input(read_input(sp), str(sp)), str(sp)), str(sp)
+    except IncsymError:
+        return root, None, str(sp)
+
+
+def parse_params(texts: tuple[str, ...], scenario: Path) -> list[Param]:
+    """The `--param` options, checked against the scenario file and its spec."""
+    root, spec_root, spec_file = _sources(scenario)
+    out: list[Param] = []
+    seen: set[str] = set()
+    for text in texts:
+        key, eq, rest = text.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise ParamError(f"--param {text}: expected KEY=V1,V2,... (e.g. "
+                             "resolution.sign.sign_present.4=0.4,0.6,0.8)")
+        if key in seen:
+            raise ParamError(f"--param {text}: {key} is given twice; give each key once with "
+                             "all its values")
+        seen.add(key)
+        if key in ("trials", "seed"):
+            raise ParamError(f"--param {text}: {key} is not swept; set it with --{key}")
+        if key.startswith("spec."):
+            if spec_root is None:
+                raise ParamError(f"--param {text}: the spec {spec_file} cannot be read; run "
+                                 f"`incsym compare {scenario}` to see why")
+            base, inner, where = spec_root, key[5:], spec_file
+        else:
+            base, inner, where = root, key, str(scenario)
+        node = _check_key(text, key, base, inner, where)
+        as_int = isinstance(node.value, int) and not isinstance(node.value, bool)
+        values: list[Value] = []
+        for part in rest.split(","):
+            v = _number(part, as_int)
+            if v is None:
+                shown = part.strip() or "(empty)"
+                raise ParamError(f'--param {text}: "{shown}" is not a number; give numbers '
+                                 f"separated by commas (e.g. {key}=" +
+                                 ("3,4,5" if as_int else "0.4,0.6,0.8") + ")")
+            values.append(v)
+        if len(set(values)) != len(values):
+            dup = next(v for v in values if values.count(v) > 1)
+            raise ParamError(f"--param {text}: the value {dup:g} is given twice; give each "
+                             "value once")
+        out.append(Param(key, tuple(values)))
+    return out
+
+
+def _check_key(text: str, key: str, base: Node, inner: str, where: str) -> Node:
+    node, found, keys = lookup(base, inner)
+    prefix = "spec." if key.startswith("spec.") else ""
+    if node is None:
+        at = f"under {prefix}{found}" if found else ("in the spec" if prefix else
+                                                    "at the top level")
+        missing = inner[len(found):].lstrip(".").split(".")[0] if found else \
+            inner.split(".")[0]
+        listed = ", ".join(keys) if keys else "none"
+        raise ParamError(f'--param {text}: no key "{missing}" {at} ({where}); keys there: '
+                         f"{listed}")
+    if node.kind != "scalar" or isinstance(node.value, bool) or \
+            not isinstance(node.value, int | float):
+        below = ", ".join(f"{key}.{k}" for k, _ in node.items())[:300] if node.is_map() else ""
+        what = "a mapping" if node.is_map() else "a list" if node.is_seq() else \
+            f"{node.value!r}"
+        hint = f"; numeric keys below it: {below}" if below else ""
+        raise ParamError(f"--param {text}: {key} ({where}:{node.loc.line}) is {what}, not a "
+                         f"number{hint}")
+    return node
+
+
+def grid(params: list[Param]) -> list[dict[str, Value]]:
+    """Every combination of the values, the first parameter varying slowest."""
+    return [dict(zip([p.key for p in params], combo, strict=True))
+            for combo in itertools.product(*(p.values for p in params))]
+
+
+def show(values: dict[str, Any]) -> str:
+    """`key=value, ...` of one grid point."""
+    return ", ".join(f"{k}={v:g}" for k, v in values.items())

@@ -1,0 +1,340 @@
+"""`incsym sweep`: a grid of scenario variations, each point a paired comparison.
+
+`run_sweep` builds every grid point's `Scenario` (a point the loader refuses
+is reported as invalid, with the loader's words), synthesizes the two
+controllers once per distinct spec (a point whose spec is unrealizable or
+vacuous is invalid too), splits each point's trials into `Chunk`s and runs
+them on one of three executors:
+
+* ``jobs == 1``: in this process;
+* local (the default): forked worker processes (`multiprocessing`, fork),
+  which inherit the controllers;
+* Dask (`scheduler`): ``"local"`` starts a `distributed.LocalCluster` on
+  127.0.0.1 (worker processes, no dashboard, scratch space in a private
+  temporary folder removed afterwards); ``"tcp://host:port"`` connects to a
+  running scheduler. The controllers are scattered once to every worker as
+  bytes (`work.Blob`).
+
+Whatever the executor, trial i of a point uses `work.trial_seed(seed, i)` and
+chunks are put back in trial order, so the numbers are the same.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import statistics
+import tempfile
+import uuid
+from collections import Counter
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from incsym.errors import IncsymError
+from incsym.scenario.loader import Scenario
+from incsym.sweep.params import Param, Value, grid
+from incsym.sweep.work import SYSTEMS, Blob, Chunk, ChunkResult, blob_of, keep_controller, run_chunk
+
+CHUNK_TRIALS = 500  # at most this many trials per chunk (and at least 4 chunks per worker)
+
+
+@dataclass
+class PointResult:
+    """One grid point: its values and either its statistics or why it is invalid."""
+
+    index: int
+    values: dict[str, Value]
+    scenario: Scenario | None = None
+    reason: str = ""  # invalid: why
+    s: dict[str, list[float]] = field(default_factory=dict)
+    chosen: dict[str, list[str]] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return not self.reason
+
+    def stats(self) -> dict[str, Any]:
+        """Per system mean, median, 95% CI and action counts; the paired difference."""
+        from incsym.sim.compare import s_range
+        from incsym.sim.stats import ci95
+
+        assert self.scenario is not None and self.ok
+        bounds = s_range(self.scenario)
+        out: dict[str, Any] = {}
+        names = list(self.scenario.spec.actions.names)
+        for v in SYSTEMS:
+            xs = self.s[v]
+            lo, hi = ci95(xs, *bounds)
+            counts = Counter(self.chosen[v])
+            order = [a for a in names if counts.get(a)] + sorted(a for a in counts
+                                                                 if a not in names)
+            out[v] = {"mean_s": _r(statistics.fmean(xs)), "median_s": _r(statistics.median(xs)),
+                      "ci95_s": [_r(lo), _r(hi)], "actions": {a: counts[a] for a in order}}
+        diff = [a - b for a, b in zip(self.s["incremental"], self.s["baseline"], strict=True)]
+        lo, hi = ci95(diff, -bounds[1], bounds[1])
+        out["paired_difference"] = {"mean": _r(statistics.fmean(diff)), "ci95": [_r(lo), _r(hi)]}
+        out["s_range"] = list(bounds)
+        return out
+
+
+def _r(x: float) -> float:
+    return round(x, 6)
+
+
+@dataclass
+class SweepResult:
+    """The whole sweep, in grid order."""
+
+    scenario_file: str
+    name: str
+    params: list[Param]
+    trials: int
+    seed: int
+    points: list[PointResult]
+    executor: str = ""
+    workers: int = 1
+    specs: int = 0  # distinct specs synthesized
+
+
+def build_points(scenario: Path, params: list[Param], trials: int | None,
+                 seed: int | None) -> list[PointResult]:
+    """Every grid point's scenario; a point the loader refuses gets its reason."""
+    from incsym.scenario import load_scenario
+
+    out = []
+    for i, values in enumerate(grid(params)):
+        p = PointResult(i, values)
+        try:
+            p.scenario = load_scenario(scenario, trials, seed, dict(values))
+        except IncsymError as exc:
+            p.reason = str(exc)
+        out.append(p)
+    return out
+
+
+def synthesize(points: list[PointResult], scratch: Path,
+               progress: Callable[[str], None] | None = None
+               ) -> tuple[dict[int, dict[str, str]], dict[str, Blob]]:
+    """Per valid point, system -> controller digest; the blobs, one per distinct game."""
+    from incsym.sim.compare import controller_for
+    from incsym.translate.gr1 import translate
+
+    digests: dict[int, dict[str, str]] = {}
+    blobs: dict[str, Blob] = {}
+    failed: dict[str, str] = {}
+    for p in points:
+        if not p.ok:
+            continue
+        sc = p.scenario
+        assert sc is not None
+        mine: dict[str, str] = {}
+        for v in SYSTEMS:
+            d = translate(sc.spec, v).digest()  # type: ignore[arg-type]
+            if d not in blobs and d not in failed:
+                try:
+                    ctrl = controller_for(sc, v)  # type: ignore[arg-type]
+                except IncsymError as exc:
+                    failed[d] = str(exc)
+                else:
+                    keep_controller(ctrl)
+                    blobs[d] = blob_of(ctrl, scratch)
+                    if progress is not None:
+                        progress(f"synthesized {sc.spec.name} ({v})")
+            if d in failed:
+                p.reason = failed[d]
+                break
+            mine[v] = d
+        if p.ok:
+            digests[p.index] = mine
+    return digests, blobs
+
+
+def chunks(points: list[PointResult], digests: dict[int, dict[str, str]], seed: int,
+           workers: int, run: str) -> list[Chunk]:
+    """The work, split so that every worker gets several chunks."""
+    valid = [p for p in points if p.ok]
+    total = sum(p.scenario.trials for p in valid if p.scenario is not None)
+    size = max(1, min(CHUNK_TRIALS, math.ceil(total / max(1, 4 * workers))))
+    out = []
+    for p in valid:
+        assert p.scenario is not None
+        for lo in range(0, p.scenario.trials, size):
+            out.append(Chunk(run, p.index, p.scenario, digests[p.index], seed, lo,
+                             min(p.scenario.trials, lo + size)))
+    return out
+
+
+# --- executors ----------------------------------------------------------------------
+_BLOBS: dict[str, Blob] = {}
+
+
+def _local_chunk(chunk: Chunk) -> ChunkResult:
+    return run_chunk(chunk, _BLOBS)
+
+
+def _worker_init() -> None:
+    """A forked worker: the parent stops it (SIGTERM, default action) and handles Ctrl-C."""
+    import signal
+
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_local(tasks: list[Chunk], blobs: dict[str, Blob], jobs: int) -> Iterator[ChunkResult]:
+    global _BLOBS
+    _BLOBS = blobs
+    try:
+        if jobs == 1:
+            for t in tasks:
+                yield run_chunk(t, blobs)
+            return
+        import multiprocessing as mp
+
+        with mp.get_context("fork").Pool(jobs, initializer=_worker_init) as pool:
+            yield from pool.imap_unordered(_local_chunk, tasks)
+    finally:
+        _BLOBS = {}
+
+
+def _distributed() -> Any:
+    """The `distributed` module (untyped, so held as Any)."""
+    import importlib
+
+    try:
+        return importlib.import_module("distributed")
+    except ImportError as exc:  # pragma: no cover - a dependency
+        raise IncsymError(f"--scheduler needs dask.distributed ({exc}); reinstall incsym "
+                          "with its dependencies") from None
+
+
+@contextmanager
+def _dask_client(scheduler: str, jobs: int) -> Iterator[Any]:
+    """A `distributed.Client` for `scheduler` ("local": a LocalCluster on loopback).
+
+    Dask's scratch space (worker folders, its lock files) goes to a private
+    temporary folder, removed afterwards.
+    """
+    import logging
+
+    import dask
+
+    dist = _distributed()
+    scratch = tempfile.mkdtemp(prefix="incsym-dask-")
+    try:
+        with dask.config.set({"temporary-directory": scratch}):
+            if scheduler == "local":
+                with dist.LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=None,
+                                       local_directory=scratch,
+                                       silence_logs=logging.ERROR) as cluster, \
+                        dist.Client(cluster) as client:
+                    yield client
+                return
+            try:
+                client = dist.Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise IncsymError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler "
+                                  f"there ({exc}); start one with `dask scheduler` and give "
+                                  "its tcp://host:port, or use --scheduler local") from None
+            try:
+                yield client
+            finally:
+                client.close()
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _run_dask(client: Any, tasks: list[Chunk], blobs: dict[str, Blob]) -> Iterator[ChunkResult]:
+    [shared] = client.scatter([blobs], broadcast=True)
+    futures = [client.submit(run_chunk, t, shared, pure=False) for t in tasks]
+    for fut in _distributed().as_completed(futures):
+        part: ChunkResult = fut.result()
+        yield part
+
+
+def _workers(client: Any) -> int:
+    info: dict[str, Any] = client.scheduler_info()["workers"]
+    return max(1, sum(int(w.get("nthreads", 1)) for w in info.values()))
+
+
+# --- the whole job ------------------------------------------------------------------
+def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
+              seed: int | None = None, jobs: int = 1, scheduler: str | None = None,
+              progress: Callable[[str], None] | None = None) -> SweepResult:
+    """Run every grid point (see the module); invalid points keep their reason."""
+    from incsym.scenario import load_scenario
+
+    base = load_scenario(scenario, trials, seed)  # the file itself must be good
+    points = build_points(scenario, params, trials, seed)
+    n_trials, n_seed = base.trials, base.seed
+    scratch = Path(tempfile.mkdtemp(prefix="incsym-sweep-"))
+    try:
+        digests, blobs = synthesize(points, scratch, progress)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    for p in points:
+        if p.ok:
+            p.s = {v: [] for v in SYSTEMS}
+            p.chosen = {v: [] for v in SYSTEMS}
+    parts: dict[int, list[ChunkResult]] = {p.index: [] for p in points}
+    remaining = Counter[int]()
+    result = SweepResult(base.file, base.name, params, n_trials, n_seed, points,
+                         specs=len(blobs) // 2 if blobs else 0)
+    run = uuid.uuid4().hex
+    if progress is not None:
+        for p in points:
+            if not p.ok:
+                progress(_point_line(p, len(points)))
+
+    def collect(stream: Iterator[ChunkResult]) -> None:
+        for part in stream:
+            parts[part.point].append(part)
+            remaining[part.point] -= 1
+            if remaining[part.point] == 0:
+                _finish(points[part.point], parts[part.point])
+                if progress is not None:
+                    progress(_point_line(points[part.point], len(points)))
+
+    if scheduler is None:
+        tasks = chunks(points, digests, n_seed, jobs, run)
+        remaining.update(t.point for t in tasks)
+        result.executor, result.workers = ("this process", 1) if jobs == 1 else \
+            ("local processes", jobs)
+        collect(_run_local(tasks, blobs, jobs))
+    else:
+        with _dask_client(scheduler, jobs) as client:
+            workers = _workers(client)
+            tasks = chunks(points, digests, n_seed, workers, run)
+            remaining.update(t.point for t in tasks)
+            result.executor = ("dask LocalCluster" if scheduler == "local"
+                               else f"dask {scheduler}")
+            result.workers = workers
+            collect(_run_dask(client, tasks, blobs))
+    return result
+
+
+def _finish(p: PointResult, parts: list[ChunkResult]) -> None:
+    parts.sort(key=lambda c: c.lo)
+    bad = next((c for c in parts if c.error), None)
+    if bad is not None:
+        p.reason = bad.error
+        p.s, p.chosen = {}, {}
+        return
+    for c in parts:
+        for v in SYSTEMS:
+            p.s[v].extend(c.s[v])
+            p.chosen[v].extend(c.chosen[v])
+
+
+def _point_line(p: PointResult, total: int) -> str:
+    from incsym.sweep.params import show
+
+    head = f"[{p.index + 1}/{total}] {show(p.values)}"
+    if not p.ok:
+        return f"{head}: invalid: {p.reason}"
+    st = p.stats()
+    return (f"{head}: baseline {st['baseline']['mean_s']:.3f}, incremental "
+            f"{st['incremental']['mean_s']:.3f}")
