@@ -267,10 +267,16 @@ def lookup(root: Node, dotted: str) -> tuple[Node | None, str, list[str]]:
     return node, ".".join(found), []
 
 
-def override(root: Node, overrides: dict[str, Any]) -> None:
-    """Set each dotted key of `overrides` in `root` (keys must exist, see `lookup`)."""
+def override(root: Node, overrides: dict[str, Any], addable: tuple[str, ...] = ()) -> None:
+    """Set each dotted key of `overrides` in `root` (keys must exist, see `lookup`, except
+    the top-level keys in `addable`, which are added when missing)."""
     for key, value in overrides.items():
         node, _, _ = lookup(root, key)
+        if node is None and key in addable and root.is_map():
+            loc = Location(root.loc.file, root.loc.line, key)
+            root.value[key] = Node(value, loc)
+            root.keys[key] = loc
+            continue
         if node is None or node.kind != "scalar":
             raise KeyError(key)
         node.value = value

@@ -28,6 +28,8 @@ KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth"
 #: never before a coarser one), or one draw per level (docs/semantics.md, 10.2).
 COUPLINGS = ("nested", "independent")
 SYSTEM_NAMES = ("baseline", "incremental")
+#: Keys `incsym sweep` may set although the file leaves them out (their default applies).
+SWEEP_ADDABLE = ("coupling",)
 #: What a scenario may declare it expects of its comparison (`expect:`; `incsym batch`).
 EXPECT_KEYS = ("min_mean_s", "max_mean_s", "min_paired_difference", "max_count", "min_count")
 
@@ -128,7 +130,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
     own = {k: v for k, v in (overrides or {}).items() if not k.startswith("spec.")}
     of_spec = {k[5:]: v for k, v in (overrides or {}).items() if k.startswith("spec.")}
     if own and root.is_map():
-        override(root, own)
+        override(root, own, addable=SWEEP_ADDABLE)
     if not root.is_map():
         raise _err(root.loc, f"a scenario is a mapping with keys {', '.join(KEYS)}")
     for key, _ in root.items():

@@ -17,7 +17,7 @@ from typing import Any
 from incsym import __version__
 from incsym.atomic import OutputSet
 from incsym.figures import save_figure
-from incsym.sweep.params import show
+from incsym.sweep.params import show, show_value
 from incsym.sweep.run import PointResult, SweepResult
 from incsym.sweep.work import SYSTEMS
 
@@ -37,7 +37,8 @@ def sweep_csv(res: SweepResult) -> str:
     keys = [p.key for p in res.params]
     w.writerow([CSV_COLUMNS[0], *keys, *CSV_COLUMNS[1:]])
     for p in res.points:
-        vals = [_num(float(p.values[k])) for k in keys]
+        vals = [v if isinstance(v, str) else _num(float(v))
+                for v in (p.values[k] for k in keys)]
         if not p.ok:
             w.writerow([p.index, *vals, "invalid", "", "", "", "", "", "", "", "", "", "",
                         p.reason])
@@ -129,13 +130,22 @@ def param_figure(res: SweepResult, key: str) -> Any:
         groups.setdefault(tuple(p.values[k] for k in others), []).append(p)
     fig, ax = plt.subplots(figsize=(5.6, 3.6))
     shades = [1.0, 0.6, 0.35, 0.2]
+    prm = next(p for p in res.params if p.key == key)
+    words = any(isinstance(v, str) for v in prm.values)  # categories, in the order given
+
+    def x_of(v: Any) -> float:
+        return float(prm.values.index(v)) if words else float(v)
+
+    if words:
+        ax.set_xticks(range(len(prm.values)), [str(v) for v in prm.values])
     for gi, (gkey, pts) in enumerate(groups.items()):
         good = [p for p in pts if p.ok]
         if not good:
             continue
-        xs = [float(p.values[key]) for p in good]
+        xs = [x_of(p.values[key]) for p in good]
         sts = [p.stats() for p in good]
-        suffix = (" (" + ", ".join(f"{k}={v:g}" for k, v in zip(others, gkey, strict=True))
+        suffix = (" (" + ", ".join(f"{k}={show_value(v)}"
+                                   for k, v in zip(others, gkey, strict=True))
                   + ")") if others else ""
         alpha = shades[gi % len(shades)]
         for v in SYSTEMS:

@@ -13,14 +13,16 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from incsym.errors import IncsymError
 from incsym.model.yamlsrc import Node, decode_input, load_located_text, lookup, read_input
+from incsym.scenario.loader import COUPLINGS, SWEEP_ADDABLE
 
-Value = int | float
+Value = int | float | str
 
 
 class ParamError(IncsymError):
@@ -64,7 +66,7 @@ def _sources(scenario: Path) -> tuple[Node, Node | None, str]:
         return root, spec_node, str(scenario)
     if not isinstance(spec_node.value, str):
         return root, None, str(scenario)
-    sp = scenario.parent / spec_node.value
+    sp = Path(os.path.normpath(scenario.parent / spec_node.value))
     try:
         return root, load_located_text(decode_input(read_input(sp), str(sp)), str(sp)), str(sp)
     except IncsymError:
@@ -96,8 +98,20 @@ def parse_params(texts: tuple[str, ...], scenario: Path) -> list[Param]:
         else:
             base, inner, where = root, key, str(scenario)
         node = _check_key(text, key, base, inner, where)
-        as_int = isinstance(node.value, int) and not isinstance(node.value, bool)
         values: list[Value] = []
+        if node is None or isinstance(node.value, str):  # a word: coupling=nested,independent
+            values = [part.strip() for part in rest.split(",")]
+            choices = CHOICES.get(key)
+            for w in values:
+                if (choices is not None and w not in choices) or not w:
+                    raise ParamError(f'--param {text}: "{w or "(empty)"}" is not a value of '
+                                     f"{key}; valid: {', '.join(choices or ())}")
+            if len(set(values)) != len(values):
+                raise ParamError(f"--param {text}: a value is given twice; give each value "
+                                 "once")
+            out.append(Param(key, tuple(values)))
+            continue
+        as_int = isinstance(node.value, int) and not isinstance(node.value, bool)
         for part in rest.split(","):
             v = _number(part, as_int)
             if v is None:
@@ -108,15 +122,24 @@ def parse_params(texts: tuple[str, ...], scenario: Path) -> list[Param]:
             values.append(v)
         if len(set(values)) != len(values):
             dup = next(v for v in values if values.count(v) > 1)
-            raise ParamError(f"--param {text}: the value {dup:g} is given twice; give each "
-                             "value once")
+            raise ParamError(f"--param {text}: the value {show_value(dup)} is given twice; give "
+                             "each value once")
         out.append(Param(key, tuple(values)))
     return out
 
 
-def _check_key(text: str, key: str, base: Node, inner: str, where: str) -> Node:
+#: Words a swept key may take (keys whose values are words, not numbers).
+CHOICES = {"coupling": COUPLINGS}
+
+
+def _check_key(text: str, key: str, base: Node, inner: str, where: str) -> Node | None:
     node, found, keys = lookup(base, inner)
     prefix = "spec." if key.startswith("spec.") else ""
+    if node is None and key in SWEEP_ADDABLE:
+        return None  # left out of the file: its default applies unless swept
+    if node is not None and node.kind == "scalar" and isinstance(node.value, str) and \
+            key in CHOICES:
+        return node
     if node is None:
         at = f"under {prefix}{found}" if found else ("in the spec" if prefix else
                                                     "at the top level")
@@ -130,7 +153,7 @@ def _check_key(text: str, key: str, base: Node, inner: str, where: str) -> Node:
         below = ", ".join(f"{key}.{k}" for k, _ in node.items())[:300] if node.is_map() else ""
         what = "a mapping" if node.is_map() else "a list" if node.is_seq() else \
             f"{node.value!r}"
-        hint = f"; numeric keys below it: {below}" if below else ""
+        hint = f"; keys below it: {below}" if below else ""
         raise ParamError(f"--param {text}: {key} ({where}:{node.loc.line}) is {what}, not a "
                          f"number{hint}")
     return node
@@ -142,6 +165,11 @@ def grid(params: list[Param]) -> list[dict[str, Value]]:
             for combo in itertools.product(*(p.values for p in params))]
 
 
+def show_value(v: Any) -> str:
+    """A parameter value as written in tables and file names (numbers without noise)."""
+    return v if isinstance(v, str) else f"{v:g}"
+
+
 def show(values: dict[str, Any]) -> str:
     """`key=value, ...` of one grid point."""
-    return ", ".join(f"{k}={v:g}" for k, v in values.items())
+    return ", ".join(f"{k}={show_value(v)}" for k, v in values.items())
