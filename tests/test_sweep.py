@@ -1,0 +1,172 @@
+"""`incsym sweep`: parameters, invalid points, statistics, files, and identical numbers for any
+number of jobs and on a Dask LocalCluster."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import random
+import statistics
+import tempfile
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from incsym.cli import main
+from incsym.examples import root
+from incsym.scenario import load_scenario
+from incsym.sim.compare import controller_for
+from incsym.sim.simulate import Simulator, draw_world
+from incsym.sweep.work import trial_seed
+
+SC = root() / "scenarios" / "yield_sign.yaml"
+KEY = "resolution.sign.sign_present.4"
+FILES = ("sweep.csv", "sweep.json", f"sweep-{KEY}.png", f"sweep-{KEY}.svg")
+
+
+def _sweep(out: Path, *extra: str) -> str:
+    r = CliRunner().invoke(main, ["sweep", str(SC), "--param", f"{KEY}=0.2,0.6,0.9",
+                                  "--trials", "60", "--seed", "5", "--out", str(out), *extra])
+    assert r.exit_code == 0, r.output
+    return r.stdout
+
+
+def test_sweep_files_are_identical_for_one_and_two_jobs(tmp_path: Path) -> None:
+    text = _sweep(tmp_path / "j1", "--jobs", "1")
+    _sweep(tmp_path / "j2", "--jobs", "2")
+    for f in FILES:
+        assert (tmp_path / "j1" / f).read_bytes() == (tmp_path / "j2" / f).read_bytes(), f
+    assert sorted(p.name for p in (tmp_path / "j1").iterdir()) == sorted([*FILES, ".incsym"])
+    assert text.splitlines()[0] == ("sweep yield_sign: 1 parameter, 3 points, 60 paired trials "
+                                    "each, seed 5")
+
+
+def test_sweep_numbers_are_the_paired_trials_with_the_derived_seeds(tmp_path: Path) -> None:
+    _sweep(tmp_path, "--jobs", "1")
+    rows = list(csv.DictReader(io.StringIO((tmp_path / "sweep.csv").read_text())))
+    assert [(r["point"], r[KEY], r["status"], r["system"]) for r in rows] == [
+        ("0", "0.2", "ok", "baseline"), ("0", "0.2", "ok", "incremental"),
+        ("1", "0.6", "ok", "baseline"), ("1", "0.6", "ok", "incremental"),
+        ("2", "0.9", "invalid", "")]
+    # recompute point 1 trial by trial: its own scenario, trial i drawn from trial_seed(5, i)
+    sc = load_scenario(SC, 60, 5, {KEY: 0.6})
+    sims = {v: Simulator(sc, controller_for(sc, v)) for v in ("baseline", "incremental")}
+    s: dict[str, list[float]] = {"baseline": [], "incremental": []}
+    for i in range(60):
+        w = draw_world(sc, random.Random(trial_seed(5, i)))
+        for v, sim in sims.items():
+            s[v].append(float(sim.run(i, w).s or 0.0))
+    for r in rows[2:4]:
+        assert float(r["mean_s"]) == pytest.approx(statistics.fmean(s[r["system"]]), abs=1e-6)
+        assert int(r["trials"]) == 60
+    diff = statistics.fmean(a - b for a, b in zip(s["incremental"], s["baseline"], strict=True))
+    assert float(rows[2]["paired_difference"]) == pytest.approx(diff, abs=1e-6)
+    # the baseline sees only the exact sign: the same numbers at every point (same seeds)
+    assert rows[0]["mean_s"] == rows[2]["mean_s"] and rows[0]["actions"] == rows[2]["actions"]
+    data = json.loads((tmp_path / "sweep.json").read_text())
+    assert data["params"] == [{"key": KEY, "values": [0.2, 0.6, 0.9]}]
+    bad = data["points"][2]
+    assert bad["status"] == "invalid"
+    assert bad["reason"] == (f"{SC}:28: resolution.sign.sign_present: P(resolved) must not "
+                             "fall as the car gets closer (persistence): 0.9 at distance 4 but "
+                             "0.85 at 3")
+    assert rows[4]["reason"] == bad["reason"]
+
+
+def test_spec_parameters_synthesize_once_per_distinct_spec(tmp_path: Path) -> None:
+    spec = (root() / "specs" / "yield_sign.yaml").read_text().replace("straight: 4",
+                                                                       "straight: 5")
+    (tmp_path / "yield_sign.yaml").write_text(spec)
+    sc = tmp_path / "sc.yaml"
+    sc.write_text(SC.read_text().replace("../specs/yield_sign.yaml", "yield_sign.yaml"))
+    r = CliRunner().invoke(main, ["sweep", str(sc), "--param", "spec.perception.horizon=4,5",
+                                  "--param", f"{KEY}=0.3,0.6", "--trials", "40", "--out",
+                                  str(tmp_path / "out"), "-v", "--jobs", "1"])
+    assert r.exit_code == 0, r.output
+    assert [ln for ln in r.stderr.splitlines() if ln.startswith("synthesized")] == [
+        "synthesized yield_sign (baseline)", "synthesized yield_sign (incremental)"] * 2
+    assert "2 distinct specs synthesized" in r.stdout
+    data = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    assert [p["status"] for p in data["points"]] == ["ok"] * 4
+    # horizon 5 sees nothing more (nothing is resolvable at 5), so the same s
+    assert data["points"][0]["systems"] == data["points"][2]["systems"]
+    assert data["points"][2]["s_range"] == [0.0, 5.0]
+
+
+def test_coupling_can_be_swept(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["sweep", str(SC), "--param", "coupling=nested,independent",
+                                  "--trials", "40", "--out", str(tmp_path), "-q", "--jobs",
+                                  "1"])
+    assert r.exit_code == 0, r.output
+    assert r.output == ""
+    rows = list(csv.DictReader(io.StringIO((tmp_path / "sweep.csv").read_text())))
+    assert [r["coupling"] for r in rows] == ["nested", "nested", "independent", "independent"]
+    assert (tmp_path / "sweep-coupling.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize(("param", "message"), [
+    ("resolution.sign.sign_presnt.4=0.5",
+     'no key "sign_presnt" under resolution.sign ({sc}); keys there: sign_present, sign_type, '
+     "sign_shape, exact_sign"),
+    ("resolution.sign.sign_present.4=0.5,x",
+     '"x" is not a number; give numbers separated by commas (e.g. '
+     "resolution.sign.sign_present.4=0.4,0.6,0.8)"),
+    ("resolution.sign.sign_present.4=",
+     '"(empty)" is not a number; give numbers separated by commas (e.g. '
+     "resolution.sign.sign_present.4=0.4,0.6,0.8)"),
+    ("resolution.sign=0.5",
+     "resolution.sign ({sc}:28) is a mapping, not a number; keys below it: "
+     "resolution.sign.sign_present, resolution.sign.sign_type, resolution.sign.sign_shape, "
+     "resolution.sign.exact_sign"),
+    ("trials=5", "trials is not swept; set it with --trials"),
+    ("nothing", "expected KEY=V1,V2,... (e.g. resolution.sign.sign_present.4=0.4,0.6,0.8)"),
+    ("spec.perception.horizn=3",
+     'no key "horizn" under spec.perception ({spec}); keys there: horizon, resolution, '
+     "guaranteed"),
+    ("coupling=nested,loose", '"loose" is not a value of coupling; valid: nested, independent'),
+    ("resolution.sign.sign_present.4=0.5,0.5", "the value 0.5 is given twice; give each value "
+     "once"),
+])
+def test_bad_params_are_one_error_line_and_exit_2(tmp_path: Path, param: str,
+                                                  message: str) -> None:
+    r = CliRunner().invoke(main, ["sweep", str(SC), "--param", param, "--out", str(tmp_path)])
+    assert r.exit_code == 2
+    spec = root() / "specs" / "yield_sign.yaml"
+    assert r.stderr == f"Error: --param {param}: {message.format(sc=SC, spec=spec)}\n"
+    assert r.stdout == "" and not tmp_path.joinpath("sweep.csv").exists()
+
+
+def test_a_grid_without_a_valid_point_is_refused(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["sweep", str(SC), "--param", f"{KEY}=0.9,0.95",
+                                  "--out", str(tmp_path / "o"), "--jobs", "1"])
+    assert r.exit_code == 2
+    assert r.stderr.splitlines()[-1].startswith(f"Error: {SC}: no valid point in the grid; "
+                                                f"the first: {SC}:28: resolution.sign")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_bad_scheduler_is_a_usage_error(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["sweep", str(SC), "--param", f"{KEY}=0.5", "--scheduler",
+                                  "nowhere"])
+    assert r.exit_code == 2
+    assert r.stderr.splitlines()[-1] == ("Error: Invalid value for '--scheduler': \"nowhere\": "
+                                         "give local or a scheduler address such as "
+                                         "tcp://127.0.0.1:8786")
+
+
+@pytest.mark.slow
+def test_a_local_dask_cluster_gives_the_same_bytes(tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setenv("TMPDIR", str(tmp))  # dask's scratch space must not outlive the run
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    _sweep(tmp_path / "local", "--jobs", "1")
+    _sweep(tmp_path / "dask", "--jobs", "2", "--scheduler", "local")
+    for f in FILES:
+        assert (tmp_path / "local" / f).read_bytes() == (tmp_path / "dask" / f).read_bytes(), f
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dask", "local", "tmp"]
+    assert list(tmp.iterdir()) == []
