@@ -18,10 +18,10 @@ the parameters' effect, not different luck.
 from __future__ import annotations
 
 import hashlib
-import os
 import random
 import shutil
 import tempfile
+import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -139,7 +139,20 @@ def _simulator(chunk: Chunk, system: str, blobs: dict[str, Blob]) -> Any:
 
 
 def run_chunk(chunk: Chunk, blobs: dict[str, Blob]) -> ChunkResult:
-    """Run the chunk's trials for both systems (same worlds); errors become `error`."""
+    """Run the chunk's trials for both systems (same worlds); errors become `error`.
+
+    One chunk at a time per process (`_LOCK`): a Dask worker with several
+    threads would otherwise share the CUDD managers and the simulators'
+    memos between threads, and the GIL gives threads no speed here anyway.
+    """
+    with _LOCK:
+        return _run_chunk(chunk, blobs)
+
+
+_LOCK = threading.Lock()
+
+
+def _run_chunk(chunk: Chunk, blobs: dict[str, Blob]) -> ChunkResult:
     from incsym.sim.simulate import draw_world
 
     out = ChunkResult(chunk.point, chunk.lo, chunk.hi, {v: [] for v in SYSTEMS},
@@ -155,8 +168,3 @@ def run_chunk(chunk: Chunk, blobs: dict[str, Blob]) -> ChunkResult:
     except IncsymError as exc:
         out.error = str(exc)
     return out
-
-
-def worker_pid() -> int:
-    """This process's id (tests check that chunks ran elsewhere)."""
-    return os.getpid()
