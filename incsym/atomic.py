@@ -188,6 +188,7 @@ class OutputSet:
         self.base = out_dir / STATE_DIR / name
         check_writable(out_dir)
         self._run: Path | None = None
+        self._created: list[Path] = []
         self.members: list[str] = []
         self.published = False
 
@@ -195,6 +196,11 @@ class OutputSet:
     def run(self) -> Path:
         """The private run folder (created on first use)."""
         if self._run is None:
+            # the folders this set creates, outermost first: a discarded set removes
+            # those that are still empty, so a stopped first run leaves no folder
+            for d in (self.out_dir, self.out_dir / STATE_DIR, self.base):
+                if not d.exists() and not d.is_symlink():
+                    self._created.append(d)
             ensure_dir(self.out_dir)
             ensure_dir(self.base)
             try:
@@ -236,8 +242,15 @@ class OutputSet:
         return self.out_dir / filename
 
     def discard(self) -> None:
+        """Remove the private run folder, and the folders it alone created if empty."""
         if self._run is not None:
             shutil.rmtree(self._run, ignore_errors=True)
+        for d in reversed(self._created):
+            try:
+                d.rmdir()  # only when empty: another run may be using it
+            except OSError:
+                break
+        self._created = []
 
     def publish(self) -> list[Path]:
         """Make the members the current set of `out_dir`; return their reader paths."""

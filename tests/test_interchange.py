@@ -751,7 +751,8 @@ def test_tulip_and_cross_check_compare_only_where_the_init_rules_coincide(
     fine.write_text("ENV: x;\nSYS: y;\nSYSINIT: y;\nSYSTRANS: [] (y' <-> x');\n")
     c = CliRunner().invoke(main, ["synth", str(fine), "--cross-check", "--out", str(tmp_path)])
     assert c.exit_code == 0, c.output
-    assert "cross-check omega yes  tulip yes  gr1py yes  (agree)" in c.stdout.splitlines()
+    assert ("cross-check native yes  omega yes  tulip yes  gr1py yes  (agree)"
+            in c.stdout.splitlines())
     # no initial state on either side: both rules call it realizable
     none = tmp_path / "none.spc"
     none.write_text("ENV: x;\nSYS: y;\nENVINIT: x & !x;\nSYSINIT: y & !y;\n")

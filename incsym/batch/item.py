@@ -59,14 +59,18 @@ def failed_item(item: Item, got: str, reason: str, kind: str, seconds: float) ->
                              for n in item.testcases], seconds)
 
 
-def run_item(item: Item) -> ItemResult:
-    """Run `item` and judge it (see the module)."""
+def run_item(item: Item, cache: bool = True) -> ItemResult:
+    """Run `item` and judge it (see the module).
+
+    A scenario's controllers come from the controller cache when it holds
+    them (`cache`); a spec is always synthesized (and verified) afresh.
+    """
     t0 = time.perf_counter()
     try:
         if item.kind == "spec":
             cases = [_spec_case(item, v) for v in ("incremental", "baseline")]
             return ItemResult(item, cases, time.perf_counter() - t0)
-        return _scenario(item, t0)
+        return _scenario(item, t0, cache)
     except IncsymError as exc:
         return failed_item(item, "error", str(exc),
                            "error" if exc.exit_code not in (1, 2) else "failure",
@@ -83,11 +87,12 @@ def _expectation(item: Item, spec: Any) -> tuple[str, str]:
 
 
 def _spec_case(item: Item, variant: Any) -> Case:
+    from incsym.synth.engines import DEFAULT
     from incsym.synth.run import run_synth
 
     t0 = time.perf_counter()
     try:
-        rep = run_synth(item.path, variant, "omega", None, verify=True)
+        rep = run_synth(item.path, variant, DEFAULT, None, verify=True)
     except IncsymError as exc:
         if exc.exit_code not in (1, 2):
             raise
@@ -127,10 +132,10 @@ def _spec_case(item: Item, variant: Any) -> Case:
     return Case(variant, False, expected, got, seconds, reason, detail.rstrip("\n"))
 
 
-def _scenario(item: Item, t0: float) -> ItemResult:
+def _scenario(item: Item, t0: float, cache: bool) -> ItemResult:
     from incsym.scenario import load_scenario
     from incsym.sim.compare import SYSTEMS, controller_for, paired_differences, s_range
-    from incsym.sim.simulate import Simulator, draw_worlds
+    from incsym.sim.simulate import Simulator, draw_worlds, run_trials
     from incsym.sim.stats import ci95
     from incsym.verify.check import format_counterexample, verify
 
@@ -140,7 +145,7 @@ def _scenario(item: Item, t0: float) -> ItemResult:
     for v in SYSTEMS:
         t1 = time.perf_counter()
         try:
-            ctrl = controller_for(sc, v)
+            ctrl = controller_for(sc, v, cache)
         except IncsymError as exc:
             if exc.exit_code not in (1, 2):
                 raise
@@ -169,7 +174,7 @@ def _scenario(item: Item, t0: float) -> ItemResult:
 
         worlds = draw_worlds(sc)
         sims = {v: Simulator(sc, ctrls[v]) for v in SYSTEMS}
-        trials = {v: [sims[v].run(i, w) for i, w in enumerate(worlds)] for v in SYSTEMS}
+        trials = run_trials(sims, worlds, jobs=1)  # one process per item already
         e = EventResult(sc, worlds, dict(trials))  # type: ignore[arg-type]
         bounds = s_range(sc)
         for v in SYSTEMS:

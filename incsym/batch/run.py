@@ -34,7 +34,7 @@ class _Child:
     started: float
 
 
-def _child(item: Item, conn: Connection) -> None:
+def _child(item: Item, conn: Connection, cache: bool) -> None:
     """The body of a forked child: run the item, send the result, exit."""
     code = 0
     try:
@@ -42,7 +42,7 @@ def _child(item: Item, conn: Connection) -> None:
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
         t0 = time.perf_counter()
         try:
-            result = run_item(item)
+            result = run_item(item, cache)
         except Exception as exc:  # a bug in incsym: this item's error, not the batch's
             text = str(exc).strip().splitlines()
             detail = f": {text[0][:200]}" if text else ""
@@ -59,8 +59,10 @@ def _child(item: Item, conn: Connection) -> None:
 
 
 def run_items(items: list[Item], jobs: int, timeout: float | None,
-              on_done: Callable[[ItemResult], None] | None = None) -> list[ItemResult]:
-    """Every item's result, in the items' order, running up to `jobs` at once."""
+              on_done: Callable[[ItemResult], None] | None = None,
+              cache: bool = True) -> list[ItemResult]:
+    """Every item's result, in the items' order, running up to `jobs` at once (`cache`:
+    scenarios may take their controllers from the controller cache)."""
     import multiprocessing as mp
 
     results: list[ItemResult | None] = [None] * len(items)
@@ -81,7 +83,7 @@ def run_items(items: list[Item], jobs: int, timeout: float | None,
                 pid = os.fork()
                 if pid == 0:  # pragma: no cover - runs in the child
                     recv.close()
-                    _child(items[i], send)
+                    _child(items[i], send, cache)
                 send.close()
                 running[pid] = _Child(i, pid, recv, time.monotonic())
             wait_for = None
@@ -142,10 +144,3 @@ def _crash(status: int) -> str:
     code = os.waitstatus_to_exitcode(status)
     return f"crashed: the process running it ended with exit code {code} without a result"
 
-
-def available_cores() -> int:
-    """Cores this process may run on."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not on Linux
-        return max(1, os.cpu_count() or 1)

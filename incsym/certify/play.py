@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 from incsym.errors import AssumptionViolation, IncsymError
-from incsym.quiet import silenced
 from incsym.synth.controller import Controller, State
 from incsym.synth.omega_engine import GOAL, Game
 
@@ -44,13 +43,12 @@ class Play:
     answered: bool = True  # False: the controller had no answer to the last step's perception
 
 
-def _pick(aut: Any, u: Any, care: list[str]) -> dict[str, Any] | None:
-    with silenced():
-        d = aut.pick(u, care_vars=care)
+def _pick(space: Any, u: Any, care: list[str]) -> dict[str, Any] | None:
+    """The least assignment of `care` in `u` (incsym.symbolic: omega's canonical order)."""
+    d = space.pick(u, care)
     if d is None:
         return None
-    return {k: (bool(v) if aut.vars[k.rstrip("'")]["type"] == "bool" else int(v))
-            for k, v in d.items() if k in care}
+    return {k: v for k, v in d.items() if k in care}
 
 
 def play(cert: Certificate, ctrl: Controller, limit: int = LIMIT) -> Play:
@@ -63,14 +61,14 @@ def play(cert: Certificate, ctrl: Controller, limit: int = LIMIT) -> Play:
     mem = list(cert.memory)
     mem_p = [f"{v}'" for v in mem]
     all_init = gr1.init_rule == "gr1c_all_init"
-    first = _pick(aut, cert.init, [*env, *mem, *(sys if all_init else [])])
+    first = _pick(game.space, cert.init, [*env, *mem, *(sys if all_init else [])])
     if first is None:
         raise ValueError("the counter-strategy has no initial choice")
     m = {v: first[v] for v in mem}
     if all_init:  # the environment chose the whole initial state; the controller only starts
         start = {v: first[v] for v in names}
-        u = ctrl.aut.let(start, ctrl.init)
-        goal = _pick(ctrl.aut, u, [GOAL])
+        u = ctrl.game.space.let(start, ctrl.init)
+        goal = _pick(ctrl.game.space, u, [GOAL])
         if goal is None:  # a controller made for another initial condition
             return Play([start], [f"the controller cannot start in {gr1.show(start)}, a state "
                                   "of ENVINIT & SYSINIT (gr1c's ALL_INIT asks it to start in "
@@ -90,8 +88,8 @@ def play(cert: Certificate, ctrl: Controller, limit: int = LIMIT) -> Play:
     seen = {_key(state, m): 0}
     for _ in range(limit):
         cur = {k: state[k] for k in names}
-        choice = aut.let({**cur, **m}, cert.move)
-        xp = _pick(aut, choice, [f"{v}'" for v in env])
+        choice = game.space.let({**cur, **m}, cert.move)
+        xp = _pick(game.space, choice, [f"{v}'" for v in env])
         if xp is None:
             raise ValueError(f"the counter-strategy has no move after {gr1.show(cur)}")
         x1 = {k[:-1]: v for k, v in xp.items()}
@@ -105,8 +103,9 @@ def play(cert: Certificate, ctrl: Controller, limit: int = LIMIT) -> Play:
         bad = game.broken("sys_safety", cur, nxt)
         if bad:
             return Play(steps, bad, None)
-        upd = aut.let({**cur, **m, **{f"{k}'": v for k, v in nxt.items()}}, cert.update)
-        mp = _pick(aut, upd, mem_p)
+        upd = game.space.let({**cur, **m, **{f"{k}'": v for k, v in nxt.items()}},
+                             cert.update)
+        mp = _pick(game.space, upd, mem_p)
         if mp is None:
             raise ValueError(f"the counter-strategy has no memory update after {gr1.show(nxt)}")
         m = {k[:-1]: v for k, v in mp.items()}
@@ -115,7 +114,7 @@ def play(cert: Certificate, ctrl: Controller, limit: int = LIMIT) -> Play:
             loop = seen[key]
             cycle = [{k: s[k] for k in names} for s in steps[loop:-1]]
             missed = [str(t.origin) for t, u in game.of_part("sys_prog")
-                      if all(aut.let(s, u) == aut.false for s in cycle)]
+                      if all(game.space.let(s, u) == aut.false for s in cycle)]
             return Play(steps[:-1], missed, loop)
         seen[key] = len(steps) - 1
     raise ValueError(f"no violation and no repeated state within {limit} steps")

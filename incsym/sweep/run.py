@@ -116,9 +116,13 @@ def build_points(scenario: Path, params: list[Param], trials: int | None,
 
 
 def synthesize(points: list[PointResult], scratch: Path,
-               progress: Callable[[str], None] | None = None
+               progress: Callable[[str], None] | None = None, cache: bool = True
                ) -> tuple[dict[int, dict[str, str]], dict[str, Blob]]:
-    """Per valid point, system -> controller digest; the blobs, one per distinct game."""
+    """Per valid point, system -> controller digest; the blobs, one per distinct game.
+
+    Each distinct game is synthesized once (or taken from the controller cache,
+    with `cache`).
+    """
     from incsym.sim.compare import controller_for
     from incsym.translate.gr1 import translate
 
@@ -135,7 +139,7 @@ def synthesize(points: list[PointResult], scratch: Path,
             d = translate(sc.spec, v).digest()  # type: ignore[arg-type]
             if d not in blobs and d not in failed:
                 try:
-                    ctrl = controller_for(sc, v)  # type: ignore[arg-type]
+                    ctrl = controller_for(sc, v, cache)  # type: ignore[arg-type]
                 except IncsymError as exc:
                     failed[d] = str(exc)
                 else:
@@ -263,7 +267,8 @@ def _workers(client: Any) -> int:
 # --- the whole job ------------------------------------------------------------------
 def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
               seed: int | None = None, jobs: int = 1, scheduler: str | None = None,
-              progress: Callable[[str], None] | None = None) -> SweepResult:
+              progress: Callable[[str], None] | None = None,
+              cache: bool = True) -> SweepResult:
     """Run every grid point (see the module); invalid points keep their reason."""
     from incsym.scenario import load_scenario
 
@@ -272,7 +277,7 @@ def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
     n_trials, n_seed = base.trials, base.seed
     scratch = Path(tempfile.mkdtemp(prefix="incsym-sweep-"))
     try:
-        digests, blobs = synthesize(points, scratch, progress)
+        digests, blobs = synthesize(points, scratch, progress, cache)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
     for p in points:

@@ -1,8 +1,17 @@
-"""The symbolic controller: omega's strategy BDD, stepped one reaction at a time.
+"""The symbolic controller: the strategy BDD, stepped one reaction at a time.
 
 A controller is never enumerated to run it. `Controller.initial` answers the
 first perception, `Controller.step` each next one; both first check the
 perception against the environment assumptions and name the violated one.
+The reaction is the least choice the strategy relation allows (actions and
+goal counter in declaration order, False before True, each integer as its
+bits least significant first): omega's `pick`.
+
+Stepping goes through `Stepper`, which holds the relations compiled into flat
+lists (`incsym.symbolic.Compiled`): the strategy conjoined with the
+environment assumption, so one walk both checks the perception and picks the
+reaction; only when it finds none does the step take the slow path that names
+the broken assumption (or reports a dead end of the strategy).
 Saved as a JSON header plus a node table of the strategy BDDs (`bddio`),
 published together as one output set.
 """
@@ -21,7 +30,7 @@ from incsym.atomic import OutputSet, locked, resolve_member
 from incsym.errors import AssumptionViolation, ControllerFault, ControllerFileError
 from incsym.quiet import silenced
 from incsym.synth import bddio
-from incsym.synth.omega_engine import GOAL, Game, Solution, build_game, make_transducer, solve
+from incsym.synth.game import GOAL, Game, Solution, build_game
 from incsym.translate.gr1 import GR1Spec
 
 State = dict[str, Any]
@@ -40,6 +49,16 @@ class Controller:
     def who(self) -> str:
         """`the controller` or `the controller FILE` (when loaded from a file)."""
         return f"the controller {self.source}" if self.source else "the controller"
+
+    def __post_init__(self) -> None:
+        self._stepper: Stepper | None = None
+
+    @property
+    def stepper(self) -> Stepper:
+        """The compiled relations (built on first use)."""
+        if self._stepper is None:
+            self._stepper = Stepper(self)
+        return self._stepper
 
     @property
     def gr1(self) -> GR1Spec:
@@ -63,7 +82,8 @@ class Controller:
 
     # --- checks --------------------------------------------------------
     def check_initial(self, env: dict[str, int]) -> None:
-        if self.aut.let(dict(env), self.aut.init["env"]) == self.aut.true:
+        sp = self.game.space
+        if sp.let(dict(env), self.aut.init["env"]) == sp.true:
             return
         bad = self.game.broken("env_init", env)
         if bad:
@@ -74,7 +94,8 @@ class Controller:
     def check_step(self, state: State, env_next: dict[str, int]) -> None:
         vals = {k: v for k, v in state.items() if k != GOAL}
         vals.update({f"{k}'": v for k, v in env_next.items()})
-        if self.aut.let(vals, self.aut.action["env"]) == self.aut.true:
+        sp = self.game.space
+        if sp.let(vals, self.aut.action["env"]) == sp.true:
             return
         bad = self.game.broken("env_safety", state, env_next)
         if bad:
@@ -85,10 +106,20 @@ class Controller:
     # --- stepping ------------------------------------------------------
     def initial(self, env: dict[str, int]) -> State:
         """The controller's first reaction to the initial perception `env`."""
+        out = self.stepper.initial(env)
+        return out if out is not None else self.initial_slow(env)
+
+    def step(self, state: State, env_next: dict[str, int]) -> State:
+        """The reaction to perception `env_next` from `state`."""
+        out = self.stepper.step(state, env_next)
+        return out if out is not None else self.step_slow(state, env_next)
+
+    def initial_slow(self, env: dict[str, int]) -> State:
+        """`initial` through BDD operations (names the broken assumption)."""
         self.check_initial(env)
-        aut = self.aut
-        u = aut.let(dict(env), self.init)
-        if u == aut.false:
+        sp = self.game.space
+        u = sp.let(dict(env), self.init)
+        if u == sp.false:
             raise ControllerFault(
                 f"{self.who()} has no answer to the admissible initial perception "
                 f"{self.show(env)}: the controller is at fault, not the perception (a "
@@ -98,14 +129,14 @@ class Controller:
         state.update(pick)
         return state
 
-    def step(self, state: State, env_next: dict[str, int]) -> State:
-        """The reaction to perception `env_next` from `state` (omega strategy)."""
+    def step_slow(self, state: State, env_next: dict[str, int]) -> State:
+        """`step` through BDD operations (names the broken assumption)."""
         self.check_step(state, env_next)
-        aut = self.aut
+        sp = self.game.space
         vals = dict(state)
         vals.update({f"{k}'": v for k, v in env_next.items()})
-        u = aut.let(vals, self.impl)
-        if u == aut.false:
+        u = sp.let(vals, self.impl)
+        if u == sp.false:
             raise ControllerFault(
                 f"{self.who()} has no answer to {self.show(env_next)} from {self.show(state)}"
                 " (a dead end of the strategy: the perception is admissible, so the"
@@ -117,21 +148,17 @@ class Controller:
         return out
 
     def _pick(self, u: Any, care: list[str]) -> dict[str, Any]:
-        with silenced():
-            d = self.aut.pick(u, care_vars=care)
+        d = self.game.space.pick(u, care)
         assert d is not None
-        return {k: (bool(v) if self.aut.vars[k]["type"] == "bool" else int(v))
-                for k, v in d.items()}
+        return d
 
     def allowed_actions(self, state: State, env_next: dict[str, int]) -> list[dict[str, Any]]:
         """Every sys assignment the strategy relation allows (for tables and tests)."""
-        aut = self.aut
+        sp = self.game.space
         vals = dict(state)
         vals.update({f"{k}'": v for k, v in env_next.items()})
-        u = aut.let(vals, self.impl)
-        u = aut.exist([f"{GOAL}'"], u)
-        with silenced():
-            picks = list(aut.pick_iter(u, care_vars=[f"{v}'" for v in self.sys_vars]))
+        u = sp.exist([f"{GOAL}'"], sp.let(vals, self.impl))
+        picks = sp.pick_iter(u, [f"{v}'" for v in self.sys_vars])
         return [{k[:-1]: v for k, v in p.items()} for p in picks]
 
     # --- display -------------------------------------------------------
@@ -318,16 +345,134 @@ class SynthResult:
     timings: dict[str, float]
 
 
-def synthesize(gr1: GR1Spec) -> SynthResult:
+def synthesize(gr1: GR1Spec, engine: str = "native") -> SynthResult:
     """Build, solve and (if realizable) extract the symbolic controller."""
+    from incsym.synth.engines import engine as get_engine
+
+    eng = get_engine(engine)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     game = build_game(gr1)
     timings["build"] = time.perf_counter() - t0
-    sol = solve(game)
+    sol = eng.solve(game)
     timings["solve"] = sol.solve_seconds
     ctrl = None
     if sol.realizable:
-        timings["strategy"] = make_transducer(game, sol)
-        ctrl = Controller(game, game.aut.action["impl"], game.aut.init["impl"])
+        t0 = time.perf_counter()
+        impl, init = eng.strategy(game, sol)
+        timings["strategy"] = time.perf_counter() - t0
+        ctrl = Controller(game, impl, init)
     return SynthResult(gr1, game, sol, ctrl, timings)
+
+
+class Stepper:
+    """A controller's relations compiled for stepping on concrete values.
+
+    `initial` and `step` return None when the compiled walk finds no
+    reaction; the caller then takes the slow path, which raises the right
+    error. Integers are passed as ints, actions as bools.
+    """
+
+    def __init__(self, ctrl: Controller) -> None:
+        from incsym.symbolic.compiled import Compiled
+
+        game = ctrl.game
+        sp = game.space
+        aut = game.aut
+        env = list(ctrl.env_vars)
+        mem = [*ctrl.sys_vars, GOAL]
+        self.env = env
+        self.mem = mem
+        self.is_bool = [sp.var(v).kind == "bool" for v in mem]
+        env_bits = set(sp.bits(env))
+        # the environment assumption joins the walk when the known values decide it
+        env_init = aut.init["env"]
+        self.init_checked = sp.support(env_init) <= env_bits
+        init = ctrl.init & env_init if self.init_checked else ctrl.init
+        env_act = aut.action["env"]
+        known = env_bits | set(sp.bits(mem)) | set(sp.bits([f"{v}'" for v in env]))
+        self.step_checked = sp.support(env_act) <= known
+        rel = ctrl.impl & env_act if self.step_checked else ctrl.impl
+        try:
+            self.init_rel: Compiled | None = Compiled(sp, init, [*env, *mem], free=mem)
+            self.step_rel: Compiled | None = Compiled(
+                sp, rel, [*env, *mem, *(f"{v}'" for v in env), *(f"{v}'" for v in mem)],
+                free=[f"{v}'" for v in mem])
+        except ValueError:  # a manager reordered since declaration: the BDD path only
+            self.init_rel = self.step_rel = None
+        self.ctrl = ctrl
+        self.n_env = len(env)
+        self.n_mem = len(mem)
+        self._env_of = _getter(env)
+        self._mem_of = _getter(mem)
+        self._zeros = [0] * len(mem)
+        self._bools = [k for k, b in zip(mem, self.is_bool, strict=True) if b]
+        self._ints = [k for k, b in zip(mem, self.is_bool, strict=True) if not b]
+        self._all_bool_first = self.is_bool == sorted(self.is_bool, reverse=True)
+
+    def _reaction(self, base: dict[str, int], picked: list[int]) -> State:
+        out: State = dict(base)
+        if self._all_bool_first:  # the usual layout: Boolean actions, then _goal
+            nb = len(self._bools)
+            out.update(zip(self._bools, map(bool, picked[:nb]), strict=True))
+            out.update(zip(self._ints, picked[nb:], strict=True))
+        else:
+            for k, b, v in zip(self.mem, self.is_bool, picked, strict=True):
+                out[k] = bool(v) if b else v
+        return out
+
+    def initial_vec(self, env: list[int]) -> list[int] | None:
+        """The reaction (system values, then the goal counter) to the initial
+        perception `env` (values in `env_vars` order), or None (take the slow path)."""
+        if not self.init_checked or self.init_rel is None:
+            return None
+        vals = [*env, *([0] * self.n_mem)]
+        return vals[self.n_env:] if self.init_rel.pick(vals) else None
+
+    def step_vec(self, env: list[int], mem: list[int], env_next: list[int]) -> list[int] | None:
+        """The reaction to `env_next` from (`env`, `mem`), or None (take the slow path)."""
+        if not self.step_checked or self.step_rel is None:
+            return None
+        vals = [*env, *mem, *env_next, *([0] * self.n_mem)]
+        if not self.step_rel.pick(vals):
+            return None
+        return vals[2 * self.n_env + self.n_mem:]
+
+    def initial(self, env: dict[str, int]) -> State | None:
+        if self.init_rel is None:
+            return None
+        if not self.init_checked:
+            self.ctrl.check_initial(env)
+        try:
+            vals = [*self._env_of(env), *self._zeros]
+        except KeyError:
+            return None
+        if not self.init_rel.pick(vals):
+            return None
+        return self._reaction(env, vals[self.n_env:])
+
+    def step(self, state: State, env_next: dict[str, int]) -> State | None:
+        if self.step_rel is None:
+            return None
+        if not self.step_checked:
+            self.ctrl.check_step(state, env_next)
+        try:
+            vals = [*self._env_of(state), *self._mem_of(state), *self._env_of(env_next),
+                    *self._zeros]
+        except KeyError:
+            return None
+        if not self.step_rel.pick(vals):
+            return None
+        return self._reaction(env_next, vals[2 * self.n_env + self.n_mem:])
+
+
+def _getter(names: list[str]) -> Any:
+    """A function returning the values of `names` of a dict, as a tuple."""
+    from operator import itemgetter
+
+    if not names:
+        return lambda d: ()
+    if len(names) == 1:
+        name = names[0]
+        return lambda d: (d[name],)
+    return itemgetter(*names)

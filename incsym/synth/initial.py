@@ -29,11 +29,17 @@ from incsym.model.spec import Part
 from incsym.translate.gr1 import GR1Spec
 
 
+def _exist(aut: Any, names: list[str], u: Any) -> Any:
+    """``\\E names: u`` on the bits of omega's variable table (no omega needed)."""
+    bits = [b for n in names for b in aut.vars[n].get("bitnames", [n])]
+    return aut.bdd.exist(bits, u) if bits else u
+
+
 def satisfiable(gr1: GR1Spec, part: Part) -> bool:
     """Whether the conjuncts of `part` (e.g. ``sys_init``) can hold together."""
     import dataclasses
 
-    from incsym.synth.omega_engine import build_game
+    from incsym.synth.game import build_game
 
     game = build_game(dataclasses.replace(gr1, formulas=gr1.part(part)))
     u = game.aut.true
@@ -67,7 +73,7 @@ def realizable(gr1: GR1Spec, aut: Any, win: Any) -> bool:
     sys_vars = list(gr1.sys_vars)
     if gr1.init_rule == "gr1c":
         both = env_init & sys_init
-        return bool(aut.exist(sys_vars, both) == aut.exist(sys_vars, both & win))
+        return bool(_exist(aut, sys_vars, both) == _exist(aut, sys_vars, both & win))
     if gr1.init_rule == "gr1c_all_init":
         both = env_init & sys_init
         return bool(both != aut.false and both & ~win == aut.false)
@@ -136,4 +142,4 @@ def situations(gr1: GR1Spec, aut: Any) -> tuple[Any, list[str]]:
     else:
         care, start = env, env_init
     others = [v for v in aut.vars if v not in care and not v.endswith("'")]
-    return aut.exist(others, start), care
+    return _exist(aut, others, start), care

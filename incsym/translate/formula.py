@@ -2,7 +2,7 @@
 
 The translator lowers rule expressions and generated assumptions to this AST;
 `to_text` prints TuLiP syntax (``X`` for next), `to_bdd` builds one BDD per node
-in omega's automaton (balanced, so long conjunctions never recurse deeply).
+in the symbolic core (balanced, so long conjunctions never recurse deeply).
 
 A formula may be a DAG: an imported slugs file's memory buffers and the
 adders of its integer arithmetic share subformulas. Every walk goes through
@@ -408,90 +408,53 @@ def _chain(op: str, parts: list[str], chunk: int) -> str:
 
 
 # --- BDDs -------------------------------------------------------------------
-def to_bdd(f: F, aut: Any, cache: dict[Any, Any] | None = None) -> Any:
-    """Build the BDD of `f` in omega automaton `aut`, leaves via `add_expr`."""
+def to_bdd(f: F, space: Any, cache: dict[Any, Any] | None = None) -> Any:
+    """Build the BDD of `f` in `space` (an `incsym.symbolic.Space`, or an omega
+    automaton, which is then viewed as one), leaves from the bits directly."""
+    from incsym.symbolic.core import Space
+
+    if not isinstance(space, Space):
+        space = Space(space)
     cache = {} if cache is None else cache
-    return _bdd(f, aut, cache)
+    return _bdd(f, space, cache)
 
 
-def _balanced(items: list[Any], op: Callable[[Any, Any], Any]) -> Any:
-    while len(items) > 1:
-        nxt = [op(items[i], items[i + 1]) for i in range(0, len(items) - 1, 2)]
-        if len(items) % 2:
-            nxt.append(items[-1])
-        items = nxt
-    return items[0]
-
-
-def _cmp_bdd(aut: Any, var: str, op: str, value: int) -> Any:
-    """`var op value` built from the unsigned bits directly (omega's parser is slow)."""
-    info = aut.vars.get(var, {})
-    if info.get("type") != "int" or info.get("signed"):
-        return aut.add_expr(f"{var} {op} {value}")
-    bits = [aut.bdd.var(b) for b in info["bitnames"]]  # least significant first
-    top = (1 << len(bits)) - 1
-    if op == "=":
-        if not 0 <= value <= top:
-            return aut.false
-        u = aut.true
-        for i, b in enumerate(bits):
-            u &= b if (value >> i) & 1 else ~b
-        return u
-    if op == ">=":
-        return ~_cmp_bdd(aut, var, "<=", value - 1)
-    assert op == "<=", op
-    if value < 0:
-        return aut.false
-    if value >= top:
-        return aut.true
-    u = aut.true  # comparison of the bits below i, built from the least significant up
-    for i, b in enumerate(bits):
-        u = (~b | u) if (value >> i) & 1 else (~b & u)
-    return u
-
-
-def _leaf_bdd(f: F, aut: Any, cache: dict[Any, Any]) -> Any:
+def _leaf_bdd(f: F, sp: Any, cache: dict[Any, Any]) -> Any:
+    # leaves by value, so equal comparisons are built once
     if f in cache:
         return cache[f]
     match f:
         case Lit(value):
-            u = aut.true if value else aut.false
+            u = sp.true if value else sp.false
         case BVar(name, primed):
-            u = aut.add_expr(f"{name}'" if primed else name)
+            u = sp.boolean(name, primed)
         case Cmp(name, op, value, primed):
-            u = _cmp_bdd(aut, f"{name}'" if primed else name, op, value)
+            u = sp.cmp(name, op, value, primed)
         case Same(name):
-            info = aut.vars.get(name, {})
-            if info.get("type") == "int" and not info.get("signed"):
-                u = aut.true
-                for b, bp in zip(info["bitnames"], aut.vars[f"{name}'"]["bitnames"],
-                                 strict=True):
-                    u &= aut.bdd.var(b).equiv(aut.bdd.var(bp))
-            else:
-                u = aut.add_expr(f"{name}' = {name}")
+            u = sp.same(name)
         case Bit(name, index, primed):
-            bits = _offset_bits(aut, f"{name}'" if primed else name, cache)
-            u = bits[index] if index < len(bits) else aut.false
+            bits = _offset_bits(sp, f"{name}'" if primed else name, cache)
+            u = bits[index] if index < len(bits) else sp.false
         case _:
             raise AssertionError(f)
     cache[f] = u
     return u
 
 
-def _offset_bits(aut: Any, var: str, cache: dict[Any, Any]) -> list[Any]:
-    """The bits of ``var - lo`` (least significant first) from omega's bits of `var`.
+def _offset_bits(sp: Any, var: str, cache: dict[Any, Any]) -> list[Any]:
+    """The bits of ``var - lo`` (least significant first) from the bits of `var`.
 
-    omega stores a nonnegative integer's own value; slugs the offset from the
+    The core stores a nonnegative integer's own value; slugs the offset from the
     declared lower bound. ``x - lo`` is a ripple-borrow subtraction of a constant.
     """
     key = ("offset bits", var)
     if key not in cache:
-        info = aut.vars[var]
-        assert info.get("type") == "int" and not info.get("signed"), var
-        lo = info["dom"][0]
-        out, borrow = [], aut.false
-        for j, b in enumerate(info["bitnames"]):
-            x = aut.bdd.var(b)
+        v = sp.var(var)
+        assert v.kind == "int", var
+        lo = v.lo
+        out, borrow = [], sp.false
+        for j, b in enumerate(sp.bits_of(var)):
+            x = sp.lit(b)
             if (lo >> j) & 1:
                 out.append(x.equiv(borrow))  # x - 1 - borrow, bit j
                 borrow = ~x | borrow
@@ -506,7 +469,9 @@ def _offset_bits(aut: Any, var: str, cache: dict[Any, Any]) -> list[Any]:
 _BY_ID = object()  # key of the per-node memo inside a `to_bdd` cache
 
 
-def _bdd(f: F, aut: Any, cache: dict[Any, Any]) -> Any:
+def _bdd(f: F, sp: Any, cache: dict[Any, Any]) -> Any:
+    # composite nodes by identity (a frozen dataclass hashes its whole subtree on
+    # every lookup), through `fold`: no recursion, each shared node once
     memo: dict[int, tuple[Any, F]] = cache.setdefault(_BY_ID, {})
 
     def node(g: F, us: list[Any]) -> Any:
@@ -514,13 +479,13 @@ def _bdd(f: F, aut: Any, cache: dict[Any, Any]) -> Any:
             case FNot():
                 return ~us[0]
             case FAnd():
-                return _balanced(us, lambda a, b: a & b)
+                return sp.conj(us)
             case FOr():
-                return _balanced(us, lambda a, b: a | b)
+                return sp.disj(us)
             case FImp():
                 return ~us[0] | us[1]
             case FIff():
                 return us[0].equiv(us[1])
         raise AssertionError(g)
 
-    return fold(f, lambda g: _leaf_bdd(g, aut, cache), node, memo)
+    return fold(f, lambda g: _leaf_bdd(g, sp, cache), node, memo)
