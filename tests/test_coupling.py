@@ -65,3 +65,12 @@ def test_nested_scenarios_keep_their_draws() -> None:
     again = [draw_world(sc, rng) for _ in range(sc.trials)]
     assert again == draw_worlds(sc)
     assert all(w.levels == {} for w in again)
+
+
+def test_the_simulators_memo_keeps_independent_levels_apart() -> None:
+    sc = load_scenario(INDEPENDENT, 400, 9)
+    ctrl = controller_for(sc, "incremental")
+    fast, slow = Simulator(sc, ctrl), Simulator(sc, ctrl, memo=False)
+    for i, w in enumerate(draw_worlds(sc)):
+        a, b = fast.run(i, w), slow.run(i, w)
+        assert (a.first_cell, a.s, a.chosen) == (b.first_cell, b.s, b.chosen), i
