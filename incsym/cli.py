@@ -1084,6 +1084,10 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
 @click.option("--param", "params", multiple=True, required=True, metavar="KEY=V1,V2,...",
               help="A numeric key of the scenario (dotted, e.g. resolution.sign.sign_present.4) "
               "or of its spec (spec.perception.horizon) and its values; several make a grid.")
+@click.option("--complement", "complements", multiple=True, metavar="ground_truth.TREE.ENTRY",
+              help="Set this ground-truth entry to 1 minus its tree's other values at every "
+              "point (e.g. ground_truth.traction.absent while sweeping "
+              "ground_truth.traction.reduced_traction).")
 @click.option("--trials", type=click.IntRange(1, 1_000_000),
               help="Paired trials per point (default: the scenario's).")
 @click.option("--seed", type=click.IntRange(0), help="Seed (default: the scenario's).")
@@ -1100,7 +1104,8 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
 @NO_CACHE
 @TIMEOUT
 @_errors
-def sweep(scenario: str, params: tuple[str, ...], trials: int | None, seed: int | None,
+def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
+          trials: int | None, seed: int | None,
           jobs: int | None, scheduler: str | None, out_dir: str, as_json: bool, quiet: bool,
           verbose: bool, no_cache: bool) -> None:
     """Mean s of both systems over a grid of scenario or spec parameters.
@@ -1119,8 +1124,10 @@ def sweep(scenario: str, params: tuple[str, ...], trials: int | None, seed: int 
     \b
     Examples:
       incsym sweep scenarios/yield_sign.yaml --param resolution.sign.sign_present.4=0.2,0.4,0.6
-      incsym sweep scenarios/traffic_light.yaml --param spec.perception.horizon=3,4 --trials 1000
+      incsym sweep sc.yaml --param spec.perception.horizon=4,5,6 --trials 1000
       incsym sweep sc.yaml --param faults.missed_detection.light=0,0.1,0.2 --scheduler local
+      incsym sweep sc.yaml --param ground_truth.traction.reduced_traction=0.3,0.7 \\
+          --complement ground_truth.traction.absent
       incsym sweep sc.yaml --param ... --scheduler tcp://10.0.0.5:8786 --trials 100000
     """
     import time
@@ -1128,12 +1135,14 @@ def sweep(scenario: str, params: tuple[str, ...], trials: int | None, seed: int 
     from incsym.atomic import check_writable
     from incsym.sweep import parse_params, run_sweep
     from incsym.sweep.output import report_text, sweep_json, write_outputs
+    from incsym.sweep.params import parse_complements
 
     if scheduler is not None and scheduler != "local" and "://" not in scheduler:
         raise click.BadParameter(f'"{scheduler}": give local or a scheduler address such as '
                                  "tcp://127.0.0.1:8786", param_hint="'--scheduler'")
     t0 = time.perf_counter()
     prm = parse_params(params, Path(scenario))
+    comp = parse_complements(complements, prm, Path(scenario))
     check_writable(Path(out_dir))
 
     def progress(line: str) -> None:
@@ -1141,7 +1150,7 @@ def sweep(scenario: str, params: tuple[str, ...], trials: int | None, seed: int 
             click.echo(line, err=True)
 
     res = run_sweep(Path(scenario), prm, trials, seed, _jobs(jobs), scheduler, progress,
-                    cache=not no_cache)
+                    cache=not no_cache, complements=comp)
     if not any(p.ok for p in res.points):
         from incsym.errors import IncsymError
 

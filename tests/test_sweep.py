@@ -170,3 +170,36 @@ def test_a_local_dask_cluster_gives_the_same_bytes(tmp_path: Path,
         assert (tmp_path / "local" / f).read_bytes() == (tmp_path / "dask" / f).read_bytes(), f
     assert sorted(p.name for p in tmp_path.iterdir()) == ["dask", "local", "tmp"]
     assert list(tmp.iterdir()) == []
+
+
+def test_a_complement_keeps_a_ground_truth_tree_summing_to_one(tmp_path: Path) -> None:
+    tl = root() / "scenarios" / "traffic_light.yaml"
+    key, rest = "ground_truth.traction.reduced_traction", "ground_truth.traction.absent"
+    r = CliRunner().invoke(main, ["sweep", str(tl), "--param", f"{key}=0.3,0.7,1.2",
+                                  "--complement", rest, "--trials", "40", "--jobs", "1",
+                                  "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    rows = list(csv.DictReader(io.StringIO((tmp_path / "sweep.csv").read_text())))
+    assert [(x[key], x[rest], x["status"]) for x in rows] == [
+        ("0.3", "0.7", "ok"), ("0.3", "0.7", "ok"), ("0.7", "0.3", "ok"), ("0.7", "0.3", "ok"),
+        ("1.2", "-0.2", "invalid")]
+    assert rows[4]["reason"] == (f"{tl}:21: ground_truth.traction.reduced_traction: expected "
+                                 "a probability in [0, 1]; got 1.2")
+    data = json.loads((tmp_path / "sweep.json").read_text())
+    assert data["complements"] == [rest]
+    assert data["points"][0]["complements"] == {rest: 0.7}
+
+
+@pytest.mark.parametrize(("complement", "message"), [
+    ("resolution.sign.sign_present.4", "expected ground_truth.TREE.ENTRY (an entry of a "
+     "tree's ground truth, e.g. ground_truth.traction.absent)"),
+    ("ground_truth.sign.yield_sign", "it is also swept with --param; give it once"),
+    ("ground_truth.sign.stop", 'no key "stop" under ground_truth.sign ({sc}); keys there: '
+     "yield_sign, stop_sign, no_entry, priority_road, mandatory_direction"),
+])
+def test_bad_complements_are_one_error_line(tmp_path: Path, complement: str,
+                                            message: str) -> None:
+    r = CliRunner().invoke(main, ["sweep", str(SC), "--param", "ground_truth.sign.yield_sign=0.5",
+                                  "--complement", complement, "--out", str(tmp_path)])
+    assert r.exit_code == 2
+    assert r.stderr == f"Error: --complement {complement}: {message.format(sc=SC)}\n"

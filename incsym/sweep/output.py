@@ -35,10 +35,10 @@ def sweep_csv(res: SweepResult) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     keys = [p.key for p in res.params]
-    w.writerow([CSV_COLUMNS[0], *keys, *CSV_COLUMNS[1:]])
+    w.writerow([CSV_COLUMNS[0], *keys, *res.complements, *CSV_COLUMNS[1:]])
     for p in res.points:
         vals = [v if isinstance(v, str) else _num(float(v))
-                for v in (p.values[k] for k in keys)]
+                for v in (*(p.values[k] for k in keys), *(p.derived[k] for k in res.complements))]
         if not p.ok:
             w.writerow([p.index, *vals, "invalid", "", "", "", "", "", "", "", "", "", "",
                         p.reason])
@@ -57,6 +57,8 @@ def sweep_csv(res: SweepResult) -> str:
 def _point_json(p: PointResult) -> dict[str, Any]:
     out: dict[str, Any] = {"point": p.index, "values": dict(p.values),
                            "status": "ok" if p.ok else "invalid"}
+    if p.derived:
+        out["complements"] = dict(p.derived)
     if not p.ok:
         out["reason"] = p.reason
         return out
@@ -78,6 +80,7 @@ def sweep_json(res: SweepResult) -> str:
         "seeds": "trial i of every point draws from random.Random(trial_seed(seed, i)), "
                  "trial_seed = first 8 bytes of SHA-256(\"incsym-sweep/<seed>/<i>\")",
         "params": [{"key": p.key, "values": list(p.values)} for p in res.params],
+        "complements": list(res.complements),
         "points": [_point_json(p) for p in res.points],
     }
     return json.dumps(payload, indent=2) + "\n"
@@ -90,6 +93,8 @@ def report_text(res: SweepResult) -> str:
              f"{res.trials} paired trials each, seed {res.seed}"]
     for p in res.points:
         head = f"  {p.index:>3}  {show(p.values)}"
+        if p.derived:
+            head += f" ({show(p.derived)})"
         if not p.ok:
             lines.append(f"{head}  invalid: {p.reason}")
             continue

@@ -132,7 +132,8 @@ def parse_params(texts: tuple[str, ...], scenario: Path) -> list[Param]:
 CHOICES = {"coupling": COUPLINGS}
 
 
-def _check_key(text: str, key: str, base: Node, inner: str, where: str) -> Node | None:
+def _check_key(text: str, key: str, base: Node, inner: str, where: str,
+               option: str = "--param") -> Node | None:
     node, found, keys = lookup(base, inner)
     prefix = "spec." if key.startswith("spec.") else ""
     if node is None and key in SWEEP_ADDABLE:
@@ -146,7 +147,7 @@ def _check_key(text: str, key: str, base: Node, inner: str, where: str) -> Node 
         missing = inner[len(found):].lstrip(".").split(".")[0] if found else \
             inner.split(".")[0]
         listed = ", ".join(keys) if keys else "none"
-        raise ParamError(f'--param {text}: no key "{missing}" {at} ({where}); keys there: '
+        raise ParamError(f'{option} {text}: no key "{missing}" {at} ({where}); keys there: '
                          f"{listed}")
     if node.kind != "scalar" or isinstance(node.value, bool) or \
             not isinstance(node.value, int | float):
@@ -154,9 +155,56 @@ def _check_key(text: str, key: str, base: Node, inner: str, where: str) -> Node 
         what = "a mapping" if node.is_map() else "a list" if node.is_seq() else \
             f"{node.value!r}"
         hint = f"; keys below it: {below}" if below else ""
-        raise ParamError(f"--param {text}: {key} ({where}:{node.loc.line}) is {what}, not a "
+        raise ParamError(f"{option} {text}: {key} ({where}:{node.loc.line}) is {what}, not a "
                          f"number{hint}")
     return node
+
+
+def parse_complements(keys: tuple[str, ...], params: list[Param],
+                      scenario: Path) -> list[str]:
+    """The `--complement` keys: ground-truth entries set to the rest of their tree."""
+    root, _, _ = _sources(scenario)
+    swept = {p.key for p in params}
+    out: list[str] = []
+    for key in keys:
+        parts = key.split(".")
+        if len(parts) != 3 or parts[0] != "ground_truth":
+            raise ParamError(f"--complement {key}: expected ground_truth.TREE.ENTRY (an entry "
+                             "of a tree's ground truth, e.g. ground_truth.traction.absent)")
+        _check_key(key, key, root, key, str(scenario), "--complement")
+        if key in swept:
+            raise ParamError(f"--complement {key}: it is also swept with --param; give it "
+                             "once")
+        tree = ".".join(parts[:2])
+        if any(k.startswith(tree + ".") for k in out):
+            raise ParamError(f"--complement {key}: {tree} already has a complement; give at "
+                             "most one entry per tree")
+        out.append(key)
+    return out
+
+
+def complete(values: dict[str, Value], complements: list[str],
+             scenario: Path) -> dict[str, Value]:
+    """`values` plus each complement: 1 minus its tree's other entries at this point."""
+    if not complements:
+        return dict(values)
+    root, _, _ = _sources(scenario)
+    out = dict(values)
+    for key in complements:
+        tree_key = key.rsplit(".", 1)[0]
+        tree, _, _ = lookup(root, tree_key)
+        assert tree is not None and tree.is_map()
+        rest = 1.0
+        for entry, node in tree.items():
+            k = f"{tree_key}.{entry}"
+            if k == key:
+                continue
+            v = values.get(k, node.value)
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                continue  # the loader will say what is wrong with it
+            rest -= float(v)
+        out[key] = round(rest, 12)
+    return out
 
 
 def grid(params: list[Param]) -> list[dict[str, Value]]:

@@ -48,6 +48,7 @@ class PointResult:
     index: int
     values: dict[str, Value]
     scenario: Scenario | None = None
+    derived: dict[str, Value] = field(default_factory=dict)  # the --complement values
     reason: str = ""  # invalid: why
     s: dict[str, list[float]] = field(default_factory=dict)
     chosen: dict[str, list[str]] = field(default_factory=dict)
@@ -97,18 +98,25 @@ class SweepResult:
     executor: str = ""
     workers: int = 1
     specs: int = 0  # distinct specs synthesized
+    complements: list[str] = field(default_factory=list)
 
 
 def build_points(scenario: Path, params: list[Param], trials: int | None,
-                 seed: int | None) -> list[PointResult]:
-    """Every grid point's scenario; a point the loader refuses gets its reason."""
+                 seed: int | None, complements: list[str] | None = None) -> list[PointResult]:
+    """Every grid point's scenario; a point the loader refuses gets its reason.
+
+    Each key of `complements` (a ground-truth entry) is set to 1 minus the
+    other entries of its tree at that point.
+    """
     from incsym.scenario import load_scenario
+    from incsym.sweep.params import complete
 
     out = []
     for i, values in enumerate(grid(params)):
-        p = PointResult(i, values)
+        full = complete(values, complements or [], scenario)
+        p = PointResult(i, values, derived={k: full[k] for k in complements or []})
         try:
-            p.scenario = load_scenario(scenario, trials, seed, dict(values))
+            p.scenario = load_scenario(scenario, trials, seed, full)
         except IncsymError as exc:
             p.reason = str(exc)
         out.append(p)
@@ -268,12 +276,12 @@ def _workers(client: Any) -> int:
 def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
               seed: int | None = None, jobs: int = 1, scheduler: str | None = None,
               progress: Callable[[str], None] | None = None,
-              cache: bool = True) -> SweepResult:
+              cache: bool = True, complements: list[str] | None = None) -> SweepResult:
     """Run every grid point (see the module); invalid points keep their reason."""
     from incsym.scenario import load_scenario
 
     base = load_scenario(scenario, trials, seed)  # the file itself must be good
-    points = build_points(scenario, params, trials, seed)
+    points = build_points(scenario, params, trials, seed, complements)
     n_trials, n_seed = base.trials, base.seed
     scratch = Path(tempfile.mkdtemp(prefix="incsym-sweep-"))
     try:
@@ -287,7 +295,8 @@ def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
     parts: dict[int, list[ChunkResult]] = {p.index: [] for p in points}
     remaining = Counter[int]()
     result = SweepResult(base.file, base.name, params, n_trials, n_seed, points,
-                         specs=len(blobs) // 2 if blobs else 0)
+                         specs=len(blobs) // 2 if blobs else 0,
+                         complements=list(complements or []))
     run = uuid.uuid4().hex
     if progress is not None:
         for p in points:
@@ -338,6 +347,8 @@ def _point_line(p: PointResult, total: int) -> str:
     from incsym.sweep.params import show
 
     head = f"[{p.index + 1}/{total}] {show(p.values)}"
+    if p.derived:
+        head += f" ({show(p.derived)})"
     if not p.ok:
         return f"{head}: invalid: {p.reason}"
     st = p.stats()
