@@ -810,7 +810,7 @@ def batch(paths: tuple[str, ...], jobs: int | None, junit_file: str | None,
     Items run in parallel, each in its own process: a crash or --timeout
     fails that item only. A line per finished item goes to stderr, the table
     to stdout. Exit 0 when every item met its expectations, 1 when some did
-    not, 2 on bad invocation.
+    not, 2 on bad invocation, 3 when an item hit an internal error (a bug).
 
     \b
     Examples:
@@ -870,6 +870,13 @@ def batch(paths: tuple[str, ...], jobs: int | None, junit_file: str | None,
         for f in (junit_file, json_file):
             if f:
                 click.echo(f"wrote {f}")
+    bugs = [r for r in results if any(c.got == "internal error" for c in r.cases)]
+    if bugs:
+        click.echo(f"Error: internal error in {len(bugs)} of {len(results)} items ("
+                   f"{', '.join(r.item.shown for r in bugs[:5])}); this is a bug in incsym "
+                   f"{__version__}: please report it with the files (-v shows the traceback)",
+                   err=True)
+        sys.exit(3)
     if not all(r.ok for r in results):
         click.echo(f"Error: {_one_line(failure_summary(results))}", err=True)
         sys.exit(1)

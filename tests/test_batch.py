@@ -171,3 +171,42 @@ def test_scenario_expect_and_coupling_are_checked_at_load(tmp_path: Path, expect
     with pytest.raises(ScenarioError) as info:
         load_scenario(sc)
     assert str(info.value) == f"{sc}:{line}: {message}"
+
+
+def test_a_crashing_item_fails_alone_and_an_internal_error_exits_3(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import os
+    import signal
+
+    import incsym.batch.run as batch_run
+
+    _yield_folder(tmp_path, 30, name="crash.yaml")
+    _yield_folder(tmp_path, 30, name="bug.yaml")
+    real = batch_run.run_item
+
+    def run_item(item, cache=True):  # type: ignore[no-untyped-def]
+        if item.path.name == "crash.yaml":  # as the kernel's OOM killer would
+            os.kill(os.getpid(), signal.SIGKILL)
+        if item.path.name == "bug.yaml" and os.environ.get("BUG"):
+            raise RuntimeError("boom")
+        return real(item, cache)
+
+    monkeypatch.setattr(batch_run, "run_item", run_item)  # the forked children inherit it
+    r = CliRunner().invoke(main, ["batch", str(tmp_path), "--json", "-", "-q"])
+    assert r.exit_code == 1, r.output
+    by = {Path(i["path"]).name: i for i in json.loads(r.stdout)["items"]}
+    assert by["bug.yaml"]["ok"] and by["yield_sign.yaml"]["ok"]
+    crash = by["crash.yaml"]["testcases"]
+    assert {(c["got"], c["reason"], c["kind"]) for c in crash} == {
+        ("crashed", "crashed: the process running it was killed by SIGKILL", "error")}
+    monkeypatch.setenv("BUG", "1")
+    r = CliRunner().invoke(main, ["batch", str(tmp_path / "bug.yaml"), "--junit",
+                                  str(tmp_path / "j.xml"), "-q"])
+    assert r.exit_code == 3
+    assert r.stderr.splitlines()[-1] == (
+        f"Error: internal error in 1 of 1 items ({tmp_path / 'bug.yaml'}); this is a bug in "
+        "incsym 0.1.0: please report it with the files (-v shows the traceback)")
+    err = ET.parse(tmp_path / "j.xml").getroot().find("testsuite/testcase/error")
+    assert err is not None
+    assert err.get("message") == ("internal error (RuntimeError: boom); this is a bug in "
+                                  "incsym, please report it")

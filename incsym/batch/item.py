@@ -62,13 +62,14 @@ def failed_item(item: Item, got: str, reason: str, kind: str, seconds: float) ->
 def run_item(item: Item, cache: bool = True) -> ItemResult:
     """Run `item` and judge it (see the module).
 
-    A scenario's controllers come from the controller cache when it holds
-    them (`cache`); a spec is always synthesized (and verified) afresh.
+    With `cache`, controllers come from the controller cache when it holds
+    them (and are verified again); otherwise a spec goes through `run_synth`.
     """
     t0 = time.perf_counter()
     try:
         if item.kind == "spec":
-            cases = [_spec_case(item, v) for v in ("incremental", "baseline")]
+            cases = [(_cached_case(item, v) if cache else None) or _spec_case(item, v)
+                     for v in SPEC_VARIANTS]
             return ItemResult(item, cases, time.perf_counter() - t0)
         return _scenario(item, t0, cache)
     except IncsymError as exc:
@@ -84,6 +85,52 @@ def _expectation(item: Item, spec: Any) -> tuple[str, str]:
     if "unrealizable" in item.path.parts:
         return "unrealizable", "the spec is under a folder named unrealizable"
     return "realizable", "the default for a spec"
+
+
+SPEC_VARIANTS = ("incremental", "baseline")
+
+
+def _cached_case(item: Item, variant: Any) -> Case | None:
+    """The testcase from the controller cache, when it holds this game's controller.
+
+    A cached controller passed synthesis and the vacuity checks before (the
+    cache holds nothing else), so only the independent verification runs
+    again. None: not a YAML spec, or not in the cache (`run_synth` then).
+    """
+    from incsym.batch.discover import YAML_SUFFIXES
+
+    if item.path.suffix not in YAML_SUFFIXES:
+        return None
+    from incsym.cache import entry
+    from incsym.model import load_spec
+    from incsym.synth.controller import Controller
+    from incsym.synth.engines import DEFAULT
+    from incsym.synth.run import cache_key
+    from incsym.translate.gr1 import translate
+    from incsym.verify.check import format_counterexample, verify
+
+    t0 = time.perf_counter()
+    try:
+        spec = load_spec(item.path)
+        gr1 = translate(spec, variant)
+        where = entry("controllers", cache_key(gr1, DEFAULT))
+        if where is None or not (where / "controller.json").is_file():
+            return None
+        ctrl = Controller.load(where / "controller.json", gr1)
+    except IncsymError:
+        return None  # run_synth will report it, or synthesize afresh
+    expected, source = _expectation(item, spec)
+    rep = verify(ctrl)
+    got = "realizable" if rep.ok else "unverified"
+    if got == expected:
+        return Case(variant, True, expected, got, time.perf_counter() - t0)
+    reason, detail = f"expected {expected} ({source}), got {got}", ""
+    if rep.counterexample is not None:
+        reason += f": the controller fails verification: {rep.counterexample.message}"
+        detail = format_counterexample(ctrl, rep.counterexample).rstrip("\n")
+    else:
+        reason += ": a controller exists"
+    return Case(variant, False, expected, got, time.perf_counter() - t0, reason, detail)
 
 
 def _spec_case(item: Item, variant: Any) -> Case:
