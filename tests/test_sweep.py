@@ -203,3 +203,22 @@ def test_bad_complements_are_one_error_line(tmp_path: Path, complement: str,
                                   "--complement", complement, "--out", str(tmp_path)])
     assert r.exit_code == 2
     assert r.stderr == f"Error: --complement {complement}: {message.format(sc=SC)}\n"
+
+
+@pytest.mark.slow
+def test_a_timeout_stops_a_dask_sweep_promptly_and_leaves_nothing(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import time
+
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setenv("TMPDIR", str(tmp))
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    t0 = time.monotonic()
+    r = CliRunner().invoke(main, ["sweep", str(SC), "--param", f"{KEY}=0.2,0.5", "--trials",
+                                  "1000000", "--scheduler", "local", "--jobs", "2",
+                                  "--timeout", "6", "--out", str(tmp_path / "out")])
+    assert r.exit_code == 124
+    assert time.monotonic() - t0 < 6 + 2  # within the command line's grace
+    assert r.stderr.splitlines()[-1].startswith("Error: time limit reached: stopped after 6 s")
+    assert not (tmp_path / "out").exists() and list(tmp.iterdir()) == []

@@ -21,8 +21,11 @@ chunks are put back in trial order, so the numbers are the same.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import shutil
+import signal
 import statistics
 import tempfile
 import uuid
@@ -38,7 +41,9 @@ from incsym.scenario.loader import Scenario
 from incsym.sweep.params import Param, Value, grid
 from incsym.sweep.work import SYSTEMS, Blob, Chunk, ChunkResult, blob_of, keep_controller, run_chunk
 
-CHUNK_TRIALS = 500  # at most this many trials per chunk (and at least 4 chunks per worker)
+#: At most this many trials per chunk, and about 4 chunks per worker: with the simulator's
+#: memo a trial costs microseconds, so smaller chunks cost more in scheduling than they save.
+CHUNK_TRIALS = 20_000
 
 
 @dataclass
@@ -223,6 +228,31 @@ def _distributed() -> Any:
 
 
 @contextmanager
+def _alarm_for_main_thread() -> Iterator[None]:
+    """Keep SIGALRM (`--timeout`) away from the threads Dask starts in this block (the
+    main thread gets it back afterwards).
+
+    The kernel hands a process's signal to any thread that does not block it;
+    Python then runs the handler only when the main thread next checks, which
+    it does not while it waits on a lock (Dask's client waits up to 10 s at a
+    time), so a timeout came seconds late. Threads inherit the mask of the
+    thread that starts them.
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread() or \
+            not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGALRM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+@contextmanager
 def _dask_client(scheduler: str, jobs: int) -> Iterator[Any]:
     """A `distributed.Client` for `scheduler` ("local": a LocalCluster on loopback).
 
@@ -238,15 +268,40 @@ def _dask_client(scheduler: str, jobs: int) -> Iterator[Any]:
     try:
         with dask.config.set({"temporary-directory": scratch}):
             if scheduler == "local":
-                with dist.LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None,
-                                       local_directory=scratch,
-                                       silence_logs=logging.ERROR) as cluster, \
-                        dist.Client(cluster) as client:
-                    yield client
+                with _alarm_for_main_thread():
+                    cluster = dist.LocalCluster(n_workers=jobs, threads_per_worker=1,
+                                                processes=True, host="127.0.0.1",
+                                                dashboard_address=None,
+                                                local_directory=scratch,
+                                                silence_logs=logging.ERROR)
+                finished = False
+                try:
+                    with _alarm_for_main_thread():
+                        client = dist.Client(cluster)
+                    pids = [int(p) for p in client.run(os.getpid).values()]
+                    try:
+                        yield client
+                        finished = True
+                    finally:
+                        if not finished:
+                            # stopped early (--timeout, Ctrl-C): stop the workers before the
+                            # client goes, or the scheduler logs every result it can no
+                            # longer deliver (CRITICAL, about a run that was given up)
+                            logging.getLogger("distributed").setLevel(logging.CRITICAL + 1)
+                            for pid in pids:  # busy workers answer a close only seconds later
+                                with contextlib.suppress(OSError):
+                                    os.kill(pid, signal.SIGKILL)
+                            with contextlib.suppress(Exception):
+                                cluster.close(timeout=1)
+                        with contextlib.suppress(Exception):
+                            client.close(timeout=1)
+                finally:
+                    with contextlib.suppress(Exception):
+                        cluster.close(timeout=2)
                 return
             try:
-                client = dist.Client(scheduler, timeout="10s")
+                with _alarm_for_main_thread():
+                    client = dist.Client(scheduler, timeout="10s")
             except (OSError, TimeoutError, ValueError) as exc:
                 raise IncsymError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler "
                                   f"there ({exc}); start one with `dask scheduler` and give "
@@ -262,9 +317,14 @@ def _dask_client(scheduler: str, jobs: int) -> Iterator[Any]:
 def _run_dask(client: Any, tasks: list[Chunk], blobs: dict[str, Blob]) -> Iterator[ChunkResult]:
     [shared] = client.scatter([blobs], broadcast=True)
     futures = [client.submit(run_chunk, t, shared, pure=False) for t in tasks]
-    for fut in _distributed().as_completed(futures):
-        part: ChunkResult = fut.result()
-        yield part
+    try:
+        for fut in _distributed().as_completed(futures):
+            part: ChunkResult = fut.result()
+            yield part
+    finally:  # stopped early (--timeout, Ctrl-C): the workers drop what is left
+        left = [f for f in futures if not f.done()]
+        if left:
+            client.cancel(left)
 
 
 def _workers(client: Any) -> int:
