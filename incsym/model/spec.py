@@ -80,11 +80,11 @@ class Tree:
     def is_leaf(self, node: Symbol) -> bool:
         return not self.children[node]
 
-    @property
+    @cached_property
     def leaves(self) -> tuple[Symbol, ...]:
         return tuple(n for n in self.nodes if self.is_leaf(n))
 
-    @property
+    @cached_property
     def height(self) -> int:
         return max(self.depth.values())
 

@@ -54,6 +54,7 @@ class PointResult:
     values: dict[str, Value]
     scenario: Scenario | None = None
     derived: dict[str, Value] = field(default_factory=dict)  # the --complement values
+    _stats: dict[str, Any] | None = field(default=None, repr=False, compare=False)
     reason: str = ""  # invalid: why
     s: dict[str, list[float]] = field(default_factory=dict)
     chosen: dict[str, list[str]] = field(default_factory=dict)
@@ -63,7 +64,13 @@ class PointResult:
         return not self.reason
 
     def stats(self) -> dict[str, Any]:
-        """Per system mean, median, 95% CI and action counts; the paired difference."""
+        """Per system mean, median, 95% CI and action counts; the paired difference
+        (computed once: exact standard deviations of 10^5 values take a while)."""
+        if self._stats is None:
+            self._stats = self._compute_stats()
+        return self._stats
+
+    def _compute_stats(self) -> dict[str, Any]:
         from incsym.sim.compare import s_range
         from incsym.sim.stats import ci95
 
