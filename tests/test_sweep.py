@@ -206,19 +206,24 @@ def test_bad_complements_are_one_error_line(tmp_path: Path, complement: str,
 
 
 @pytest.mark.slow
-def test_a_timeout_stops_a_dask_sweep_promptly_and_leaves_nothing(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_timeout_stops_a_dask_sweep_promptly_and_leaves_nothing(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
     import time
 
     tmp = tmp_path / "tmp"
     tmp.mkdir()
-    monkeypatch.setenv("TMPDIR", str(tmp))
-    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
     t0 = time.monotonic()
-    r = CliRunner().invoke(main, ["sweep", str(SC), "--param", f"{KEY}=0.2,0.5", "--trials",
-                                  "1000000", "--scheduler", "local", "--jobs", "2",
-                                  "--timeout", "6", "--out", str(tmp_path / "out")])
-    assert r.exit_code == 124
-    assert time.monotonic() - t0 < 6 + 2  # within the command line's grace
-    assert r.stderr.splitlines()[-1].startswith("Error: time limit reached: stopped after 6 s")
+    # a process of its own, as users run it (the console script's supervisor kills a run
+    # still going 2 s after the limit, which would leave Dask's scratch folder behind)
+    p = subprocess.run([sys.executable, "-m", "incsym", "sweep", str(SC), "--param",
+                        f"{KEY}=0.2,0.5", "--trials", "1000000", "--scheduler", "local",
+                        "--jobs", "2", "--timeout", "6", "--out", str(tmp_path / "out")],
+                       capture_output=True, text=True, timeout=120, check=False,
+                       env={**os.environ, "TMPDIR": str(tmp)})
+    assert p.returncode == 124, p.stderr
+    assert time.monotonic() - t0 < 6 + 2 + 1.5  # imports, then the limit, before the kill
+    assert p.stderr == ("Error: time limit reached: stopped after 6 s (--timeout); files not "
+                        "completed were discarded, earlier outputs are unchanged\n")
     assert not (tmp_path / "out").exists() and list(tmp.iterdir()) == []
