@@ -66,11 +66,25 @@ def report_failure(exc: BaseException) -> int:
 
     Returns the exit code.
     """
-    from incsym.errors import IncsymError
-
     if isinstance(exc, BrokenPipeError):
         _quiet_stdout()
         return 141
+    code, message = failure_of(exc)
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        _quiet_stdout()
+    click.echo(f"Error: {_one_line(message)}", err=True)
+    return code
+
+
+def failure_of(exc: BaseException) -> tuple[int, str]:
+    """The exit code and the message (without ``Error:``) of `exc`.
+
+    Prints the traceback first with INCSYM_DEBUG=1.
+    """
+    from incsym.errors import IncsymError
+
     if _debug():
         import traceback
 
@@ -95,12 +109,31 @@ def report_failure(exc: BaseException) -> int:
         code, message = 3, (f"internal error ({type(exc).__name__}{detail}); this is a bug in "
                             f"incsym {__version__}: please report it with the command line and "
                             "its input files (INCSYM_DEBUG=1 shows the traceback)")
+    return code, message
+
+
+def _per_input(failures: list[tuple[int, str]], fn: Callable[[], None]) -> None:
+    """Run one input of a multi-input command; record its failure and go on.
+
+    Bad input (2), an internal error (3) and a negative answer (1) of one input
+    do not stop the others; the time limit, Ctrl-C and SIGTERM stop the command.
+    """
+    from incsym.errors import TimeLimitReached
+
     try:
-        sys.stdout.flush()
-    except (OSError, ValueError):
-        _quiet_stdout()
-    click.echo(f"Error: {_one_line(message)}", err=True)
-    return code
+        fn()
+    except (TimeLimitReached, BrokenPipeError, click.exceptions.Exit, click.ClickException):
+        raise
+    except Exception as exc:
+        failures.append(failure_of(exc))
+
+
+def worst(codes: list[int]) -> int:
+    """The exit code of a command over several inputs: the worst outcome of any input.
+
+    From worst to best: 3 internal error, 2 bad input, 1 a negative answer, 0.
+    """
+    return max(codes, default=0)
 
 
 def _quiet_stdout() -> None:
@@ -114,17 +147,34 @@ def _quiet_stdout() -> None:
 
 
 def _errors(fn: F) -> F:
-    """Run a command: limits in force, `--timeout` applied, every failure one `Error:` line."""
+    """Run a command: limits in force, `--timeout` applied, every failure one `Error:` line.
+
+    `-q/--quiet` silences stdout for the whole command (the body sees `quiet`
+    only if it takes it); `-v/--verbose` reaches a body that takes it.
+    """
+    import inspect
+
+    takes = inspect.signature(fn).parameters
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        import contextlib
+
         from incsym import limits
 
         timeout = kwargs.pop("timeout", None)
+        quiet = bool(kwargs.get("quiet"))
+        for name in ("quiet", "verbose"):
+            if name not in takes:
+                kwargs.pop(name, None)
         if timeout is not None and _HARD_TIMEOUT:
             limits.supervise(timeout)  # returns in the child; the parent exits
         try:
-            with limits.time_limit(timeout):
+            with contextlib.ExitStack() as stack:
+                stack.enter_context(limits.time_limit(timeout))
+                if quiet:
+                    stack.enter_context(contextlib.redirect_stdout(
+                        stack.enter_context(open(os.devnull, "w"))))
                 return fn(*args, **kwargs)
         except (SystemExit, click.exceptions.Exit, click.ClickException):
             raise
@@ -134,10 +184,80 @@ def _errors(fn: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+# `incsym --help` lists the commands in the order of work, one section each.
+SECTIONS = (
+    ("Write", ("examples", "schema")),
+    ("Check", ("spec", "tree", "table", "analyze")),
+    ("Synthesize", ("synth", "verify")),
+    ("Run", ("play", "simulate")),
+    ("Compare", ("compare",)),
+    ("Explain", ("explain",)),
+    ("Batch", ("batch", "sweep", "bench")),
+)
+
+# Old spellings, per command: they work for one release, are not shown in any
+# help, and print one `Note:` line on stderr (README, "Renamed options").
+ALIASES: dict[str, dict[str, str]] = {
+    "synth": {"--format": "--from"},
+    "verify": {"--format": "--from"},
+    "play": {"--format": "--from", "--inputs": "--trace"},
+    "explain": {"--format": "--from"},
+    "table": {"--format": "--from", "--limit": "--max-states"},
+    "spec": {"--format": "--to"},
+    "simulate": {"--trace": "--output"},
+}
+
+
+class _Command(click.Command):
+    """A command that still takes its old option spellings (`ALIASES`), unlisted."""
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        aliases = ALIASES.get(self.name or "", {})
+        out: list[str] = []
+        for i, arg in enumerate(args):
+            if arg == "--":
+                out += args[i:]
+                break
+            name, eq, value = arg.partition("=")
+            if name in aliases:
+                new = aliases[name]
+                click.echo(f"Note: `incsym {self.name} {name}` is now `{new}`; the old "
+                           "spelling works until the next release", err=True)
+                arg = f"{new}{eq}{value}"
+            out.append(arg)
+        return super().parse_args(ctx, out)
+
+
 class _Group(click.Group):
+    command_class = _Command
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        """The commands in the order of work (`SECTIONS`), any others after them."""
+        order = [n for _, names in SECTIONS for n in names if n in self.commands]
+        return order + sorted(set(self.commands) - set(order))
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        cmds = {n: c for n in self.list_commands(ctx)
+                if (c := self.get_command(ctx, n)) is not None and not c.hidden}
+        if not cmds:
+            return
+        limit = formatter.width - 6 - max(len(n) for n in cmds)
+        placed: set[str] = set()
+        for title, names in (*SECTIONS, ("Other", tuple(cmds))):
+            width = max(len(n) for n in cmds)
+            rows = [(n.ljust(width), cmds[n].get_short_help_str(limit)) for n in names
+                    if n in cmds and n not in placed]
+            placed.update(n.strip() for n, _ in rows)
+            if rows:
+                with formatter.section(f"{title} commands"):
+                    formatter.write_dl(rows)
+
     def format_epilog(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
         with formatter.section("Exit codes"):
             formatter.write_dl([(str(c), w) for c, w in EXIT_CODES])
+            formatter.write_paragraph()
+            formatter.write_text("A command given several inputs processes every one and "
+                                 "exits with the worst outcome: 3, then 2, then 1, then 0.")
         super().format_epilog(ctx, formatter)
 
 
@@ -223,9 +343,20 @@ SPEC = click.argument("spec_file", metavar="SPEC.yaml", type=click.Path(dir_okay
 ANY_SPEC = click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
 BASELINE = click.option("--baseline", is_flag=True,
                         help="Perception exposes only exact (ground) symbols.")
-FORMAT = click.option("--format", "fmt", type=click.Choice(FORMATS),
+FORMAT = click.option("--from", "fmt", type=click.Choice(FORMATS),
                       help="Read SPEC as this format (default: from the extension: .yaml, "
                       ".spc (gr1c), .slugsin, .structuredslugs).")
+QUIET = click.option("-q", "--quiet", is_flag=True,
+                     help="Print nothing on stdout (files are still written; a failure still "
+                     "prints its Error: line and exit code).")
+
+
+def _verbose(text: str = "More detail (the same output where this command has no more "
+             "to say).") -> Callable[[F], F]:
+    return click.option("-v", "--verbose", is_flag=True, help=text)
+
+
+VERBOSE = _verbose()
 GR1C_INIT = click.option("--gr1c-init", type=click.Choice(GR1C_INITS, case_sensitive=False),
                          metavar="|".join(GR1C_INITS),
                          help="gr1c's initial condition, as gr1c -n: ALL_ENV_EXIST_SYS_INIT "
@@ -262,6 +393,53 @@ def _load(spec_file: str, baseline: bool, fmt: str | None = None,
     return load_gr1(spec_file, _variant(baseline), fmt, gr1c_init)
 
 
+def command_line(name: str, *args: str, baseline: bool = False, fmt: str | None = None,
+                 gr1c_init: str | None = None, out_dir: str | None = None) -> str:
+    """An `incsym` command line to print as advice: it runs as printed (paths quoted).
+
+    Carries the options that decide which game is meant (--baseline, --from,
+    --gr1c-init) and --out when it is not the default folder.
+    """
+    import shlex
+
+    words = ["incsym", name, *args]
+    if baseline:
+        words.append("--baseline")
+    if fmt:
+        words += ["--from", fmt]
+    if gr1c_init:
+        words += ["--gr1c-init", gr1c_init.upper()]
+    if out_dir is not None and Path(out_dir) != Path(DEFAULT_OUT):
+        words += ["--out", out_dir]
+    return shlex.join(words)
+
+
+DEFAULT_OUT = "incsym-out"
+AGAIN = "run `incsym synth` again"  # the library's advice, made concrete by `_advise_synth`
+
+
+class _advise_synth:
+    """Turn a saved file's "run `incsym synth` again" into the command that remakes it.
+
+    `command` is the full `incsym synth` line (`command_line`), with the --out
+    folder that holds the file.
+    """
+
+    def __init__(self, command: str) -> None:
+        self.command = command
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
+                 _tb: Any) -> None:
+        from incsym.errors import IncsymError
+
+        if isinstance(exc, IncsymError) and AGAIN in str(exc):
+            new = type(exc)(str(exc).replace(AGAIN, f"run `{self.command}` again"))
+            raise new from None
+
+
 def _write_or_print(text: str, output: str | None) -> None:
     """Print `text`, or write it to `output` (atomically) and say so."""
     if output is None:
@@ -295,6 +473,8 @@ def _write_or_print(text: str, output: str | None) -> None:
 @click.option("--cross-check", is_flag=True,
               help="Also decide realizability with tulip and with gr1py (explicit-state: "
               "small specs only) and fail on any disagreement.")
+@QUIET
+@VERBOSE
 @TIMEOUT
 @_errors
 def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
@@ -307,9 +487,10 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
     is saved in --out as NAME.VARIANT.controller.json and .controller.bdd.json,
     published together. For an unrealizable spec, synth computes the
     environment's counter-strategy, checks it independently and saves it
-    beside the controller's place. Exit 0 if every spec is realizable (and
-    verified), 1 if one is unrealizable, vacuous, fails verification or the
-    solvers disagree, 2 on bad input, 124 at --timeout.
+    beside the controller's place. Every SPEC is processed; the exit code is
+    the worst outcome: 0 if every spec is realizable (and verified), 1 if one
+    is unrealizable, vacuous, fails verification or the solvers disagree, 2 on
+    bad input, 3 on an internal error; 124 at --timeout stops at once.
 
     \b
     Examples:
@@ -319,6 +500,7 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
       incsym synth arbiter4.spc                       # gr1c's semantics
       incsym synth trivial_partwin.spc --gr1c-init ALL_INIT
       incsym synth water_reservoir.structuredslugs --mealy water.dot
+      incsym synth spec.txt --from gr1c                # another extension
     """
     if mealy_file and len(spec_files) != 1:
         raise click.UsageError("--mealy takes exactly one SPEC.yaml")
@@ -332,20 +514,29 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
     failures: list[tuple[int, str]] = []  # printed last, one Error line each
     try:
         for spec_file in spec_files:
-            _synth_one(spec_file, baseline, fmt, gr1c_init, engine, Path(out_dir), as_json,
-                       mealy_file, max_states, do_verify, cross_check,
-                       len(spec_files) > 1 and bool(reports), reports, failures)
+            before = len(reports)
+            _per_input(failures, functools.partial(
+                _synth_one, spec_file, baseline, fmt, gr1c_init, engine, Path(out_dir),
+                as_json, mealy_file, max_states, do_verify, cross_check,
+                len(spec_files) > 1 and any(not isinstance(r, dict) for r in reports), reports,
+                failures))
+            if len(reports) == before:  # refused before a report: its error, in its place
+                code, message = failures[-1]
+                reports.append({"file": spec_file, "error": message, "exit_code": code})
     except BaseException:
         for _, message in failures:
             click.echo(f"Error: {_one_line(message)}", err=True)
         raise
     if as_json:
-        payload = [r.to_json() for r in reports]
-        click.echo(json.dumps(payload[0] if len(payload) == 1 else payload, indent=2))
+        payload = [r if isinstance(r, dict) else r.to_json() for r in reports]
+        if len(spec_files) > 1:
+            click.echo(json.dumps(payload, indent=2))
+        elif not isinstance(reports[0], dict):  # one spec refused: only its Error line
+            click.echo(json.dumps(payload[0], indent=2))
     for _, message in failures:
         click.echo(f"Error: {_one_line(message)}", err=True)
     if failures:
-        sys.exit(max(code for code, _ in failures))
+        sys.exit(worst([code for code, _ in failures]))
 
 
 def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
@@ -368,7 +559,9 @@ def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str |
     if not as_json:
         if blank_line:
             click.echo("")
-        click.echo(_summary(spec_file, rep), nl=False)
+        click.echo(_summary(spec_file, rep, command_line(
+            "verify", spec_file, "--counter", baseline=baseline, fmt=fmt, gr1c_init=gr1c_init,
+            out_dir=str(out_dir))), nl=False)
     if rep.disagreement:
         assert rep.cross_check is not None
         votes = ", ".join(f"{k}={'realizable' if v else 'unrealizable'}"
@@ -427,7 +620,7 @@ def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str |
                        f"{len(machine.edges)} transitions -> {mealy_file}{empty}")
 
 
-def _summary(spec_file: str, rep: Any) -> str:
+def _summary(spec_file: str, rep: Any, verify_counter: str) -> str:
     g = rep.gr1
     s = g.settings
     semantics = f"moore={s.moore} plus_one={s.plus_one} qinit={s.qinit}"
@@ -469,8 +662,8 @@ def _summary(spec_file: str, rep: Any) -> str:
         lines.append(f"certified   {'yes' if rep.certified else 'NO'} (independent check of the "
                      f"environment's counter-strategy: {ran}{note})")
     elif rep.certificate is not None:
-        lines.append("certified   not checked (--no-verify; incsym verify SPEC --counter checks "
-                     "the saved counter-strategy)")
+        lines.append(f"certified   not checked (--no-verify; `{verify_counter}` checks the "
+                     "saved counter-strategy)")
     elif rep.certificate_note:
         lines.append(f"certified   no certificate: {rep.certificate_note}")
     lines += [f"vacuity     {f}" for f in rep.findings]
@@ -487,45 +680,51 @@ def _summary(spec_file: str, rep: Any) -> str:
 @main.command()
 @ANY_SPEC
 @BASELINE
-@click.option("--format", "fmt", type=click.Choice(["text", "json", *EXPORT_FORMATS]),
+@click.option("--to", "to_fmt", type=click.Choice(["text", "json", *EXPORT_FORMATS]),
               default="text", show_default=True,
               help="text and json: incsym's GR(1) spec with the origin of every formula; "
               "slugsin and gr1c: the same game for the native solver.")
-@click.option("--from", "from_fmt", type=click.Choice(FORMATS),
-              help="Read SPEC as this format (default: from the extension).")
+@click.option("--json", "as_json", is_flag=True, help="The same as --to json.")
+@FORMAT
 @GR1C_INIT
-@click.option("-o", "--output", type=click.Path(dir_okay=False),
+@click.option("-o", "--output", type=click.Path(dir_okay=False), metavar="FILE",
               help="Write to FILE instead of printing.")
+@QUIET
+@VERBOSE
 @_errors
-def spec(spec_file: str, baseline: bool, fmt: str, from_fmt: str | None, gr1c_init: str | None,
-         output: str | None) -> None:
+def spec(spec_file: str, baseline: bool, to_fmt: str, as_json: bool, fmt: str | None,
+         gr1c_init: str | None, output: str | None) -> None:
     """Print the emitted GR(1) spec of SPEC with the origin of each formula.
 
-    With --format slugsin or gr1c, write the spec for slugs or gr1c instead:
+    With --to slugsin or gr1c, write the spec for slugs or gr1c instead:
     integers bit-blasted as slugs does, or shifted to gr1c's [0,n] domains.
 
     \b
     Examples:
       incsym spec specs/stop_sign.yaml
-      incsym spec specs/stop_sign.yaml --format slugsin -o stop_sign.slugsin
-      incsym spec specs/stop_sign.yaml --format gr1c -o stop_sign.spc
-      incsym spec arbiter4.spc --format slugsin
+      incsym spec specs/stop_sign.yaml --json
+      incsym spec specs/stop_sign.yaml --to slugsin -o stop_sign.slugsin
+      incsym spec specs/stop_sign.yaml --to gr1c -o stop_sign.spc
+      incsym spec arbiter4.spc --to slugsin
     """
     from incsym.translate.tulip_out import to_json, to_text
 
-    gr1 = _load(spec_file, baseline, from_fmt, gr1c_init)
-    if fmt in EXPORT_FORMATS:
+    if as_json and to_fmt not in ("text", "json"):
+        raise click.UsageError(f"--json prints incsym's JSON; drop --to {to_fmt} or --json")
+    to_fmt = "json" if as_json else to_fmt
+    gr1 = _load(spec_file, baseline, fmt, gr1c_init)
+    if to_fmt in EXPORT_FORMATS:
         from incsym.interchange import export
 
-        text = export(gr1, fmt)
+        text = export(gr1, to_fmt)
     else:
-        text = to_text(gr1) if fmt == "text" else to_json(gr1)
+        text = to_text(gr1) if to_fmt == "text" else to_json(gr1)
     _write_or_print(text, output)
 
 
 @main.command()
 @SPEC
-@click.option("-o", "--output", type=click.Path(dir_okay=False),
+@click.option("-o", "--output", type=click.Path(dir_okay=False), metavar="FILE",
               help="Write .dot, .svg or .png instead of printing DOT.")
 @click.option("--probabilities", "scenario_file", type=click.Path(dir_okay=False),
               metavar="SC.yaml", help="Annotate nodes with P(node) from a scenario's ground "
@@ -533,6 +732,8 @@ def spec(spec_file: str, baseline: bool, fmt: str, from_fmt: str | None, gr1c_in
 @click.option("--layout", type=click.Choice(["auto", "dot", "tidy"]), default="auto",
               show_default=True, help="How .svg/.png are laid out: graphviz dot, incsym's "
               "own tidy layout (matplotlib), or auto: dot when it is installed, else tidy.")
+@QUIET
+@VERBOSE
 @_errors
 def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: str) -> None:
     """Draw the refinement tree(s) of SPEC.yaml.
@@ -562,8 +763,9 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: 
 
 @main.command()
 @ANY_SPEC
-@click.option("--inputs", "inputs", required=True, type=click.Path(dir_okay=False),
-              metavar="TRACE.yaml", help="Perceptions, one step each.")
+@click.option("--trace", "inputs", required=True, type=click.Path(dir_okay=False),
+              metavar="TRACE.yaml", help="The perception trace to play: perceptions, one "
+              "step each.")
 @BASELINE
 @FORMAT
 @GR1C_INIT
@@ -571,6 +773,8 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: 
               help="A controller saved by `incsym synth` (else synthesize now).")
 @click.option("--json", "as_json", is_flag=True, help="Print the steps as JSON.")
 @NO_CACHE
+@QUIET
+@VERBOSE
 @_errors
 def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
          ctrl_file: str | None, as_json: bool, no_cache: bool) -> None:
@@ -583,26 +787,42 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
 
     \b
     Examples:
-      incsym play specs/stop_sign.yaml --inputs specs/traces/stop_sign_approach.yaml
-      incsym play trivial_2var.spc --inputs steps.yaml
+      incsym play specs/stop_sign.yaml --trace specs/traces/stop_sign_approach.yaml
+      incsym play specs/stop_sign.yaml --baseline --trace specs/traces/stop_sign_baseline.yaml
+      incsym play trivial_2var.spc --trace steps.yaml --json
     """
-    from incsym.play.trace import format_steps, load_trace, run_trace, steps_json
+    from incsym.errors import UnrealizableError
+    from incsym.play.trace import format_steps, load_trace, play_steps, steps_json
     from incsym.synth.controller import Controller
     from incsym.synth.run import checked_controller
 
     gr1 = _load(spec_file, baseline, fmt, gr1c_init)
     trace = load_trace(Path(inputs), gr1)
-    ctrl = (Controller.load(Path(ctrl_file), gr1) if ctrl_file
-            else checked_controller(gr1, spec_file, cache=not no_cache))
-    steps = run_trace(ctrl, trace)
-    if as_json:
+    try:
+        if ctrl_file:
+            with _advise_synth(command_line("synth", spec_file, baseline=baseline, fmt=fmt,
+                                            gr1c_init=gr1c_init,
+                                            out_dir=str(Path(ctrl_file).parent))):
+                ctrl = Controller.load(Path(ctrl_file), gr1)
+        else:
+            ctrl = checked_controller(gr1, spec_file, cache=not no_cache)
+    except UnrealizableError as exc:
+        why = command_line("explain", spec_file, baseline=baseline, fmt=fmt,
+                           gr1c_init=gr1c_init)
+        raise UnrealizableError(f"{exc}: there is no controller to play; `{why}` says "
+                                "why") from None
+    steps, failure = play_steps(ctrl, trace)
+    if as_json:  # the steps played, also those before a violation
         click.echo(json.dumps(steps_json(gr1, steps), indent=2))
-    else:
+    elif steps:
         click.echo(format_steps(gr1, steps), nl=False)
+    if failure is not None:
+        raise failure
 
 
 @main.command()
-@ANY_SPEC
+@click.argument("spec_files", nargs=-1, required=True, metavar="SPEC...",
+                type=click.Path(dir_okay=False))
 @BASELINE
 @FORMAT
 @GR1C_INIT
@@ -610,13 +830,18 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
               help="Check the environment's counter-strategy that `incsym synth` saved for an "
               "unrealizable SPEC, instead of a controller.")
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
-              help="The saved file to check (default: the one in --out).")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
+              help="The saved file to check (default: the one in --out; one SPEC only).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=DEFAULT_OUT,
               show_default=True, help="Where `incsym synth` saved controllers.")
+@click.option("--json", "as_json", is_flag=True, help="Print the checks as JSON (a list for "
+              "several SPECs).")
+@QUIET
+@VERBOSE
 @_errors
-def verify(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
-           counter: bool, ctrl_file: str | None, out_dir: str) -> None:
-    """Check a saved controller against SPEC, independently of the solver.
+def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
+           gr1c_init: str | None, counter: bool, ctrl_file: str | None, out_dir: str,
+           as_json: bool) -> None:
+    """Check a saved controller against each SPEC, independently of the solver.
 
     Checks the initial answers, every reachable step against the safety
     guarantees, dead ends, and liveness (no fair cycle avoids a goal). With
@@ -624,14 +849,57 @@ def verify(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | Non
     controller: from its initial choices, against every system answer, the
     environment keeps its assumptions and forces a broken guarantee or a play
     that meets every environment goal and misses a system goal for ever.
-    Exit 0 verified, 1 with a counterexample, 2 bad input.
+    Every SPEC is checked; the exit code is the worst outcome: 0 verified, 1
+    with a counterexample, 2 bad input, 3 internal error.
 
     \b
     Examples:
       incsym verify specs/stop_sign.yaml
+      incsym verify specs/traffic_light.yaml specs/yield_sign.yaml --out ctl
       incsym verify specs/unrealizable/stop_sign_contradiction.yaml --counter
-      incsym verify trivial_un.spc --counter --out results
+      incsym verify trivial_un.spc --counter --out results --json
     """
+    if ctrl_file and len(spec_files) != 1:
+        raise click.UsageError("--controller names the file of one SPEC; give one SPEC")
+    failures: list[tuple[int, str]] = []
+    printed = False
+    results: list[dict[str, Any]] = []
+    for spec_file in spec_files:
+        out = _Captured()
+        before = len(failures)
+        _per_input(failures, functools.partial(
+            _verify_one, spec_file, baseline, fmt, gr1c_init, counter, ctrl_file, out_dir,
+            failures, out))
+        if out.json is not None:
+            results.append(out.json)
+        elif len(failures) > before:
+            results.append({"file": spec_file, "error": failures[-1][1],
+                            "exit_code": failures[-1][0]})
+        if out.lines and not as_json:
+            click.echo("\n" * printed + "\n".join(out.lines))
+            printed = True
+    if as_json and (len(spec_files) > 1 or "error" not in results[0]):
+        click.echo(json.dumps(results if len(spec_files) > 1 else results[0], indent=2))
+    for _, message in failures:
+        click.echo(f"Error: {_one_line(message)}", err=True)
+    if failures:
+        sys.exit(worst([code for code, _ in failures]))
+
+
+class _Captured:
+    """The lines one input of a multi-input command prints (shown after it, then a blank)."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.json: dict[str, Any] | None = None  # the input's report for --json
+
+    def __call__(self, text: str) -> None:
+        self.lines += text.rstrip("\n").split("\n")
+
+
+def _verify_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
+                counter: bool, ctrl_file: str | None, out_dir: str,
+                failures: list[tuple[int, str]], echo: _Captured) -> None:
     from incsym.errors import ControllerFileError
     from incsym.synth.controller import Controller
     from incsym.synth.run import controller_path
@@ -639,54 +907,64 @@ def verify(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | Non
     from incsym.verify.check import verify as verify_controller
 
     gr1 = _load(spec_file, baseline, fmt, gr1c_init)
-    flags = (f"{' --baseline' if baseline else ''}"
-             f"{f' --gr1c-init {gr1c_init.upper()}' if gr1c_init else ''}")
+    synth = command_line("synth", spec_file, baseline=baseline, fmt=fmt, gr1c_init=gr1c_init,
+                         out_dir=str(Path(ctrl_file).parent) if ctrl_file else out_dir)
     if counter:
-        _verify_counter(gr1, spec_file, ctrl_file, out_dir, flags)
+        _verify_counter(gr1, spec_file, ctrl_file, out_dir, synth, failures, echo)
         return
     path = Path(ctrl_file) if ctrl_file else controller_path(Path(out_dir), gr1)
     if not path.exists():
-        raise ControllerFileError(f"{path}: no such controller; run `incsym synth "
-                                  f"{spec_file}{flags}` first")
-    ctrl = Controller.load(path, gr1)
+        raise ControllerFileError(f"{path}: no such controller; run `{synth}` first")
+    with _advise_synth(synth):
+        ctrl = Controller.load(path, gr1)
     rep = verify_controller(ctrl)
+    cex = rep.counterexample
+    echo.json = {"file": spec_file, "variant": gr1.variant, "controller": str(path),
+                 "checks": rep.checks, "reachable_states": rep.reachable_states,
+                 "seconds": round(rep.seconds, 6), "verified": cex is None,
+                 "counterexample": None if cex is None else {"kind": cex.kind,
+                                                              "message": cex.message}}
     for name, ok in rep.checks.items():
-        click.echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
-    click.echo(f"reachable       {rep.reachable_states} closed-loop states")
-    click.echo(f"time            {rep.seconds:.3f}s")
+        echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
+    echo(f"reachable       {rep.reachable_states} closed-loop states")
+    echo(f"time            {rep.seconds:.3f}s")
     if rep.counterexample is not None:
-        click.echo(f"counterexample  {rep.counterexample.kind}: {rep.counterexample.message}")
-        click.echo(format_counterexample(ctrl, rep.counterexample), nl=False)
-        click.echo(f"Error: {path}: the controller does not satisfy {spec_file}", err=True)
-        sys.exit(1)
-    click.echo(f"verified        {path} satisfies {spec_file} ({gr1.variant})")
+        echo(f"counterexample  {rep.counterexample.kind}: {rep.counterexample.message}")
+        echo(format_counterexample(ctrl, rep.counterexample))
+        failures.append((1, f"{path}: the controller does not satisfy {spec_file}"))
+        return
+    echo(f"verified        {path} satisfies {spec_file} ({gr1.variant})")
 
 
 def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: str,
-                    flags: str) -> None:
+                    synth: str, failures: list[tuple[int, str]], echo: _Captured) -> None:
     from incsym.certify.store import CertificateFileError, counter_path, load
     from incsym.verify.counter import check_counter, format_failure
 
     path = Path(ctrl_file) if ctrl_file else counter_path(Path(out_dir), gr1)
     if not path.exists():
-        raise CertificateFileError(f"{path}: no such counter-strategy; run `incsym synth "
-                                   f"{spec_file}{flags}` first (it saves one for an "
-                                   "unrealizable spec)")
-    cert = load(path, gr1)
+        raise CertificateFileError(f"{path}: no such counter-strategy; run `{synth}` first "
+                                   "(it saves one for an unrealizable spec)")
+    with _advise_synth(synth):
+        cert = load(path, gr1)
     rep = check_counter(cert.game, cert.init, cert.move, cert.update, list(cert.memory),
                         cert.empty_init)
+    echo.json = {"file": spec_file, "variant": gr1.variant, "counterstrategy": str(path),
+                 "checks": rep.checks, "note": rep.note or None,
+                 "reachable_states": rep.reachable_states, "seconds": round(rep.seconds, 6),
+                 "certified": rep.failure is None}
     for name, ok in rep.checks.items():
-        click.echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
+        echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
     if rep.note:
-        click.echo(f"note            {rep.note}")
-    click.echo(f"reachable       {rep.reachable_states} closed-loop states")
-    click.echo(f"time            {rep.seconds:.3f}s")
+        echo(f"note            {rep.note}")
+    echo(f"reachable       {rep.reachable_states} closed-loop states")
+    echo(f"time            {rep.seconds:.3f}s")
     if rep.failure is not None:
-        click.echo(f"counterexample  {format_failure(gr1, rep.failure)}", nl=False)
-        click.echo(f"Error: {path}: the counter-strategy does not defeat every controller of "
-                   f"{spec_file}", err=True)
-        sys.exit(1)
-    click.echo(f"certified       {path}: {spec_file} is unrealizable ({gr1.variant})")
+        echo(f"counterexample  {format_failure(gr1, rep.failure)}")
+        failures.append((1, f"{path}: the counter-strategy does not defeat every controller "
+                            f"of {spec_file}"))
+        return
+    echo(f"certified       {path}: {spec_file} is unrealizable ({gr1.variant})")
 
 
 @main.command()
@@ -696,24 +974,28 @@ def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: st
 @GR1C_INIT
 @click.option("--against", "against", type=click.Path(dir_okay=False), metavar="SPEC2",
               help="Play the counter-strategy against the controller of SPEC2 (a realizable "
-              "spec with the same variables, read with the same --baseline, --format and "
+              "spec with the same variables, read with the same --baseline, --from and "
               "--gr1c-init) instead of a weakened spec's.")
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="With --against: SPEC2's controller saved by `incsym synth` (else "
               "synthesize it now).")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=DEFAULT_OUT,
               show_default=True, help="Where to write the counter-play trace.")
+@click.option("--json", "as_json", is_flag=True, help="Print the core and the counter-play "
+              "as JSON (as synth --json does under `explanation`).")
+@QUIET
+@VERBOSE
 @TIMEOUT
 @_errors
 def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
-            against: str | None, ctrl_file: str | None, out_dir: str) -> None:
+            against: str | None, ctrl_file: str | None, out_dir: str, as_json: bool) -> None:
     """Say why SPEC is unrealizable: a minimal core and a counter-play.
 
     The core is the smallest set of named guarantees that is still
     unrealizable (each with its file:line); the counter-play is a play of the
     environment's certified counter-strategy (checked as `incsym verify
     --counter` does) against the controller of the spec without one core
-    member, or of SPEC2 (--against; read with the same --baseline, --format
+    member, or of SPEC2 (--against; read with the same --baseline, --from
     and --gr1c-init as SPEC), written as an `incsym play` trace. For a
     realizable spec, the vacuity findings. Exit 1 unrealizable (explained),
     0 realizable, 2 bad input, 124 at --timeout.
@@ -724,10 +1006,11 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
       incsym explain specs/unrealizable/stop_sign_contradiction.yaml --against specs/stop_sign.yaml
       incsym explain trivial_un.spc
       incsym explain big.yaml --out why --timeout 120
+      incsym explain specs/unrealizable/stop_sign_contradiction.yaml --json
     """
     from incsym.atomic import atomic_write_text, check_writable
     from incsym.explain.core import explain as explain_spec
-    from incsym.explain.core import format_explanation, opponent, trace_yaml
+    from incsym.explain.core import explanation_json, format_explanation, opponent, trace_yaml
     from incsym.synth.controller import synthesize
     from incsym.synth.run import certified
     from incsym.synth.vacuity import reported
@@ -741,15 +1024,25 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
     res = synthesize(gr1)
     if res.controller is not None:
         findings = reported(res.game, res.controller)
-        click.echo(f"{spec_file} is realizable ({gr1.variant}); nothing to explain")
-        for f in findings:
-            click.echo(f"vacuity     {f}")
+        if as_json:
+            click.echo(json.dumps({"file": spec_file, "variant": gr1.variant, "realizable": True,
+                                   "findings": [{"severity": f.severity, "kind": f.kind,
+                                                 "message": f.message} for f in findings]},
+                                  indent=2))
+        else:
+            click.echo(f"{spec_file} is realizable ({gr1.variant}); nothing to explain")
+            for f in findings:
+                click.echo(f"vacuity     {f}")
         if any(f.severity == "error" for f in findings):
             sys.exit(1)
         return
     rival = None
-    if against:  # SPEC2 is read as SPEC is: the same --baseline, --format and --gr1c-init
-        rival = opponent(gr1, _load(against, baseline, fmt, gr1c_init), against, ctrl_file)
+    if against:  # SPEC2 is read as SPEC is: the same --baseline, --from and --gr1c-init
+        with _advise_synth(command_line("synth", against, baseline=baseline, fmt=fmt,
+                                        gr1c_init=gr1c_init,
+                                        out_dir=str(Path(ctrl_file).parent) if ctrl_file
+                                        else None)):
+            rival = opponent(gr1, _load(against, baseline, fmt, gr1c_init), against, ctrl_file)
     cs, crep, note = certified(gr1)
     if crep is not None and crep.failure is not None:
         click.echo(f"Error: {spec_file}: the counter-strategy fails its independent check: "
@@ -757,14 +1050,21 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
         sys.exit(1)
     del note  # no certificate: explain_spec says why in its note
     ex = explain_spec(gr1, cs, rival, against or "")
-    click.echo(format_explanation(gr1, ex), nl=False)
-    if crep is not None:
-        click.echo(f"certified: the counter-strategy passed its independent check "
-                   f"({crep.reachable_states} closed-loop states, {crep.seconds:.3f}s)")
+    path = Path(out_dir) / f"{gr1.name}.{gr1.variant}.counterplay.yaml"
     if ex.counter_play is not None:
-        path = Path(out_dir) / f"{gr1.name}.{gr1.variant}.counterplay.yaml"
         atomic_write_text(path, trace_yaml(gr1, ex.counter_play))
-        click.echo(f"wrote {path}")
+    if as_json:
+        click.echo(json.dumps({"file": spec_file, "variant": gr1.variant, "realizable": False,
+                               **explanation_json(ex), "certified": crep is not None,
+                               "counterplay_file": str(path) if ex.counter_play else None},
+                              indent=2))
+    else:
+        click.echo(format_explanation(gr1, ex), nl=False)
+        if crep is not None:
+            click.echo(f"certified: the counter-strategy passed its independent check "
+                       f"({crep.reachable_states} closed-loop states, {crep.seconds:.3f}s)")
+        if ex.counter_play is not None:
+            click.echo(f"wrote {path}")
     click.echo(f"Error: {spec_file}: unrealizable ({gr1.variant})", err=True)
     sys.exit(1)
 
@@ -786,11 +1086,10 @@ PROCESSES = click.option("--jobs", "-j", type=click.IntRange(1), metavar="N",
 @click.option("--timeout", "item_timeout", type=click.FloatRange(0, min_open=True),
               metavar="SECONDS", help="Stop an item that runs longer than this; it fails, "
               "the others go on.")
-@click.option("-q", "--quiet", is_flag=True, help="No progress lines and no table (the exit "
-              "code, the files and the last Error: line only).")
-@click.option("-v", "--verbose", is_flag=True, help="Show each failure's detail (minimal "
-              "core, counterexample table) and the skipped files.")
 @NO_CACHE
+@QUIET
+@_verbose("Show each failure's detail (minimal core, counterexample table) and the skipped "
+          "files.")
 @_errors
 def batch(paths: tuple[str, ...], jobs: int | None, junit_file: str | None,
           json_file: str | None, item_timeout: float | None, quiet: bool,
@@ -888,8 +1187,11 @@ def batch(paths: tuple[str, ...], jobs: int | None, junit_file: str | None,
 @FORMAT
 @GR1C_INIT
 @click.option("--json", "as_json", is_flag=True, help="Print the rows as JSON.")
-@click.option("--limit", type=click.IntRange(1), default=2000, show_default=True,
-              help="Refuse more reachable perceptions than this.")
+@click.option("--max-states", "limit", type=click.IntRange(1), default=2000, show_default=True,
+              metavar="N", help="Refuse more reachable perceptions (knowledge states, one row "
+              "each) than N.")
+@QUIET
+@VERBOSE
 @_errors
 def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
           as_json: bool, limit: int) -> None:
@@ -903,6 +1205,7 @@ def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None
     \b
     Examples:
       incsym table specs/stop_sign.yaml
+      incsym table specs/traffic_signs.yaml --max-states 10000
       incsym table trivial_2var.spc --json
     """
     from incsym.analyze.table import format_table, permissive_table
@@ -918,8 +1221,9 @@ def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None
 @main.command()
 @SPEC
 @BASELINE
-@click.option("-v", "--verbose", is_flag=True, help="List every candidate tried.")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@QUIET
+@_verbose("List every candidate tried.")
 @TIMEOUT
 @_errors
 def analyze(spec_file: str, baseline: bool, verbose: bool, as_json: bool) -> None:
@@ -961,7 +1265,8 @@ def analyze(spec_file: str, baseline: bool, verbose: bool, as_json: bool) -> Non
               "shipped ones.")
 @click.option("--json", "as_json", is_flag=True, help="Print the list (or what was copied) "
               "as JSON.")
-@click.option("-q", "--quiet", is_flag=True, help="Print nothing (the files are still copied).")
+@QUIET
+@VERBOSE
 @_errors
 def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
     """List the shipped specs, traces and scenarios, or copy them into DIR.
@@ -1004,6 +1309,8 @@ def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
 @click.argument("kind", type=click.Choice(["spec", "scenario", "trace"]))
 @click.option("-o", "--output", type=click.Path(dir_okay=False), metavar="FILE",
               help="Write the schema to FILE instead of printing it.")
+@QUIET
+@VERBOSE
 @_errors
 def schema(kind: str, output: str | None) -> None:
     """Print the JSON Schema (draft-07) of a spec, scenario or trace file.
@@ -1038,9 +1345,10 @@ def schema(kind: str, output: str | None) -> None:
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Directory for results.json, trials.csv and figures.")
 @click.option("--json", "as_json", is_flag=True, help="Print results.json instead of the table.")
-@click.option("-q", "--quiet", is_flag=True, help="No progress bar, no report (files only).")
 @JOBS
 @NO_CACHE
+@QUIET
+@VERBOSE
 @TIMEOUT
 @_errors
 def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, out_dir: str,
@@ -1051,8 +1359,10 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     paper's case study II (traffic light, yield sign), 100 trials each. The
     files in --out (results.json, trials.csv, one figure per event) are
     published together after the last trial: a reader finds the previous set
-    or the new one, never a mix. Exit 0, 1 unrealizable or vacuous, 2 bad
-    input (--out is checked before the first trial), 124 at --timeout.
+    or the new one, never a mix. Every SCENARIO is read before the first
+    trial, and each bad one is reported (then nothing runs). Exit 0, 1
+    unrealizable or vacuous, 2 bad input (--out is checked before the first
+    trial), 124 at --timeout.
 
     \b
     Examples:
@@ -1063,12 +1373,18 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     import time
 
     from incsym.examples import default_scenarios
-    from incsym.scenario import load_scenario
     from incsym.sim.compare import report_text, results_json, run_compare
 
     paths = [Path(p) for p in scenarios] or default_scenarios()
     t0 = time.perf_counter()
-    loaded = [load_scenario(p, trials, seed) for p in paths]
+    loaded: list[Any] = []
+    failures: list[tuple[int, str]] = []  # every scenario is read before the first trial
+    for p in paths:
+        _per_input(failures, functools.partial(_load_into, loaded, p, trials, seed))
+    if failures:
+        for _, message in failures:
+            click.echo(f"Error: {_one_line(message)}", err=True)
+        sys.exit(worst([code for code, _ in failures]))
     total = sum(sc.trials for sc in loaded)
     show_bar = not quiet and not as_json and sys.stderr.isatty()
     with click.progressbar(length=total, label="trials", file=sys.stderr,
@@ -1084,6 +1400,12 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     click.echo(report_text(events), nl=False)
     click.echo(f"wrote {', '.join(str(p) for p in written)}")
     click.echo(f"time {time.perf_counter() - t0:.2f}s")
+
+
+def _load_into(loaded: list[Any], path: Path, trials: int | None, seed: int | None) -> None:
+    from incsym.scenario import load_scenario
+
+    loaded.append(load_scenario(path, trials, seed))
 
 
 @main.command()
@@ -1105,10 +1427,9 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
               show_default=True, help="Directory for sweep.csv, sweep.json and the figures.")
 @click.option("--json", "as_json", is_flag=True, help="Print sweep.json instead of the table.")
-@click.option("-q", "--quiet", is_flag=True, help="No progress lines, no table (files only).")
-@click.option("-v", "--verbose", is_flag=True, help="Also say what was synthesized and where "
-              "the trials ran.")
 @NO_CACHE
+@QUIET
+@_verbose("Also say what was synthesized and where the trials ran.")
 @TIMEOUT
 @_errors
 def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
@@ -1133,8 +1454,7 @@ def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
       incsym sweep scenarios/yield_sign.yaml --param resolution.sign.sign_present.4=0.2,0.4,0.6
       incsym sweep sc.yaml --param spec.perception.horizon=4,5,6 --trials 1000
       incsym sweep sc.yaml --param faults.missed_detection.light=0,0.1,0.2 --scheduler local
-      incsym sweep sc.yaml --param ground_truth.traction.reduced_traction=0.3,0.7 \\
-          --complement ground_truth.traction.absent
+      incsym sweep sc.yaml --param ground_truth.ice.on=0.3,0.7 --complement ground_truth.ice.absent
       incsym sweep sc.yaml --param ... --scheduler tcp://10.0.0.5:8786 --trials 100000
     """
     import time
@@ -1179,26 +1499,64 @@ def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
 
 
 @main.command()
-@SPEC
-@click.option("--scenario", "scenario_file", required=True, type=click.Path(dir_okay=False),
-              metavar="SC.yaml")
+@click.argument("scenario_file", metavar="SC.yaml", type=click.Path(dir_okay=False))
+@click.option("--scenario", "old_scenario", hidden=True, type=click.Path(dir_okay=False))
 @BASELINE
 @click.option("--trials", type=click.IntRange(1, 1_000_000), help="Override the trial count.")
 @click.option("--seed", type=click.IntRange(0), help="Override the seed.")
-@click.option("--trace", "trace_file", type=click.Path(dir_okay=False),
-              help="Write every trial's steps (perception, actions) as JSON.")
+@click.option("-o", "--output", "trace_file", type=click.Path(dir_okay=False),
+              metavar="FILE.json", help="Also write every trial's steps (perception, actions) "
+              "as JSON to FILE.json.")
+@click.option("--json", "as_json", is_flag=True, help="Print the counts and statistics as "
+              "JSON (the fields of one system in compare's results.json).")
 @JOBS
 @NO_CACHE
+@QUIET
+@VERBOSE
 @_errors
-def simulate(spec_file: str, scenario_file: str, baseline: bool, trials: int | None,
-             seed: int | None, trace_file: str | None, jobs: int | None,
+def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trials: int | None,
+             seed: int | None, trace_file: str | None, as_json: bool, jobs: int | None,
              no_cache: bool) -> None:
-    """Simulate one system of SPEC.yaml on the worlds of SC.yaml."""
-    from incsym.sim.compare import run_system, system_text, system_trace_json
+    """Simulate one system on the worlds of SC.yaml (its spec: the scenario's).
 
+    The same worlds `incsym compare` draws, for the incremental car or, with
+    --baseline, the baseline: counts of the action chosen at the first
+    sensing, mean, median and 95% CI of s. Exit 0, 1 unrealizable or
+    vacuous, 2 bad input.
+
+    \b
+    Examples:
+      incsym simulate scenarios/yield_sign.yaml
+      incsym simulate scenarios/traffic_light.yaml --baseline --trials 1000 --seed 7
+      incsym simulate scenarios/yield_sign.yaml -o trials.json --json
+    """
+    from incsym.scenario import load_scenario
+    from incsym.sim.compare import (
+        run_system,
+        s_range,
+        system_json,
+        system_text,
+        system_trace_json,
+    )
+
+    if old_scenario is not None:  # the old form: simulate SPEC.yaml --scenario SC.yaml
+        click.echo("Note: `incsym simulate SPEC --scenario SC` is now `incsym simulate SC` "
+                   "(the scenario names its spec); the old form works until the next "
+                   "release", err=True)
+        spec_file, scenario_file = scenario_file, old_scenario
+    else:
+        spec_file = str(load_scenario(scenario_file, trials, seed).spec_path)
     run = run_system(spec_file, scenario_file, _variant(baseline), trials, seed,
                      keep_steps=trace_file is not None, jobs=_jobs(jobs), cache=not no_cache)
-    click.echo(system_text(run), nl=False)
+    if as_json:
+        sc = run.scenario
+        click.echo(json.dumps({"name": sc.name, "scenario": scenario_file,
+                               "spec": str(sc.spec_path), "variant": run.variant,
+                               "seed": sc.seed, "trials": len(run.trials),
+                               **system_json(run.trials, list(sc.spec.actions.names),
+                                             s_range(sc))}, indent=2))
+    else:
+        click.echo(system_text(run), nl=False)
     if trace_file:
         _write_or_print(system_trace_json(run), trace_file)
 
@@ -1277,6 +1635,8 @@ def bench(ctx: click.Context, quick: bool, out_dir: str, as_json: bool, quiet: b
               help="K: objects of the tree in view at once.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False),
               help="Write the spec to FILE instead of printing it.")
+@QUIET
+@VERBOSE
 @_errors
 def bench_generate(horizon: int, depth: int, branching: int, objects: int,
                    output: str | None) -> None:

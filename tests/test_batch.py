@@ -93,7 +93,7 @@ def test_a_failing_expectation_fails_the_batch_with_its_reason(tmp_path: Path) -
 
 def test_an_unexpectedly_unrealizable_spec_names_its_minimal_core(tmp_path: Path) -> None:
     shutil.copy(SPECS / "unrealizable" / "stop_sign_contradiction.yaml", tmp_path / "c.yaml")
-    r = CliRunner().invoke(main, ["batch", str(tmp_path / "c.yaml"), "--json", "-", "-q"])
+    r = CliRunner().invoke(main, ["batch", str(tmp_path / "c.yaml"), "--json", "-"])
     assert r.exit_code == 1
     item = json.loads(r.stdout)["items"][0]
     case = item["testcases"][0]
@@ -192,7 +192,7 @@ def test_a_crashing_item_fails_alone_and_an_internal_error_exits_3(
         return real(item, cache)
 
     monkeypatch.setattr(batch_run, "run_item", run_item)  # the forked children inherit it
-    r = CliRunner().invoke(main, ["batch", str(tmp_path), "--json", "-", "-q"])
+    r = CliRunner().invoke(main, ["batch", str(tmp_path), "--json", "-"])
     assert r.exit_code == 1, r.output
     by = {Path(i["path"]).name: i for i in json.loads(r.stdout)["items"]}
     assert by["bug.yaml"]["ok"] and by["yield_sign.yaml"]["ok"]

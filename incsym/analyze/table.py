@@ -88,8 +88,8 @@ def permissive_table(gr1: GR1Spec, limit: int = 2000) -> list[Row]:
     seen_env = sp.exist(sys, reach)
     percepts = list(sp.pick_iter(seen_env, env))
     if len(percepts) > limit:
-        raise IncsymError(f"{len(percepts)} reachable perceptions exceed --limit {limit}; "
-                          "raise --limit to list them all")
+        raise IncsymError(f"{len(percepts)} reachable perceptions exceed --max-states {limit}; "
+                          "raise --max-states to list them all")
     rows: list[Row] = []
     sys_ok = aut.action["sys"] & zp
     for p in sorted(percepts, key=lambda d: sorted(d.items())):
