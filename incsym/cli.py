@@ -1079,75 +1079,115 @@ def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | No
     sys.exit(1)
 
 
-@main.command()
-@click.argument("folders", nargs=-1, type=click.Path(file_okay=False, exists=True),
-                metavar="[DIR ...]")
-@click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
-@QUIET
-@VERBOSE
-@TIMEOUT
-@_errors
-def batch(folders: tuple[str, ...], as_json: bool) -> None:
-    """Synthesize every spec under DIR, both variants.
+PROCESSES = click.option("--jobs", "-j", type=click.IntRange(1), metavar="N",
+                         help="Processes to run at once (default: every core this process "
+                         "may use). Results do not depend on N.")
 
-    With no DIR: ./specs when it exists, else the shipped examples (see
-    `incsym examples`). Specs under a folder named `unrealizable` are expected
-    to be unrealizable;
-    every other spec is expected to be realizable, verified and free of
-    vacuity errors. Exit 0 when every outcome is as expected, 1 otherwise, 2 on
-    bad arguments, 124 at --timeout (for the whole batch).
+
+@main.command()
+@click.argument("paths", nargs=-1, type=click.Path(), metavar="[PATH ...]")
+@PROCESSES
+@click.option("--junit", "junit_file", type=click.Path(dir_okay=False), metavar="FILE",
+              help="Write JUnit XML: one testcase per item and variant, the reason in each "
+              "failure.")
+@click.option("--json", "json_file", type=click.Path(dir_okay=False, allow_dash=True),
+              metavar="FILE", help="Write the results as JSON to FILE (- prints them instead "
+              "of the table).")
+@click.option("--timeout", "item_timeout", type=click.FloatRange(0, min_open=True),
+              metavar="SECONDS", help="Stop an item that runs longer than this; it fails, "
+              "the others go on.")
+@NO_CACHE
+@QUIET
+@_verbose("Show each failure's detail (minimal core, counterexample table) and the skipped "
+          "files.")
+@_errors
+def batch(paths: tuple[str, ...], jobs: int | None, junit_file: str | None,
+          json_file: str | None, item_timeout: float | None, quiet: bool,
+          verbose: bool, no_cache: bool) -> None:
+    """Check every spec and scenario under PATH against its expectations.
+
+    PATH is a spec, a scenario or a folder (searched recursively; files are
+    told apart by content: a spec has trees:, a scenario spec: and
+    ground_truth:; traces and other YAML are skipped). With no PATH: ./specs
+    and ./scenarios when present, else the shipped examples. A spec is
+    expected realizable, non-vacuous and verified in both variants, unless it
+    says `expect: unrealizable` or lies under a folder named unrealizable. A
+    scenario's controllers must be realizable and verified, and its comparison
+    (with its own trials and seed) must meet its `expect:` thresholds
+    (min_mean_s, max_mean_s, min_paired_difference, max_count, min_count).
+
+    Items run in parallel, each in its own process: a crash or --timeout
+    fails that item only. A line per finished item goes to stderr, the table
+    to stdout. Exit 0 when every item met its expectations, 1 when some did
+    not, 2 on bad invocation, 3 when an item hit an internal error (a bug).
 
     \b
     Examples:
       incsym batch
-      incsym batch specs more-specs --json --timeout 900
+      incsym batch rulebook/ --jobs 4 --junit report.xml --timeout 600
+      incsym batch specs/stop_sign.yaml scenarios/yield_sign.yaml -v
+      incsym batch --json - -q > batch.json
     """
-    from incsym.errors import IncsymError, TimeLimitReached
-    from incsym.examples import shipped_specs
-    from incsym.synth.run import run_synth
+    import time
 
-    roots = [Path(f) for f in folders] or [Path("specs") if Path("specs").is_dir()
-                                           else shipped_specs()]
-    for r in roots:
-        if not r.is_dir():
-            raise click.UsageError(f"{r}: no such folder (give the folders that hold specs)")
-    files = sorted({p for r in roots for p in r.rglob("*.yaml") if "traces" not in p.parts})
-    if not files:
-        raise click.UsageError(f"no spec files (*.yaml) under {', '.join(map(str, roots))}")
-    rows: list[dict[str, Any]] = []
-    ok_all = True
-    for f in files:
-        expect = "unrealizable" if "unrealizable" in f.parts else "realizable"
-        for variant in ("incremental", "baseline"):
-            try:
-                rep = run_synth(f, variant, DEFAULT_ENGINE, None, verify=True)
-            except TimeLimitReached:
-                raise
-            except IncsymError as exc:
-                ok_all = False
-                rows.append({"spec": str(f), "variant": variant, "expected": expect,
-                             "got": "error", "ok": False, "seconds": 0.0,
-                             "error": str(exc)})
-                continue
-            got = ("unrealizable" if not rep.realizable else "vacuous" if rep.vacuous else
-                   "unverified" if rep.verified is False else "realizable")
-            as_expected = got == expect
-            ok_all &= as_expected
-            rows.append({"spec": str(f), "variant": variant, "expected": expect, "got": got,
-                         "ok": as_expected,
-                         "seconds": round(sum(rep.timings.values()), 4)})
-    if as_json:
-        click.echo(json.dumps(rows, indent=2))
-    else:
-        w = max(len(row["spec"]) for row in rows) if rows else 4
-        for row in rows:
-            click.echo(f"{'ok  ' if row['ok'] else 'FAIL'}  {row['spec']:<{w}}  "
-                       f"{row['variant']:<11}  expected {row['expected']:<12}  got "
-                       f"{row['got']:<12}  {row['seconds']:.3f}s")
-            if "error" in row:
-                click.echo(f"      because {_one_line(row['error'])}")
-        click.echo(f"{sum(row['ok'] for row in rows)} of {len(rows)} as expected")
-    if not ok_all:
+    from incsym.atomic import atomic_write_text, check_writable
+    from incsym.batch import (
+        batch_json,
+        default_paths,
+        discover,
+        failure_summary,
+        junit_xml,
+        progress_line,
+        run_items,
+        table,
+    )
+
+    roots = [Path(p) for p in paths] or default_paths()
+    for f in (junit_file, json_file):
+        if f and f != "-":
+            check_writable(Path(f).parent if str(Path(f).parent) else Path("."))
+            if Path(f).is_dir():
+                raise click.UsageError(f"{f}: is a folder; give a file name")
+    items, skipped = discover(roots)
+    if not items:
+        raise click.UsageError(f"no specs or scenarios under {', '.join(map(str, roots))}")
+    to_stdout = json_file == "-"
+    if verbose and not quiet:
+        for sk in skipped:
+            click.echo(f"skipped {sk.shown}: {sk.why}", err=True)
+    done = 0
+
+    def on_done(r: Any) -> None:
+        nonlocal done
+        done += 1
+        if not quiet:
+            click.echo(progress_line(done, len(items), r), err=True)
+
+    t0 = time.perf_counter()
+    results = run_items(items, _jobs(jobs), item_timeout, on_done, cache=not no_cache)
+    seconds = time.perf_counter() - t0
+    if junit_file:
+        atomic_write_text(Path(junit_file), junit_xml(results, seconds))
+    if json_file:
+        text = batch_json(results, skipped, seconds)
+        if to_stdout:
+            click.echo(text, nl=False)
+        else:
+            atomic_write_text(Path(json_file), text)
+    if not quiet and not to_stdout:
+        click.echo(table(results, verbose), nl=False)
+        for f in (junit_file, json_file):
+            if f:
+                click.echo(f"wrote {f}")
+    bugs = [r for r in results if any(c.got == "internal error" for c in r.cases)]
+    if bugs:
+        click.echo(f"Error: internal error in {len(bugs)} of {len(results)} items ("
+                   f"{', '.join(r.item.shown for r in bugs[:5])}); this is a bug in incsym "
+                   f"{__version__}: please report it with the files (-v shows the traceback)",
+                   err=True)
+        sys.exit(3)
+    if not all(r.ok for r in results):
+        click.echo(f"Error: {_one_line(failure_summary(results))}", err=True)
         sys.exit(1)
 
 
@@ -1376,6 +1416,96 @@ def _load_into(loaded: list[Any], path: Path, trials: int | None, seed: int | No
     from incsym.scenario import load_scenario
 
     loaded.append(load_scenario(path, trials, seed))
+
+
+@main.command()
+@click.argument("scenario", metavar="SCENARIO.yaml", type=click.Path(dir_okay=False))
+@click.option("--param", "params", multiple=True, required=True, metavar="KEY=V1,V2,...",
+              help="A numeric key of the scenario (dotted, e.g. resolution.sign.sign_present.4) "
+              "or of its spec (spec.perception.horizon) and its values; several make a grid.")
+@click.option("--complement", "complements", multiple=True, metavar="ground_truth.TREE.ENTRY",
+              help="Set this ground-truth entry to 1 minus its tree's other values at every "
+              "point (e.g. ground_truth.traction.absent while sweeping "
+              "ground_truth.traction.reduced_traction).")
+@click.option("--trials", type=click.IntRange(1, 1_000_000),
+              help="Paired trials per point (default: the scenario's).")
+@click.option("--seed", type=click.IntRange(0), help="Seed (default: the scenario's).")
+@PROCESSES
+@click.option("--scheduler", metavar="local|tcp://HOST:PORT",
+              help="Run on Dask: local starts a LocalCluster on 127.0.0.1 with --jobs "
+              "workers; tcp://HOST:PORT uses a running scheduler (docs/sweep.md).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="incsym-out",
+              show_default=True, help="Directory for sweep.csv, sweep.json and the figures.")
+@click.option("--json", "as_json", is_flag=True, help="Print sweep.json instead of the table.")
+@NO_CACHE
+@QUIET
+@_verbose("Also say what was synthesized and where the trials ran.")
+@TIMEOUT
+@_errors
+def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
+          trials: int | None, seed: int | None,
+          jobs: int | None, scheduler: str | None, out_dir: str, as_json: bool, quiet: bool,
+          verbose: bool, no_cache: bool) -> None:
+    """Mean s of both systems over a grid of scenario or spec parameters.
+
+    Each --param KEY=V1,V2,... names a number in SCENARIO.yaml by its dotted
+    key (or one in its spec, after spec.); several make a Cartesian grid.
+    Every point is a paired comparison with the same trial seeds (derived from
+    --seed), so the numbers are identical for any --jobs and any scheduler.
+    Controllers are synthesized once per distinct spec. A point the loader
+    refuses (probabilities that no longer add up, a non-monotone resolution)
+    or whose spec is unrealizable is reported as invalid; the others run.
+    Writes sweep.csv, sweep.json and one figure per parameter
+    (sweep-KEY.png, .svg) into --out, published together. Exit 0, 2 on bad
+    input (also when no point is valid), 124 at --timeout.
+
+    \b
+    Examples:
+      incsym sweep scenarios/yield_sign.yaml --param resolution.sign.sign_present.4=0.2,0.4,0.6
+      incsym sweep sc.yaml --param spec.perception.horizon=4,5,6 --trials 1000
+      incsym sweep sc.yaml --param faults.missed_detection.light=0,0.1,0.2 --scheduler local
+      incsym sweep sc.yaml --param ground_truth.ice.on=0.3,0.7 --complement ground_truth.ice.absent
+      incsym sweep sc.yaml --param ... --scheduler tcp://10.0.0.5:8786 --trials 100000
+    """
+    import time
+
+    from incsym.atomic import check_writable
+    from incsym.sweep import parse_params, run_sweep
+    from incsym.sweep.output import report_text, sweep_json, write_outputs
+    from incsym.sweep.params import parse_complements
+
+    if scheduler is not None and scheduler != "local" and "://" not in scheduler:
+        raise click.BadParameter(f'"{scheduler}": give local or a scheduler address such as '
+                                 "tcp://127.0.0.1:8786", param_hint="'--scheduler'")
+    t0 = time.perf_counter()
+    prm = parse_params(params, Path(scenario))
+    comp = parse_complements(complements, prm, Path(scenario))
+    check_writable(Path(out_dir))
+
+    def progress(line: str) -> None:
+        if not quiet and (verbose or not line.startswith("synthesized")):
+            click.echo(line, err=True)
+
+    res = run_sweep(Path(scenario), prm, trials, seed, _jobs(jobs), scheduler, progress,
+                    cache=not no_cache, complements=comp)
+    if not any(p.ok for p in res.points):
+        from incsym.errors import IncsymError
+
+        raise IncsymError(f"{scenario}: no valid point in the grid; the first: "
+                          f"{res.points[0].reason}")
+    written = write_outputs(res, Path(out_dir))
+    if as_json:
+        click.echo(sweep_json(res), nl=False)
+        return
+    if quiet:
+        return
+    click.echo(report_text(res), nl=False)
+    click.echo(f"wrote {', '.join(str(p) for p in written)}")
+    if verbose:
+        click.echo(f"ran on {res.executor} ({res.workers} worker"
+                   f"{'s' if res.workers != 1 else ''}), {res.specs} distinct spec"
+                   f"{'s' if res.specs != 1 else ''} synthesized")
+    click.echo(f"time {time.perf_counter() - t0:.2f}s")
 
 
 @main.command()

@@ -21,7 +21,7 @@ from incsym.cli import main, worst
 CONTRA = "specs/unrealizable/stop_sign_contradiction.yaml"
 BAD = "name: x\nfoo: 1\n"
 BAD_LINE = ('Error: bad.yaml:2: foo: unknown key "foo"; valid keys: name, description, trees, '
-            "perception, layout, actions, define, rules, synthesis")
+            "perception, layout, actions, define, rules, synthesis, expect")
 
 
 @pytest.fixture
@@ -240,7 +240,8 @@ def test_compare_reports_every_bad_scenario_and_runs_nothing(here: Path) -> None
     assert r.exit_code == 2
     assert r.stderr.splitlines() == [
         'Error: bad.yaml:2: foo: unknown key "foo"; valid keys: name, description, spec, '
-        "event, trials, seed, ground_truth, resolution, faults, placement, bad_actions",
+        "event, trials, seed, ground_truth, resolution, faults, placement, bad_actions, "
+        "coupling, expect",
         'Error: bad_scenario.yaml:1: spec: missing required key "spec"']
     assert not (here / "res").exists()
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import difflib
 import hashlib
 import itertools
+import json
 import math
 import re
 from collections.abc import Iterable
@@ -35,6 +36,7 @@ from incsym.model.yamlsrc import (
     Node,
     decode_input,
     load_located_text,
+    override,
     read_input,
     refuse_other_kind,
 )
@@ -53,7 +55,9 @@ RESERVED = frozenset(KEYWORDS)
 # first, at most 64 characters); incsym.names decides, and explains a refusal.
 NAME_RE = re.compile(rf"^[A-Za-z][A-Za-z0-9_]{{0,{MAX_LENGTH - 1}}}$")
 TOP_KEYS = ("name", "description", "trees", "perception", "layout", "actions", "define", "rules",
-            "synthesis")
+            "synthesis", "expect")
+#: What a spec may declare it expects of synthesis (`expect:`; `incsym batch` checks it).
+SPEC_EXPECT = ("realizable", "unrealizable")
 # '\A \A' and '\E \E' need an empty sys_init or env_init in omega; incsym always
 # emits domain bounds and perception facts there, so only these two apply.
 QINITS = ("\\A \\E", "\\E \\A")
@@ -183,12 +187,21 @@ def _seq(node: Node, what: str) -> list[Node]:
 
 
 # --- entry points -----------------------------------------------------------
-def load_spec(path: str | Path, display: str | None = None) -> Spec:
-    """Load and validate the spec at `path` (read once, within the input limit)."""
+def load_spec(path: str | Path, display: str | None = None,
+              overrides: dict[str, Any] | None = None) -> Spec:
+    """Load and validate the spec at `path` (read once, within the input limit).
+
+    `overrides` sets values at dotted key paths first (`yamlsrc.override`; the
+    keys must exist): `incsym sweep`'s spec-level parameters.
+    """
     p = Path(path)
     name = display if display is not None else str(p)
     raw = read_input(p, display)
-    return build_spec(load_located_text(decode_input(raw, name), name), raw)
+    root = load_located_text(decode_input(raw, name), name)
+    if overrides:
+        override(root, overrides)
+        raw += ("\n# overrides " + json.dumps(overrides, sort_keys=True)).encode()
+    return build_spec(root, raw)
 
 
 def load_spec_text(text: str, name: str = "<spec>") -> Spec:
@@ -239,6 +252,13 @@ def build_spec(root: Node, raw: bytes) -> Spec:
     actions = replace(actions, constraints=tuple(_expand_rule(r, defines)
                                                  for r in actions.constraints))
     settings = _settings(root.get("synthesis"))
+    expect_node = root.get("expect")
+    expect = None
+    if expect_node is not None:
+        if expect_node.value not in SPEC_EXPECT or not isinstance(expect_node.value, str):
+            raise SpecError(root.child_loc("expect"), f"expected one of "
+                            f"{', '.join(SPEC_EXPECT)}; got {_got(expect_node)}")
+        expect = str(expect_node.value)
     spec = Spec(
         name=name,
         file=root.loc.file,
@@ -251,6 +271,8 @@ def build_spec(root: Node, raw: bytes) -> Spec:
         settings=settings,
         source_sha256=hashlib.sha256(raw).hexdigest(),
         symbols=symbols,
+        expect=expect,
+        expect_line=root.child_loc("expect").line if expect_node is not None else 0,
     )
     for rule in (*actions.constraints, *rules):
         _check_rule(spec, rule)

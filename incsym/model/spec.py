@@ -81,11 +81,11 @@ class Tree:
     def is_leaf(self, node: Symbol) -> bool:
         return not self.children[node]
 
-    @property
+    @cached_property
     def leaves(self) -> tuple[Symbol, ...]:
         return tuple(n for n in self.nodes if self.is_leaf(n))
 
-    @property
+    @cached_property
     def height(self) -> int:
         return max(self.depth.values())
 
@@ -209,6 +209,8 @@ class Spec:
     settings: Settings
     source_sha256: str
     symbols: dict[Symbol, Tree] = field(default_factory=dict)
+    expect: str | None = None  # `expect:` (realizable | unrealizable), for `incsym batch`
+    expect_line: int = 0
 
     def tree_of(self, symbol: Symbol) -> Tree:
         return self.symbols[symbol]
