@@ -182,16 +182,7 @@ class Controller:
         header = {
             "format": FORMAT,
             "incsym_version": __version__,
-            "spec": gr1.name,
-            "spec_file": gr1.file,
-            "spec_sha256": gr1.source_sha256,
-            "gr1_sha256": gr1.digest(),
-            "variant": gr1.variant,
-            "settings": {
-                "moore": gr1.settings.moore,
-                "plus_one": gr1.settings.plus_one,
-                "qinit": gr1.settings.qinit,
-            },
+            **gr1.file_identity(),
             "variables": {
                 k: {"owner": v.owner, "type": v.kind, "lo": v.lo, "hi": v.hi,
                     "values": list(v.values)}

@@ -222,6 +222,14 @@ class GR1Spec:
             parts.append("do=" + ("+".join(acts) if acts else "-"))
         return "{" + ", ".join(parts) + "}"
 
+    def file_identity(self) -> dict[str, Any]:
+        """What a saved controller or certificate header records of its game: the
+        spec, its source's and the emitted game's SHA-256, the variant, the settings."""
+        return {"spec": self.name, "spec_file": self.file, "spec_sha256": self.source_sha256,
+                "gr1_sha256": self.digest(), "variant": self.variant,
+                "settings": {"moore": self.settings.moore, "plus_one": self.settings.plus_one,
+                             "qinit": self.settings.qinit}}
+
     def digest(self) -> str:
         """SHA-256 of the emitted formulas, variables and settings."""
         payload: dict[str, object] = {
