@@ -292,8 +292,8 @@ def main(ctx: click.Context, max_input: int | None, max_bits: int | None) -> Non
     """Verified reactive driving maneuvers from incremental symbolic perception.
 
     YAML specs declare refinement trees, perception, a cell layout, actions
-    and rules; incsym turns them into a GR(1) game, solves it with omega and
-    runs the controller. Every failure prints one `Error:` line (the last
+    and rules; incsym turns them into a GR(1) game, solves it symbolically
+    (BDDs on CUDD) and runs the controller. Every failure prints one `Error:` line (the last
     line) and exits with one of the codes below.
     """
     from incsym import limits
