@@ -118,12 +118,19 @@ def time_limit_message(seconds: float) -> str:
             "completed were discarded, earlier outputs are unchanged")
 
 
+REPEAT_SECONDS = 0.5  # the time limit's alarm again, should one be swallowed
+
+
 @contextlib.contextmanager
 def time_limit(seconds: float | None) -> Iterator[None]:
     """Raise `TimeLimitReached` if the block runs longer than `seconds` (None: no limit).
 
     Uses SIGALRM, so only in the main thread of a POSIX process, and only
     between Python bytecodes: a long CUDD call finishes first (see `supervise`).
+    The alarm repeats every `REPEAT_SECONDS` until the block is left: Python
+    swallows an exception raised in a weakref or gc callback (printing
+    "Exception ignored"), and a handler that happens to run there would
+    otherwise let the block run on with no limit.
     """
     if seconds is None:
         yield
@@ -137,7 +144,7 @@ def time_limit(seconds: float | None) -> Iterator[None]:
         raise TimeLimitReached(message)
 
     old = signal.signal(signal.SIGALRM, on_alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    signal.setitimer(signal.ITIMER_REAL, seconds, REPEAT_SECONDS)
     try:
         yield
     finally:

@@ -140,14 +140,14 @@ def test_state_bits_at_load_equal_the_translation() -> None:
 
 
 def test_timeout_stops_with_124_and_one_line(tmp_path: Path) -> None:
-    code, _, err = cli("analyze", "specs/traffic_signs.yaml", "--timeout", "0.2")
-    assert code == 124
-    assert err == ("Error: time limit reached: stopped after 0.2 s (--timeout); files not "
-                   "completed were discarded, earlier outputs are unchanged\n")
-    # far more work than a second (no cache: both controllers are synthesized first), in
-    # a process of its own as users run it: inside pytest, a SIGALRM that lands in a gc
-    # callback (hypothesis registers one) is swallowed, and only the console script's
-    # supervisor would still stop the run
+    # in processes of their own, as users run them: inside pytest, a SIGALRM that lands
+    # in a gc or weakref callback is reported by pytest as an unraisable exception even
+    # though the repeated alarm then stops the command
+    p = run("analyze", "specs/traffic_signs.yaml", "--timeout", "0.2")
+    assert p.returncode == 124, p.stderr
+    assert p.stderr == ("Error: time limit reached: stopped after 0.2 s (--timeout); files "
+                        "not completed were discarded, earlier outputs are unchanged\n")
+    # far more work than a second (no cache: both controllers are synthesized first)
     p = run("compare", "--trials", "1000000", "--no-cache", "--jobs", "1",
             "--out", str(tmp_path / "o"), "--timeout", "1")
     assert p.returncode == 124, p.stderr
@@ -556,3 +556,22 @@ def test_a_gr1c_file_over_the_state_budget_names_its_widest_variables(tmp_path: 
                    "4 variables (widest: x 10, a 1, b 1); raise the budget with `incsym "
                    "--max-state-bits N ...` (or INCSYM_MAX_STATE_BITS)\n")
     assert cli("--max-state-bits", "13", "spec", str(p))[0] == 0
+
+
+def test_the_time_limit_fires_again_after_a_swallowed_alarm() -> None:
+    from incsym.errors import TimeLimitReached
+    from incsym.limits import time_limit
+
+    fired = 0
+    with pytest.raises(TimeLimitReached), time_limit(0.05):
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline:
+            try:
+                while time.monotonic() < deadline:
+                    pass
+            except TimeLimitReached:  # as Python does in a weakref or gc callback
+                fired += 1
+                if fired > 1:
+                    raise
+    assert fired == 2
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
