@@ -9,6 +9,11 @@ export PIP_DISABLE_PIP_VERSION_CHECK := 1
 # The venv's own build tools, whatever it starts with (a new venv has pip 23.2
 # and setuptools 65.5): constraints.txt keeps setuptools in [70.1, 81).
 BOOTSTRAP := "pip>=25.3" "setuptools>=70.1,<81" wheel
+# Byte-compile incsym in the checkout, as a wheel install does: a machine that
+# sets PYTHONDONTWRITEBYTECODE (this project's does) otherwise compiles every
+# module from source in every new process (about 0.1 s of each CLI run).
+# Up-to-date files are skipped, so this costs about 0.05 s.
+COMPILE = $(BIN)/python -m compileall -q incsym >/dev/null
 
 .DEFAULT_GOAL := help
 .PHONY: help install test test-slow test-all lint demo bench wheel clean
@@ -25,12 +30,15 @@ $(STAMP): pyproject.toml constraints.txt
 install: $(STAMP) ## create .venv and install incsym with dev tools (idempotent)
 
 test: $(STAMP) ## run the test suite (fast part; installs first if needed)
+	@$(COMPILE)
 	$(BIN)/python -m pytest -q -m "not slow"
 
 test-slow: $(STAMP) ## run only the slow property suites (CI runs them after `make test`)
+	@$(COMPILE)
 	$(BIN)/python -m pytest -q -m slow
 
 test-all: $(STAMP) ## run every test, the slow property suites included
+	@$(COMPILE)
 	$(BIN)/python -m pytest -q
 
 lint: $(STAMP) ## ruff and mypy
@@ -38,9 +46,11 @@ lint: $(STAMP) ## ruff and mypy
 	$(BIN)/mypy incsym
 
 demo: $(STAMP) ## the main job: incsym compare on the shipped default (case study II)
+	@$(COMPILE)
 	$(BIN)/incsym compare --out incsym-out
 
 bench: $(STAMP) ## measure the targets (incsym bench): bench/results.json, RESULTS.md, plot
+	@$(COMPILE)
 	$(BIN)/incsym bench --out bench
 
 wheel: $(STAMP) ## build dist/incsym-<version>-py3-none-any.whl (install it with --build-constraint constraints.txt)

@@ -186,3 +186,32 @@ def test_synthesis_and_saving_do_not_import_omega(tmp_path: Any) -> None:
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        cwd=ROOT, check=True)
     assert p.stdout.strip() == "[]"
+
+
+def test_synthesis_runs_no_networkx_code_and_dd_still_finds_networkx(tmp_path: Any) -> None:
+    """`incsym.lazyimport.import_cudd`: a synthesis (realizable, and unrealizable with its
+    certificate) leaves networkx's code unrun; dd's own networkx helper works afterwards,
+    and so does the simulator, which needs networkx."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from pathlib import Path; from incsym.synth.run import run_synth; "
+        f"r = run_synth('specs/stop_sign.yaml', out_dir=Path({str(tmp_path)!r}) / 'a'); "
+        "assert r.verified and r.saved; "
+        "u = run_synth('specs/unrealizable/stop_sign_contradiction.yaml', "
+        f"out_dir=Path({str(tmp_path)!r}) / 'b'); assert not u.realizable; "
+        "print(sorted(m for m in sys.modules if m.startswith('networkx.'))); "
+        "import dd.bdd; b = dd.bdd.BDD(); b.declare('x', 'y'); "
+        "g = dd.bdd.to_nx(b, {b.add_expr('x /\\\\ y')}); "
+        "print(type(g).__name__, g.number_of_nodes()); "
+        "from incsym.model import load_spec; from incsym.translate import translate; "
+        "from incsym.sim.simulate import approach_path; "
+        "print(approach_path(translate(load_spec('specs/yield_sign.yaml'), 'incremental')))"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       cwd=ROOT, check=True)
+    lines = p.stdout.splitlines()
+    assert lines[0] == "[]"
+    assert lines[1] == "MultiDiGraph 3"
+    assert lines[2] == "['c4', 'c3', 'c2', 'c1', 'c0']"

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from helpers import ROOT, SPECS, game_of, holds, step_values
 from incsym.model import load_spec, load_spec_text
@@ -199,3 +202,42 @@ def test_bit_level_comparisons_match_omegas_parser() -> None:
                     mine = to_bdd(Cmp(var, op, v, primed), aut)
                     assert mine == aut.add_expr(f"{name} {op} {v}"), (var, op, v, primed)
         assert to_bdd(Same(var), aut) == aut.add_expr(f"{var}' = {var}")
+
+
+@st.composite
+def _weighted_graphs(draw: Any) -> tuple[list[str], list[tuple[str, str, float]]]:
+    n = draw(st.integers(1, 8))
+    cells = [f"k{i}" for i in draw(st.permutations(range(n)))]
+    weights = st.sampled_from([0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 1 / 3])
+    pairs = draw(st.lists(st.tuples(st.sampled_from(cells), st.sampled_from(cells)),
+                          max_size=20, unique=True))
+    return cells, [(a, b, draw(weights)) for a, b in pairs if a != b]
+
+
+@given(_weighted_graphs())
+@settings(max_examples=300, deadline=None)
+def test_cell_graph_distances_and_paths_are_networkxs(g: Any) -> None:
+    """The layout's own Dijkstra gives networkx's distances to the last float bit (same
+    relaxation order), and `to_networkx` is the graph networkx held before."""
+    import networkx as nx
+
+    from incsym.model.spec import CellGraph
+
+    cells, edges = g
+    cg = CellGraph(tuple(cells), tuple(edges))
+    ref = nx.DiGraph()
+    ref.add_nodes_from(cells)
+    for a, b, w in edges:
+        ref.add_edge(a, b, weight=w)
+    target = cells[-1]
+    want = nx.single_source_dijkstra_path_length(ref.reverse(copy=False), target,
+                                                 weight="weight")
+    got = cg.distances_to(target)
+    assert got == want
+    assert [repr(got[c]) for c in got] == [repr(want[c]) for c in got]
+    back = cg.to_networkx()
+    assert list(back.nodes) == list(ref.nodes) and list(back.edges(data=True)) == list(
+        ref.edges(data=True))
+    for c in cells:
+        assert sorted(cg.succ[c]) == sorted(ref.successors(c))
+        assert sorted(cg.pred[c]) == sorted(ref.predecessors(c))

@@ -28,8 +28,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from incsym.expr.ast import atoms
-from incsym.model.loader import straight_layout
-from incsym.model.spec import Layout, Perception, Rule, Spec
+from incsym.model.spec import Layout, Perception, Rule, Spec, straight_layout
 from incsym.translate.gr1 import Variant, translate
 
 Table = tuple[tuple[float, int], ...]

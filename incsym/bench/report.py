@@ -16,6 +16,14 @@ def _ms(x: float | None) -> str:
     return "-" if x is None else f"{1000 * x:.1f}"
 
 
+def _bytecode_line(m: dict[str, Any]) -> str:
+    bc = m.get("bytecode")
+    if not bc:
+        return ""
+    return (f" New processes load incsym from up-to-date bytecode for {bc['fresh']} of its "
+            f"{bc['modules']} modules (a wheel install ships bytecode for all).")
+
+
 def _table(head: list[str], rows: list[list[str]]) -> list[str]:
     return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
             *("| " + " | ".join(r) + " |" for r in rows)]
@@ -48,7 +56,7 @@ def markdown(r: dict[str, Any], plot_name: str) -> str:
         f"load average at start {m['load_average_start'][0]:.2f}, at end "
         f"{m['load_average_end'][0]:.2f}. Times are medians; wall time with CPU time "
         "beside it, measured side by side in this one run. On a shared machine wall "
-        "times are noisy: compare CPU times and ratios.",
+        "times are noisy: compare CPU times and ratios." + _bytecode_line(m),
         "",
         "In process: a fresh worker process per case, one warm-up run, then the median of "
         "the repeats. `synthesis` = translate + build + solve + strategy; `CLI` = `incsym "
@@ -126,8 +134,8 @@ def markdown(r: dict[str, Any], plot_name: str) -> str:
     lines += ["## Start-up, play and the shipped specs", "",
               f"- `incsym --help`: {_s(st['help']['wall_s'])} s wall "
               f"({_s(st['help']['cpu_s'])} s CPU)",
-              f"- `python -c 'import incsym.synth.run, incsym.verify.check, "
-              f"omega.symbolic.temporal'` (the fixed cost of a synth process): "
+              f"- `python -c 'import incsym.synth.run, incsym.verify.check; "
+              f"incsym.lazyimport.import_cudd()'` (the fixed cost of a synth process): "
               f"{_s(st['imports']['wall_s'])} s wall ({_s(st['imports']['cpu_s'])} s CPU)",
               f"- `incsym play` of a {p['steps']}-step trace: {_s(p['cli']['wall_s'])} s wall "
               f"({_s(p['cli']['cpu_s'])} s CPU)", ""]

@@ -130,6 +130,13 @@ def run_bench(plan: Plan = FULL, log: Callable[[str], None] = lambda s: None,
         b = Bench(plan, tmp, log, env, slugsin_dir=slugsin_dir)
         b.out = {"incsym_version": __version__, "plan": plan.name, "machine": _machine(),
                  "started": time.strftime("%Y-%m-%d %H:%M:%S")}
+        bc = b.out["machine"]["bytecode"]
+        if bc["fresh"] < bc["modules"]:
+            _note(b, f"{bc['modules'] - bc['fresh']} of {bc['modules']} incsym modules have no "
+                  "up-to-date bytecode" + (" and PYTHONDONTWRITEBYTECODE is set" if
+                                           bc["dont_write_bytecode"] else "")
+                  + ": every new process compiles them from source, which a wheel install "
+                  "never does (`make bench` compiles them first)")
         _startup(b)
         if plan.shipped:
             _shipped(b)
@@ -152,13 +159,44 @@ def _machine() -> dict[str, Any]:
     from incsym.sim.simulate import available_cores
 
     return {"cores": available_cores(), "python": platform.python_version(),
-            "platform": platform.platform(), "load_average_start": list(os.getloadavg())}
+            "platform": platform.platform(), "load_average_start": list(os.getloadavg()),
+            "bytecode": bytecode_status()}
+
+
+def bytecode_status() -> dict[str, Any]:
+    """How many of incsym's modules a new process can load from up-to-date bytecode.
+
+    A wheel install ships bytecode; an editable checkout on a machine that sets
+    PYTHONDONTWRITEBYTECODE has none unless it is compiled (`make bench` does),
+    and then every new process compiles incsym from source.
+    """
+    import importlib.util
+
+    import incsym
+
+    files = sorted(Path(incsym.__file__).parent.rglob("*.py"))
+    fresh = 0
+    for f in files:
+        try:
+            head = Path(importlib.util.cache_from_source(str(f))).read_bytes()[:16]
+        except (OSError, NotImplementedError):
+            continue
+        st = f.stat()
+        flags = int.from_bytes(head[4:8], "little")
+        mtime = int.from_bytes(head[8:12], "little")
+        size = int.from_bytes(head[12:16], "little")
+        if (flags == 0 and mtime == int(st.st_mtime) & 0xFFFFFFFF
+                and size == st.st_size & 0xFFFFFFFF):
+            fresh += 1
+    return {"modules": len(files), "fresh": fresh,
+            "dont_write_bytecode": bool(os.environ.get("PYTHONDONTWRITEBYTECODE"))}
 
 
 def _startup(b: Bench) -> None:
     b.log("startup: incsym --help, imports")
     t, _ = cli(["--help"], b.plan.cli_repeats, env=b.env)
-    code = "import incsym.synth.run, incsym.verify.check, omega.symbolic.temporal"
+    code = ("import incsym.synth.run, incsym.verify.check; "
+            "from incsym.lazyimport import import_cudd; import_cudd()")
     samples = []
     for _ in range(b.plan.cli_repeats):
         p = run_process([sys.executable, "-c", code], env=b.env)

@@ -16,14 +16,13 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any, cast
 
-import networkx as nx
-
 from incsym.errors import Location, SpecError
 from incsym.expr import ExprSyntaxError, parse
 from incsym.expr.ast import Atom, Expr, atoms, has_next
 from incsym.model.spec import (
     PARTS,
     Actions,
+    CellGraph,
     Layout,
     Part,
     Perception,
@@ -31,6 +30,7 @@ from incsym.model.spec import (
     Settings,
     Spec,
     Tree,
+    straight_layout,
 )
 from incsym.model.yamlsrc import (
     Node,
@@ -467,6 +467,8 @@ def _tree(item: Node, tname: str) -> Tree:
 
 
 def _find_cycle(kids: dict[str, tuple[str, ...]], start: str) -> list[str] | None:
+    import networkx as nx  # an error path only: loading a good spec never imports it
+
     g = nx.DiGraph([(p, c) for p, cs in kids.items() for c in cs])
     try:
         cyc = nx.find_cycle(g, start)
@@ -622,14 +624,6 @@ def _perception(node: Node, trees: tuple[Tree, ...]) -> Perception:
 
 
 # --- layout -----------------------------------------------------------------
-def straight_layout(n: int) -> nx.DiGraph:
-    """Unit cells c{n} -> ... -> c1 -> c0; c0 is the target (the object's cell)."""
-    g = nx.DiGraph()
-    g.add_nodes_from(f"c{i}" for i in range(n, -1, -1))
-    g.add_weighted_edges_from((f"c{i}", f"c{i - 1}", 1.0) for i in range(n, 0, -1))
-    return g
-
-
 def _layout(node: Node | None, loc: Location, horizon: float) -> Layout:
     if node is None:
         if not float(horizon).is_integer():
@@ -654,8 +648,8 @@ def _layout(node: Node | None, loc: Location, horizon: float) -> Layout:
     if dup:
         raise SpecError(cast(Node, node.get("cells")).loc, f'duplicate cell "{sorted(dup)[0]}"; '
                         "cell names must be distinct")
-    g = nx.DiGraph()
-    g.add_nodes_from(cells)
+    known = set(cells)
+    weights: dict[tuple[str, str], float] = {}
     edge_locs: dict[tuple[str, str], Location] = {}
     for e in _seq(cast(Node, node.get("edges")), "edges"):
         if e.is_seq() and len(e.value) in (2, 3):
@@ -672,23 +666,23 @@ def _layout(node: Node | None, loc: Location, horizon: float) -> Layout:
             raise SpecError(e.loc, f"an edge is [from, to] or [from, to, weight] or "
                             f"{{from, to, weight}}; got {_got(e)}")
         for c in (src, dst):
-            if c not in g:
+            if c not in known:
                 raise SpecError(e.loc, f'unknown cell "{c}"; cells: {", ".join(cells)}')
         if src == dst:
             raise SpecError(e.loc, f'self-loop on "{src}": standing still is the stationary '
                             "action, not an edge")
-        if g.has_edge(src, dst):
+        if (src, dst) in weights:
             raise SpecError(e.loc, f"duplicate edge {src} -> {dst} (weight "
-                            f"{g.edges[src, dst]['weight']:g} already given); list each edge "
-                            "once")
-        g.add_edge(src, dst, weight=w)
+                            f"{weights[src, dst]:g} already given); list each edge once")
+        weights[src, dst] = w
         edge_locs.setdefault((src, dst), e.loc)
     tnode = cast(Node, node.get("target"))
     target = _name(tnode, "target cell")
-    if target not in g:
+    if target not in known:
         raise SpecError(tnode.loc, f'unknown target cell "{target}"; cells: {", ".join(cells)}')
-    for src, dst in g.out_edges(target):
-        raise SpecError(edge_locs[(src, dst)], f'edge {src} -> {dst} leaves the target '
+    g = CellGraph(tuple(cells), tuple((s, d, w) for (s, d), w in weights.items()))
+    for dst in g.succ[target]:
+        raise SpecError(edge_locs[(target, dst)], f'edge {target} -> {dst} leaves the target '
                         f'"{target}"; the target must have no outgoing edges (the object is '
                         "passed when the car moves on from it)")
     lay = Layout(g, target, False, node.loc)
@@ -697,9 +691,10 @@ def _layout(node: Node | None, loc: Location, horizon: float) -> Layout:
         if c not in dist:
             raise SpecError(c_node.loc, f'cell "{c}" has no path to the target "{target}"; every '
                             "cell needs a chain of edges that ends at the target")
-    inside = set(lay.cells_within(horizon))
-    for c in inside:
-        if c != target and not any(s in inside for s in g.successors(c)):
+    within = lay.cells_within(horizon)  # farthest first: the message names a fixed cell
+    inside = set(within)
+    for c in within:
+        if c != target and not any(s in inside for s in g.succ[c]):
             raise SpecError(node.loc, f'cell "{c}" is in the horizon but all its successors '
                             "lie outside it")
     return lay

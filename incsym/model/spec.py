@@ -6,14 +6,17 @@ Symbolic Perception", ICRA 2023, Def. 1-3 (trees), Sec. IV-B (TS_C, TS_T).
 
 from __future__ import annotations
 
+import heapq
+import itertools
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Literal
-
-import networkx as nx
+from typing import TYPE_CHECKING, Literal
 
 from incsym.errors import Location
 from incsym.expr.ast import Expr
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 Symbol = str
 CellId = str
@@ -126,10 +129,74 @@ class Perception:
 
 
 @dataclass(frozen=True)
+class CellGraph:
+    """Cells and weighted edges of a layout, in the order the YAML gives them.
+
+    Plain Python rather than networkx: loading a spec must not pay networkx's
+    import (about 0.1 s, a third of an `incsym synth` process). `distance`
+    follows networkx's Dijkstra step for step (same heap order, same sums), and
+    `to_networkx` rebuilds the graph networkx would have held, for the
+    simulator's `approach_path`.
+    """
+
+    nodes: tuple[CellId, ...]
+    edges: tuple[tuple[CellId, CellId, float], ...]
+
+    @cached_property
+    def succ(self) -> dict[CellId, dict[CellId, float]]:
+        out: dict[CellId, dict[CellId, float]] = {c: {} for c in self.nodes}
+        for src, dst, w in self.edges:
+            out[src][dst] = w
+        return out
+
+    @cached_property
+    def pred(self) -> dict[CellId, dict[CellId, float]]:
+        out: dict[CellId, dict[CellId, float]] = {c: {} for c in self.nodes}
+        for src, dst, w in self.edges:
+            out[dst][src] = w
+        return out
+
+    def __contains__(self, cell: object) -> bool:
+        return cell in self.succ
+
+    def distances_to(self, target: CellId) -> dict[CellId, float]:
+        """Shortest weighted distance from each cell that reaches `target`."""
+        dist: dict[CellId, float] = {}
+        seen: dict[CellId, float] = {target: 0}
+        counter = itertools.count()
+        fringe: list[tuple[float, int, CellId]] = [(0, next(counter), target)]
+        while fringe:
+            d, _, v = heapq.heappop(fringe)
+            if v in dist:
+                continue
+            dist[v] = d
+            for u, w in self.pred[v].items():
+                du = d + w
+                if u not in dist and (u not in seen or du < seen[u]):
+                    seen[u] = du
+                    heapq.heappush(fringe, (du, next(counter), u))
+        return dist
+
+    def to_networkx(self) -> nx.DiGraph:
+        import networkx as nx
+
+        g = nx.DiGraph()
+        g.add_nodes_from(self.nodes)
+        g.add_weighted_edges_from(self.edges)
+        return g
+
+
+def straight_layout(n: int) -> CellGraph:
+    """Unit cells c{n} -> ... -> c1 -> c0; c0 is the target (the object's cell)."""
+    return CellGraph(tuple(f"c{i}" for i in range(n, -1, -1)),
+                     tuple((f"c{i}", f"c{i - 1}", 1.0) for i in range(n, 0, -1)))
+
+
+@dataclass(frozen=True)
 class Layout:
     """TS_C: cells, weighted transitions and the target cell (ego frame)."""
 
-    graph: nx.DiGraph
+    graph: CellGraph
     target: CellId
     straight: bool
     loc: Location
@@ -137,11 +204,7 @@ class Layout:
     @cached_property
     def distance(self) -> dict[CellId, float]:
         """Weight of the shortest path from each cell to the target."""
-        rev = self.graph.reverse(copy=False)
-        d: dict[CellId, float] = nx.single_source_dijkstra_path_length(
-            rev, self.target, weight="weight"
-        )
-        return d
+        return self.graph.distances_to(self.target)
 
     def cells_within(self, horizon: float) -> tuple[CellId, ...]:
         """Cells within the horizon, farthest first (ties by name)."""
@@ -150,10 +213,10 @@ class Layout:
         return tuple(sorted(cells, key=lambda c: (-dist[c], c)))
 
     def successors(self, cell: CellId) -> tuple[CellId, ...]:
-        return tuple(sorted(self.graph.successors(cell)))
+        return tuple(sorted(self.graph.succ[cell]))
 
     def predecessors(self, cell: CellId) -> tuple[CellId, ...]:
-        return tuple(sorted(self.graph.predecessors(cell)))
+        return tuple(sorted(self.graph.pred[cell]))
 
 
 @dataclass(frozen=True)

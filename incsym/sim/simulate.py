@@ -104,7 +104,7 @@ def approach_path(gr1: GR1Spec) -> list[str]:
     lay = spec.layout
     cells = lay.cells_within(spec.perception.horizon)
     start = cells[0]  # the farthest cell within the horizon
-    path: list[str] = nx.shortest_path(lay.graph, start, lay.target, weight="weight")
+    path: list[str] = nx.shortest_path(lay.graph.to_networkx(), start, lay.target, weight="weight")
     return path
 
 

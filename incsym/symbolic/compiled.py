@@ -6,9 +6,13 @@ cube built from a dict (and, through omega, integer-to-bit conversion with
 string formatting); here it is a walk down one path of plain Python lists.
 
 An assignment is a list of values, one per *slot*: a slot is a variable name,
-``x`` or ``x'``; the layout is fixed when compiling. Node ``i`` tests bit
-``shift[i]`` of ``values[slot[i]]``. Edges are ``2 * node + complemented``;
-node 0 is the constant True.
+``x`` or ``x'``; the layout is fixed when compiling. The BDD is copied without
+complemented edges: each CUDD node reached with both polarities becomes two
+nodes here (a negated node's children are its children negated), so a walk
+never tracks a sign (on the shipped controllers this adds at most a few
+nodes, and it made a controller step about 40% faster). Node 0 is False,
+node 1 is True; node ``n > 1`` tests bit ``mask[n]`` of ``values[slot[n]]``
+and goes on to ``hi[n]`` when it is set, else to ``lo[n]``.
 
 `pick` restricts the BDD to the known slots and returns the least assignment
 of the *free* slots in the level order, with False before True: the same
@@ -42,67 +46,80 @@ class Compiled:
         by_rank = sorted(free_bits, key=space.rank.__getitem__)
         if by_level != by_rank:
             raise ValueError("the free bits are not in canonical order in the level order")
-        slot = [0]
-        shift = [0]
-        lo = [0]
-        hi = [0]
-        free_flag = [False]
         free_set = set(free_bits)
-        ids: dict[int, int] = {}
-        # iterative DFS over regular nodes; children are numbered before parents
+
+        # CUDD's regular nodes, children before parents (iterative DFS)
         def regular(f: Any) -> Any:
             return ~f if f.negated else f
 
-        root = regular(u)
-        stack: list[tuple[Any, bool]] = [(root, False)]
+        post: list[Any] = []
+        seen: set[int] = set()
+        stack: list[tuple[Any, bool]] = [(regular(u), False)]
         while stack:
             f, done = stack.pop()
-            key = int(f)
-            if key in ids:
+            if done:
+                post.append(f)
                 continue
-            if f.var is None:
-                ids[key] = 0
+            if int(f) in seen or f.var is None:
                 continue
-            if not done:
-                stack.append((f, True))
-                for c in (f.low, f.high):
-                    r = regular(c)
-                    if int(r) not in ids:
-                        stack.append((r, False))
-                continue
+            seen.add(int(f))
+            stack.append((f, True))
+            stack.extend((regular(c), False) for c in (f.high, f.low))
+        # (regular node, negated) -> node here; children are numbered first
+        ids: dict[tuple[int, bool], int] = {}
+        slot, mask, lo, hi, is_free = [0, 0], [0, 0], [0, 0], [0, 0], [False, False]
+        one = int(regular(u).bdd.true)
+
+        def node(f: Any, neg: bool) -> int:
+            """The node here of CUDD edge `f` taken with extra negation `neg`."""
+            r = regular(f)
+            sign = neg != f.negated
+            if int(r) == one:
+                return 0 if sign else 1
+            return ids[(int(r), sign)]
+
+        for f in post:
             bit = f.var
             if bit not in where:
                 raise ValueError(f"bit {bit} of the BDD is not in the slot layout")
             k, i = where[bit]
-            edges = []
-            for c in (f.low, f.high):
-                r = regular(c)
-                edges.append(2 * ids[int(r)] + (1 if c.negated else 0))
-            ids[key] = len(slot)
-            slot.append(k)
-            shift.append(i)
-            lo.append(edges[0])
-            hi.append(edges[1])
-            free_flag.append(bit in free_set)
-        self.root = 2 * ids[int(root)] + (1 if u.negated else 0)
-        self.slot, self.shift, self.lo, self.hi = slot, shift, lo, hi
-        self.is_free = free_flag
-        self.size = len(slot) - 1
-        # for the walk: children at 2*i (bit 0) and 2*i + 1 (bit 1), bit masks
-        self.kids = [e for pair in zip(lo, hi, strict=True) for e in pair]
-        self.mask = [1 << k for k in shift]
+            for sign in (False, True):
+                ids[(int(f), sign)] = len(slot)
+                slot.append(k)
+                mask.append(1 << i)
+                lo.append(node(f.low, sign))
+                hi.append(node(f.high, sign))
+                is_free.append(bit in free_set)
+        root = node(u, False)
+        # keep only the nodes reachable from the root, renumbered children first
+        keep: list[int] = []
+        seen_n: set[int] = set()
+        nstack: list[tuple[int, bool]] = [(root, False)]
+        while nstack:
+            n, done = nstack.pop()
+            if done:
+                keep.append(n)
+                continue
+            if n <= 1 or n in seen_n:
+                continue
+            seen_n.add(n)
+            nstack += [(n, True), (hi[n], False), (lo[n], False)]
+        new = {0: 0, 1: 1, **{n: j + 2 for j, n in enumerate(keep)}}
+        self.slot = [0, 0, *(slot[n] for n in keep)]
+        self.mask = [0, 0, *(mask[n] for n in keep)]
+        self.lo = [0, 0, *(new[lo[n]] for n in keep)]
+        self.hi = [0, 0, *(new[hi[n]] for n in keep)]
+        self.is_free = [False, False, *(is_free[n] for n in keep)]
+        self.root = new[root]
+        self.size = len(seen)  # CUDD's nodes, as `dd` counts them (terminal excluded)
 
     def __call__(self, values: Sequence[int]) -> bool:
         """The BDD's value at `values` (one value per slot; free slots unused)."""
-        e = self.root
-        neg = e & 1
-        i = e >> 1
-        slot, mask, kids = self.slot, self.mask, self.kids
-        while i:
-            e = kids[2 * i + 1] if values[slot[i]] & mask[i] else kids[2 * i]
-            neg ^= e & 1
-            i = e >> 1
-        return not neg
+        n = self.root
+        slot, mask, lo, hi = self.slot, self.mask, self.lo, self.hi
+        while n > 1:
+            n = hi[n] if values[slot[n]] & mask[n] else lo[n]
+        return n == 1
 
     def pick(self, values: list[int]) -> bool:
         """Fill the free slots of `values` with the least satisfying choice.
@@ -110,27 +127,25 @@ class Compiled:
         Returns False (and leaves `values` alone) when no choice satisfies the
         BDD at the known slots.
         """
-        slot, mask, kids, is_free = self.slot, self.mask, self.kids, self.is_free
-        # depth first, low before high at free nodes, known bits followed; an
-        # edge of a free node found unsatisfiable under the known bits is
-        # remembered as dead
+        slot, mask, lo, hi, is_free = self.slot, self.mask, self.lo, self.hi, self.is_free
+        # depth first, low before high at free nodes, known bits followed; a
+        # free node found unsatisfiable under the known bits is remembered as dead
         dead: set[int] = set()
-        frames: list[int] = []  # edges of the free nodes on the path, low branch
+        frames: list[int] = []  # the free nodes on the path
         chosen: list[int] = []  # 0 low, 1 high, for each of those
-        e = self.root
+        n = self.root
         while True:
-            i = e >> 1
-            if i:
-                if is_free[i]:
-                    if e not in dead:
-                        frames.append(e)
+            if n > 1:
+                if is_free[n]:
+                    if n not in dead:
+                        frames.append(n)
                         chosen.append(0)
-                        e = kids[2 * i] ^ (e & 1)
+                        n = lo[n]
                         continue
                 else:
-                    e = (kids[2 * i + 1] if values[slot[i]] & mask[i] else kids[2 * i]) ^ (e & 1)
+                    n = hi[n] if values[slot[n]] & mask[n] else lo[n]
                     continue
-            elif not e & 1:
+            elif n:
                 break  # reached True
             # a dead end: back up to the last free node whose high branch is untried
             while True:
@@ -138,15 +153,13 @@ class Compiled:
                     return False
                 if chosen[-1] == 0:
                     chosen[-1] = 1
-                    fe = frames[-1]
-                    e = kids[2 * (fe >> 1) + 1] ^ (fe & 1)
+                    n = hi[frames[-1]]
                     break
                 dead.add(frames.pop())
                 chosen.pop()
         for k in self.free_slots:
             values[k] = 0
-        for fe, c in zip(frames, chosen, strict=True):
+        for f, c in zip(frames, chosen, strict=True):
             if c:
-                j = fe >> 1
-                values[slot[j]] |= mask[j]
+                values[slot[f]] |= mask[f]
         return True

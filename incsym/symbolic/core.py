@@ -31,6 +31,8 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from incsym.lazyimport import import_cudd
+
 Value = int | bool
 
 
@@ -110,7 +112,7 @@ class Space:
         integer's most significant bit highest (environment integers);
         otherwise least significant first.
         """
-        import dd.cudd as cudd
+        cudd = import_cudd()
 
         bdd = cudd.BDD(memory_estimate=MEMORY_TARGET, initial_cache_size=INITIAL_CACHE)
         by_name = {v[0]: v for v in variables}
@@ -258,7 +260,7 @@ class Space:
 
     def and_exist(self, u: Any, v: Any, names: Iterable[str]) -> Any:
         """``\\E names: u /\\ v`` in one pass (CUDD's relational product)."""
-        import dd.cudd as cudd
+        cudd = import_cudd()
 
         bits = self.bits(names)
         return cudd.and_exists(u, v, bits) if bits else u & v

@@ -397,19 +397,12 @@ class Stepper:
         self._env_of = _getter(env)
         self._mem_of = _getter(mem)
         self._zeros = [0] * len(mem)
-        self._bools = [k for k, b in zip(mem, self.is_bool, strict=True) if b]
-        self._ints = [k for k, b in zip(mem, self.is_bool, strict=True) if not b]
-        self._all_bool_first = self.is_bool == sorted(self.is_bool, reverse=True)
+        self._kinds = list(zip(mem, self.is_bool, strict=True))
 
     def _reaction(self, base: dict[str, int], picked: list[int]) -> State:
-        out: State = dict(base)
-        if self._all_bool_first:  # the usual layout: Boolean actions, then _goal
-            nb = len(self._bools)
-            out.update(zip(self._bools, map(bool, picked[:nb]), strict=True))
-            out.update(zip(self._ints, picked[nb:], strict=True))
-        else:
-            for k, b, v in zip(self.mem, self.is_bool, picked, strict=True):
-                out[k] = bool(v) if b else v
+        out: State = base.copy()
+        for (k, b), v in zip(self._kinds, picked):  # a plain loop: 2-3x zip/map/update
+            out[k] = (v == 1) if b else v
         return out
 
     def initial_vec(self, env: list[int]) -> list[int] | None:

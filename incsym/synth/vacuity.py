@@ -107,7 +107,9 @@ class _EPre:
         self.sp = game.space
         env_act = game.aut.action["env"]
         if within is not None:
-            import dd.cudd as cudd
+            from incsym.lazyimport import import_cudd
+
+            cudd = import_cudd()
 
             env_act = cudd.restrict(env_act, within)
             rel = cudd.restrict(rel, within)
