@@ -401,7 +401,7 @@ class Stepper:
 
     def _reaction(self, base: dict[str, int], picked: list[int]) -> State:
         out: State = base.copy()
-        for (k, b), v in zip(self._kinds, picked):  # a plain loop: 2-3x zip/map/update
+        for (k, b), v in zip(self._kinds, picked, strict=True):  # faster than update(map)
             out[k] = (v == 1) if b else v
         return out
 
