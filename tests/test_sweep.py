@@ -10,6 +10,7 @@ import random
 import statistics
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import pytest
 from click.testing import CliRunner
@@ -227,3 +228,113 @@ def test_a_timeout_stops_a_dask_sweep_promptly_and_leaves_nothing(tmp_path: Path
     assert p.stderr == ("Error: time limit reached: stopped after 6 s (--timeout); files not "
                         "completed were discarded, earlier outputs are unchanged\n")
     assert not (tmp_path / "out").exists() and list(tmp.iterdir()) == []
+
+
+def _dask_cli(*args: str, cwd: Path, env: dict[str, str]) -> Any:
+    import subprocess
+    import sys
+
+    return subprocess.Popen([sys.executable, "-m", "dask", *args], cwd=cwd, env=env,
+                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_line(proc: Any, marker: str, seconds: float) -> str:
+    """The first stderr line of `proc` that contains `marker` (a thread drains the rest
+    until the process ends; `_stop` joins it)."""
+    import queue
+    import threading
+    import time
+
+    lines: queue.Queue[str] = queue.Queue()
+
+    def pump() -> None:
+        for line in proc.stderr:
+            lines.put(line)
+
+    proc.pump = threading.Thread(target=pump, daemon=True)
+    proc.pump.start()
+
+    end = time.monotonic() + seconds
+    while (left := end - time.monotonic()) > 0:
+        try:
+            line = lines.get(timeout=left)
+        except queue.Empty:
+            break
+        if marker in line:
+            return line
+    raise AssertionError(f"no {marker!r} line from {proc.args} within {seconds} s")
+
+
+@pytest.mark.slow
+def test_a_dask_scheduler_at_a_tcp_address_gives_the_same_bytes(tmp_path: Path) -> None:
+    """`--scheduler tcp://HOST:PORT` as docs/sweep.md runs it: Dask's own `dask scheduler`
+    and `dask worker` commands on loopback, then `incsym sweep` in a process of its own."""
+    import os
+    import re
+    import subprocess
+    import sys
+
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    env = {**os.environ, "TMPDIR": str(scratch)}
+    sched = _dask_cli("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                      cwd=scratch, env=env)
+    procs = [sched]
+    try:
+        line = _wait_for_line(sched, "Scheduler at:", 60)
+        m = re.search(r"tcp://127\.0\.0\.1:\d+", line)
+        assert m, line
+        address = m.group(0)
+        worker = _dask_cli("worker", address, "--nworkers", "2", "--nthreads", "1",
+                           "--no-dashboard", "--local-directory", str(scratch), cwd=scratch,
+                           env=env)
+        procs.append(worker)
+        _wait_for_line(worker, "Starting established connection", 60)
+        runs = {}
+        for name, how in (("local", ["--jobs", "1"]), ("tcp", ["--scheduler", address])):
+            runs[name] = subprocess.run(
+                [sys.executable, "-m", "incsym", "sweep", str(SC), "--param",
+                 f"{KEY}=0.2,0.6,0.9", "--trials", "60", "--seed", "5", *how, "--out",
+                 str(tmp_path / name), "-v"], capture_output=True, text=True, timeout=300,
+                check=False, cwd=tmp_path, env=env)
+            assert runs[name].returncode == 0, runs[name].stderr
+        assert f"ran on dask {address} (2 workers)" in runs["tcp"].stdout
+        for f in FILES:
+            assert (tmp_path / "local" / f).read_bytes() == (tmp_path / "tcp" / f).read_bytes(), f
+        assert sorted(x.name for x in tmp_path.iterdir()) == ["local", "scratch", "tcp"]
+    finally:
+        for proc in reversed(procs):
+            proc.terminate()
+        for proc in reversed(procs):
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+            if hasattr(proc, "pump"):
+                proc.pump.join(timeout=10)
+            proc.stderr.close()
+
+
+@pytest.mark.slow
+def test_a_scheduler_address_that_does_not_answer_is_one_error_line(tmp_path: Path) -> None:
+    import socket
+    import subprocess
+    import sys
+
+    with socket.socket() as s:  # a loopback port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    p = subprocess.run([sys.executable, "-m", "incsym", "sweep", str(SC), "--param",
+                        f"{KEY}=0.2", "--trials", "10", "--scheduler", address, "--out",
+                        str(tmp_path / "out")], capture_output=True, text=True, timeout=120,
+                       check=False, cwd=tmp_path)
+    assert p.returncode == 2, p.stderr
+    [line] = p.stderr.splitlines()
+    assert line.startswith(f"Error: --scheduler {address}: cannot connect to a Dask scheduler "
+                           "there (")
+    assert line.endswith("); start one with `dask scheduler` and give its tcp://host:port, "
+                         "or use --scheduler local")
+    assert not (tmp_path / "out").exists()
