@@ -771,7 +771,8 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: 
 @GR1C_INIT
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="A controller saved by `incsym synth` (else synthesize now).")
-@click.option("--json", "as_json", is_flag=True, help="Print the steps as JSON.")
+@click.option("--json", "as_json", is_flag=True, help="Print the steps as JSON, and the "
+              "violation that stopped the play (null if none).")
 @NO_CACHE
 @QUIET
 @VERBOSE
@@ -792,7 +793,7 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
       incsym play trivial_2var.spc --trace steps.yaml --json
     """
     from incsym.errors import UnrealizableError
-    from incsym.play.trace import format_steps, load_trace, play_steps, steps_json
+    from incsym.play.trace import format_steps, load_trace, play_json, play_steps
     from incsym.synth.controller import Controller
     from incsym.synth.run import checked_controller
 
@@ -812,12 +813,14 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
         raise UnrealizableError(f"{exc}: there is no controller to play; `{why}` says "
                                 "why") from None
     steps, failure = play_steps(ctrl, trace)
-    if as_json:  # the steps played, also those before a violation
-        click.echo(json.dumps(steps_json(gr1, steps), indent=2))
+    if as_json:  # the steps played, also those before a violation, and the violation
+        click.echo(json.dumps(play_json(gr1, steps, failure, file=spec_file,
+                                        variant=gr1.variant, trace=inputs,
+                                        controller=ctrl_file), indent=2))
     elif steps:
         click.echo(format_steps(gr1, steps), nl=False)
     if failure is not None:
-        raise failure
+        raise failure.error
 
 
 @main.command()

@@ -75,9 +75,16 @@ class OutputError(IncsymError):
 
 
 class AssumptionViolation(IncsymError):
-    """An environment move that violates the named assumption."""
+    """An environment move that violates the named assumption.
+
+    `broken` holds the violated conjuncts (`translate.gr1.Tagged`), when known.
+    """
 
     exit_code = 1
+
+    def __init__(self, message: str, broken: tuple[object, ...] = ()) -> None:
+        super().__init__(message)
+        self.broken = broken
 
 
 class UnrealizableError(IncsymError):

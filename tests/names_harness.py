@@ -128,7 +128,8 @@ def run_all(c: Case) -> dict[str, Any]:
     actions = yaml.safe_load(c.spec.read_text(encoding="utf-8"))["actions"]["names"]
     r = invoke(["play", str(c.spec), "--trace", str(c.trace), "--json"])
     got["play"] = (r.exit_code, [[actions.index(a) for a in s["actions"]]
-                                 for s in json.loads(r.stdout)] if r.exit_code == 0 else None)
+                                 for s in json.loads(r.stdout)["steps"]]
+                      if r.exit_code == 0 else None)
     r = invoke(["play", str(c.spec), "--trace", str(c.trace), "--controller",
                 str(out / f"{spec_name(c)}.incremental.controller.json")])
     got["play_saved"] = r.exit_code

@@ -207,9 +207,12 @@ def test_play_json_prints_the_steps_up_to_the_violation() -> None:
     r = run("play", "specs/stop_sign.yaml", "--trace", "specs/traces/stop_sign_baseline.yaml",
             "--json")
     assert r.exit_code == 1
-    steps = json.loads(r.stdout)
+    out = json.loads(r.stdout)
+    steps = out["steps"]
     assert [s["step"] for s in steps] == [0, 1, 2, 3, 4]
     assert all(s["perception"] == {"sign": "none"} for s in steps)
+    assert out["violation"]["step"] == 5
+    assert out["violation"]["message"] == VIOLATION.removeprefix("Error: ")
     assert r.stderr == VIOLATION + "\n"
 
 

@@ -633,7 +633,7 @@ def test_play_takes_an_omitted_integer_at_the_low_end_of_its_range(tmp_path: Pat
     trace.write_text("steps:\n  - {}\n  - {x: 4}\n  -\n")
     p = CliRunner().invoke(main, ["play", str(spec), "--trace", str(trace), "--json"])
     assert p.exit_code == 0, p.output
-    steps = json.loads(p.stdout)
+    steps = json.loads(p.stdout)["steps"]
     assert [s["env"] for s in steps] == [{"x": 2}, {"x": 4}, {"x": 2}]
     assert [s["sys"]["y"] for s in steps[1:]] == [5, 3]
 

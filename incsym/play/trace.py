@@ -16,8 +16,8 @@ from typing import Any, cast
 from incsym.columns import columns
 from incsym.errors import AssumptionViolation, ControllerFault, TraceError
 from incsym.model.yamlsrc import Node, load_located, refuse_other_kind
-from incsym.synth.controller import Controller, State, show_slot, step_header, step_row
-from incsym.translate.gr1 import GR1Spec
+from incsym.synth.controller import Controller, State, step_header, step_row
+from incsym.translate.gr1 import GR1Spec, Tagged
 
 
 @dataclass(frozen=True)
@@ -111,6 +111,30 @@ def _plain_step(item: Node, gr1: GR1Spec, env: dict[str, int]) -> dict[str, int]
     return env
 
 
+@dataclass(frozen=True)
+class Violation:
+    """Why a play stopped at step `step`, and the error `incsym play` raises for it.
+
+    `kind` is ``assumption`` (the perception breaks an environment assumption:
+    the trace's fault), ``no_answer`` (the controller has no answer to an
+    admissible perception) or ``guarantee`` (its answer breaks a guarantee);
+    the last two are the controller's fault. `broken` holds the conjuncts
+    broken (none for ``no_answer``), `env` the step's perception and `answer`
+    the controller's state after it (``guarantee`` only).
+    """
+
+    step: int
+    kind: str
+    error: AssumptionViolation | ControllerFault
+    env: dict[str, int]
+    broken: tuple[Tagged, ...] = ()
+    answer: State | None = None
+
+    @property
+    def fault(self) -> str:
+        return "trace" if self.kind == "assumption" else "controller"
+
+
 def run_trace(ctrl: Controller, inputs: list[dict[str, int]]) -> list[Step]:
     """Step `ctrl` through `inputs`.
 
@@ -121,31 +145,38 @@ def run_trace(ctrl: Controller, inputs: list[dict[str, int]]) -> list[Step]:
     """
     steps, failure = play_steps(ctrl, inputs)
     if failure is not None:
-        raise failure
+        raise failure.error
     return steps
 
 
 def play_steps(ctrl: Controller, inputs: list[dict[str, int]]
-               ) -> tuple[list[Step], AssumptionViolation | ControllerFault | None]:
+               ) -> tuple[list[Step], Violation | None]:
     """Play `inputs` as far as they go: the steps before a failure, and the failure.
 
-    The failure is what `run_trace` raises (its message names the step); the
-    steps are those played before it, so a caller can show them.
+    The failure's `error` is what `run_trace` raises (its message names the
+    step); the steps are those played before it, so a caller can show them.
     """
     steps: list[Step] = []
     prev: State | None = None
     for i, env in enumerate(inputs):
         try:
             state = ctrl.initial(env) if prev is None else ctrl.step(prev, env)
-        except (AssumptionViolation, ControllerFault) as exc:
-            return steps, type(exc)(f"step {i}: {exc}")
-        broken = (ctrl.game.broken("sys_init", state) if prev is None else
-                  ctrl.game.broken("sys_safety", prev, state))
+        except AssumptionViolation as exc:
+            return steps, Violation(i, "assumption", AssumptionViolation(
+                f"step {i}: {exc}", exc.broken), dict(env),
+                tuple(cast(tuple[Tagged, ...], exc.broken)))
+        except ControllerFault as exc:
+            return steps, Violation(i, "no_answer", ControllerFault(f"step {i}: {exc}"),
+                                    dict(env))
+        broken = (ctrl.game.broken_conjuncts("sys_init", state) if prev is None else
+                  ctrl.game.broken_conjuncts("sys_safety", prev, state))
         if broken:
-            return steps, ControllerFault(
+            origins = [str(t.origin) for t in broken]
+            return steps, Violation(i, "guarantee", ControllerFault(
                 f"step {i}: {ctrl.who()} answers {ctrl.show(state)}, which breaks the "
-                f"guarantee {'; '.join(broken[:3])}: the controller is at fault, not the "
-                "trace (`incsym verify` checks a saved controller)")
+                f"guarantee {'; '.join(origins[:3])}: the controller is at fault, not the "
+                "trace (`incsym verify` checks a saved controller)"), dict(env),
+                tuple(broken), state)
         steps.append(Step(i, state))
         prev = state
     return steps, None
@@ -158,13 +189,41 @@ def format_steps(gr1: GR1Spec, steps: list[Step]) -> str:
 
 
 def steps_json(gr1: GR1Spec, steps: list[Step]) -> list[dict[str, Any]]:
+    """One object per step: ``step``, then ``perception`` and ``actions`` (YAML
+    specs) or ``env`` and ``sys`` (an imported spec, under the file's own names)."""
+    return [{"step": s.index, **_row_json(gr1, s.state, s.state)} for s in steps]
+
+
+def _row_json(gr1: GR1Spec, env: dict[str, Any], answer: State | None) -> dict[str, Any]:
+    """A step's perception and the controller's answer (null: none) as `steps_json` shows them."""
     if not gr1.slots:  # an imported spec: every variable under the file's own name
-        return [{"step": s.index, "env": gr1.trace_step(s.state),
-                 "sys": {gr1.variables[v].shown: (bool(s.state[v]) if
-                                                  gr1.variables[v].kind == "bool"
-                                                  else int(s.state[v]))
-                         for v in gr1.sys_vars if not gr1.variables[v].aux}}
-                for s in steps]
-    return [{"step": s.index,
-             "perception": {sl: show_slot(gr1, sl, s.state) for sl in gr1.slots},
-             "actions": s.actions(gr1)} for s in steps]
+        return {"env": gr1.trace_step(env),
+                "sys": None if answer is None else
+                {gr1.variables[v].shown: (bool(answer[v]) if gr1.variables[v].kind == "bool"
+                                          else int(answer[v]))
+                 for v in gr1.sys_vars if not gr1.variables[v].aux}}
+    return {"perception": gr1.trace_step(env),
+            "actions": None if answer is None else [a for a in gr1.sys_vars if answer.get(a)]}
+
+
+def violation_json(gr1: GR1Spec, v: Violation) -> dict[str, Any]:
+    """The failure record of `incsym play --json` (``violation``).
+
+    The step's number and perception as in `steps_json` (the answer null unless
+    the answer itself is the fault), the kind and whose fault it is, every
+    broken conjunct as `incsym spec --json` lists formulas, the ``Error:``
+    line's text and the exit code.
+    """
+    return {"step": v.step, "kind": v.kind, "fault": v.fault,
+            **_row_json(gr1, v.env, v.answer),
+            "broken": [{"part": t.part, "formula": t.text, "origin": t.origin.to_json()}
+                       for t in v.broken],
+            "message": str(v.error), "exit_code": v.error.exit_code}
+
+
+def play_json(gr1: GR1Spec, steps: list[Step], violation: Violation | None,
+              **about: Any) -> dict[str, Any]:
+    """`incsym play --json`: `about` (file, variant, ...), the steps played and the
+    violation that stopped the play (null when every step was played)."""
+    return {**about, "steps": steps_json(gr1, steps),
+            "violation": None if violation is None else violation_json(gr1, violation)}

@@ -85,11 +85,11 @@ class Controller:
         sp = self.game.space
         if sp.let(dict(env), self.aut.init["env"]) == sp.true:
             return
-        bad = self.game.broken("env_init", env)
+        bad = self.game.broken_conjuncts("env_init", env)
         if bad:
             raise AssumptionViolation(
                 f"initial perception {self.show(env)} violates the environment "
-                f"{_assumptions(bad)}")
+                f"{_assumptions([str(t.origin) for t in bad])}", tuple(bad))
 
     def check_step(self, state: State, env_next: dict[str, int]) -> None:
         vals = {k: v for k, v in state.items() if k != GOAL}
@@ -97,11 +97,11 @@ class Controller:
         sp = self.game.space
         if sp.let(vals, self.aut.action["env"]) == sp.true:
             return
-        bad = self.game.broken("env_safety", state, env_next)
+        bad = self.game.broken_conjuncts("env_safety", state, env_next)
         if bad:
             raise AssumptionViolation(
                 f"perception {self.show(env_next)} after {self.show(state)} violates the "
-                f"environment {_assumptions(bad)}")
+                f"environment {_assumptions([str(t.origin) for t in bad])}", tuple(bad))
 
     # --- stepping ------------------------------------------------------
     def initial(self, env: dict[str, int]) -> State:

@@ -77,6 +77,11 @@ class Game:
 
         Controller memory (names starting with "_") is ignored.
         """
+        return [str(t.origin) for t in self.broken_conjuncts(part, now, nxt)]
+
+    def broken_conjuncts(self, part: str, now: dict[str, Any],
+                         nxt: dict[str, Any] | None = None) -> list[Tagged]:
+        """The `part` conjuncts that `now` (and primed `nxt`) falsify (`broken`'s)."""
         vals = {k: v for k, v in now.items() if not k.startswith("_")}
         if nxt is not None:
             vals.update({f"{k}'": v for k, v in nxt.items() if not k.startswith("_")})
@@ -86,7 +91,7 @@ class Game:
             whole = self._parts[part] = sp.conj([u for _, u in self.of_part(part)])
         if sp.let(vals, whole) != sp.false:  # then no conjunct is false at `vals` either
             return []
-        return [str(t.origin) for t, u in self.of_part(part) if sp.let(vals, u) == sp.false]
+        return [t for t, u in self.of_part(part) if sp.let(vals, u) == sp.false]
 
 
 def goal_count(gr1: GR1Spec) -> int:
