@@ -201,6 +201,100 @@ def test_simulate_still_takes_spec_and_scenario(shipped: Path) -> None:
     assert "--scenario" not in help_of("simulate")
 
 
+# --- an old spelling beside its new one is refused ------------------------------------
+# (command, arguments, old spelling, its value, new spelling, its value, the Error line)
+CLASHES = [
+    ("synth", [STOP, "--out", "o"], "--format", "yaml", "--from", "gr1c",
+     "Error: `incsym synth` got both `--format` and `--from`, the old and the new spelling of "
+     "one option; give only `--from`"),
+    ("verify", [STOP, "--out", "o"], "--format", "yaml", "--from", "yaml",
+     "Error: `incsym verify` got both `--format` and `--from`, the old and the new spelling of "
+     "one option; give only `--from`"),
+    ("play", [STOP, "--trace", TRACE], "--format", "yaml", "--from", "yaml",
+     "Error: `incsym play` got both `--format` and `--from`, the old and the new spelling of "
+     "one option; give only `--from`"),
+    ("play", [STOP], "--inputs", TRACE, "--trace", "specs/traces/stop_sign_baseline.yaml",
+     "Error: `incsym play` got both `--inputs` and `--trace`, the old and the new spelling of "
+     "one option; give only `--trace`"),
+    ("explain", [CONTRA, "--out", "o"], "--format", "yaml", "--from", "yaml",
+     "Error: `incsym explain` got both `--format` and `--from`, the old and the new spelling "
+     "of one option; give only `--from`"),
+    ("table", [STOP], "--format", "yaml", "--from", "yaml",
+     "Error: `incsym table` got both `--format` and `--from`, the old and the new spelling of "
+     "one option; give only `--from`"),
+    ("table", [STOP], "--limit", "2", "--max-states", "2000",
+     "Error: `incsym table` got both `--limit` and `--max-states`, the old and the new "
+     "spelling of one option; give only `--max-states`"),
+    ("spec", [STOP], "--format", "json", "--to", "text",
+     "Error: `incsym spec` got both `--format` and `--to`, the old and the new spelling of one "
+     "option; give only `--to`"),
+    ("simulate", ["scenarios/yield_sign.yaml", "--trials", "3"], "--trace", "t.json",
+     "--output", "u.json",
+     "Error: `incsym simulate` got both `--trace` and `-o`/`--output`, the old and the new "
+     "spelling of one option; give only `-o`/`--output`"),
+]
+
+
+def test_every_alias_has_a_clash_case() -> None:
+    assert sorted((c, o) for c, _, o, *_ in CLASHES) == sorted(
+        (c, o) for c, m in ALIASES.items() for o in m)
+
+
+@pytest.mark.parametrize(("command", "args", "old", "old_value", "new", "new_value", "error"),
+                         CLASHES, ids=[f"{c[0]}{c[2]}" for c in CLASHES])
+def test_an_old_and_a_new_spelling_together_are_refused(
+        shipped: Path, command: str, args: list[str], old: str, old_value: str, new: str,
+        new_value: str, error: str) -> None:
+    # both orders, both with `=`, and the same value twice: always refused, nothing run
+    for line in ([old, old_value, new, new_value], [new, new_value, old, old_value],
+                 [f"{old}={old_value}", f"{new}={new_value}"],
+                 [old, old_value, new, old_value]):
+        r = CliRunner().invoke(main, [command, *args, *line])
+        assert (r.exit_code, r.stdout, r.stderr) == (2, "", error + "\n"), line
+    assert sorted(p.name for p in shipped.iterdir()) == ["more-specs", "scenarios", "schemas",
+                                                         "specs"]
+
+
+def test_a_short_new_spelling_beside_the_old_one_is_refused(shipped: Path) -> None:
+    error = ("Error: `incsym simulate` got both `--trace` and `-o`/`--output`, the old and the "
+             "new spelling of one option; give only `-o`/`--output`\n")
+    for line in (["-o", "u.json", "--trace", "t.json"], ["--trace", "t.json", "-qou.json"]):
+        r = CliRunner().invoke(main, ["simulate", "scenarios/yield_sign.yaml", "--trials", "3",
+                                      *line])
+        assert (r.exit_code, r.stdout, r.stderr) == (2, "", error), line
+    assert not (shipped / "t.json").exists() and not (shipped / "u.json").exists()
+
+
+def test_the_clash_is_one_error_line_from_the_console_script(shipped: Path) -> None:
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-m", "incsym", "table", STOP, "--max-states", "5",
+                        "--limit", "5"], capture_output=True, text=True, timeout=120,
+                       check=False)
+    assert (p.returncode, p.stdout) == (2, "")
+    assert p.stderr == ("Error: `incsym table` got both `--limit` and `--max-states`, the old "
+                        "and the new spelling of one option; give only `--max-states`\n")
+
+
+def test_an_old_spelling_after_the_end_of_options_is_not_an_option(shipped: Path) -> None:
+    # after `--` the old spelling is an argument: no rewrite, no clash (SPEC "--limit")
+    r = CliRunner().invoke(main, ["table", "--max-states", "5", "--", "--limit"])
+    assert r.exit_code == 2
+    assert r.stderr.startswith("Error: --limit: cannot tell the format from the extension")
+
+
+def test_a_repeated_new_option_keeps_clicks_last_one_wins(shipped: Path) -> None:
+    # click's documented behaviour for a single-value option, kept: the later value is used
+    r = CliRunner().invoke(main, ["play", STOP, "--trace", "specs/traces/stop_sign_baseline.yaml",
+                                  "--trace", TRACE])
+    assert (r.exit_code, r.stderr) == (0, "")
+    assert r.stdout.splitlines()[3].split() == ["2", "sign_present@c5", "attention"]
+    r = CliRunner().invoke(main, ["table", STOP, "--max-states", "2000", "--max-states", "2"])
+    assert (r.exit_code, r.stderr) == (2, "Error: 7 reachable perceptions exceed --max-states "
+                                          "2; raise --max-states to list them all\n")
+
+
 # --- -q and --json everywhere ------------------------------------------------------------
 def test_every_command_takes_quiet_and_verbose() -> None:
     for name, cmd in commands().items():
