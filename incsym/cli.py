@@ -208,24 +208,58 @@ ALIASES: dict[str, dict[str, str]] = {
 }
 
 
+class _OptionClash(click.ClickException):
+    """An old spelling and the new one of the same option on one command line (exit 2).
+
+    Shown as one ``Error:`` line, without click's usage lines.
+    """
+
+    exit_code = 2
+
+
 class _Command(click.Command):
     """A command that still takes its old option spellings (`ALIASES`), unlisted."""
 
     def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
         aliases = ALIASES.get(self.name or "", {})
         out: list[str] = []
+        used: dict[str, int] = {}  # old spelling -> how often it was given
         for i, arg in enumerate(args):
             if arg == "--":
                 out += args[i:]
                 break
             name, eq, value = arg.partition("=")
             if name in aliases:
-                new = aliases[name]
-                click.echo(f"Note: `incsym {self.name} {name}` is now `{new}`; the old "
-                           "spelling works until the next release", err=True)
-                arg = f"{new}{eq}{value}"
+                used[name] = used.get(name, 0) + 1
+                arg = f"{aliases[name]}{eq}{value}"
             out.append(arg)
+        if used:
+            self._refuse_both_spellings(ctx, out, used)
+        for name in used:
+            click.echo(f"Note: `incsym {self.name} {name}` is now `{aliases[name]}`; the old "
+                       "spelling works until the next release", err=True)
         return super().parse_args(ctx, out)
+
+    def _refuse_both_spellings(self, ctx: click.Context, args: list[str],
+                               used: dict[str, int]) -> None:
+        """Refuse an old spelling given beside its new one (whatever the values).
+
+        `args` has the old spellings already rewritten, so click's own parser
+        counts every form of the new option (`--output=F`, `-o F`, `-qoF`): more
+        occurrences than the old spelling's are the new spelling's.
+        """
+        try:
+            _, _, order = self.make_parser(ctx).parse_args(args=list(args))
+        except click.UsageError:
+            return  # the real parse reports it
+        for old, n in used.items():
+            new = ALIASES[self.name or ""][old]
+            param = next(p for p in self.params if new in p.opts)
+            if sum(p is param for p in order) > n:
+                spelled = "/".join(f"`{o}`" for o in param.opts)
+                raise _OptionClash(
+                    f"`incsym {self.name}` got both `{old}` and {spelled}, the old and the new "
+                    f"spelling of one option; give only {spelled}")
 
 
 class _Group(click.Group):
@@ -771,7 +805,8 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: 
 @GR1C_INIT
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="A controller saved by `incsym synth` (else synthesize now).")
-@click.option("--json", "as_json", is_flag=True, help="Print the steps as JSON.")
+@click.option("--json", "as_json", is_flag=True, help="Print the steps as JSON, and the "
+              "violation that stopped the play (null if none).")
 @NO_CACHE
 @QUIET
 @VERBOSE
@@ -792,7 +827,7 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
       incsym play trivial_2var.spc --trace steps.yaml --json
     """
     from incsym.errors import UnrealizableError
-    from incsym.play.trace import format_steps, load_trace, play_steps, steps_json
+    from incsym.play.trace import format_steps, load_trace, play_json, play_steps
     from incsym.synth.controller import Controller
     from incsym.synth.run import checked_controller
 
@@ -812,12 +847,14 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
         raise UnrealizableError(f"{exc}: there is no controller to play; `{why}` says "
                                 "why") from None
     steps, failure = play_steps(ctrl, trace)
-    if as_json:  # the steps played, also those before a violation
-        click.echo(json.dumps(steps_json(gr1, steps), indent=2))
+    if as_json:  # the steps played, also those before a violation, and the violation
+        click.echo(json.dumps(play_json(gr1, steps, failure, file=spec_file,
+                                        variant=gr1.variant, trace=inputs,
+                                        controller=ctrl_file), indent=2))
     elif steps:
         click.echo(format_steps(gr1, steps), nl=False)
     if failure is not None:
-        raise failure
+        raise failure.error
 
 
 @main.command()
