@@ -282,12 +282,17 @@ def test_a_dangling_link_as_out(tmp_path: Path) -> None:
                    "which does not exist; remove the link or give another folder\n")
 
 
-def test_an_unwritable_out_fails_before_the_first_trial(tmp_path: Path) -> None:
+def test_an_unwritable_out_fails_before_the_first_trial(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import incsym.sim.compare
+
+    def no_trials(*_: object, **__: object) -> None:
+        raise AssertionError("trials were drawn before the output folder was checked")
+
+    monkeypatch.setattr(incsym.sim.compare, "draw_worlds", no_trials)
     blocker = tmp_path / "file"
     blocker.write_text("x")
-    t0 = time.perf_counter()
     code, out, err = cli("compare", "--trials", "1000000", "--out", str(blocker / "o"))
-    assert time.perf_counter() - t0 < 30
     assert (code, out) == (2, "")
     assert err == (f"Error: output folder {blocker / 'o'}: cannot create it: {blocker} is not "
                    "a folder\n")
