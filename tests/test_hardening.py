@@ -69,7 +69,18 @@ def test_dev_zero_is_refused_at_once() -> None:
     assert time.perf_counter() - t0 < 10
 
 
-def test_a_huge_rules_file_is_refused_before_parsing(tmp_path: Path) -> None:
+def _must_not_run(monkeypatch: pytest.MonkeyPatch, module: object, name: str) -> None:
+    """Make `module.name` fail the test if it is called (work that must not start)."""
+    def refuse(*_: object, **__: object) -> None:
+        raise AssertionError(f"{name} ran")
+
+    monkeypatch.setattr(module, name, refuse)
+
+
+def test_a_huge_rules_file_is_refused_before_parsing(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import incsym.model.loader
+
     text = Path(STOP).read_text()
     rule = '    - {name: r%d, formula: "X(sign_red@1..5) -> X(slow_down)"}\n'
     big = tmp_path / "big.yaml"
@@ -79,9 +90,8 @@ def test_a_huge_rules_file_is_refused_before_parsing(tmp_path: Path) -> None:
         for i in range(160_000):
             fh.write(rule % i)
     assert big.stat().st_size > 8 * 1024 * 1024
-    t0 = time.perf_counter()
+    _must_not_run(monkeypatch, incsym.model.loader, "load_located_text")
     code, _, err = cli("synth", str(big), "--out", str(tmp_path / "o"))
-    assert time.perf_counter() - t0 < 5
     assert code == 2 and err.startswith(f"Error: {big}: larger than the input limit of 8 MiB")
 
 
@@ -106,15 +116,16 @@ def _many_actions(tmp_path: Path, n: int, exclusive: str = "exactly_one") -> Pat
 
 
 def test_a_thousand_actions_exceed_the_state_budget_with_the_contributors(
-        tmp_path: Path) -> None:
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import incsym.model.loader
+
     p = _many_actions(tmp_path, 1000)
     lines = p.read_text().splitlines()
     actions = lines.index("actions:") + 2  # the mapping starts on the line after its key
     straight = next(i for i, ln in enumerate(lines, 1) if ln.startswith("  straight:"))
     tree = next(i for i, ln in enumerate(lines, 1) if ln.startswith("- name: sign"))
-    t0 = time.perf_counter()
+    _must_not_run(monkeypatch, incsym.model.loader, "_rules")  # refused before the rules
     code, out, err = cli("synth", str(p), "--out", str(tmp_path / "o"))
-    assert time.perf_counter() - t0 < 5
     assert (code, out) == (2, "")
     assert err == (
         f"Error: {p}:{actions}: actions: the game needs 1006 state bits, more than the budget "
@@ -123,6 +134,7 @@ def test_a_thousand_actions_exceed_the_state_budget_with_the_contributors(
         f"slot x 3 bits for the 6 cells within the horizon 5, line {straight}); simplify the "
         "spec or raise the budget with `incsym --max-state-bits N ...` (or "
         "INCSYM_MAX_STATE_BITS)\n")
+    monkeypatch.undo()
     q = _many_actions(tmp_path, 1000, "none")
     assert cli("--max-state-bits", "2000", "spec", str(q))[0] == 0
     assert not (tmp_path / "o").exists()
