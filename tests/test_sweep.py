@@ -239,31 +239,42 @@ def _dask_cli(*args: str, cwd: Path, env: dict[str, str]) -> Any:
                             stderr=subprocess.PIPE, text=True)
 
 
-def _wait_for_line(proc: Any, marker: str, seconds: float) -> str:
-    """The first stderr line of `proc` that contains `marker` (a thread drains the rest
-    until the process ends; `_stop` joins it)."""
-    import queue
-    import threading
-    import time
+class _Lines:
+    """The stderr lines of a process, read by a thread until the process ends."""
 
-    lines: queue.Queue[str] = queue.Queue()
+    def __init__(self, proc: Any) -> None:
+        import queue
+        import threading
 
-    def pump() -> None:
-        for line in proc.stderr:
-            lines.put(line)
+        self.proc = proc
+        self.lines: queue.Queue[str] = queue.Queue()
+        self.thread = threading.Thread(target=self._pump, daemon=True)
+        self.thread.start()
 
-    proc.pump = threading.Thread(target=pump, daemon=True)
-    proc.pump.start()
+    def _pump(self) -> None:
+        for line in self.proc.stderr:
+            self.lines.put(line)
 
-    end = time.monotonic() + seconds
-    while (left := end - time.monotonic()) > 0:
-        try:
-            line = lines.get(timeout=left)
-        except queue.Empty:
-            break
-        if marker in line:
-            return line
-    raise AssertionError(f"no {marker!r} line from {proc.args} within {seconds} s")
+    def wait_for(self, marker: str, seconds: float, count: int = 1) -> str:
+        """The `count`-th line (from now) that contains `marker`."""
+        import queue
+        import time
+
+        end = time.monotonic() + seconds
+        while (left := end - time.monotonic()) > 0:
+            try:
+                line = self.lines.get(timeout=left)
+            except queue.Empty:
+                break
+            if marker in line:
+                count -= 1
+                if not count:
+                    return line
+        raise AssertionError(f"no {marker!r} line from {self.proc.args} within {seconds} s")
+
+    def close(self) -> None:
+        self.thread.join(timeout=10)
+        self.proc.stderr.close()
 
 
 @pytest.mark.slow
@@ -280,17 +291,17 @@ def test_a_dask_scheduler_at_a_tcp_address_gives_the_same_bytes(tmp_path: Path) 
     env = {**os.environ, "TMPDIR": str(scratch)}
     sched = _dask_cli("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
                       cwd=scratch, env=env)
-    procs = [sched]
+    readers = [_Lines(sched)]
     try:
-        line = _wait_for_line(sched, "Scheduler at:", 60)
+        line = readers[0].wait_for("Scheduler at:", 60)
         m = re.search(r"tcp://127\.0\.0\.1:\d+", line)
         assert m, line
         address = m.group(0)
         worker = _dask_cli("worker", address, "--nworkers", "2", "--nthreads", "1",
                            "--no-dashboard", "--local-directory", str(scratch), cwd=scratch,
                            env=env)
-        procs.append(worker)
-        _wait_for_line(worker, "Starting established connection", 60)
+        readers.append(_Lines(worker))
+        readers[0].wait_for("Register worker", 60, count=2)  # both workers are there
         runs = {}
         for name, how in (("local", ["--jobs", "1"]), ("tcp", ["--scheduler", address])):
             runs[name] = subprocess.run(
@@ -304,17 +315,15 @@ def test_a_dask_scheduler_at_a_tcp_address_gives_the_same_bytes(tmp_path: Path) 
             assert (tmp_path / "local" / f).read_bytes() == (tmp_path / "tcp" / f).read_bytes(), f
         assert sorted(x.name for x in tmp_path.iterdir()) == ["local", "scratch", "tcp"]
     finally:
-        for proc in reversed(procs):
-            proc.terminate()
-        for proc in reversed(procs):
+        for r in reversed(readers):
+            r.proc.terminate()
+        for r in reversed(readers):
             try:
-                proc.wait(timeout=30)
+                r.proc.wait(timeout=30)
             except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
-            if hasattr(proc, "pump"):
-                proc.pump.join(timeout=10)
-            proc.stderr.close()
+                r.proc.kill()
+                r.proc.wait()
+            r.close()
 
 
 @pytest.mark.slow

@@ -102,8 +102,13 @@ def test_compiled_evaluation_equals_the_bdd_everywhere() -> None:
     rng = random.Random(7)
     sp = Space.declare(DECL, ["c", "k", "a", "b", "_goal"])
     slots = ["k", "c", "a", "b", "k'", "a'"]
-    for _ in range(10):
-        u = _random_bdd(sp, rng, slots)
+    # unions of cubes (CUDD stores them with a negated root), their complements (a plain
+    # root), mixtures, and the constants
+    cases = [_random_bdd(sp, rng, slots) for _ in range(8)]
+    cases += [~u for u in cases[:4]] + [cases[0] & ~cases[1], ~cases[2] | cases[3]]
+    cases += [sp.true, sp.false]
+    assert {u.negated for u in cases} == {True, False}
+    for u in cases:
         comp = Compiled(sp, u, slots)
         doms = [range(sp.var(n).hi + 1) if sp.var(n).kind == "int" else (0, 1)
                 for n in slots]
@@ -118,8 +123,9 @@ def test_compiled_pick_is_the_least_choice_of_the_free_slots() -> None:
     sp = Space.declare(DECL, ["c", "k", "a", "b", "_goal"])
     slots = ["k", "c", "a", "b", "a'", "b'", "_goal'"]
     free = ["a'", "b'", "_goal'"]
-    for _ in range(20):
-        u = _random_bdd(sp, rng, slots)
+    cases = [_random_bdd(sp, rng, slots) for _ in range(16)]
+    cases += [~u for u in cases[:6]] + [sp.true, sp.false]
+    for u in cases:
         comp = Compiled(sp, u, slots, free)
         for k, c in itertools.product(range(6), range(4)):
             known = {"k": k, "c": c, "a": rng.random() < 0.5, "b": False}
@@ -215,3 +221,45 @@ def test_synthesis_runs_no_networkx_code_and_dd_still_finds_networkx(tmp_path: A
     assert lines[0] == "[]"
     assert lines[1] == "MultiDiGraph 3"
     assert lines[2] == "['c4', 'c3', 'c2', 'c1', 'c0']"
+
+
+def test_import_cudd_leaves_other_threads_free_to_use_networkx() -> None:
+    """While dd.cudd is imported, another thread's `import networkx` works (networkx is
+    refused to dd's import only, never put in sys.modules as None), and after it, threads
+    that reach networkx through dd for the first time at once all succeed."""
+    import subprocess
+    import sys
+
+    code = """
+import threading
+errors = []
+go = threading.Event()
+def importer():
+    go.wait()
+    try:
+        import networkx
+        networkx.DiGraph()
+    except Exception as exc:
+        errors.append(repr(exc))
+t = threading.Thread(target=importer)
+t.start()
+from incsym.lazyimport import import_cudd
+go.set()
+import_cudd()
+t.join()
+import dd.bdd
+def to_nx():
+    try:
+        b = dd.bdd.BDD(); b.declare('x'); dd.bdd.to_nx(b, {b.var('x')})
+    except Exception as exc:
+        errors.append(repr(exc))
+ts = [threading.Thread(target=to_nx) for _ in range(4)]
+for x in ts: x.start()
+for x in ts: x.join()
+import sys
+print(errors, type(sys.modules['networkx']).__name__)
+"""
+    for _ in range(3):
+        p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           cwd=ROOT, check=True)
+        assert p.stdout.strip() == "[] module"

@@ -133,7 +133,7 @@ class CellGraph:
     """Cells and weighted edges of a layout, in the order the YAML gives them.
 
     Plain Python rather than networkx: loading a spec must not pay networkx's
-    import (about 0.1 s, a third of an `incsym synth` process). `distance`
+    import (about 0.1 s, a third of an `incsym synth` process). `distances_to`
     follows networkx's Dijkstra step for step (same heap order, same sums), and
     `to_networkx` rebuilds the graph networkx would have held, for the
     simulator's `approach_path`.
