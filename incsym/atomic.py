@@ -40,6 +40,7 @@ from pathlib import Path
 from types import TracebackType
 
 from incsym.errors import OutputError
+from incsym.processes import held
 
 STATE_DIR = ".incsym"
 CURRENT = "current"
@@ -204,8 +205,9 @@ class OutputSet:
             ensure_dir(self.out_dir)
             ensure_dir(self.base)
             try:
-                self._run = Path(tempfile.mkdtemp(dir=str(self.base),
-                                                  prefix=f"run-{_host()}-{os.getpid()}-"))
+                with held():  # no stop between creating the folder and recording it
+                    self._run = Path(tempfile.mkdtemp(dir=str(self.base),
+                                                      prefix=f"run-{_host()}-{os.getpid()}-"))
             except OSError as exc:
                 raise OutputError(f"output folder {self.out_dir}: cannot write there: "
                                   f"{_why(exc)}") from None
@@ -261,7 +263,10 @@ class OutputSet:
                 os.chmod(p, mode)
                 _fsync(p)
             _fsync(self.run)
-            with locked(self.out_dir, exclusive=True):
+            # signals held: a stop (Ctrl-C, SIGTERM, --timeout) that came between the
+            # swap of `current` and `published` made the caller discard the folder that
+            # `current` had just come to name, leaving every link of DIR dangling
+            with locked(self.out_dir, exclusive=True), held():
                 old = _current(self.base)
                 for f in self.members:
                     _link(self.out_dir / f, f"{STATE_DIR}/{self.name}/{CURRENT}/{f}")

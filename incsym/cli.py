@@ -308,11 +308,40 @@ def _on_sigterm(_sig: int, _frame: FrameType | None) -> None:
     raise Terminated
 
 
+def _on_unraisable(info: Any) -> None:
+    """`sys.unraisablehook`: a stop that Python swallowed is delivered again.
+
+    A signal handler may run inside a finalizer, a weakref or gc callback,
+    where Python prints "Exception ignored" and drops what it raised: a Ctrl-C
+    or SIGTERM (seen once in 30 signalled `compare` runs) was lost there and
+    the run went on to exit 0. The signal is sent to the main thread again
+    10 ms later, from a timer thread (sent here, it would raise inside this
+    hook), so its handler raises at the next place that can; a swallowed
+    time limit is left to `limits.time_limit`'s
+    repeating alarm. Nothing is printed for them; other exceptions go to the
+    default hook.
+    """
+    import threading
+
+    from incsym.errors import TimeLimitReached
+
+    kind = info.exc_type
+    if kind is not None and issubclass(kind, (Terminated, KeyboardInterrupt)):
+        sig = signal.SIGTERM if issubclass(kind, Terminated) else signal.SIGINT
+        again = threading.Timer(0.01, signal.pthread_kill,
+                                (threading.main_thread().ident, sig))
+        again.daemon = True
+        again.start()
+    elif kind is None or not issubclass(kind, TimeLimitReached):
+        sys.__unraisablehook__(info)
+
+
 def entry() -> NoReturn:
     """The `incsym` console script: run `main`, then end the process with its exit code."""
     global _HARD_TIMEOUT
     _HARD_TIMEOUT = True
     signal.signal(signal.SIGTERM, _on_sigterm)
+    sys.unraisablehook = _on_unraisable
     code: int
     try:
         rv = main.main(prog_name="incsym", standalone_mode=False)

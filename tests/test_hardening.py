@@ -219,25 +219,116 @@ def test_ctrl_c_is_130(monkeypatch: pytest.MonkeyPatch) -> None:
                    "unchanged\n")
 
 
+def _group(pgid: int) -> list[int]:
+    """The live processes of process group `pgid` (zombies aside), from /proc."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+            except OSError:
+                continue
+            state, _ppid, group = stat.rsplit(")", 1)[1].split()[:3]
+            if int(group) == pgid and state != "Z":
+                pids.append(int(entry.name))
+    return pids
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
 @pytest.mark.parametrize(("sig", "code", "word", "timeout"), [
     (signal.SIGINT, 130, "interrupted", []),
     (signal.SIGTERM, 143, "terminated", ["--timeout", "300"])])
 def test_signals_keep_the_previous_results(tmp_path: Path, sig: int, code: int, word: str,
                                            timeout: list[str]) -> None:
+    # signalled while its two trial workers run (seen in /proc, not guessed by a sleep):
+    # the exit code, one line, at once, no process of the run left, the old set intact
     out = tmp_path / "o"
     assert run("compare", "--trials", "3", "--out", str(out), "-q").returncode == 0
     before = (out / "results.json").read_bytes()
     p = subprocess.Popen([sys.executable, "-m", "incsym", "compare", "--trials", "100000",
-                          "--out", str(out), "-q", *timeout], cwd=ROOT, text=True,
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    time.sleep(4)
-    p.send_signal(sig)
-    _, stderr = p.communicate(timeout=60)
+                          "--jobs", "2", "--out", str(out), "-q", *timeout], cwd=ROOT,
+                         text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         start_new_session=True)
+    try:
+        busy = 3 + len(timeout) // 2  # this run, its 2 workers, and the --timeout supervisor
+        deadline = time.monotonic() + 120
+        while len(_group(p.pid)) < busy:
+            assert p.poll() is None and time.monotonic() < deadline, "no trial workers seen"
+            time.sleep(0.02)
+        t0 = time.monotonic()
+        p.send_signal(sig)
+        _, stderr = p.communicate(timeout=60)
+        took = time.monotonic() - t0
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.communicate()
     assert p.returncode == code, stderr
     assert one_error(stderr).startswith(f"Error: {word}")
+    assert took < 5, took
+    assert _group(p.pid) == []
     assert (out / "results.json").read_bytes() == before
     assert sorted(x.name for x in (out / ".incsym" / "compare").iterdir() if
                   x.name.startswith("run-")) == [os.readlink(out / ".incsym/compare/current")]
+
+
+@pytest.mark.parametrize(("raised", "code", "line"), [
+    ("KeyboardInterrupt", 130, "Error: interrupted; nothing half-written was kept, earlier "
+     "outputs are unchanged"),
+    ("incsym.cli.Terminated", 143, "Error: terminated (SIGTERM); nothing half-written was "
+     "kept, earlier outputs are unchanged")])
+def test_a_stop_swallowed_in_a_finalizer_still_stops(raised: str, code: int, line: str) -> None:
+    # a signal handler that runs in a finalizer raises there; Python prints "Exception
+    # ignored" and drops it, and the run went on (a signalled compare exited 0)
+    prog = ("import time\n"
+            "import incsym.cli, incsym.translate\n"
+            "class Finalized:\n"
+            "    def __del__(self):\n"
+            f"        raise {raised}\n"
+            "def translate(*a, **k):\n"
+            "    Finalized()\n"
+            "    time.sleep(30)\n"
+            "    raise AssertionError('the stop was lost')\n"
+            "incsym.translate.translate = translate\n"
+            "incsym.cli.entry()\n")
+    t0 = time.monotonic()
+    p = subprocess.run([sys.executable, "-c", prog, "spec", STOP], cwd=ROOT, text=True,
+                       capture_output=True, timeout=60, check=False)
+    assert time.monotonic() - t0 < 20
+    assert (p.returncode, p.stderr) == (code, line + "\n")
+
+
+def test_a_stop_while_publishing_leaves_a_complete_set(tmp_path: Path,
+                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    # a signal just after `current` moved to the new run folder: the caller used to
+    # discard that folder, and every link of the output folder dangled
+    class Stop(Exception):
+        pass
+
+    def stop(_sig: int, _frame: object) -> None:
+        raise Stop
+
+    out = tmp_path / "o"
+    first = atomic.OutputSet(out, "compare")
+    first.write_text("results.json", "old")
+    first.publish()
+    second = atomic.OutputSet(out, "compare")
+    second.write_text("results.json", "new")
+    real = atomic._fsync
+
+    def fsync(path: Path) -> None:
+        real(path)
+        if path == second.base:  # right after the swap of `current`
+            os.kill(os.getpid(), signal.SIGALRM)
+
+    monkeypatch.setattr(atomic, "_fsync", fsync)
+    old = signal.signal(signal.SIGALRM, stop)
+    try:
+        with pytest.raises(Stop), second:
+            second.publish()
+    finally:
+        signal.signal(signal.SIGALRM, old)
+    assert (out / "results.json").read_text() == "new"
 
 
 def test_a_closed_pipe_ends_quietly() -> None:

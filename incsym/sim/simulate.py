@@ -433,16 +433,6 @@ def _chunk(bounds: tuple[int, int]) -> tuple[int, dict[Any, list[TrialResult]] |
         return lo, None
 
 
-def _worker_start() -> None:
-    """A forked worker leaves signals to its parent: SIGTERM ends it silently (the
-    parent's handler would raise in it and print a traceback), SIGINT is ignored
-    (the parent stops the pool)."""
-    import signal
-
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 def run_trials(sims: dict[K, Simulator], worlds: list[World], keep_steps: bool = False,
                jobs: int = 1, progress: Callable[[int], None] | None = None,
                parallel_seconds: float = PARALLEL_SECONDS) -> dict[K, list[TrialResult]]:
@@ -456,10 +446,14 @@ def run_trials(sims: dict[K, Simulator], worlds: list[World], keep_steps: bool =
     would take longer than `parallel_seconds`; otherwise, with `jobs=1`, or
     on a platform without ``fork``, everything runs in this process. A chunk
     in which a trial fails is run again here, so the error is the one a
-    single process raises.
+    single process raises. The workers (`incsym.processes.imap`) are killed
+    and reaped whatever ends the call, Ctrl-C and SIGTERM included.
     """
+    import contextlib
     import multiprocessing as mp
     import time
+
+    from incsym import processes
 
     global _WORK
     n = len(worlds)
@@ -485,8 +479,8 @@ def run_trials(sims: dict[K, Simulator], worlds: list[World], keep_steps: bool =
     bounds = [(lo, min(n, lo + size)) for lo in range(first, n, size)]
     _WORK = (dict(sims), worlds, keep_steps)
     try:
-        with mp.get_context("fork").Pool(jobs, initializer=_worker_start) as pool:
-            for lo, part in pool.imap(_chunk, bounds):
+        with contextlib.closing(processes.imap(_chunk, bounds, jobs)) as parts:
+            for lo, part in parts:
                 hi = min(n, lo + size)
                 if part is None:
                     sequential(lo, hi)  # raises the chunk's first error

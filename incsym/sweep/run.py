@@ -30,7 +30,7 @@ import statistics
 import tempfile
 import uuid
 from collections import Counter
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Generator, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -199,15 +199,8 @@ def _local_chunk(chunk: Chunk) -> ChunkResult:
     return run_chunk(chunk, _BLOBS)
 
 
-def _worker_init() -> None:
-    """A forked worker: the parent stops it (SIGTERM, default action) and handles Ctrl-C."""
-    import signal
-
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def _run_local(tasks: list[Chunk], blobs: dict[str, Blob], jobs: int) -> Iterator[ChunkResult]:
+def _run_local(tasks: list[Chunk], blobs: dict[str, Blob],
+               jobs: int) -> Generator[ChunkResult, None, None]:
     global _BLOBS
     _BLOBS = blobs
     try:
@@ -215,10 +208,12 @@ def _run_local(tasks: list[Chunk], blobs: dict[str, Blob], jobs: int) -> Iterato
             for t in tasks:
                 yield run_chunk(t, blobs)
             return
-        import multiprocessing as mp
+        from incsym import processes
 
-        with mp.get_context("fork").Pool(jobs, initializer=_worker_init) as pool:
-            yield from pool.imap_unordered(_local_chunk, tasks)
+        # forked workers, killed and reaped however the sweep ends (Ctrl-C, SIGTERM)
+        with contextlib.closing(processes.imap(_local_chunk, tasks, jobs,
+                                               ordered=False)) as results:
+            yield from results
     finally:
         _BLOBS = {}
 
@@ -384,7 +379,8 @@ def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
         remaining.update(t.point for t in tasks)
         result.executor, result.workers = ("this process", 1) if jobs == 1 else \
             ("local processes", jobs)
-        collect(_run_local(tasks, blobs, jobs))
+        with contextlib.closing(_run_local(tasks, blobs, jobs)) as local:
+            collect(local)
     else:
         with _dask_client(scheduler, jobs) as client:
             workers = _workers(client)
