@@ -92,11 +92,11 @@ def failure_of(exc: BaseException) -> tuple[int, str]:
     if isinstance(exc, IncsymError):
         code, message = exc.exit_code, str(exc)
     elif isinstance(exc, KeyboardInterrupt):
-        code, message = 130, ("interrupted; nothing half-written was kept, earlier outputs "
-                              "are unchanged")
+        code, message = 130, ("interrupted; nothing half-written was kept, finished and "
+                              "earlier outputs are intact")
     elif isinstance(exc, Terminated):
-        code, message = 143, ("terminated (SIGTERM); nothing half-written was kept, earlier "
-                              "outputs are unchanged")
+        code, message = 143, ("terminated (SIGTERM); nothing half-written was kept, finished "
+                              "and earlier outputs are intact")
     elif isinstance(exc, MemoryError):
         code, message = 3, ("out of memory; try a smaller spec (see `incsym --max-state-bits`) "
                             "or a machine with more memory")

@@ -115,7 +115,7 @@ def show_size(n: int) -> str:
 # --- wall-clock time ---------------------------------------------------------
 def time_limit_message(seconds: float) -> str:
     return (f"time limit reached: stopped after {seconds:g} s (--timeout); files not "
-            "completed were discarded, earlier outputs are unchanged")
+            "completed were discarded, finished and earlier outputs are intact")
 
 
 REPEAT_SECONDS = 0.5  # the time limit's alarm again, should one be swallowed

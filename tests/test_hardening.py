@@ -158,14 +158,15 @@ def test_timeout_stops_with_124_and_one_line(tmp_path: Path) -> None:
     p = run("analyze", "specs/traffic_signs.yaml", "--timeout", "0.2")
     assert p.returncode == 124, p.stderr
     assert p.stderr == ("Error: time limit reached: stopped after 0.2 s (--timeout); files "
-                        "not completed were discarded, earlier outputs are unchanged\n")
+                        "not completed were discarded, finished and earlier outputs are "
+                        "intact\n")
     # far more work than a second (no cache: both controllers are synthesized first)
     p = run("compare", "--trials", "1000000", "--no-cache", "--jobs", "1",
             "--out", str(tmp_path / "o"), "--timeout", "1")
     assert p.returncode == 124, p.stderr
     assert one_error(p.stderr) == ("Error: time limit reached: stopped after 1 s (--timeout); "
-                                   "files not completed were discarded, earlier outputs are "
-                                   "unchanged")
+                                   "files not completed were discarded, finished and earlier "
+                                   "outputs are intact")
     assert not (tmp_path / "o").exists()
 
 
@@ -186,7 +187,8 @@ def test_timeout_ends_a_run_stuck_in_c_code(tmp_path: Path) -> None:
     assert time.perf_counter() - t0 < 20
     assert p.returncode == 124
     assert p.stderr == ("Error: time limit reached: stopped after 1 s (--timeout); files not "
-                        "completed were discarded, earlier outputs are unchanged\n")
+                        "completed were discarded, finished and earlier outputs are "
+                        "intact\n")
 
 
 # --- exit codes -----------------------------------------------------------------------
@@ -227,8 +229,8 @@ def test_ctrl_c_is_130(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(incsym.translate, "translate", interrupted)
     code, _, err = cli("spec", STOP)
     assert code == 130
-    assert err == ("Error: interrupted; nothing half-written was kept, earlier outputs are "
-                   "unchanged\n")
+    assert err == ("Error: interrupted; nothing half-written was kept, finished and earlier "
+                   "outputs are intact\n")
 
 
 def _group(pgid: int) -> list[int]:
@@ -285,10 +287,10 @@ def test_signals_keep_the_previous_results(tmp_path: Path, sig: int, code: int, 
 
 
 @pytest.mark.parametrize(("raised", "code", "line"), [
-    ("KeyboardInterrupt", 130, "Error: interrupted; nothing half-written was kept, earlier "
-     "outputs are unchanged"),
+    ("KeyboardInterrupt", 130, "Error: interrupted; nothing half-written was kept, finished "
+     "and earlier outputs are intact"),
     ("incsym.cli.Terminated", 143, "Error: terminated (SIGTERM); nothing half-written was "
-     "kept, earlier outputs are unchanged")])
+     "kept, finished and earlier outputs are intact")])
 def test_a_stop_swallowed_in_a_finalizer_still_stops(raised: str, code: int, line: str) -> None:
     # a signal handler that runs in a finalizer raises there; Python prints "Exception
     # ignored" and drops it, and the run went on (a signalled compare exited 0)

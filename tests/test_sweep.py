@@ -226,7 +226,8 @@ def test_a_timeout_stops_a_dask_sweep_promptly_and_leaves_nothing(tmp_path: Path
     assert p.returncode == 124, p.stderr
     assert time.monotonic() - t0 < 6 + 2 + 1.5  # imports, then the limit, before the kill
     assert p.stderr == ("Error: time limit reached: stopped after 6 s (--timeout); files not "
-                        "completed were discarded, earlier outputs are unchanged\n")
+                        "completed were discarded, finished and earlier outputs are "
+                        "intact\n")
     assert not (tmp_path / "out").exists() and list(tmp.iterdir()) == []
 
 
