@@ -28,7 +28,12 @@ class Step:
     state: State
 
     def actions(self, gr1: GR1Spec) -> list[str]:
-        return [a for a in gr1.sys_vars if self.state.get(a)]
+        return _actions(gr1, self.state)
+
+
+def _actions(gr1: GR1Spec, state: State) -> list[str]:
+    """The actions that `state` turns on, in the spec's order."""
+    return [a for a in gr1.sys_vars if state.get(a)]
 
 
 def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:
@@ -203,7 +208,7 @@ def _row_json(gr1: GR1Spec, env: dict[str, Any], answer: State | None) -> dict[s
                                           else int(answer[v]))
                  for v in gr1.sys_vars if not gr1.variables[v].aux}}
     return {"perception": gr1.trace_step(env),
-            "actions": None if answer is None else [a for a in gr1.sys_vars if answer.get(a)]}
+            "actions": None if answer is None else _actions(gr1, answer)}
 
 
 def violation_json(gr1: GR1Spec, v: Violation) -> dict[str, Any]:
