@@ -6,6 +6,7 @@
      |    +-- ScenarioError    a bad scenario, or one the spec's assumptions forbid
      +-- ControllerFileError  a saved controller that does not fit the spec (exit 2)
      +-- OutputError          an output file or folder that cannot be written (exit 2)
+     +-- SumoError            Eclipse SUMO missing, or a SUMO run that cannot start (exit 2)
      +-- AssumptionViolation  an environment move the assumptions forbid (exit 1)
      +-- UnrealizableError    the GR(1) game has no winning controller (exit 1)
      +-- VacuityError         realizable only because the environment is stuck (exit 1)
@@ -70,6 +71,12 @@ class ControllerFileError(IncsymError):
 
 class OutputError(IncsymError):
     """An output file or folder that cannot be written (named, never its temporary file)."""
+
+    exit_code = 2
+
+
+class SumoError(IncsymError):
+    """Eclipse SUMO is not installed, or a SUMO tool or simulation cannot be started."""
 
     exit_code = 2
 

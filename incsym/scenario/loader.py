@@ -30,7 +30,7 @@ from incsym.model.yamlsrc import (
 ABSENT = "absent"
 KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth", "resolution",
         "faults", "placement",
-        "bad_actions", "coupling", "expect")
+        "bad_actions", "coupling", "expect", "drive")
 #: How a tree's levels become resolvable (`coupling:`): one draw per tree (a finer level
 #: never before a coarser one), or one draw per level (docs/semantics.md, 10.2).
 COUPLINGS = ("nested", "independent")
@@ -90,6 +90,8 @@ class Scenario:
     resolution_line: int = 0
     coupling: dict[str, str] = field(default_factory=dict)  # tree -> independent (else nested)
     expect: tuple[Expectation, ...] = ()
+    #: the `drive:` block as read (incsym.drive.world validates it; compare ignores it)
+    drive: Node | None = field(default=None, compare=False, repr=False)
 
     def coupling_of(self, tree: str) -> str:
         """`nested` (one draw per tree, the default) or `independent` (one per level)."""
@@ -220,6 +222,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
         seed=seed if seed is not None else n_seed,
         ground_truth=gt, resolution=res, bad_actions=bad_actions,
         missed_detection=missed, placement=placement, coupling=coupling, expect=expect,
+        drive=root.get("drive"),
         resolution_line=(root.child_loc("resolution").line if root.get("resolution")
                          else spec_node.loc.line),
     )

@@ -401,6 +401,54 @@ class Simulator:
             raise SimulationError(f"internal error: trial {trial}, step {step}: the controller "
                                   f"violated the guarantee {origin}")
 
+    # --- a closed loop that moves the objects itself (incsym.drive) -----------------
+    def perception(self, world: World, positions: dict[str, int]) -> tuple[int, ...]:
+        """The perception when each tree's object is at path position `positions[tree]`.
+
+        Position 0 is the farthest horizon cell, ``len(path) - 1`` the target;
+        a position outside (or a tree left out) is an object not in view.
+        """
+        env = [0] * len(self.env_vars)
+        n = len(self.path)
+        for tree, (ik, ic, cells) in zip(self._trees, self._slot_pos, strict=True):
+            pos = positions.get(tree.name, -1)
+            if 0 <= pos < n:
+                node = self._knowledge(world, tree.name, self._dist[pos])
+                if node is not None:
+                    env[ik] = tree.index[node]
+                    env[ic] = cells[pos]
+        return tuple(env)
+
+    def react(self, before: tuple[tuple[int, ...], tuple[int, ...]] | None,
+              env: tuple[int, ...], trial: int, step: int, world: World) -> tuple[int, ...]:
+        """The controller's answer (actions, then the goal counter) to the perception `env`.
+
+        `before` is the previous (perception, answer), or None for the initial
+        answer. The answer is checked against the guarantees; a perception the
+        assumptions forbid raises a `ScenarioError`.
+        """
+        if before is None:
+            return self._first(env, trial, world)
+        return self._next(before[0], before[1], env, trial, step)
+
+    def moving(self, mem: tuple[int, ...]) -> bool:
+        """Whether the actions of the answer `mem` move the car (`actions.stationary` false)."""
+        return self._moving(mem[:self.n_sys])
+
+    def actions_of(self, mem: tuple[int, ...]) -> list[str]:
+        """The names of the actions true in the answer `mem`."""
+        return [a for a, v in zip(self.sys_vars, mem[:self.n_sys], strict=True) if v]
+
+    def event_knowledge(self, env: tuple[int, ...]) -> str | None:
+        """The event tree's perceived node in `env` (None: nothing perceived)."""
+        v = env[self.env_vars.index(self._event_slot)]
+        return None if not v else self.gr1.variables[self._event_slot].show(v)
+
+    @property
+    def distances(self) -> list[float]:
+        """The layout distance of each path position (farthest first; the target is 0)."""
+        return list(self._dist)
+
 
 # --- many trials, on several processes -------------------------------------------
 MIN_CHUNK = 500  # trials per task: fewer are not worth a process

@@ -26,3 +26,34 @@ resolution:
     light_color: {2: 0.50, 1: 0.85, 0: 1.0}
   traction:
     0: {4: 1.0}
+# SUMO (`incsym drive`): a signalized crossroads, 50 km/h, 25 m cells; the light
+# cycles 67 s (the approach green 30 s, yellow 3 s, then red while the crossing
+# road has its green), so a car at the limit arrives on red in about half of the
+# episodes. reduced_traction lowers the braking limit from 7.5 to 4.5 m/s^2.
+drive:
+  cell_length: 25
+  road: {approach: 200, exit: 80, cross: 150, speed_limit: 13.89}
+  junction:
+    type: traffic_light
+    colours: {red: red_light, yellow: yellow_light, green: green_light}
+    program:
+      - {approach: green, duration: 30}
+      - {approach: yellow, duration: 3}
+      - {approach: red, duration: 2}
+      - {approach: red, cross: green, duration: 27}
+      - {approach: red, cross: yellow, duration: 3}
+      - {approach: red, duration: 2}
+    gap: 3.0
+  traffic:
+    - {from: south, vehs_per_hour: 300}
+    - {from: north, vehs_per_hour: 300}
+  vehicle: {length: 4.5, accel: 2.6, max_decel: 7.5, comfort_decel: 2.0}
+  conditions:
+    - {when: reduced_traction, max_decel: 4.5}
+  actions:
+    proceed: {speed: 13.89}
+    stop_in_4: {stop: line, decel: 1.0}
+    stop_in_3: {stop: line, decel: 1.5}
+    stop_in_2: {stop: line, decel: 2.5}
+    hard_stop: {stop: line, decel: 4.0}
+    infeasible: {stop: line, decel: 6.5}

@@ -30,3 +30,25 @@ resolution:
     sign_shape: {2: 0.50, 1: 0.80, 0: 1.0}
     exact_sign: {1: 0.70, 0: 1.0}
 bad_actions: [yield_in_1, infeasible]
+# SUMO (`incsym drive`): the sign stands at a yield junction (the approach is the
+# minor road) with traffic on the crossing road from both sides; 50 km/h, 25 m
+# cells. Yielding means slowing to 7 m/s and stopping at the line only if a
+# crossing car would come within 3 s of the car's passage; the later the sign is
+# recognised, the harder the car has to brake. The junction decides the ground
+# truth: the sign is a yield sign in every episode (the other leaves of the tree
+# are compare's draws).
+drive:
+  cell_length: 25
+  road: {approach: 200, exit: 80, cross: 150, speed_limit: 13.89}
+  junction: {type: yield, sign: yield_sign, gap: 3.0}
+  traffic:
+    - {from: south, vehs_per_hour: 300}
+    - {from: north, vehs_per_hour: 300}
+  vehicle: {length: 4.5, accel: 2.6, max_decel: 7.5, comfort_decel: 2.0}
+  actions:
+    proceed: {speed: 13.89}
+    yield_in_4: {speed: 7.0, decel: 1.0, stop: if_conflict}
+    yield_in_3: {speed: 7.0, decel: 1.5, stop: if_conflict}
+    yield_in_2: {speed: 7.0, decel: 2.5, stop: if_conflict}
+    yield_in_1: {speed: 7.0, decel: 4.0, stop: if_conflict}
+    infeasible: {speed: 7.0, decel: 6.5, stop: if_conflict}
