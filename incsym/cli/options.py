@@ -1,0 +1,87 @@
+"""The options and arguments shared by several commands, as click decorators."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+import click
+
+from incsym.interchange import FORMATS, GR1C_INITS
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+DEFAULT_OUT = "incsym-out"
+
+SPEC = click.argument("spec_file", metavar="SPEC.yaml", type=click.Path(dir_okay=False))
+ANY_SPEC = click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
+BASELINE = click.option("--baseline", is_flag=True,
+                        help="Perception exposes only exact (ground) symbols.")
+FORMAT = click.option("--from", "fmt", type=click.Choice(FORMATS),
+                      help="Read SPEC as this format (default: from the extension: .yaml, "
+                      ".spc (gr1c), .slugsin, .structuredslugs).")
+
+
+def quiet_option(text: str = "Print nothing on stdout (files are still written; a failure "
+                 "still prints its Error: line and exit code).") -> Callable[[F], F]:
+    """-q/--quiet (the guard `command_errors` silences stdout with it)."""
+    return click.option("-q", "--quiet", is_flag=True, help=text)
+
+
+def verbose_option(text: str = "More detail (the same output where this command has no more "
+                   "to say).") -> Callable[[F], F]:
+    """-v/--verbose, with what it adds on this command."""
+    return click.option("-v", "--verbose", is_flag=True, help=text)
+
+
+def out_option(text: str, default: str = DEFAULT_OUT) -> Callable[[F], F]:
+    """--out DIR (the parameter `out_dir`): the folder a command writes its files into."""
+    return click.option("--out", "out_dir", type=click.Path(file_okay=False), default=default,
+                        show_default=True, help=text)
+
+
+def output_option(text: str, dest: str = "output",
+                  metavar: str | None = "FILE") -> Callable[[F], F]:
+    """-o/--output FILE: write one file instead of printing (or beside the printed text)."""
+    return click.option("-o", "--output", dest, type=click.Path(dir_okay=False),
+                        metavar=metavar, help=text)
+
+
+def json_option(text: str) -> Callable[[F], F]:
+    """--json (the parameter `as_json`): print JSON instead of text."""
+    return click.option("--json", "as_json", is_flag=True, help=text)
+
+
+def trials_option(text: str = "Override the trial count.") -> Callable[[F], F]:
+    """--trials N: paired trials (1 to 1,000,000)."""
+    return click.option("--trials", type=click.IntRange(1, 1_000_000), help=text)
+
+
+def seed_option(text: str = "Override the seed.") -> Callable[[F], F]:
+    """--seed N: the seed every trial's draws derive from."""
+    return click.option("--seed", type=click.IntRange(0), help=text)
+
+
+QUIET = quiet_option()
+VERBOSE = verbose_option()
+GR1C_INIT = click.option("--gr1c-init", type=click.Choice(GR1C_INITS, case_sensitive=False),
+                         metavar="|".join(GR1C_INITS),
+                         help="gr1c's initial condition, as gr1c -n: ALL_ENV_EXIST_SYS_INIT "
+                         "(gr1c's default) or ALL_INIT (gr1c files only).")
+
+
+NO_CACHE = click.option("--no-cache", "no_cache", is_flag=True,
+                        help="Synthesize the controller even if incsym's cache holds it, and "
+                        "do not store it (cache: $INCSYM_CACHE_DIR, else "
+                        "$XDG_CACHE_HOME/incsym or ~/.cache/incsym).")
+JOBS = click.option("--jobs", "-j", type=click.IntRange(1), default=None, metavar="N",
+                    help="Worker processes for the trials (default: all cores; runs of "
+                    "fewer than 1000 trials use one). Results do not depend on N.")
+TIMEOUT = click.option("--timeout", type=click.FloatRange(0, min_open=True), metavar="SECONDS",
+                       help="Stop after this many seconds of the whole command: exit 124, "
+                       "nothing written, earlier outputs unchanged.")
+
+
+PROCESSES = click.option("--jobs", "-j", type=click.IntRange(1), metavar="N",
+                         help="Processes to run at once (default: every core this process "
+                         "may use). Results do not depend on N.")
