@@ -123,7 +123,8 @@ def test_every_help_has_examples_and_each_parses(shipped: Path,
     assert "Note:" not in capsys.readouterr().err  # no example uses an old spelling
 
 
-CHEAP = re.compile(r"--timeout|--cross-check|--trials 1000|traffic_signs.yaml --json|"
+CHEAP = re.compile(r"--timeout|--cross-check|--trials 1000|--episodes 1000|"
+                   r"traffic_signs.yaml --json|"
                    r"traffic_signs.yaml --max-states|^compare|^batch|^bench|^examples$")
 
 

@@ -44,6 +44,8 @@ SHIPPED = sorted(root().rglob("*.yaml"))
 GOOD = sorted((ROOT / "tests" / "fixtures" / "good").rglob("*.yaml"))
 BAD_SPECS = sorted((ROOT / "tests" / "fixtures" / "bad").glob("*.yaml"))
 BAD_SCENARIOS = sorted((ROOT / "tests" / "fixtures" / "bad_scenarios").glob("*.yaml"))
+#: Scenarios whose drive: block the drive loader refuses (tests/test_drive.py runs them).
+BAD_DRIVES = sorted((ROOT / "tests" / "fixtures" / "bad_drive").glob("*.yaml"))
 GOOD_TRACES = ROOT / "tests" / "fixtures" / "good" / "traces"
 BAD_TRACES = sorted((ROOT / "tests" / "fixtures" / "bad_traces").glob("*.yaml"))
 STOP = "specs/stop_sign.yaml"
@@ -52,7 +54,7 @@ STOP = "specs/stop_sign.yaml"
 def _kind(path: Path) -> Kind:
     """What a file is, by its folder: a scenario or a trace there, else a spec."""
     parts = path.parts
-    if "scenarios" in parts or "bad_scenarios" in parts:
+    if "scenarios" in parts or "bad_scenarios" in parts or "bad_drive" in parts:
         return "scenario"
     if "traces" in parts or "bad_traces" in parts:
         return "trace"
@@ -75,6 +77,10 @@ def _load(path: Path, kind: Kind) -> None:
     """Load `path` as the tools do; raises the loader's error."""
     if kind == "spec":
         load_spec(path.relative_to(ROOT))
+    elif kind == "scenario" and "bad_drive" in path.parts:
+        from incsym.drive.world import load_drive
+
+        load_drive(path.relative_to(ROOT))
     elif kind == "scenario":
         load_scenario(path.relative_to(ROOT))
     else:
@@ -165,7 +171,7 @@ def test_good_fixtures_pass_the_schema_and_the_loader(path: Path) -> None:
     _load(path, kind)
 
 
-BAD = [*BAD_SPECS, *BAD_SCENARIOS, *BAD_TRACES]
+BAD = [*BAD_SPECS, *BAD_SCENARIOS, *BAD_DRIVES, *BAD_TRACES]
 
 
 @functools.cache

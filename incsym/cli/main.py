@@ -21,6 +21,7 @@ from incsym.cli.batch import batch
 from incsym.cli.bench import bench
 from incsym.cli.command import Command
 from incsym.cli.compare import compare
+from incsym.cli.drive import drive
 from incsym.cli.examples import examples
 from incsym.cli.explain import explain
 from incsym.cli.failures import (
@@ -46,7 +47,7 @@ SECTIONS = (
     ("Check", ("spec", "tree", "table", "analyze")),
     ("Synthesize", ("synth", "verify")),
     ("Run", ("play", "simulate")),
-    ("Compare", ("compare",)),
+    ("Compare", ("compare", "drive")),
     ("Explain", ("explain",)),
     ("Batch", ("batch", "sweep", "bench")),
 )
@@ -193,5 +194,5 @@ def entry() -> NoReturn:
 
 
 for _command in (synth, spec, tree, play, verify, explain, batch, table, analyze, examples,
-                 schema, compare, sweep, simulate, bench):
+                 schema, compare, drive, sweep, simulate, bench):
     main.add_command(_command)

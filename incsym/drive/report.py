@@ -110,11 +110,11 @@ def _ci(ci: list[float | None] | None) -> str:
     if ci is None:
         return "-"
     lo, hi = ci
-    return f"[{_fmt(lo)}, {'inf' if hi is None else _fmt(hi)}]"
+    return f"[{'-inf' if lo is None else _fmt(lo)}, {'inf' if hi is None else _fmt(hi)}]"
 
 
-def report_text(res: DriveResult) -> str:
-    """The terminal report."""
+def report_text(res: DriveResult, every_failure: bool = False) -> str:
+    """The terminal report (the first 10 failed runs, or every one)."""
     dw = res.world
     lines = [f"== {dw.name}  ({dw.episodes} paired episodes in SUMO {res.sumo_version}, seed "
              f"{dw.seed}; {dw.junction.type}, cells of {dw.cell_length:g} m; spec "
@@ -150,9 +150,11 @@ def report_text(res: DriveResult) -> str:
             line += (f"; incremental ahead in {d['ahead']}, equal in {d['equal']}, behind in "
                      f"{d['behind']} episodes")
         lines.append(line)
-    for f in failures(res)[:10]:
+    failed = failures(res)
+    shown = failed if every_failure else failed[:10]
+    for f in shown:
         lines.append(f"episode {f['episode']} ({f['system']}): {f['outcome']}: {f['reason']}")
-    more = len(failures(res)) - 10
+    more = len(failed) - len(shown)
     if more > 0:
         lines.append(f"... and {more} more failed runs (episodes.csv lists them all)")
     return "\n".join(lines) + "\n"
@@ -189,8 +191,9 @@ def speed_figure(res: DriveResult) -> Any:
                 node = rows[start][4]
                 if node:
                     depth = tree.depth[node]
-                    ax.axvspan(rows[start][1], rows[i - 1][1], color=shades(
-                        0.15 + 0.6 * depth / max(1, tree.height)), lw=0,
+                    end = rows[i][1] if i < len(rows) else rows[i - 1][1]
+                    ax.axvspan(rows[start][1], end, color=shades(
+                        0.08 + 0.4 * depth / max(1, tree.height)), lw=0, zorder=0,
                         gid=f"level-{v}-{start}", label=tree.levels[depth])
                 start = i
         other = "baseline" if v == "incremental" else "incremental"
@@ -198,7 +201,7 @@ def speed_figure(res: DriveResult) -> Any:
         ax.plot([r[1] for r in orows], [r[2] for r in orows], color="0.6", lw=0.8, ls=":",
                 label=LABELS[other])
         ax.plot(xs, [r[2] for r in rows], color=COLOURS[v], lw=1.8, gid=f"speed-{v}",
-                label=LABELS[v])
+                label=LABELS[v], zorder=3)
         if run.s_m is not None:
             ax.axvline(run.s_m, color=COLOURS[v], ls="--", lw=1, gid=f"s-{v}")
             ax.text(run.s_m, dw.road.speed_limit * 1.12, f" s = {run.s_m:.1f} m",
@@ -221,7 +224,8 @@ def speed_figure(res: DriveResult) -> Any:
     top = axes[0].secondary_xaxis("top")
     top.set_xticks([(c.lo + c.hi) / 2 for c in dw.cells], [c.name for c in dw.cells],
                    fontsize=7)
-    fig.suptitle(f"{dw.name} in SUMO: truth {', '.join(res.traces['baseline'].truth.values())}",
+    truth = ", ".join(f"{k} = {val}" for k, val in res.traces["baseline"].truth.items())
+    fig.suptitle(f"{dw.name} in SUMO, the knowledge of {tree.name} shaded ({truth})",
                  fontsize=10)
     fig.tight_layout()
     return fig

@@ -133,13 +133,16 @@ def figure_episode(runs: dict[str, list[Run]]) -> int | None:
     return None if best is None else best[1]
 
 
-def run_drive(path: str | Path, episodes: int | None = None, seed: int | None = None,
-              jobs: int = 1, backend: sumo.Backend = "libsumo", cache: bool = True,
-              progress: Callable[[int], None] | None = None,
+def run_drive(source: str | Path | DriveWorld, episodes: int | None = None,
+              seed: int | None = None, jobs: int = 1, backend: sumo.Backend = "libsumo",
+              cache: bool = True, progress: Callable[[int], None] | None = None,
               overrides: dict[str, Any] | None = None) -> DriveResult:
-    """Drive both controllers of the world at `path` through every episode (see the module)."""
+    """Drive both controllers of the world at `source` (a scenario file, or a world
+    `load_drive` made; then `episodes`, `seed` and `overrides` are its own) through every
+    episode (see the module)."""
     sumo.require()
-    dw = load_drive(path, episodes, seed, overrides)
+    dw = source if isinstance(source, DriveWorld) else \
+        load_drive(source, episodes, seed, overrides)
     sims = simulators(dw, cache)
     folder = Path(tempfile.mkdtemp(prefix="incsym-drive-"))
     try:

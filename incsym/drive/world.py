@@ -39,6 +39,11 @@ ORIGINS = ("south", "north")
 VEHICLE_KEYS = ("length", "accel", "max_decel", "comfort_decel")
 CONDITION_KEYS = ("when", "max_decel", "accel")
 COMMAND_KEYS = ("speed", "decel", "stop")
+#: The word a leaf's name holds when it fits a junction type (a stop junction shows a stop
+#: sign, a yield junction a yield sign, ...) or a colour of the light (docs/drive.md).
+FITS = {"priority_stop": ("stop",), "allway_stop": ("stop",), "yield": ("yield",),
+        "priority": ("priority",), "red": ("red",), "yellow": ("yellow", "amber"),
+        "green": ("green",)}
 #: What an action does at the stop line: stop there (and wait for the junction's
 #: release), or stop only if a crossing car would come within the gap.
 STOPS = ("line", "if_conflict")
@@ -261,7 +266,7 @@ def load_drive(path: str | Path, episodes: int | None = None, seed: int | None =
     sc = load_scenario(path, seed=seed, overrides=overrides)
     node = sc.drive
     if node is None:
-        raise _err(Location(sc.file, 0, "drive"), "this scenario has no drive: block (the "
+        raise _err(Location(sc.file, 1, "drive"), "this scenario has no drive: block (the "
                    "road, junction and commands for SUMO); add one, see docs/drive.md, or "
                    "run it with `incsym compare`")
     return build_world(sc, node, episodes)
@@ -378,6 +383,7 @@ def _junction(node: Node | None, loc: Location, sc: Scenario) -> Junction:
             raise _err(node.child_loc("sign"), f"missing: which leaf of the event tree "
                        f'"{tree.name}" this {jtype} junction shows; leaves: {leaves}')
         sign = _leaf(sign_node, tree.leaves, tree.name)
+        _fits(sign_node, sign, jtype, f"a {jtype} junction", tree.name, tree.leaves)
         return Junction(jtype, sign, {}, (), gap, full_stop)
     if sign_node is not None:
         raise _err(node.child_loc("sign"), "a traffic_light junction shows its colours, not "
@@ -395,8 +401,17 @@ def _junction(node: Node | None, loc: Location, sc: Scenario) -> Junction:
             raise _err(col_node.child_loc(cname), f'unknown colour "{cname}"'
                        f"{suggest(cname, COLOURS)}; colours: {', '.join(COLOURS)}")
         colours[cname] = _leaf(leaf, tree.leaves, tree.name)
+        _fits(leaf, colours[cname], cname, f"the {cname} lamp", tree.name, tree.leaves)
     program = _program(prog_node, node.child_loc("program"))
     shown = {p.approach for p in program}
+    for cname in COLOURS:
+        named = [leaf for leaf in tree.leaves if _fit(leaf, cname)]
+        if named and cname not in shown:
+            assert prog_node is not None
+            raise _err(prog_node.loc, f"the light's program never shows {cname} to the "
+                       f'approach, but the event tree "{tree.name}" names it '
+                       f"({', '.join(named)}), so SUMO would never test that case; add a "
+                       f"phase {{approach: {cname}, duration: SECONDS}}")
     for cname in colours:
         if cname not in shown:
             raise _err(col_node.child_loc(cname), f'the light\'s program never shows {cname} '
@@ -408,6 +423,23 @@ def _junction(node: Node | None, loc: Location, sc: Scenario) -> Junction:
                        f"but colours does not say which leaf of \"{tree.name}\" it is; "
                        f"leaves: {leaves}")
     return Junction(jtype, None, colours, program, gap, full_stop)
+
+
+def _fit(leaf: str, what: str) -> bool:
+    return any(word in leaf.lower() for word in FITS[what])
+
+
+def _fits(node: Node, leaf: str, what: str, shown: str, tree: str,
+          leaves: tuple[str, ...]) -> None:
+    """Refuse a leaf whose name does not hold `what`'s word (`FITS`)."""
+    if _fit(leaf, what):
+        return
+    fitting = [x for x in leaves if _fit(x, what)]
+    words = " or ".join(f'"{w}"' for w in FITS[what])
+    valid = (f"leaves that fit: {', '.join(fitting)}" if fitting else
+             f'the tree "{tree}" has no leaf that fits; leaves: {", ".join(leaves)}')
+    raise _err(node.loc, f'"{leaf}" does not match {shown} (a leaf that fits has {words} in '
+               f"its name); {valid}")
 
 
 def _leaf(node: Node, leaves: tuple[str, ...], tree: str) -> str:

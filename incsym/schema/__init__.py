@@ -20,6 +20,7 @@ import json
 from pathlib import Path
 from typing import Any, Literal
 
+from incsym.drive import world as drive_world
 from incsym.model.loader import (
     EXCLUSIVE,
     NAME_RE,
@@ -225,6 +226,113 @@ def _per_system(what: str, value: dict[str, Any]) -> dict[str, Any]:
             "additionalProperties": value}
 
 
+def _num(what: str, lo: float, hi: float, default: float | None = None,
+         open_lo: bool = True) -> dict[str, Any]:
+    out: dict[str, Any] = {"type": "number",
+                           ("exclusiveMinimum" if open_lo else "minimum"): lo, "maximum": hi}
+    if default is not None:
+        out["default"] = default
+    out["description"] = what
+    return out
+
+
+def _drive() -> dict[str, Any]:
+    """The `drive:` block (`incsym.drive.world`; docs/drive.md)."""
+    w = drive_world
+    colour = {"enum": list(w.COLOURS)}
+    leaf = {"type": "string", "description": "a leaf of the event tree"}
+    road = _obj({
+        "approach": _num("metres from the car's start to the stop line", 0, 100_000),
+        "exit": _num("metres of road after the junction", 0, 100_000, 100.0),
+        "cross": _num("metres of each arm of the crossing road", 0, 100_000, 150.0),
+        "speed_limit": _num("m/s, of every road (the car's top speed)", 0, 100),
+        "lane_width": _num("metres; one lane each way", 1, 10, 3.2),
+    }, ("approach", "speed_limit"), "the road: a four-armed junction, the car from the west")
+    assert tuple(road["properties"]) == w.ROAD_KEYS
+    phase = _obj({
+        "approach": colour | {"description": "the car's colour in this phase"},
+        "cross": colour | {"default": "red", "description": "the crossing road's colour"},
+        "duration": _num("seconds", 0, 3600),
+    }, ("approach", "duration"), "one phase of the light's program")
+    assert tuple(phase["properties"]) == w.PHASE_KEYS
+    junction = _obj({
+        "type": {"enum": list(w.JUNCTIONS), "description": "the junction at the stop line "
+                 "(netconvert's node type; yield: the approach is the minor road)"},
+        "sign": leaf | {"description": "all but traffic_light: the event tree's leaf this "
+                        "junction shows (the ground truth of every episode)"},
+        "colours": _obj({c: leaf | {"description": f"the leaf the {c} lamp is"}
+                         for c in w.COLOURS}, (), "traffic_light: colour -> leaf of the "
+                        "event tree; every colour the program shows the approach",
+                        minProperties=1),
+        "program": {"type": "array", "minItems": 1, "description": "traffic_light: the "
+                    "phases, cycled; one direction is red in each", "items": phase},
+        "gap": _num("seconds: the car enters only if no crossing car comes within this "
+                    "margin of its passage", 0, 60, 3.0, open_lo=False),
+        "full_stop": _num("seconds a stop at a stop sign lasts at least", 0, 60, 1.0,
+                          open_lo=False),
+    }, ("type",), "the junction and what it tells the event tree")
+    assert tuple(junction["properties"]) == w.JUNCTION_KEYS
+    flow = _obj({
+        "from": {"enum": list(w.ORIGINS), "description": "the crossing road's side it "
+                 "comes from (it drives straight across)"},
+        "vehs_per_hour": _num("Poisson arrivals per hour", 0, 7200),
+        "begin": _num("seconds", 0, 86_400, 0.0, open_lo=False),
+        "end": _num("seconds, after begin", 0, 86_400, 3600.0, open_lo=False),
+        "speed": _num("m/s at departure, at most the speed limit (default: the limit)",
+                      0, 100),
+    }, ("from", "vehs_per_hour"), "one flow of crossing cars")
+    assert tuple(flow["properties"]) == w.FLOW_KEYS
+    vehicle = _obj({
+        "length": _num("metres", 0, 30, 4.5),
+        "accel": _num("m/s^2", 0, 15, 2.6),
+        "max_decel": _num("m/s^2: the braking limit on a dry road", 0, 15, 7.5),
+        "comfort_decel": _num("m/s^2 of a command that names none (at most max_decel)",
+                              0, 15, 2.0),
+    }, (), "the controlled car")
+    assert tuple(vehicle["properties"]) == w.VEHICLE_KEYS
+    condition = _obj({
+        "when": {"type": "string", "description": "a leaf of a tree other than the event"},
+        "max_decel": _num("m/s^2: the braking limit under that leaf", 0, 15),
+        "accel": _num("m/s^2 under that leaf", 0, 15),
+    }, ("when",), "what another tree's leaf changes about the car", minProperties=2)
+    assert tuple(condition["properties"]) == w.CONDITION_KEYS
+    command = _obj({
+        "speed": _num("m/s target, at most the speed limit (a stop: the approach speed)",
+                      0, 100),
+        "decel": _num("m/s^2 used to slow down or to stop, at most max_decel (default "
+                      "comfort_decel)", 0, 15),
+        "stop": {"enum": list(w.STOPS), "description": "line: stop at the line, then go "
+                 "when the junction allows; if_conflict: stop only if a crossing car would "
+                 "come within the gap"},
+    }, (), "what an action commands the car", minProperties=1)
+    assert tuple(command["properties"]) == w.COMMAND_KEYS
+    props: dict[str, Any] = {
+        "cell_length": _num("metres per unit of layout distance: a cell at distance d "
+                            "spans [d, d + 1) x cell_length before the line", 0, 10_000),
+        "step_length": _num("seconds per SUMO step", 0, 1, 0.1),
+        "max_time": _num("seconds a car may take to pass the junction", 0, 86_400, 300.0),
+        "episodes": {"type": "integer", "minimum": 1, "maximum": 1_000_000,
+                     "description": "paired episodes (--episodes overrides; default the "
+                     "scenario's trials)"},
+        "road": road,
+        "junction": junction,
+        "traffic": {"type": "array", "description": "flows on the crossing road (SUMO's "
+                    "seed, drawn per episode, places the cars)", "items": flow},
+        "vehicle": vehicle,
+        "conditions": {"type": "array", "description": "what other trees' leaves change "
+                       "(e.g. reduced traction lowers max_decel)", "items": condition},
+        "actions": {"type": "object", "minProperties": 1, "description": "every action of "
+                    "the spec -> its command", "propertyNames": {"title": "action"},
+                    "additionalProperties": command},
+        "conflict_gap": _num("seconds: a smaller time gap to a crossing car counts as a "
+                             "conflict", 0, 60, 1.5),
+    }
+    assert tuple(props) == w.KEYS
+    return _obj(props, ("cell_length", "road", "junction", "actions"),
+                "the world of `incsym drive` in Eclipse SUMO, and how the abstraction maps "
+                "onto it (docs/drive.md)")
+
+
 def _scenario() -> dict[str, Any]:
     name = _ident("the event's name; names its output files (unique within one compare)")
     return _obj({
@@ -284,6 +392,7 @@ def _scenario() -> dict[str, Any]:
                                      {"type": "object", "minProperties": 1,
                                       "additionalProperties": NUMBER0}),
         }, (), "thresholds `incsym batch` checks on the comparison"),
+        "drive": _drive(),
     }, ("name", "spec", "ground_truth"),
         "an incsym scenario: one event's ground truth and resolution probabilities, for "
         "simulation only")

@@ -107,6 +107,24 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           (r"they must sum to 1", r"must have its object in every trial",
            r"must not fall as the car gets closer", r"is more likely resolved than",
            r"distance must be within", r"it must be 0 there", r"it must be 1 there")),
+    Check("scenario", "A `drive:` block (for `incsym drive`) fits its spec: every action of "
+          "the spec has a command, within the speed limit and the car's braking limit (a "
+          "stationary action stops at the line); the cells (`cell_length` times the layout's "
+          "distances) fit the approach road and are longer than one step at the speed limit; "
+          "the junction's `sign` and each lamp's leaf are leaves of the event tree whose names "
+          "fit the junction type or the colour (`stop`, `yield`, `priority`, `red`, `yellow` "
+          "or `amber`, `green`); only a traffic light has `colours` and `program`; the program "
+          "shows every colour the tree names, `colours` maps every colour it shows, and no "
+          "phase lets both roads go; `conditions` name leaves of other trees; and "
+          "`comfort_decel` is at most `max_decel`. `incsym drive` also needs the block.",
+          (r"has no command", r"no command; give", r"do not fit the approach road",
+           r"is shorter than one step", r"does not match (a|the) ", r"never shows",
+           r"colours does not say", r"would both be allowed", r"is not a leaf of the event",
+           r"when must name a leaf", r"exceeds the car's braking limit",
+           r"has no drive: block", r"at most the speed limit", r"at most the car's max_decel",
+           r"junction has no light", r"traffic_light junction shows its colours",
+           r"missing: which leaf", r"missing: the light's phases",
+           r"a condition changes max_decel", r"its command must stop the car")),
     Check("trace", "Each step has the form of the spec it is played on. For a YAML spec it "
           "maps object slots of the spec to `node@cell` (a symbol and a horizon cell of the "
           "spec) or `none`; for a gr1c or slugs file it maps the file's environment variables "
