@@ -124,7 +124,7 @@ def test_a_thousand_actions_exceed_the_state_budget_with_the_contributors(
     actions = lines.index("actions:") + 2  # the mapping starts on the line after its key
     straight = next(i for i, ln in enumerate(lines, 1) if ln.startswith("  straight:"))
     tree = next(i for i, ln in enumerate(lines, 1) if ln.startswith("- name: sign"))
-    _must_not_run(monkeypatch, incsym.model.loader, "_rules")  # refused before the rules
+    _must_not_run(monkeypatch, incsym.model.loader, "read_rules")  # refused before the rules
     code, out, err = cli("synth", str(p), "--out", str(tmp_path / "o"))
     assert (code, out) == (2, "")
     assert err == (

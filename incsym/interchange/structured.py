@@ -33,10 +33,10 @@ from __future__ import annotations
 
 import hashlib
 import re
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+from incsym.interchange.bitarith import add, compare_bits, holds, interval
 from incsym.interchange.errors import InterchangeError
 from incsym.interchange.foreign import (
     ForeignFormula,
@@ -45,6 +45,7 @@ from incsym.interchange.foreign import (
     build,
     read_source,
 )
+from incsym.interchange.infix import KEYWORDS, Infix, Sum, Tok
 from incsym.interchange.slugs import PrefixReader, check_size, lines, permission
 from incsym.model.spec import Part
 from incsym.quiet import deep_recursion
@@ -53,295 +54,17 @@ from incsym.translate.formula import (
     TRUE,
     Bit,
     BVar,
-    Cmp,
     F,
-    FIff,
-    FNot,
-    conj,
     disj,
-    imp,
-    neg,
 )
 from incsym.translate.gr1 import GR1Spec
 
-MAX_NESTING = 150  # unary operators and parentheses
-_WORD = re.compile(r"[a-zA-Z_.'@]+[a-zA-Z0-9_.'@]*")
-_NUM = re.compile(r"[0-9]+")
-_KEYWORDS = {"X", "F", "G", "U", "W", "FALSE", "TRUE", "next", "LEASTSIGNIFICANTBITOVERWRITES"}
 _NAME = re.compile(r"^[a-zA-Z_.][a-zA-Z0-9_.]*$")
 _OTHER_SECTIONS = {s: f"{s} is for slugs' incomplete-information modes, not GR(1); incsym "
                    "reads [INPUT] and [OUTPUT]"
                    for s in ("[OBSERVABLE_INPUT]", "[UNOBSERVABLE_INPUT]",
                              "[CONTROLLABLE_INPUT]")}
 
-
-@dataclass(frozen=True)
-class _Tok:
-    kind: str  # word | boolID | numID | numeral | char | end
-    text: str
-    col: int
-
-
-@dataclass
-class _Sum:
-    """A sum of integer variables (by name and primed) and a constant."""
-
-    terms: dict[tuple[str, bool], int]
-    const: int
-
-
-class _Infix:
-    """Recursive descent over grammar.wi for one line."""
-
-    def __init__(self, line: str, lineno: int, col0: int, spec: _Structured,
-                 part: Part) -> None:
-        self.spec = spec
-        self.lineno = lineno
-        self.part = part
-        self.toks = self._tokenize(line, col0)
-        self.i = 0
-        self.depth = 0
-
-    def _tokenize(self, line: str, col0: int) -> list[_Tok]:
-        out: list[_Tok] = []
-        pos = 0
-        while pos < len(line):
-            if line[pos].isspace():
-                pos += 1
-                continue
-            m = _WORD.match(line, pos)
-            if m:
-                w = m.group(0)
-                kind = ("word" if w in _KEYWORDS else "boolID" if w in self.spec.bool_aps
-                        else "numID")
-                out.append(_Tok(kind, w, col0 + pos))
-                pos = m.end()
-                continue
-            m = _NUM.match(line, pos)
-            if m:
-                out.append(_Tok("numeral", m.group(0), col0 + pos))
-                pos = m.end()
-                continue
-            out.append(_Tok("char", line[pos], col0 + pos))
-            pos += 1
-        out.append(_Tok("end", "", col0 + len(line)))
-        return out
-
-    # --- helpers ------------------------------------------------------
-    @property
-    def tok(self) -> _Tok:
-        return self.toks[self.i]
-
-    def at(self, *chars: str) -> bool:
-        """Whether the next tokens are the single characters `chars`."""
-        for k, c in enumerate(chars):
-            t = self.toks[min(self.i + k, len(self.toks) - 1)]
-            if t.kind != "char" or t.text != c:
-                return False
-        return True
-
-    def error(self, t: _Tok, msg: str) -> InterchangeError:
-        return InterchangeError(self.spec.file, self.lineno, t.col, msg)
-
-    def what(self, t: _Tok) -> str:
-        return "the end of the line" if t.kind == "end" else f'"{t.text}"'
-
-    # --- formulas -----------------------------------------------------
-    def parse(self) -> F:
-        f = self.biimplication(False)
-        if self.tok.kind != "end":
-            raise self.error(self.tok, f"unexpected {self.what(self.tok)} after a complete "
-                             "formula")
-        return f
-
-    def biimplication(self, primed: bool) -> F:
-        f = self.implication(primed)
-        while True:
-            if self.at("<", "-", "-", ">"):
-                self.i += 4
-            elif self.at("<", "-", ">"):
-                self.i += 3
-            else:
-                return f
-            f = FIff(f, self.implication(primed))
-
-    def implication(self, primed: bool) -> F:
-        f = self.xor(primed)
-        while True:
-            if self.at("-", "-", ">"):
-                self.i += 3
-            elif self.at("-", ">"):
-                self.i += 2
-            else:
-                return f
-            f = imp(f, self.xor(primed))
-
-    def xor(self, primed: bool) -> F:
-        f = self.disjunction(primed)
-        if self.at("^"):  # grammar.wi parses it, but compiler.py has no case for Xor
-            raise self.error(self.tok, "slugs' compiler does not translate an infix \"^\" (its "
-                             "parseSimpleFormula has no case for it); write the line in "
-                             "slugsin prefix notation, e.g. \"^ a b\"")
-        return f
-
-    def disjunction(self, primed: bool) -> F:
-        f = self.conjunction(primed)
-        while True:
-            if self.at("\\", "/") or self.at("|", "|"):
-                self.i += 2
-            elif self.at("|"):
-                self.i += 1
-            else:
-                return f
-            f = disj([f, self.conjunction(primed)])
-
-    def conjunction(self, primed: bool) -> F:
-        f = self.temporal(primed)
-        while True:
-            if self.at("/", "\\") or self.at("&", "&"):
-                self.i += 2
-            elif self.at("&"):
-                self.i += 1
-            else:
-                return f
-            f = conj([f, self.temporal(primed)])
-
-    def temporal(self, primed: bool) -> F:
-        f = self.unary(primed)
-        if self.tok.kind == "word" and self.tok.text in ("U", "W"):
-            raise self.error(self.tok, f'the temporal operator "{self.tok.text}" is not GR(1); '
-                             "slugs' compiler refuses it")
-        return f
-
-    def unary(self, primed: bool) -> F:
-        t = self.tok
-        self.depth += 1
-        try:
-            if self.depth > MAX_NESTING:
-                raise self.error(t, f"formula nested deeper than {MAX_NESTING} levels")
-            return self._unary(primed)
-        finally:
-            self.depth -= 1
-
-    def _unary(self, primed: bool) -> F:
-        t = self.tok
-        if self.at("!") or self.at("~"):
-            self.i += 1
-            return neg(self.unary(primed))
-        if (t.kind == "word" and t.text in ("X", "next")) or self.at("(", ")"):
-            self.i += 1 if t.kind == "word" else 2
-            if primed:
-                raise self.error(t, "a next operator inside another one (slugs allows one step)")
-            return self.unary(True)
-        if (t.kind == "word" and t.text in ("F", "G")) or self.at("<", ">") or \
-                self.at("[", "]"):
-            raise self.error(t, "temporal operators (F, G, <>, []) are not GR(1) parts; slugs' "
-                             "compiler refuses them: write each part in its section")
-        return self.atomic(primed)
-
-    def atomic(self, primed: bool) -> F:
-        t = self.tok
-        if t.kind == "word" and t.text in ("TRUE", "FALSE"):
-            self.i += 1
-            return TRUE if t.text == "TRUE" else FALSE
-        if t.kind == "boolID":
-            self.i += 1
-            if self.at("+") or self.at("*") or self.at("=") or self.at(">") or \
-                    self.at("!", "=") or (self.at("<") and not self.at("<", "-")):
-                raise self.error(t, f'"{t.text}" is Boolean; only integer variables and numbers '
-                                 "take part in arithmetic")
-            return self.spec.bool_atom(t, primed, self)
-        if self.at("("):
-            start = self.i
-            try:  # a comparison that starts with a parenthesized number expression
-                return self.calculation(primed)
-            except InterchangeError:
-                self.i = start
-            self.i += 1
-            f = self.biimplication(primed)
-            self.expect(")", t)
-            return f
-        if self.at("["):
-            self.i += 1
-            f = self.biimplication(primed)
-            self.expect("]", t)
-            return f
-        if t.kind in ("numID", "numeral"):
-            return self.calculation(primed)
-        raise self.error(t, f"expected a formula; got {self.what(t)}")
-
-    def expect(self, c: str, opener: _Tok) -> None:
-        if not self.at(c):
-            raise self.error(self.tok, f'expected "{c}" closing "{opener.text}" at column '
-                             f"{opener.col}; got {self.what(self.tok)}")
-        self.i += 1
-
-    # --- comparisons ------------------------------------------------------
-    def calculation(self, primed: bool) -> F:
-        left = self.number(primed)
-        t = self.tok
-        op = None
-        for chars, name in ((("!", "="), "!="), (("<", "="), "<="), ((">", "="), ">="),
-                            (("=",), "="), (("<",), "<"), ((">",), ">")):
-            if self.at(*chars) and not (name == "<" and self.at("<", "-")):
-                op = name
-                self.i += len(chars)
-                break
-        if op is None:
-            raise self.error(t, f"expected a comparison (=, !=, <, <=, >, >=) after a number "
-                             f"expression; got {self.what(t)}")
-        right = self.number(primed)
-        return self.spec.compare(left, op, right)
-
-    def number(self, primed: bool) -> _Sum:
-        s = self.multiplicative(primed)
-        while True:
-            if self.at("+"):
-                self.i += 1
-                r = self.multiplicative(primed)
-                for k, c in r.terms.items():
-                    s.terms[k] = s.terms.get(k, 0) + c
-                s.const += r.const
-            elif self.at("-") and not self.at("-", ">") and not self.at("-", "-", ">"):
-                raise self.error(self.tok, "subtraction is not supported by slugs' compiler "
-                                 "(it refuses it for its semantic difficulties); move the term "
-                                 "to the other side")
-            else:
-                return s
-
-    def multiplicative(self, primed: bool) -> _Sum:
-        s = self.atomic_number(primed)
-        if self.at("*"):
-            raise self.error(self.tok, "multiplication is not supported by slugs' compiler")
-        if self.tok.kind == "word" and self.tok.text == "LEASTSIGNIFICANTBITOVERWRITES":
-            raise self.error(self.tok, "LEASTSIGNIFICANTBITOVERWRITES is not supported by incsym "
-                             "(its meaning depends on slugs' bit widths)")
-        return s
-
-    def atomic_number(self, primed: bool) -> _Sum:
-        t = self.tok
-        if t.kind == "numeral":
-            self.i += 1
-            return _Sum({}, int(t.text))
-        if t.kind == "numID":
-            self.i += 1
-            return self.spec.int_term(t, primed, self)
-        if self.at("("):
-            self.i += 1
-            self.depth += 1
-            try:  # the depth is restored on every exit (a speculative parse may fail)
-                if self.depth > MAX_NESTING:
-                    raise self.error(t, f"formula nested deeper than {MAX_NESTING} levels")
-                s = self.number(primed)
-            finally:
-                self.depth -= 1
-            self.expect(")", t)
-            return s
-        if t.kind == "boolID":
-            raise self.error(t, f'"{t.text}" is Boolean; only integer variables and numbers '
-                             "take part in arithmetic")
-        raise self.error(t, f"expected a number, an integer variable or a parenthesis; got "
-                         f"{self.what(t)}")
 
 
 class _Structured:
@@ -381,7 +104,7 @@ class _Structured:
             kind: Literal["bool", "int"] = "int"
         else:
             name, kind, lo, hi = line, "bool", 0, 1
-        if not _NAME.match(name) or name in _KEYWORDS:
+        if not _NAME.match(name) or name in KEYWORDS:
             raise err(f'variable name "{name}": use letters, digits, "_" and "." (starting with '
                       "a letter), and none of X F G U W next TRUE FALSE")
         if name in self.vars:
@@ -414,12 +137,12 @@ class _Structured:
             raise InterchangeError(self.file, line, col, why)
         return Bit(var, index, primed) if index >= 0 else BVar(var, primed)
 
-    def _check(self, name: str, primed: bool, part: Part, t: _Tok, p: _Infix) -> None:
+    def _check(self, name: str, primed: bool, part: Part, t: Tok, p: Infix) -> None:
         why = permission(part, self.vars[name].owner, primed, t.text)
         if why:
             raise p.error(t, why)
 
-    def bool_atom(self, t: _Tok, primed: bool, p: _Infix) -> F:
+    def bool_atom(self, t: Tok, primed: bool, p: Infix) -> F:
         name, here = (t.text[:-1], True) if t.text.endswith("'") else (t.text, False)
         if here and primed:
             raise p.error(t, f'"{t.text}" is primed inside a next operator')
@@ -431,7 +154,7 @@ class _Structured:
         self._check(name, primed, p.part, t, p)
         return BVar(name, primed)
 
-    def int_term(self, t: _Tok, primed: bool, p: _Infix) -> _Sum:
+    def int_term(self, t: Tok, primed: bool, p: Infix) -> Sum:
         name, here = (t.text[:-1], True) if t.text.endswith("'") else (t.text, False)
         if name not in self.vars:
             known = ", ".join(n for n, v in self.vars.items() if v.kind == "int") or "none"
@@ -440,10 +163,10 @@ class _Structured:
             raise p.error(t, f'"{t.text}" is primed inside a next operator (slugs\' compiler '
                           "refuses it)")
         self._check(name, primed or here, p.part, t, p)
-        return _Sum({(name, primed or here): 1}, 0)
+        return Sum({(name, primed or here): 1}, 0)
 
     # --- comparisons -----------------------------------------------------
-    def compare(self, left: _Sum, op: str, right: _Sum) -> F:
+    def compare(self, left: Sum, op: str, right: Sum) -> F:
         """``left op right`` over the integers, exact on the declared ranges."""
         lt, rt = dict(left.terms), dict(right.terms)
         for k in set(lt) & set(rt):  # the same term on both sides cancels
@@ -454,12 +177,12 @@ class _Structured:
         rt = {k: c for k, c in rt.items() if c}
         lc, rc = left.const, right.const
         if not lt and not rt:
-            return TRUE if _holds(lc, op, rc) else FALSE
+            return TRUE if holds(lc, op, rc) else FALSE
         if len(lt) + len(rt) == 1:
             return self._single(lt, rt, lc, op, rc)
         a = self._sum_bits(lt, lc)
         b = self._sum_bits(rt, rc)
-        return _compare_bits(a, op, b)
+        return compare_bits(a, op, b)
 
     def _single(self, lt: dict[tuple[str, bool], int], rt: dict[tuple[str, bool], int],
                 lc: int, op: str, rc: int) -> F:
@@ -477,10 +200,10 @@ class _Structured:
         if op in ("=", "!="):
             hit = k // c if k % c == 0 and lo <= k // c <= hi else None
             if op == "=":
-                return FALSE if hit is None else _interval(name, hit, hit, primed)
+                return FALSE if hit is None else interval(name, hit, hit, primed)
             if hit is None:
                 return TRUE
-            return disj([_interval(name, a, b, primed)
+            return disj([interval(name, a, b, primed)
                          for a, b in ((lo, hit - 1), (hit + 1, hi)) if a <= b])
         # c * v < k  <=>  v <= ceil(k / c) - 1;  c * v <= k  <=>  v <= floor(k / c)
         if op in ("<", "<="):
@@ -493,7 +216,7 @@ class _Structured:
             return FALSE
         if first == lo and last == hi:
             return TRUE  # the declared range is enforced
-        return _interval(name, first, last, primed)
+        return interval(name, first, last, primed)
 
     def _sum_bits(self, terms: dict[tuple[str, bool], int], const: int) -> list[F]:
         """The bits (least significant first) of ``sum(c * v) + const``."""
@@ -509,71 +232,9 @@ class _Structured:
         vectors.append([TRUE if (total >> i) & 1 else FALSE for i in range(total.bit_length())])
         acc: list[F] = []
         for vec in vectors:
-            acc = _add(acc, vec)
+            acc = add(acc, vec)
         return acc
 
-
-def _holds(a: int, op: str, b: int) -> bool:
-    return {"=": a == b, "!=": a != b, "<": a < b, "<=": a <= b, ">": a > b, ">=": a >= b}[op]
-
-
-def _interval(name: str, first: int, last: int, primed: bool) -> F:
-    if first == last:
-        return Cmp(name, "=", first, primed)
-    return conj([Cmp(name, ">=", first, primed), Cmp(name, "<=", last, primed)])
-
-
-def _xor(a: F, b: F) -> F:
-    for x, y in ((a, b), (b, a)):
-        if x == FALSE:
-            return y
-        if x == TRUE:
-            return neg(y)
-    return FNot(FIff(a, b))
-
-
-def _iff(a: F, b: F) -> F:
-    return neg(_xor(a, b))
-
-
-def _add(a: list[F], b: list[F]) -> list[F]:
-    """Ripple-carry sum of two little-endian bit vectors (one bit wider, constants folded)."""
-    n = max(len(a), len(b))
-    a = a + [FALSE] * (n - len(a))
-    b = b + [FALSE] * (n - len(b))
-    out: list[F] = []
-    carry: F = FALSE
-    for x, y in zip(a, b, strict=True):
-        half = _xor(x, y)
-        out.append(_xor(half, carry))
-        carry = disj([conj([x, y]), conj([carry, half])])
-    if carry != FALSE:
-        out.append(carry)
-    return out
-
-
-def _compare_bits(a: list[F], op: str, b: list[F]) -> F:
-    """``a op b`` for unsigned little-endian bit vectors."""
-    n = max(len(a), len(b))
-    a = a + [FALSE] * (n - len(a))
-    b = b + [FALSE] * (n - len(b))
-
-    def less(x: list[F], y: list[F]) -> F:
-        lt: F = FALSE  # x < y on the bits below i
-        for xi, yi in zip(x, y, strict=True):
-            lt = disj([conj([neg(xi), yi]), conj([_iff(xi, yi), lt])])
-        return lt
-
-    if op in ("=", "!="):
-        same = conj([_iff(x, y) for x, y in zip(a, b, strict=True)])
-        return same if op == "=" else neg(same)
-    if op == "<":
-        return less(a, b)
-    if op == "<=":
-        return neg(less(b, a))
-    if op == ">":
-        return less(b, a)
-    return neg(less(a, b))
 
 
 def _valid_slugsin(line: str, aps: set[str]) -> bool:
@@ -621,7 +282,7 @@ def _parse_structuredslugs(text: str, file: str) -> ForeignSpec:
         if _valid_slugsin(ln.text, sp.bool_aps):
             f = sp.reader.formula(ln.raw, ln.lineno, ln.part)
         else:
-            f = _Infix(ln.raw, ln.lineno, 1, sp, ln.part).parse()
+            f = Infix(ln.raw, ln.lineno, 1, sp, ln.part).parse()
             check_size(f, file, ln.lineno)
         counts[ln.section] = counts.get(ln.section, 0) + 1
         formulas.append(ForeignFormula(ln.part, f, ln.section[1:-1], counts[ln.section],

@@ -16,8 +16,9 @@ from typing import Any, cast
 
 from incsym.errors import Location, ScenarioError, SpecError
 from incsym.model import Spec, load_spec
-from incsym.model.loader import distance_key, identifier, suggest
+from incsym.model.perception import distance_key
 from incsym.model.spec import Perception, Tree
+from incsym.model.validate import identifier, suggest
 from incsym.model.yamlsrc import (
     Node,
     decode_input,

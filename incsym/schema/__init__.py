@@ -20,16 +20,10 @@ import json
 from pathlib import Path
 from typing import Any, Literal
 
-from incsym.model.loader import (
-    EXCLUSIVE,
-    NAME_RE,
-    QINITS,
-    RESERVED,
-    SPEC_EXPECT,
-    TOP_KEYS,
-    TREE_KEYS,
-)
+from incsym.model.loader import NAME_RE, QINITS, RESERVED, SPEC_EXPECT, TOP_KEYS
+from incsym.model.rules import EXCLUSIVE
 from incsym.model.spec import PARTS
+from incsym.model.trees import TREE_KEYS
 from incsym.scenario.loader import COUPLINGS, SYSTEM_NAMES
 from incsym.schema.checks import READINGS, SEMANTIC_CHECKS, STRICTER, Check
 
