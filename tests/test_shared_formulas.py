@@ -96,6 +96,19 @@ def test_a_sum_of_16_bit_integers_is_an_adder_not_a_case_split() -> None:
     s0 = ctrl.initial({"v0_x": 65535})
     s1 = ctrl.step(s0, {"v0_x": 0})
     assert s1["v2_z"] == 65535 + s0["v1_y"]  # the controller adds
+    # the adder's bits are interleaved by significance (one integer after the
+    # other, the strategy had 1.4 million nodes and took about 40 s)
+    assert ctrl.size() < 1_000
+
+
+def test_a_slugsin_files_integer_bits_are_interleaved(tmp_path: Path) -> None:
+    from incsym.synth.game import level_order
+
+    out = tmp_path / "w.slugsin"
+    out.write_text(export(build(parse_structuredslugs(WIDE, "w.structuredslugs")), "slugsin"))
+    back = load_gr1(out)
+    order = [back.label(v) for v in level_order(back) if isinstance(v, str)][:6]
+    assert order == ["x@0.0.65535", "y@0.0.65535", "z@0.0.131070", "x@1", "y@1", "z@1"]
 
 
 def test_the_sum_is_exact_at_the_top_of_the_range(tmp_path: Path) -> None:

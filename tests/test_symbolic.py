@@ -53,6 +53,17 @@ def test_level_order_interleaves_next_values_and_puts_env_msb_first() -> None:
     assert sp.canonical == [aut.bdd.var_at_level(i) for i in range(len(aut.bdd.vars))]
 
 
+def test_a_tuple_of_integers_is_interleaved_by_significance() -> None:
+    sp = Space.declare(DECL, [("k", "c"), "a", "b", "_goal"])
+    levels = [sp.bdd.var_at_level(i) for i in range(len(sp.bdd.vars))]
+    assert levels[:10] == ["k_0", "k_0'", "c_0", "c_0'", "k_1", "k_1'", "c_1", "c_1'",
+                           "k_2", "k_2'"]
+    aut = _omega_twin()  # picks keep omega's declaration order
+    assert sp.canonical == [aut.bdd.var_at_level(i) for i in range(len(aut.bdd.vars))]
+    with pytest.raises(ValueError, match="only integers are interleaved"):
+        Space.declare(DECL, [("k", "a"), "c", "b", "_goal"])
+
+
 @pytest.mark.parametrize("seed", range(12))
 def test_pick_and_pick_iter_agree_with_omega_on_an_unreordered_manager(seed: int) -> None:
     """Whatever the level order, picks are omega's (canonical) picks."""

@@ -103,30 +103,47 @@ class Space:
     # --- declaration ---------------------------------------------------------
     @classmethod
     def declare(cls, variables: Sequence[tuple[str, str, int, int, bool]],
-                levels: Sequence[str] | None = None) -> Space:
+                levels: Sequence[str | tuple[str, ...]] | None = None) -> Space:
         """A new manager with `variables` as (name, kind, lo, hi, msb_first).
 
         The variables are declared (canonical order) in the order given; the
         level order takes them in the order of `levels` (default: the same),
         each bit followed by its next-state copy. `msb_first` puts an
         integer's most significant bit highest (environment integers);
-        otherwise least significant first.
+        otherwise least significant first. An entry of `levels` that is a
+        tuple of integers interleaves them by significance, least significant
+        bits first (bit 0 of each, then bit 1 of each, ...): the order in
+        which an adder or a comparison of those integers is linear in their
+        width (one after the other, ``z' = x + y`` of 16 bits took 1.4 million
+        nodes).
         """
         cudd = import_cudd()
 
         bdd = cudd.BDD(memory_estimate=MEMORY_TARGET, initial_cache_size=INITIAL_CACHE)
         by_name = {v[0]: v for v in variables}
-        names = list(levels) if levels is not None else [v[0] for v in variables]
+        entries = list(levels) if levels is not None else [v[0] for v in variables]
+        names = [n for e in entries for n in ((e,) if isinstance(e, str) else e)]
         if sorted(names) != sorted(by_name):
             raise ValueError("levels must list every declared variable once")
+
+        def width(name: str) -> int:
+            return max(1, int(by_name[name][3]).bit_length())  # omega's unsigned encoding
+
         order: list[str] = []
-        for name in names:
+        for entry in entries:
+            if not isinstance(entry, str):
+                if any(by_name[n][1] != "int" for n in entry):
+                    raise ValueError("only integers are interleaved")
+                for i in range(max(map(width, entry))):
+                    order += [b for n in entry if i < width(n)
+                              for b in (f"{n}_{i}", f"{n}_{i}'")]
+                continue
+            name = entry
             _, kind, _, hi, msb = by_name[name]
             if kind == "bool":
                 order += [name, f"{name}'"]
                 continue
-            width = max(1, int(hi).bit_length())  # omega's unsigned encoding
-            idx = list(range(width))
+            idx = list(range(width(name)))
             if msb:
                 idx.reverse()
             for i in idx:

@@ -12,12 +12,13 @@ References: Bloem et al., "Synthesis of Reactive(1) Designs", JCSS 78(3), 2012.
 
 from __future__ import annotations
 
+import re
 import time
 from dataclasses import dataclass, field
 from typing import Any
 
 from incsym.symbolic.core import Space
-from incsym.translate.formula import to_bdd
+from incsym.translate.formula import Bit, BVar, fold, to_bdd
 from incsym.translate.gr1 import GR1Spec, Tagged
 
 GOAL = "_goal"
@@ -99,7 +100,7 @@ def goal_count(gr1: GR1Spec) -> int:
     return max(1, len(gr1.part("sys_prog")))
 
 
-def level_order(gr1: GR1Spec) -> list[str]:
+def level_order(gr1: GR1Spec) -> list[str | tuple[str, ...]]:
     """The variables in BDD level order: each object slot's cell before its
     knowledge, then the other environment variables, the system variables and
     the goal counter.
@@ -108,6 +109,13 @@ def level_order(gr1: GR1Spec) -> list[str]:
     object is: a set of states a few cells wide then restricts a relation
     near its top (measured: the vacuity checks on the H128 L5 b3 family ran
     about 8x faster than with the knowledge first).
+
+    The bit vectors of an imported spec that its formulas relate
+    (`bit_groups`) are interleaved by significance, at the place of the
+    group's first member: integers as one tuple entry (`Space.declare`), a
+    slugsin file's bit Booleans ordered by bit index. One vector after the
+    other, ``z' = x + y`` over 16 bits built a 1.4 million node strategy in
+    about 40 s; interleaved, 146 nodes in 0.02 s.
     """
     env = list(gr1.env_vars)
     first: list[str] = []
@@ -116,7 +124,80 @@ def level_order(gr1: GR1Spec) -> list[str]:
             if v in gr1.variables and v not in first:
                 first.append(v)
     rest = [v for v in env if v not in first]
-    return [*first, *rest, *gr1.sys_vars, GOAL]
+    plain: list[str | tuple[str, ...]] = [*first, *rest, *gr1.sys_vars, GOAL]
+    groups = bit_groups(gr1)
+    if not groups:
+        return plain
+    at = {v: k for k, group in enumerate(groups) for v in group}
+    out: list[str | tuple[str, ...]] = []
+    for v in plain:
+        assert isinstance(v, str)
+        if v not in at:
+            out.append(v)
+        elif groups[at[v]]:  # the group's first member places the whole group
+            group = groups[at[v]]
+            ints = tuple(u for u in plain if u in group and gr1.variables[u].kind == "int")
+            if ints:
+                out.append(ints)
+            out += sorted((u for u in group if gr1.variables[u].kind == "bool"),
+                          key=lambda u: (group[u][1], group[u][0]))
+            groups[at[v]] = {}
+    return out
+
+
+_SLUGS_BIT = re.compile(r"(?P<base>.+)@(?P<index>\d+)(?:\.-?\d+\.-?\d+)?")
+
+
+def bit_groups(gr1: GR1Spec) -> list[dict[str, tuple[int, int]]]:
+    """The bit vectors that the formulas of an imported spec relate bit by bit.
+
+    A bit vector is an integer read through its bits (`Bit` leaves: slugs'
+    structured arithmetic) or the Booleans of a slugsin file named as slugs
+    names an integer's bits (``x@0.lo.hi``, ``x@1``, ...). Vectors that occur
+    in one formula are joined; each group of two or more vectors maps its
+    variables to (vector rank, bit index), so `level_order` can interleave
+    them by significance. Translated YAML specs have none.
+    """
+    if gr1.spec is not None:
+        return []
+    vector: dict[str, tuple[str, int]] = {}  # variable -> (vector, bit index)
+    for v, info in gr1.variables.items():
+        m = _SLUGS_BIT.fullmatch(info.shown) if info.kind == "bool" else None
+        if m is not None:
+            vector[v] = (f"@{m['base']}", int(m["index"]))
+    Keys = frozenset[str]
+
+    def leaf(f: Any) -> Keys:
+        if isinstance(f, Bit):
+            vector.setdefault(f.name, (f.name, 0))
+            return Keys((f.name,))
+        if isinstance(f, BVar) and f.name in vector:
+            return Keys((vector[f.name][0],))
+        return Keys()
+
+    def node(_: Any, kids: list[Keys]) -> Keys:
+        return Keys().union(*kids)
+
+    parent: dict[str, str] = {}
+
+    def find(a: str) -> str:
+        while parent.setdefault(a, a) != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    memo: dict[int, Any] = {}
+    for t in gr1.formulas:
+        first, *others = sorted(fold(t.formula, leaf, node, memo)) or [""]
+        for o in others:
+            parent[find(o)] = find(first)
+    rank = {key: k for k, key in enumerate(dict.fromkeys(key for key, _ in vector.values()))}
+    members: dict[str, dict[str, tuple[int, int]]] = {}
+    for v, (key, index) in vector.items():
+        if key in parent:
+            members.setdefault(find(key), {})[v] = (rank[key], index)
+    return [m for m in members.values()
+            if len({key for key, _ in map(vector.__getitem__, m)}) > 1]
 
 
 def build_game(gr1: GR1Spec) -> Game:
