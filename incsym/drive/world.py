@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, cast
 
 from incsym.errors import Location, ScenarioError
-from incsym.model.loader import suggest
+from incsym.model.validate import suggest
 from incsym.model.yamlsrc import Node
 from incsym.scenario.loader import Scenario, load_scenario
 
