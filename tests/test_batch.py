@@ -40,11 +40,11 @@ def test_batch_over_the_shipped_examples_in_parallel_writes_junit_and_json(
                                   "--json", "out/batch.json"])
     assert r.exit_code == 0, r.output
     progress = [ln for ln in r.stderr.splitlines() if ln.startswith("[")]
-    assert len(progress) == 11 and all(" ok  " in ln for ln in progress)
-    assert r.stdout.splitlines()[-3] == "25 of 25 testcases as expected (11 of 11 items)"
+    assert len(progress) == 12 and all(" ok  " in ln for ln in progress)
+    assert r.stdout.splitlines()[-3] == "28 of 28 testcases as expected (12 of 12 items)"
     top = ET.parse(tmp_path / "out" / "report.xml").getroot()
     assert top.tag == "testsuites"
-    assert (top.get("tests"), top.get("failures"), top.get("errors")) == ("25", "0", "0")
+    assert (top.get("tests"), top.get("failures"), top.get("errors")) == ("28", "0", "0")
     cases = top.findall("testsuite/testcase")
     names = sorted((Path(c.get("classname", "")).name, c.get("name")) for c in cases)
     assert names.count(("yield_sign.yaml", "compare")) == 1
@@ -52,7 +52,7 @@ def test_batch_over_the_shipped_examples_in_parallel_writes_junit_and_json(
     assert {n for _, n in names} == {"incremental", "baseline", "compare"}
     assert not any(c.find("failure") is not None or c.find("error") is not None for c in cases)
     data = json.loads((tmp_path / "out" / "batch.json").read_text())
-    assert data["ok"] and data["summary"]["testcases"] == 25
+    assert data["ok"] and data["summary"]["testcases"] == 28
     tl = next(i for i in data["items"] if i["path"].endswith("scenarios/traffic_light.yaml"))
     # the scenario's own 100 trials and seed: the default compare numbers
     assert (tl["stats"]["trials"], tl["stats"]["seed"]) == (100, 2023)

@@ -123,7 +123,8 @@ def test_every_help_has_examples_and_each_parses(shipped: Path,
     assert "Note:" not in capsys.readouterr().err  # no example uses an old spelling
 
 
-CHEAP = re.compile(r"--timeout|--cross-check|--trials 1000|--episodes 1000|"
+# not run here: long runs, and `drive` (SUMO episodes; tests/test_drive.py runs the command)
+CHEAP = re.compile(r"--timeout|--cross-check|--trials 1000|^drive|"
                    r"traffic_signs.yaml --json|"
                    r"traffic_signs.yaml --max-states|^compare|^batch|^bench|^examples$")
 

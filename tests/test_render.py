@@ -214,7 +214,10 @@ def _leaf_sum(spec: Spec, scenario: Path) -> dict[str, float]:
     return out
 
 
-@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
+# stop_sign.yaml is case study I's deterministic world (P = 1 for its one leaf): nothing
+# to label between 0 and 1
+@pytest.mark.parametrize("path", [p for p in SCENARIOS if p.stem != "stop_sign"],
+                         ids=lambda p: p.stem)
 def test_probability_labels_are_the_scenarios_total_probabilities(path: Path) -> None:
     import matplotlib.pyplot as plt
 
