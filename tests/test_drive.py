@@ -200,3 +200,62 @@ def test_a_stationary_action_must_stop_the_car(tmp_path: Path) -> None:
     with pytest.raises(ScenarioError, match=r"s\.yaml:\d+: drive\.actions\.stop: the spec "
                        r'makes "stop" stationary .* add stop: line'):
         simulators(load_drive(tmp_path / "s.yaml"))
+
+
+# --- incsym sweep over drive parameters ---------------------------------------------------
+def _sweep(tmp_path: Path, name: str, *extra: str) -> Any:
+    return CliRunner().invoke(main, ["sweep", YIELD, "--param",
+                                     "drive.traffic.0.vehs_per_hour=100,900", "--param",
+                                     "drive.cell_length=25,60", "--episodes", "3",
+                                     "--out", str(tmp_path / name), *extra])
+
+
+def test_a_drive_sweep_runs_every_point_in_sumo_the_same_for_every_jobs(tmp_path: Path) -> None:
+    one, two = _sweep(tmp_path, "j1", "--jobs", "1"), _sweep(tmp_path, "j2", "--jobs", "2")
+    assert one.exit_code == 0 and two.exit_code == 0, one.output + two.output
+    for f in ("sweep.json", "sweep.csv"):
+        assert (tmp_path / "j1" / f).read_bytes() == (tmp_path / "j2" / f).read_bytes()
+    data = json.loads((tmp_path / "j1" / "sweep.json").read_text())
+    assert (data["kind"], data["episodes"], data["s_unit"]) == ("drive", 3, "m")
+    by = {(p["values"]["drive.traffic.0.vehs_per_hour"], p["values"]["drive.cell_length"]): p
+          for p in data["points"]}
+    # 60 m cells: 5 cells (300 m) do not fit the 200 m approach; the loader's words
+    for vph in (100, 900):
+        assert by[(vph, 60)]["status"] == "invalid"
+        assert "do not fit the approach road of 200 m" in by[(vph, 60)]["reason"]
+    quiet, busy = by[(100, 25)], by[(900, 25)]
+    for p in (quiet, busy):
+        for v in ("baseline", "incremental"):
+            c = p["systems"][v]["counts"]
+            assert c["passed"] == 3 and c["collisions"] == c["sumo_error"] == 0
+        assert p["paired_difference"]["mean"] > 0  # s in metres
+    # the same episodes (same seeds) in heavier crossing traffic: the cars wait longer
+    for v in ("baseline", "incremental"):
+        assert busy["systems"][v]["time_to_pass"]["mean"] > \
+            quiet["systems"][v]["time_to_pass"]["mean"]
+    # s does not depend on the traffic: the same perception draws at every point
+    assert busy["systems"]["incremental"]["mean_s"] == quiet["systems"]["incremental"]["mean_s"]
+    header = (tmp_path / "j1" / "sweep.csv").read_text().splitlines()[0].split(",")
+    assert header[-7:] == ["collisions", "red_violations", "stop_violations", "conflicts",
+                           "failures", "mean_time_to_pass", "reason"]
+    assert "2 of 4 points invalid" in one.stdout
+
+
+def test_a_drive_sweep_takes_episodes_and_a_compare_sweep_trials(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["sweep", YIELD, "--param", "drive.cell_length=20,25",
+                                  "--trials", "5", "--out", str(tmp_path / "a")])
+    assert r.exit_code == 2 and "a drive sweep runs SUMO episodes: give --episodes" in r.stderr
+    r = CliRunner().invoke(main, ["sweep", YIELD, "--param",
+                                  "resolution.sign.sign_present.4=0.2,0.4", "--episodes", "5",
+                                  "--out", str(tmp_path / "b")])
+    assert r.exit_code == 2 and "--episodes is for a drive sweep" in r.stderr
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+@pytest.mark.slow
+def test_a_drive_sweep_on_a_local_dask_cluster_gives_the_same_bytes(tmp_path: Path) -> None:
+    local = _sweep(tmp_path, "local", "--jobs", "1")
+    dask = _sweep(tmp_path, "dask", "--scheduler", "local", "--jobs", "2")
+    assert local.exit_code == 0 and dask.exit_code == 0, local.output + dask.output
+    for f in ("sweep.json", "sweep.csv"):
+        assert (tmp_path / "local" / f).read_bytes() == (tmp_path / "dask" / f).read_bytes()

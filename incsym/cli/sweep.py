@@ -34,6 +34,12 @@ from incsym.cli.options import (
               "point (e.g. ground_truth.traction.absent while sweeping "
               "ground_truth.traction.reduced_traction).")
 @trials_option("Paired trials per point (default: the scenario's).")
+@click.option("--drive", "drive", is_flag=True,
+              help="Run every point in Eclipse SUMO as `incsym drive` does (implied by a "
+              "drive.* --param, needs incsym[sumo]).")
+@click.option("--episodes", type=click.IntRange(1, 1_000_000), metavar="N",
+              help="Paired SUMO episodes per point of a drive sweep (default: the drive: "
+              "block's).")
 @seed_option("Seed (default: the scenario's).")
 @PROCESSES
 @click.option("--scheduler", metavar="local|tcp://HOST:PORT",
@@ -47,7 +53,7 @@ from incsym.cli.options import (
 @TIMEOUT
 @command_errors
 def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
-          trials: int | None, seed: int | None,
+          trials: int | None, drive: bool, episodes: int | None, seed: int | None,
           jobs: int | None, scheduler: str | None, out_dir: str, as_json: bool, quiet: bool,
           verbose: bool, no_cache: bool) -> None:
     """Mean s of both systems over a grid of scenario or spec parameters.
@@ -59,6 +65,10 @@ def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
     Controllers are synthesized once per distinct spec. A point the loader
     refuses (probabilities that no longer add up, a non-monotone resolution)
     or whose spec is unrealizable is reported as invalid; the others run.
+    A drive.* key (the SUMO world of `incsym drive`: drive.cell_length,
+    drive.traffic.0.vehs_per_hour, drive.junction.program.0.duration) or
+    --drive makes every point a paired run in SUMO, with s in metres and the
+    collisions and violations counted per point (docs/drive.md).
     Writes sweep.csv, sweep.json and one figure per parameter
     (sweep-KEY.png, .svg) into --out, published together. Exit 0, 2 on bad
     input (also when no point is valid), 124 at --timeout.
@@ -70,6 +80,7 @@ def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
       incsym sweep sc.yaml --param faults.missed_detection.light=0,0.1,0.2 --scheduler local
       incsym sweep sc.yaml --param ground_truth.ice.on=0.3,0.7 --complement ground_truth.ice.absent
       incsym sweep sc.yaml --param ... --scheduler tcp://10.0.0.5:8786 --trials 100000
+      incsym sweep scenarios/traffic_light.yaml --param drive.cell_length=20,25 --episodes 50
     """
     import time
 
@@ -83,6 +94,15 @@ def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
                                  "tcp://127.0.0.1:8786", param_hint="'--scheduler'")
     t0 = time.perf_counter()
     prm = parse_params(params, Path(scenario))
+    from incsym.sweep.drive import is_drive
+
+    in_sumo = drive or is_drive(prm)
+    if in_sumo and trials is not None:
+        raise click.BadParameter("a drive sweep runs SUMO episodes: give --episodes",
+                                 param_hint="'--trials'")
+    if not in_sumo and episodes is not None:
+        raise click.BadParameter("--episodes is for a drive sweep (a drive.* --param, or "
+                                 "--drive); give --trials", param_hint="'--episodes'")
     comp = parse_complements(complements, prm, Path(scenario))
     check_writable(Path(out_dir))
 
@@ -90,8 +110,9 @@ def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
         if not quiet and (verbose or not line.startswith("synthesized")):
             click.echo(line, err=True)
 
-    res = run_sweep(Path(scenario), prm, trials, seed, jobs_or_cores(jobs), scheduler, progress,
-                    cache=not no_cache, complements=comp)
+    res = run_sweep(Path(scenario), prm, episodes if in_sumo else trials, seed,
+                    jobs_or_cores(jobs), scheduler, progress, cache=not no_cache,
+                    complements=comp, drive=in_sumo)
     if not any(p.ok for p in res.points):
         from incsym.errors import IncsymError
 

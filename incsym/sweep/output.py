@@ -26,6 +26,21 @@ CSV_COLUMNS = ("point", "status", "system", "trials", "mean_s", "ci95_low", "ci9
                "actions", "reason")
 
 
+#: The extra columns of a drive sweep (before `reason`): per system, runs with a collision,
+#: a red-light or stop-sign violation, a conflict, a failure (SUMO, no answer, timeout),
+#: and the mean time to pass.
+DRIVE_COLUMNS = ("collisions", "red_violations", "stop_violations", "conflicts", "failures",
+                 "mean_time_to_pass")
+
+
+def _drive_cells(sy: dict[str, Any]) -> list[str]:
+    c = sy["counts"]
+    ttp = sy["time_to_pass"]["mean"]
+    return [str(c["collisions"]), str(c["red_violations"]), str(c["stop_violations"]),
+            str(c["conflicts"]), str(c["no_answer"] + c["sumo_error"] + c["timeout"]),
+            "" if ttp is None else _num(ttp)]
+
+
 def _num(x: float) -> str:
     return f"{x:.6f}".rstrip("0").rstrip(".") if x != int(x) else f"{int(x)}"
 
@@ -35,22 +50,26 @@ def sweep_csv(res: SweepResult) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     keys = [p.key for p in res.params]
-    w.writerow([CSV_COLUMNS[0], *keys, *res.complements, *CSV_COLUMNS[1:]])
+    drive = res.kind == "drive"
+    extra = DRIVE_COLUMNS if drive else ()
+    w.writerow([CSV_COLUMNS[0], *keys, *res.complements, *CSV_COLUMNS[1:-1], *extra,
+                CSV_COLUMNS[-1]])
     for p in res.points:
         vals = [v if isinstance(v, str) else _num(float(v))
                 for v in (*(p.values[k] for k in keys), *(p.derived[k] for k in res.complements))]
         if not p.ok:
-            w.writerow([p.index, *vals, "invalid", "", "", "", "", "", "", "", "", "", "",
-                        p.reason])
+            w.writerow([p.index, *vals, "invalid", *[""] * (10 + len(extra)), p.reason])
             continue
         st = p.stats()
         d = st["paired_difference"]
         for v in SYSTEMS:
             sy = st[v]
             acts = ";".join(f"{a}={n}" for a, n in sy["actions"].items())
-            w.writerow([p.index, *vals, "ok", v, len(p.s[v]), _num(sy["mean_s"]),
+            n = sy["episodes"] if drive else len(p.s[v])
+            w.writerow([p.index, *vals, "ok", v, n, _num(sy["mean_s"]),
                         _num(sy["ci95_s"][0]), _num(sy["ci95_s"][1]), _num(sy["median_s"]),
-                        _num(d["mean"]), _num(d["ci95"][0]), _num(d["ci95"][1]), acts, ""])
+                        _num(d["mean"]), _num(d["ci95"][0]), _num(d["ci95"][1]), acts,
+                        *(_drive_cells(sy) if drive else ()), ""])
     return buf.getvalue()
 
 
@@ -71,14 +90,23 @@ def _point_json(p: PointResult) -> dict[str, Any]:
 
 def sweep_json(res: SweepResult) -> str:
     """The sweep.json contract: the run's settings and every point (see docs/sweep.md)."""
+    if res.kind == "drive":
+        runs: dict[str, Any] = {
+            "kind": "drive", "episodes": res.trials,
+            "seed": res.seed, "s_unit": "m",
+            "seeds": "episode i of every point draws from random.Random(episode_seed(seed, "
+                     "i)), episode_seed = first 8 bytes of SHA-256(\"incsym-drive/<seed>/"
+                     "<i>\"); both cars of an episode share its draws"}
+    else:
+        runs = {"trials": res.trials, "seed": res.seed,
+                "seeds": "trial i of every point draws from random.Random(trial_seed(seed, "
+                         "i)), trial_seed = first 8 bytes of SHA-256(\"incsym-sweep/<seed>/"
+                         "<i>\")"}
     payload = {
         "incsym_version": __version__,
         "scenario": res.scenario_file,
         "name": res.name,
-        "trials": res.trials,
-        "seed": res.seed,
-        "seeds": "trial i of every point draws from random.Random(trial_seed(seed, i)), "
-                 "trial_seed = first 8 bytes of SHA-256(\"incsym-sweep/<seed>/<i>\")",
+        **runs,
         "params": [{"key": p.key, "values": list(p.values)} for p in res.params],
         "complements": list(res.complements),
         "points": [_point_json(p) for p in res.points],
@@ -88,9 +116,12 @@ def sweep_json(res: SweepResult) -> str:
 
 def report_text(res: SweepResult) -> str:
     """The terminal table: per point, each system's mean s and interval, the difference."""
+    drive = res.kind == "drive"
+    each = f"{res.trials} paired episodes each in SUMO, s in metres" if drive else \
+        f"{res.trials} paired trials each"
     lines = [f"sweep {res.name}: {len(res.params)} parameter"
              f"{'s' if len(res.params) != 1 else ''}, {len(res.points)} points, "
-             f"{res.trials} paired trials each, seed {res.seed}"]
+             f"{each}, seed {res.seed}"]
     for p in res.points:
         head = f"  {p.index:>3}  {show(p.values)}"
         if p.derived:
@@ -102,8 +133,13 @@ def report_text(res: SweepResult) -> str:
         cells = [f"{v} {st[v]['mean_s']:.2f} [{st[v]['ci95_s'][0]:.2f}, "
                  f"{st[v]['ci95_s'][1]:.2f}]" for v in SYSTEMS]
         d = st["paired_difference"]
+        tail = ""
+        if drive:
+            unsafe = [_drive_cells(st[v])[:3] for v in SYSTEMS]
+            tail = "  collisions/red/stop " + "  ".join(
+                f"{v} {'/'.join(u)}" for v, u in zip(SYSTEMS, unsafe, strict=True))
         lines.append(f"{head}  {'  '.join(cells)}  difference {d['mean']:.2f} "
-                     f"[{d['ci95'][0]:.2f}, {d['ci95'][1]:.2f}]")
+                     f"[{d['ci95'][0]:.2f}, {d['ci95'][1]:.2f}]{tail}")
     bad = sum(not p.ok for p in res.points)
     if bad:
         lines.append(f"{bad} of {len(res.points)} points invalid (see above)")
@@ -163,9 +199,10 @@ def param_figure(res: SweepResult, key: str) -> Any:
                                    linewidth=0)
             band.set_gid(f"band-{v}-{gi}")
     ax.set_xlabel(key)
-    ax.set_ylabel("mean s (95% CI)")
-    ax.set_title(f"{res.name}: {res.trials} paired trials per point, seed {res.seed}",
-                 fontsize=9)
+    drive = res.kind == "drive"
+    ax.set_ylabel("mean s in metres (95% CI)" if drive else "mean s (95% CI)")
+    what = "paired episodes in SUMO" if drive else "paired trials"
+    ax.set_title(f"{res.name}: {res.trials} {what} per point, seed {res.seed}", fontsize=9)
     ax.legend(fontsize=7, frameon=False)
     ax.spines[["top", "right"]].set_visible(False)
     fig.tight_layout()

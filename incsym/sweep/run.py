@@ -111,6 +111,7 @@ class SweepResult:
     workers: int = 1
     specs: int = 0  # distinct specs synthesized
     complements: list[str] = field(default_factory=list)
+    kind: str = "compare"  # or "drive": every point's episodes ran in SUMO (sweep/drive.py)
 
 
 def build_points(scenario: Path, params: list[Param], trials: int | None,
@@ -193,20 +194,24 @@ def chunks(points: list[PointResult], digests: dict[int, dict[str, str]], seed: 
 
 # --- executors ----------------------------------------------------------------------
 _BLOBS: dict[str, Blob] = {}
+_FN: Callable[[Any, dict[str, Blob]], Any] = run_chunk
 
 
-def _local_chunk(chunk: Chunk) -> ChunkResult:
-    return run_chunk(chunk, _BLOBS)
+def _local_chunk(chunk: Any) -> Any:
+    return _FN(chunk, _BLOBS)
 
 
-def _run_local(tasks: list[Chunk], blobs: dict[str, Blob],
-               jobs: int) -> Generator[ChunkResult, None, None]:
-    global _BLOBS
-    _BLOBS = blobs
+def _run_local(tasks: list[Any], blobs: dict[str, Blob], jobs: int,
+               fn: Callable[[Any, dict[str, Blob]], Any] = run_chunk
+               ) -> Generator[Any, None, None]:
+    """`fn(task, blobs)` of every task: `run_chunk` (compare trials) or
+    `drive.run_drive_chunk` (SUMO episodes)."""
+    global _BLOBS, _FN
+    _BLOBS, _FN = blobs, fn
     try:
         if jobs == 1:
             for t in tasks:
-                yield run_chunk(t, blobs)
+                yield fn(t, blobs)
             return
         from incsym import processes
 
@@ -215,7 +220,7 @@ def _run_local(tasks: list[Chunk], blobs: dict[str, Blob],
                                                ordered=False)) as results:
             yield from results
     finally:
-        _BLOBS = {}
+        _BLOBS, _FN = {}, run_chunk
 
 
 def _distributed() -> Any:
@@ -316,13 +321,13 @@ def _dask_client(scheduler: str, jobs: int) -> Iterator[Any]:
         shutil.rmtree(scratch, ignore_errors=True)
 
 
-def _run_dask(client: Any, tasks: list[Chunk], blobs: dict[str, Blob]) -> Iterator[ChunkResult]:
+def _run_dask(client: Any, tasks: list[Any], blobs: dict[str, Blob],
+              fn: Callable[[Any, dict[str, Blob]], Any] = run_chunk) -> Iterator[Any]:
     [shared] = client.scatter([blobs], broadcast=True)
-    futures = [client.submit(run_chunk, t, shared, pure=False) for t in tasks]
+    futures = [client.submit(fn, t, shared, pure=False) for t in tasks]
     try:
         for fut in _distributed().as_completed(futures):
-            part: ChunkResult = fut.result()
-            yield part
+            yield fut.result()
     finally:  # stopped early (--timeout, Ctrl-C): the workers drop what is left
         left = [f for f in futures if not f.done()]
         if left:
@@ -338,59 +343,90 @@ def _workers(client: Any) -> int:
 def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
               seed: int | None = None, jobs: int = 1, scheduler: str | None = None,
               progress: Callable[[str], None] | None = None,
-              cache: bool = True, complements: list[str] | None = None) -> SweepResult:
-    """Run every grid point (see the module); invalid points keep their reason."""
-    from incsym.scenario import load_scenario
+              cache: bool = True, complements: list[str] | None = None,
+              drive: bool = False) -> SweepResult:
+    """Run every grid point (see the module); invalid points keep their reason.
 
-    base = load_scenario(scenario, trials, seed)  # the file itself must be good
-    points = build_points(scenario, params, trials, seed, complements)
-    n_trials, n_seed = base.trials, base.seed
+    With `drive` (implied by a ``drive.`` parameter) every point is a paired run
+    in SUMO (`incsym.sweep.drive`) and `trials` counts its episodes.
+    """
+    from incsym.sweep import drive as dsw
+
+    mode = drive or dsw.is_drive(params)
+    base_file, name, n_trials, n_seed = _base(scenario, trials, seed, mode)
+    points: list[Any] = (dsw.build_points(scenario, params, trials, seed, complements)
+                         if mode else build_points(scenario, params, trials, seed,
+                                                   complements))
     scratch = Path(tempfile.mkdtemp(prefix="incsym-sweep-"))
     try:
         digests, blobs = synthesize(points, scratch, progress, cache)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+    if mode:
+        dsw.check_points(points)
+        digests = {i: d for i, d in digests.items() if points[i].ok}
     for p in points:
         if p.ok:
             p.s = {v: [] for v in SYSTEMS}
             p.chosen = {v: [] for v in SYSTEMS}
-    parts: dict[int, list[ChunkResult]] = {p.index: [] for p in points}
+    parts: dict[int, list[Any]] = {p.index: [] for p in points}
     remaining = Counter[int]()
-    result = SweepResult(base.file, base.name, params, n_trials, n_seed, points,
+    result = SweepResult(base_file, name, params, n_trials, n_seed, points,
                          specs=len(blobs) // 2 if blobs else 0,
-                         complements=list(complements or []))
+                         complements=list(complements or []),
+                         kind="drive" if mode else "compare")
     run = uuid.uuid4().hex
+    line = dsw.point_line if mode else _point_line
+    done = dsw.finish if mode else _finish
+    fn: Callable[[Any, dict[str, Blob]], Any] = dsw.run_drive_chunk if mode else run_chunk
+    split = dsw.chunks if mode else chunks
     if progress is not None:
         for p in points:
             if not p.ok:
-                progress(_point_line(p, len(points)))
+                progress(line(p, len(points)))
 
-    def collect(stream: Iterator[ChunkResult]) -> None:
+    def collect(stream: Iterator[Any]) -> None:
         for part in stream:
             parts[part.point].append(part)
             remaining[part.point] -= 1
             if remaining[part.point] == 0:
-                _finish(points[part.point], parts[part.point])
+                done(points[part.point], parts[part.point])
                 if progress is not None:
-                    progress(_point_line(points[part.point], len(points)))
+                    progress(line(points[part.point], len(points)))
 
     if scheduler is None:
-        tasks = chunks(points, digests, n_seed, jobs, run)
+        tasks = split(points, digests, n_seed, jobs, run)
         remaining.update(t.point for t in tasks)
         result.executor, result.workers = ("this process", 1) if jobs == 1 else \
             ("local processes", jobs)
-        with contextlib.closing(_run_local(tasks, blobs, jobs)) as local:
+        with contextlib.closing(_run_local(tasks, blobs, jobs, fn)) as local:
             collect(local)
     else:
         with _dask_client(scheduler, jobs) as client:
             workers = _workers(client)
-            tasks = chunks(points, digests, n_seed, workers, run)
+            tasks = split(points, digests, n_seed, workers, run)
             remaining.update(t.point for t in tasks)
             result.executor = ("dask LocalCluster" if scheduler == "local"
                                else f"dask {scheduler}")
             result.workers = workers
-            collect(_run_dask(client, tasks, blobs))
+            collect(_run_dask(client, tasks, blobs, fn))
     return result
+
+
+def _base(scenario: Path, trials: int | None, seed: int | None,
+          drive: bool) -> tuple[str, str, int, int]:
+    """The file itself must be good: its (file, name, trials or episodes, seed)."""
+    if drive:
+        from incsym.drive import sumo
+        from incsym.drive.world import load_drive
+
+        sumo.require()
+        dw = load_drive(scenario, trials, seed)
+        return dw.file, dw.name, dw.episodes, dw.seed
+    from incsym.scenario import load_scenario
+
+    base = load_scenario(scenario, trials, seed)
+    return base.file, base.name, base.trials, base.seed
 
 
 def _finish(p: PointResult, parts: list[ChunkResult]) -> None:
