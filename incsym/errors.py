@@ -25,9 +25,19 @@ from dataclasses import dataclass
 
 
 class IncsymError(Exception):
-    """Base of every error incsym raises on purpose."""
+    """Base of every error incsym raises on purpose.
+
+    `hint` says what to change, when the message alone does not (the CLI
+    prints it on a ``hint:`` line just before the ``Error:`` line).
+    """
 
     exit_code = 2
+    hint = ""
+
+    def __init__(self, *args: object, hint: str = "") -> None:
+        super().__init__(*args)
+        if hint:
+            self.hint = hint
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """Figure files: matplotlib figures written as byte-stable PNG or SVG.
 
-One helper for every figure incsym draws (`incsym.render`'s tidy trees,
+One helper for every figure incsym draws (`incsym.present.tree`'s tidy trees,
 `incsym.sim.compare`'s bar charts): the same run gives the same bytes, with
 no date, no tool version and fixed SVG ids.
 """

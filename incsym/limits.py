@@ -29,12 +29,8 @@ from collections.abc import Iterator
 from contextvars import ContextVar
 from dataclasses import dataclass
 from types import FrameType
-from typing import TYPE_CHECKING
 
-from incsym.errors import Location, TimeLimitReached
-
-if TYPE_CHECKING:
-    from incsym.translate.gr1 import GR1Spec
+from incsym.errors import TimeLimitReached
 
 MiB = 1024 * 1024
 TIME_LIMIT_EXIT = 124
@@ -67,27 +63,6 @@ def use(limits: Limits) -> Iterator[Limits]:
         yield limits
     finally:
         _CURRENT.reset(token)
-
-
-def check_state_bits(gr1: GR1Spec) -> GR1Spec:
-    """`gr1`, or an error if its state bits exceed the budget, naming the widest variables.
-
-    For games read from gr1c or slugs files; a YAML spec is checked at load
-    (`incsym.model.loader`), before translation.
-    """
-    from incsym.errors import SpecError
-
-    budget = current().max_state_bits
-    total = gr1.bits()
-    if total <= budget:
-        return gr1
-    widths = sorted(((1 if v.kind == "bool" else max(1, (v.hi - v.lo).bit_length()), name)
-                     for name, v in gr1.variables.items()), key=lambda e: (-e[0], e[1]))
-    top = ", ".join(f"{gr1.label(n)} {b}" for b, n in widths[:3])
-    raise SpecError(Location(gr1.file, 0, ""), f"the game needs {total} state bits, more than "
-                    f"the budget of {budget}, over {len(widths)} variables (widest: {top}); "
-                    "raise the budget with `incsym --max-state-bits N ...` (or "
-                    "INCSYM_MAX_STATE_BITS)")
 
 
 _SIZE_RE = re.compile(r"([0-9]+)\s*([kKmMgG]i?[bB]?|[bB])?")

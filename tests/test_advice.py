@@ -75,16 +75,16 @@ def test_synth_exits_with_the_worst_outcome(here: Path) -> None:
 
 def test_an_internal_error_in_one_spec_is_3_and_the_others_still_run(
         here: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import incsym.synth.run
+    import incsym.assess
 
-    real = incsym.synth.run.run_synth
+    real = incsym.assess.assess
 
     def flaky(spec_file: object, *a: object, **k: object) -> object:
         if str(spec_file).endswith("yield_sign.yaml"):
             raise RuntimeError("boom")
         return real(spec_file, *a, **k)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(incsym.synth.run, "run_synth", flaky)
+    monkeypatch.setattr(incsym.assess, "assess", flaky)
     r = run("synth", "specs/yield_sign.yaml", "bad.yaml", "specs/work_zone.yaml")
     assert r.exit_code == 3
     assert r.stderr.splitlines()[0].startswith("Error: internal error (RuntimeError: boom)")
@@ -95,12 +95,15 @@ def test_an_internal_error_in_one_spec_is_3_and_the_others_still_run(
 def test_synth_json_has_one_entry_per_spec_in_order(here: Path) -> None:
     r = run("synth", "bad.yaml", "specs/work_zone.yaml", "--json")
     assert r.exit_code == 2
-    first, second = json.loads(r.stdout)
+    doc = json.loads(r.stdout)
+    assert (doc["format_version"], doc["command"]) == (1, "synth")
+    first, second = doc["results"]
     assert first == {"file": "bad.yaml", "error": BAD_LINE.removeprefix("Error: "),
                      "exit_code": 2}
     assert second["spec"] == "work_zone" and second["realizable"] is True
     one = run("synth", "bad.yaml", "--json")
-    assert (one.exit_code, one.stdout) == (2, "")
+    assert one.exit_code == 2, "one spec: the same shape, one entry"
+    assert json.loads(one.stdout)["results"] == [first]
 
 
 def test_verify_checks_every_spec(here: Path) -> None:

@@ -10,10 +10,11 @@ import pytest
 from click.testing import CliRunner
 
 from incsym import cache
+from incsym.assess import cache_key
+from incsym.assess import controller_of as checked_controller
+from incsym.assess import run as assess_run
 from incsym.cli import main
 from incsym.model import load_spec, load_spec_text
-from incsym.synth import run as synth_run
-from incsym.synth.run import cache_key, checked_controller
 from incsym.translate import translate
 
 STOP = Path("specs/stop_sign.yaml")
@@ -30,7 +31,7 @@ def _no_synthesis(monkeypatch: pytest.MonkeyPatch) -> None:
     def refuse(*_: Any, **__: Any) -> Any:
         raise AssertionError("synthesized although the controller is cached")
 
-    monkeypatch.setattr(synth_run, "synthesize", refuse)
+    monkeypatch.setattr(assess_run, "synthesize", refuse)
 
 
 def test_location_is_documented_and_overridable(monkeypatch: pytest.MonkeyPatch,

@@ -365,7 +365,7 @@ def test_explain_plays_the_certificate_against_a_controller_of_choice(tmp_path: 
 def test_synth_json_reports_the_certificate(tmp_path: Path) -> None:
     r = CliRunner().invoke(main, ["synth", CONTRA, "--json", "--out", str(tmp_path)])
     assert r.exit_code == 1
-    d = json.loads(r.stdout)
+    (d,) = json.loads(r.stdout)["results"]
     assert d["realizable"] is False and d["certified"] is True
     assert d["counterstrategy"] == str(
         tmp_path / "stop_sign_contradiction.incremental.counterstrategy.json")
@@ -373,7 +373,7 @@ def test_synth_json_reports_the_certificate(tmp_path: Path) -> None:
     assert {"certificate", "certificate_check"} <= set(d["seconds"])
     none = CliRunner().invoke(main, ["synth", CONTRA, "--json", "--no-verify", "--out",
                                      str(tmp_path / "nv")])
-    unchecked = json.loads(none.stdout)
+    (unchecked,) = json.loads(none.stdout)["results"]
     assert unchecked["certified"] is None and "certificate_check" not in unchecked["seconds"]
     assert unchecked["counterstrategy"] == str(
         tmp_path / "nv" / "stop_sign_contradiction.incremental.counterstrategy.json")

@@ -46,7 +46,7 @@ def test_synth_takes_several_specs(tmp_path: Path) -> None:
     assert r.exit_code == 0, r.output
     assert r.stdout.count("realizable  yes") == len(SPECS)
     r = CliRunner().invoke(main, ["synth", *map(str, SPECS), "--json", "--out", str(tmp_path)])
-    assert [d["spec"] for d in json.loads(r.stdout)] == [p.stem for p in SPECS]
+    assert [d["spec"] for d in json.loads(r.stdout)["results"]] == [p.stem for p in SPECS]
 
 
 def test_synth_exit_code_is_the_worst_of_several(tmp_path: Path) -> None:

@@ -332,8 +332,9 @@ def test_verify_explain_and_simulate_report_json(shipped: Path) -> None:
     e = CliRunner().invoke(main, ["explain", CONTRA, "--json", "--out", "e"])
     assert e.exit_code == 1
     ej = json.loads(e.stdout)
-    assert ej["realizable"] is False and len(ej["core"]) == 5
-    assert ej["counter_play"]["weakened_by"] == "sys_safety.prepare_for_hexagon"
+    assert (ej["format_version"], ej["command"], ej["verdict"]) == (1, "explain", "unrealizable")
+    assert ej["realizable"] is False and len(ej["explanation"]["core"]) == 5
+    assert ej["explanation"]["counter_play"]["weakened_by"] == "sys_safety.prepare_for_hexagon"
     s = json.loads(CliRunner().invoke(main, ["simulate", "scenarios/yield_sign.yaml",
                                              "--json"]).stdout)
     assert (s["trials"], s["mean_s"], s["actions"]) == (

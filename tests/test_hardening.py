@@ -173,11 +173,11 @@ def test_timeout_stops_with_124_and_one_line(tmp_path: Path) -> None:
 def test_timeout_ends_a_run_stuck_in_c_code(tmp_path: Path) -> None:
     # SIGALRM blocked and a sleep: what a CUDD call that never returns looks like to Python
     code = ("import signal, sys, time\n"
-            "import incsym.synth.run as r\n"
+            "import incsym.assess as r\n"
             "def stuck(*a, **k):\n"
             "    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGALRM})\n"
             "    time.sleep(120)\n"
-            "r.run_synth = stuck\n"
+            "r.assess = stuck\n"
             "import incsym.cli\n"
             "incsym.cli.entry()\n")
     t0 = time.perf_counter()

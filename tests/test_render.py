@@ -14,7 +14,7 @@ from helpers import ROOT, SPECS, UNREALIZABLE
 from incsym.cli import main
 from incsym.model import load_spec, load_spec_text
 from incsym.model.spec import Spec
-from incsym.render import (
+from incsym.present.tree import (
     dot_program,
     node_text,
     scenario_probabilities,

@@ -185,7 +185,7 @@ def test_synthesis_and_saving_do_not_import_omega(tmp_path: Any) -> None:
     import subprocess
     import sys
 
-    code = ("import sys; from pathlib import Path; from incsym.synth.run import run_synth; "
+    code = ("import sys; from pathlib import Path; from incsym.assess import assess as run_synth; "
             f"r = run_synth('specs/stop_sign.yaml', out_dir=Path({str(tmp_path)!r})); "
             "assert r.verified and r.saved; "
             "print(sorted(m for m in sys.modules if m.startswith('omega')))")
@@ -202,7 +202,7 @@ def test_synthesis_runs_no_networkx_code_and_dd_still_finds_networkx(tmp_path: A
     import sys
 
     code = (
-        "import sys; from pathlib import Path; from incsym.synth.run import run_synth; "
+        "import sys; from pathlib import Path; from incsym.assess import assess as run_synth; "
         f"r = run_synth('specs/stop_sign.yaml', out_dir=Path({str(tmp_path)!r}) / 'a'); "
         "assert r.verified and r.saved; "
         "u = run_synth('specs/unrealizable/stop_sign_contradiction.yaml', "

@@ -182,7 +182,7 @@ def test_cli_synth_summary_and_json(tmp_path: Path) -> None:
     assert (tmp_path / "stop_sign.incremental.controller.json").exists()
     r = runner.invoke(main, ["synth", "specs/stop_sign.yaml", "--baseline", "--json",
                              "--out", str(tmp_path)])
-    d = json.loads(r.stdout)
+    (d,) = json.loads(r.stdout)["results"]
     assert d["realizable"] is True and d["variant"] == "baseline"
     assert d["variables"]["env"] == ["sign", "sign_cell"]
     assert d["bits"] == 11 and d["strategy_nodes"] > 0

@@ -136,11 +136,11 @@ def test_synth_verifies_by_default_and_can_skip(tmp_path: Path) -> None:
     r = CliRunner().invoke(main, ["synth", str(STOP), "--out", str(tmp_path), "--json"])
     import json
 
-    d = json.loads(r.stdout)
+    (d,) = json.loads(r.stdout)["results"]
     assert d["verified"] is True and "verify" in d["seconds"]
     r = CliRunner().invoke(main, ["synth", str(STOP), "--out", str(tmp_path), "--json",
                                   "--no-verify"])
-    d = json.loads(r.stdout)
+    (d,) = json.loads(r.stdout)["results"]
     assert d["verified"] is None and "verify" not in d["seconds"]
 
 

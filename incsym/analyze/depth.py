@@ -91,15 +91,11 @@ def _with_perception(spec: Spec, horizon: float, res: Table, gua: Table) -> Spec
 
 
 def _outcome(spec: Spec, variant: Variant) -> str:
-    from incsym.synth.controller import synthesize
-    from incsym.synth.vacuity import check_controller, check_game
+    """realizable | vacuous | unrealizable: `assess`'s verdict (no verification, no certificate)."""
+    from incsym.assess import assess
 
-    res = synthesize(translate(spec, variant))
-    if res.controller is None:
-        return "unrealizable"
-    findings = check_game(res.game) + check_controller(res.game, res.controller.impl,
-                                                       res.controller.init)
-    return "vacuous" if any(f.severity == "error" for f in findings) else "realizable"
+    verdict = assess(translate(spec, variant), verify=False, certify=False).verdict
+    return verdict if verdict in ("vacuous", "unrealizable") else "realizable"
 
 
 def _table(t: Table) -> str:

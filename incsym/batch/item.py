@@ -63,13 +63,12 @@ def run_item(item: Item, cache: bool = True) -> ItemResult:
     """Run `item` and judge it (see the module).
 
     With `cache`, controllers come from the controller cache when it holds
-    them (and are verified again); otherwise a spec goes through `run_synth`.
+    them (and are verified again), and new ones are stored there.
     """
     t0 = time.perf_counter()
     try:
         if item.kind == "spec":
-            cases = [(_cached_case(item, v) if cache else None) or _spec_case(item, v)
-                     for v in SPEC_VARIANTS]
+            cases = [_spec_case(item, v, cache) for v in SPEC_VARIANTS]
             return ItemResult(item, cases, time.perf_counter() - t0)
         return _scenario(item, t0, cache)
     except IncsymError as exc:
@@ -90,56 +89,13 @@ def _expectation(item: Item, spec: Any) -> tuple[str, str]:
 SPEC_VARIANTS = ("incremental", "baseline")
 
 
-def _cached_case(item: Item, variant: Any) -> Case | None:
-    """The testcase from the controller cache, when it holds this game's controller.
-
-    A cached controller passed synthesis and the vacuity checks before (the
-    cache holds nothing else), so only the independent verification runs
-    again. None: not a YAML spec, or not in the cache (`run_synth` then).
-    """
-    from incsym.batch.discover import YAML_SUFFIXES
-
-    if item.path.suffix not in YAML_SUFFIXES:
-        return None
-    from incsym.cache import entry
-    from incsym.model import load_spec
-    from incsym.synth.controller import Controller
-    from incsym.synth.engines import DEFAULT
-    from incsym.synth.run import cache_key
-    from incsym.translate.gr1 import translate
-    from incsym.verify.check import format_counterexample, verify
+def _spec_case(item: Item, variant: Any, cache: bool) -> Case:
+    """One variant of a spec item: `assess` (verification on, nothing saved), judged."""
+    from incsym.assess import assess
 
     t0 = time.perf_counter()
     try:
-        spec = load_spec(item.path)
-        gr1 = translate(spec, variant)
-        where = entry("controllers", cache_key(gr1, DEFAULT))
-        if where is None or not (where / "controller.json").is_file():
-            return None
-        ctrl = Controller.load(where / "controller.json", gr1)
-    except IncsymError:
-        return None  # run_synth will report it, or synthesize afresh
-    expected, source = _expectation(item, spec)
-    rep = verify(ctrl)
-    got = "realizable" if rep.ok else "unverified"
-    if got == expected:
-        return Case(variant, True, expected, got, time.perf_counter() - t0)
-    reason, detail = f"expected {expected} ({source}), got {got}", ""
-    if rep.counterexample is not None:
-        reason += f": the controller fails verification: {rep.counterexample.message}"
-        detail = format_counterexample(ctrl, rep.counterexample).rstrip("\n")
-    else:
-        reason += ": a controller exists"
-    return Case(variant, False, expected, got, time.perf_counter() - t0, reason, detail)
-
-
-def _spec_case(item: Item, variant: Any) -> Case:
-    from incsym.synth.engines import DEFAULT
-    from incsym.synth.run import run_synth
-
-    t0 = time.perf_counter()
-    try:
-        rep = run_synth(item.path, variant, DEFAULT, None, verify=True)
+        rep = assess(item.path, variant, verify=True, cache=cache)
     except IncsymError as exc:
         if exc.exit_code not in (1, 2):
             raise
@@ -148,11 +104,7 @@ def _spec_case(item: Item, variant: Any) -> Case:
     seconds = time.perf_counter() - t0
     gr1 = rep.gr1
     expected, source = _expectation(item, gr1.spec)
-    if not rep.realizable:
-        got = "uncertified" if rep.certified is False else "unrealizable"
-    else:
-        got = ("vacuous" if rep.vacuous else "unverified" if rep.verified is False else
-               "realizable")
+    got = rep.verdict
     if got == expected:
         return Case(variant, True, expected, got, seconds)
     reason, detail = f"expected {expected} ({source}), got {got}", ""
@@ -168,8 +120,8 @@ def _spec_case(item: Item, variant: Any) -> Case:
         reason += f": the environment's counter-strategy fails its independent check: {head}"
         detail = table
     elif got == "vacuous":
-        first = next(f for f in rep.findings if f.severity == "error")
-        reason += f": realizable only vacuously: {first.message}"
+        assert rep.blocking is not None
+        reason += f": realizable only vacuously: {rep.blocking.message}"
     elif got == "unverified":
         head, _, table = rep.verify_message.partition("\n")
         reason += f": the controller fails verification: {head}"
@@ -180,11 +132,13 @@ def _spec_case(item: Item, variant: Any) -> Case:
 
 
 def _scenario(item: Item, t0: float, cache: bool) -> ItemResult:
+    from incsym.assess import assess
     from incsym.scenario import load_scenario
-    from incsym.sim.compare import SYSTEMS, controller_for, paired_differences, s_range
+    from incsym.sim.compare import SYSTEMS, paired_differences, s_range
     from incsym.sim.simulate import Simulator, draw_worlds, run_trials
     from incsym.sim.stats import ci95
-    from incsym.verify.check import format_counterexample, verify
+    from incsym.translate.gr1 import translate
+    from incsym.verify.check import format_counterexample
 
     sc = load_scenario(item.path)
     cases: dict[str, Case] = {}
@@ -192,14 +146,16 @@ def _scenario(item: Item, t0: float, cache: bool) -> ItemResult:
     for v in SYSTEMS:
         t1 = time.perf_counter()
         try:
-            ctrl = controller_for(sc, v, cache)
+            out = assess(translate(sc.spec, v), file=sc.spec.file, verify=True,
+                         certify=False, cache=cache)
+            ctrl = out.require_controller()
         except IncsymError as exc:
             if exc.exit_code not in (1, 2):
                 raise
             cases[v] = Case(v, False, "realizable", "error", time.perf_counter() - t1,
                             str(exc))
             continue
-        rep = verify(ctrl)
+        rep = out.verify_report
         if rep.ok:
             ctrls[v] = ctrl
             cases[v] = Case(v, True, "realizable", "realizable", time.perf_counter() - t1)

@@ -14,7 +14,7 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import islice
 from pathlib import Path
@@ -57,46 +57,24 @@ def run_stages(path: Path, out_dir: Path) -> Stages:
     Refuses (BenchError) a spec that is unrealizable, vacuous or fails
     verification: the bench times only what `incsym synth` accepts.
     """
-    from incsym.model import load_spec
-    from incsym.synth import fixpoints
-    from incsym.synth.controller import Controller
-    from incsym.synth.game import build_game
-    from incsym.synth.run import controller_path
-    from incsym.synth.vacuity import check_controller, check_game
-    from incsym.translate import translate
-    from incsym.verify.check import verify
+    from incsym.assess import assess
 
-    wall: dict[str, float] = {}
-    cpu: dict[str, float] = {}
-    box: dict[str, Any] = {}
-
-    def stage(name: str, f: Callable[[], Any]) -> Any:
-        t0, c0 = time.perf_counter(), time.process_time()
-        r = f()
-        wall[name] = time.perf_counter() - t0
-        cpu[name] = time.process_time() - c0
-        return r
-
-    spec = stage("load", lambda: load_spec(path))
-    gr1 = stage("translate", lambda: translate(spec))
-    game = stage("build", lambda: build_game(gr1))
-    sol = stage("solve", lambda: fixpoints.solve(game))
-    if not sol.realizable:
+    out = assess(path, out_dir=out_dir, verify=True, certify=False)
+    spec, gr1 = out.gr1.spec, out.gr1
+    assert spec is not None
+    verdict = out.verdict
+    if verdict == "unrealizable":
         raise BenchError(f"{path}: unrealizable; the bench times only specs incsym synth accepts")
-    impl, init = stage("strategy", lambda: fixpoints.strategy(game, sol))
-    ctrl = Controller(game, impl, init)
-    findings = stage("vacuity", lambda: check_game(game) + check_controller(game, impl, init))
-    if any(f.severity == "error" for f in findings):
-        raise BenchError(f"{path}: realizable only vacuously ({findings[0].message})")
-    rep = stage("verify", lambda: verify(ctrl))
-    if not rep.ok:
+    if verdict == "vacuous":
+        assert out.blocking is not None
+        raise BenchError(f"{path}: realizable only vacuously ({out.blocking.message})")
+    if verdict == "unverified":
         raise BenchError(f"{path}: the controller fails verification")
-    stage("save", lambda: ctrl.save(controller_path(out_dir, gr1)))
-    box.update(bits=gr1.bits(), formulas=len(gr1.formulas), strategy_nodes=ctrl.size(),
-               reachable_states=rep.reachable_states,
+    box = dict(bits=gr1.bits(), formulas=len(gr1.formulas), strategy_nodes=out.strategy_nodes,
+               reachable_states=out.verify_report.reachable_states,
                tree_nodes=sum(len(t.nodes) for t in spec.trees),
-               findings=[f.kind for f in findings])
-    return Stages(wall, cpu, box)
+               findings=[f.kind for f in out.findings])
+    return Stages(out.timings, out.cpu, box)
 
 
 class BenchError(Exception):

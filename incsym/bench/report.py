@@ -134,7 +134,7 @@ def markdown(r: dict[str, Any], plot_name: str) -> str:
     lines += ["## Start-up, play and the shipped specs", "",
               f"- `incsym --help`: {_s(st['help']['wall_s'])} s wall "
               f"({_s(st['help']['cpu_s'])} s CPU)",
-              f"- `python -c 'import incsym.synth.run, incsym.verify.check; "
+              f"- `python -c 'import incsym.assess, incsym.verify.check; "
               f"incsym.lazyimport.import_cudd()'` (the fixed cost of a synth process): "
               f"{_s(st['imports']['wall_s'])} s wall ({_s(st['imports']['cpu_s'])} s CPU)",
               f"- `incsym play` of a {p['steps']}-step trace: {_s(p['cli']['wall_s'])} s wall "

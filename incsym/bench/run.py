@@ -195,7 +195,7 @@ def bytecode_status() -> dict[str, Any]:
 def _startup(b: Bench) -> None:
     b.log("startup: incsym --help, imports")
     t, _ = cli(["--help"], b.plan.cli_repeats, env=b.env)
-    code = ("import incsym.synth.run, incsym.verify.check; "
+    code = ("import incsym.assess, incsym.verify.check; "
             "from incsym.lazyimport import import_cudd; import_cudd()")
     samples = []
     for _ in range(b.plan.cli_repeats):

@@ -32,13 +32,13 @@ def stages(path: str, out_dir: str, repeats: int) -> dict[str, Any]:
 
 
 def steps(path: str, count: int, variant: str = "incremental") -> dict[str, Any]:
+    from incsym.assess import controller_of
     from incsym.bench.measure import distinct_inputs, step_times
     from incsym.model import load_spec
-    from incsym.synth.run import checked_controller
     from incsym.translate import translate
 
     gr1 = translate(load_spec(path), variant)  # type: ignore[arg-type]
-    ctrl = checked_controller(gr1, path, cache=False)
+    ctrl = controller_of(gr1, path, cache=False)
     pairs = distinct_inputs(ctrl, count)
     out: dict[str, Any] = dict(step_times(ctrl, pairs))
     out["strategy_nodes"] = ctrl.size()

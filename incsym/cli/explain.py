@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-import sys
 from pathlib import Path
 
 import click
@@ -26,6 +24,7 @@ from incsym.cli.options import (
     json_option,
     out_option,
 )
+from incsym.errors import IncsymError
 
 
 @click.command(cls=Command)
@@ -40,90 +39,71 @@ from incsym.cli.options import (
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="With --against: SPEC2's controller saved by `incsym synth` (else "
               "synthesize it now).")
+@click.option("--drop", "drop", metavar="RULE",
+              help="Play against the controller of the spec without this member of the "
+              "minimal core (its label, as sys_safety.stop_at_the_line, or its bare name), "
+              "not the first member whose removal leaves a controller.")
 @out_option("Where to write the counter-play trace.")
-@json_option("Print the core and the counter-play as JSON (as synth --json does under "
-             "`explanation`).")
+@json_option("Print the explanation as JSON (synth --json has the same `explanation`).")
 @QUIET
 @VERBOSE
 @TIMEOUT
 @command_errors
 def explain(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
-            against: str | None, ctrl_file: str | None, out_dir: str, as_json: bool) -> None:
-    """Say why SPEC is unrealizable: a minimal core and a counter-play.
+            against: str | None, ctrl_file: str | None, drop: str | None, out_dir: str,
+            as_json: bool) -> None:
+    """Say why SPEC has no controller, or only a vacuous one.
 
-    The core is the smallest set of named guarantees that is still
-    unrealizable (each with its file:line); the counter-play is a play of the
-    environment's certified counter-strategy (checked as `incsym verify
-    --counter` does) against the controller of the spec without one core
-    member, or of SPEC2 (--against; read with the same --baseline, --from
-    and --gr1c-init as SPEC), written as an `incsym play` trace. For a
-    realizable spec, the vacuity findings. Exit 1 unrealizable (explained),
-    0 realizable, 2 bad input, 124 at --timeout.
+    For an unrealizable SPEC: the minimal core, the smallest set of named
+    guarantees that is still unrealizable (each with its file:line), and a
+    counter-play: a play of the environment's certified counter-strategy
+    (checked as `incsym verify --counter` does) against the controller of
+    the spec without one core member (--drop picks which), or of SPEC2
+    (--against; read with the same --baseline, --from and --gr1c-init as
+    SPEC), written as an `incsym play` trace. For a SPEC realizable only
+    vacuously: which environment assumption its controller defeats, from
+    which state, and what to change. Exit 0 realizable, 1 unrealizable or
+    vacuous (explained), 2 bad input, 124 at --timeout.
 
     \b
     Examples:
       incsym explain specs/unrealizable/stop_sign_contradiction.yaml
       incsym explain specs/unrealizable/stop_sign_contradiction.yaml --against specs/stop_sign.yaml
+      incsym explain specs/unrealizable/stop_sign_contradiction.yaml --drop never_brake_at_the_line
       incsym explain trivial_un.spc
       incsym explain big.yaml --out why --timeout 120
       incsym explain specs/unrealizable/stop_sign_contradiction.yaml --json
     """
-    from incsym.atomic import atomic_write_text, check_writable
-    from incsym.explain.core import explain as explain_spec
-    from incsym.explain.core import explanation_json, format_explanation, opponent, trace_yaml
-    from incsym.synth.controller import synthesize
-    from incsym.synth.run import certified
-    from incsym.synth.vacuity import reported
-    from incsym.verify.counter import format_failure
+    from incsym.assess import explain_spec
+    from incsym.present.explain import explain_json, explain_text
 
     if ctrl_file and not against:
         raise click.UsageError("--controller goes with --against SPEC2 (the spec it was "
                                "synthesized for)")
+    if drop and against:
+        raise click.UsageError("--drop picks the controller of the spec without a core member; "
+                               "--against SPEC2 names another controller: give one of them")
     gr1 = load_any(spec_file, baseline, fmt, gr1c_init)
-    check_writable(Path(out_dir))
-    res = synthesize(gr1)
-    if res.controller is not None:
-        findings = reported(res.game, res.controller)
-        if as_json:
-            click.echo(json.dumps({"file": spec_file, "variant": gr1.variant, "realizable": True,
-                                   "findings": [{"severity": f.severity, "kind": f.kind,
-                                                 "message": f.message} for f in findings]},
-                                  indent=2))
-        else:
-            click.echo(f"{spec_file} is realizable ({gr1.variant}); nothing to explain")
-            for f in findings:
-                click.echo(f"vacuity     {f}")
-        if any(f.severity == "error" for f in findings):
-            sys.exit(1)
-        return
-    rival = None
-    if against:  # SPEC2 is read as SPEC is: the same --baseline, --from and --gr1c-init
-        with advise_synth(command_line("synth", against, baseline=baseline, fmt=fmt,
-                                        gr1c_init=gr1c_init,
-                                        out_dir=str(Path(ctrl_file).parent) if ctrl_file
-                                        else None)):
-            rival = opponent(gr1, load_any(against, baseline, fmt, gr1c_init), against, ctrl_file)
-    cs, crep, note = certified(gr1)
-    if crep is not None and crep.failure is not None:
-        click.echo(f"Error: {spec_file}: the counter-strategy fails its independent check: "
-                   f"{format_failure(gr1, crep.failure)}", err=True, nl=False)
-        sys.exit(1)
-    del note  # no certificate: explain_spec says why in its note
-    ex = explain_spec(gr1, cs, rival, against or "")
-    path = Path(out_dir) / f"{gr1.name}.{gr1.variant}.counterplay.yaml"
-    if ex.counter_play is not None:
-        atomic_write_text(path, trace_yaml(gr1, ex.counter_play))
+    # SPEC2 is read as SPEC is: the same --baseline, --from and --gr1c-init
+    rival = load_any(against, baseline, fmt, gr1c_init) if against else None
+    with advise_synth(command_line("synth", against or spec_file, baseline=baseline, fmt=fmt,
+                                   gr1c_init=gr1c_init,
+                                   out_dir=str(Path(ctrl_file).parent) if ctrl_file else None)):
+        out = explain_spec(gr1, spec_file, Path(out_dir), rival, against or "", ctrl_file, drop)
     if as_json:
-        click.echo(json.dumps({"file": spec_file, "variant": gr1.variant, "realizable": False,
-                               **explanation_json(ex), "certified": crep is not None,
-                               "counterplay_file": str(path) if ex.counter_play else None},
-                              indent=2))
+        click.echo(explain_json(out), nl=False)
     else:
-        click.echo(format_explanation(gr1, ex), nl=False)
-        if crep is not None:
-            click.echo(f"certified: the counter-strategy passed its independent check "
-                       f"({crep.reachable_states} closed-loop states, {crep.seconds:.3f}s)")
-        if ex.counter_play is not None:
-            click.echo(f"wrote {path}")
-    click.echo(f"Error: {spec_file}: unrealizable ({gr1.variant})", err=True)
-    sys.exit(1)
+        click.echo(explain_text(out), nl=False)
+    if out.certified is False:
+        head = out.certificate_message.partition("\n")[0]
+        raise NegativeAnswer(f"{spec_file}: the counter-strategy fails its independent check: "
+                             f"{head}")
+    if out.verdict != "realizable":
+        why = "unrealizable" if not out.realizable else "realizable only vacuously"
+        raise NegativeAnswer(f"{spec_file}: {why} ({gr1.variant})")
+
+
+class NegativeAnswer(IncsymError):
+    """The spec has no controller, or only a vacuous one, or its certificate fails (exit 1)."""
+
+    exit_code = 1

@@ -53,7 +53,8 @@ def _debug() -> bool:
 
 
 def report_failure(exc: BaseException) -> int:
-    """Print the one `Error:` line for `exc` (after its traceback with INCSYM_DEBUG=1).
+    """Print the one `Error:` line for `exc` (after its traceback with INCSYM_DEBUG=1),
+    after a ``hint:`` line when the error carries one (`IncsymError.hint`).
 
     Returns the exit code.
     """
@@ -65,6 +66,9 @@ def report_failure(exc: BaseException) -> int:
         sys.stdout.flush()
     except (OSError, ValueError):
         _quiet_stdout()
+    hint = getattr(exc, "hint", "")
+    if hint:  # what to change, when the message alone does not say (a vacuity error)
+        click.echo(f"hint: {one_line(hint)}", err=True)
     click.echo(f"Error: {one_line(message)}", err=True)
     return code
 
@@ -103,7 +107,7 @@ def failure_of(exc: BaseException) -> tuple[int, str]:
     return code, message
 
 
-def per_input(failures: list[tuple[int, str]], fn: Callable[[], None]) -> None:
+def per_input(failures: list[tuple[int, str]], fn: Callable[[], Any]) -> Any:
     """Run one input of a multi-input command; record its failure and go on.
 
     Bad input (2), an internal error (3) and a negative answer (1) of one input
@@ -112,11 +116,12 @@ def per_input(failures: list[tuple[int, str]], fn: Callable[[], None]) -> None:
     from incsym.errors import TimeLimitReached
 
     try:
-        fn()
+        return fn()
     except (TimeLimitReached, BrokenPipeError, click.exceptions.Exit, click.ClickException):
         raise
     except Exception as exc:
         failures.append(failure_of(exc))
+        return None
 
 
 def worst(codes: list[int]) -> int:

@@ -57,10 +57,10 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
       incsym play specs/stop_sign.yaml --baseline --trace specs/traces/stop_sign_baseline.yaml
       incsym play trivial_2var.spc --trace steps.yaml --json
     """
+    from incsym.assess import controller_of
     from incsym.errors import UnrealizableError
     from incsym.play.trace import format_steps, load_trace, play_json, play_steps
     from incsym.synth.controller import Controller
-    from incsym.synth.run import checked_controller
 
     gr1 = load_any(spec_file, baseline, fmt, gr1c_init)
     trace = load_trace(Path(inputs), gr1)
@@ -71,7 +71,7 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
                                             out_dir=str(Path(ctrl_file).parent))):
                 ctrl = Controller.load(Path(ctrl_file), gr1)
         else:
-            ctrl = checked_controller(gr1, spec_file, cache=not no_cache)
+            ctrl = controller_of(gr1, spec_file, cache=not no_cache)
     except UnrealizableError as exc:
         why = command_line("explain", spec_file, baseline=baseline, fmt=fmt,
                            gr1c_init=gr1c_init)

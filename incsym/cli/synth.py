@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -90,29 +89,28 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
     if cross_check and not ENGINES[engine].controllers:
         raise click.UsageError(f"--cross-check compares the other solvers against a "
                                f"controller engine; drop --engine {engine}")
-    reports: list[Any] = []
+    from incsym.present.json import dumps
+
+    results: list[dict[str, Any]] = []  # --json: one entry per SPEC, in order
     failures: list[tuple[int, str]] = []  # printed last, one Error line each
+    printed = False
     try:
         for spec_file in spec_files:
-            before = len(reports)
-            per_input(failures, functools.partial(
+            before = len(results)
+            shown = per_input(failures, functools.partial(
                 _synth_one, spec_file, baseline, fmt, gr1c_init, engine, Path(out_dir),
-                as_json, mealy_file, max_states, do_verify, cross_check,
-                len(spec_files) > 1 and any(not isinstance(r, dict) for r in reports), reports,
+                as_json, mealy_file, max_states, do_verify, cross_check, printed, results,
                 failures))
-            if len(reports) == before:  # refused before a report: its error, in its place
+            printed = printed or bool(shown)
+            if len(results) == before:  # refused before a report: its error, in its place
                 code, message = failures[-1]
-                reports.append({"file": spec_file, "error": message, "exit_code": code})
+                results.append({"file": spec_file, "error": message, "exit_code": code})
     except BaseException:
         for _, message in failures:
             click.echo(f"Error: {one_line(message)}", err=True)
         raise
     if as_json:
-        payload = [r if isinstance(r, dict) else r.to_json() for r in reports]
-        if len(spec_files) > 1:
-            click.echo(json.dumps(payload, indent=2))
-        elif not isinstance(reports[0], dict):  # one spec refused: only its Error line
-            click.echo(json.dumps(payload[0], indent=2))
+        click.echo(dumps("synth", {"results": results}), nl=False)
     for _, message in failures:
         click.echo(f"Error: {one_line(message)}", err=True)
     if failures:
@@ -122,136 +120,55 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
 def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
                engine: str, out_dir: Path, as_json: bool, mealy_file: str | None,
                max_states: int, do_verify: bool, cross_check: bool, blank_line: bool,
-               reports: list[Any], failures: list[tuple[int, str]]) -> None:
-    """Synthesize one spec of `incsym synth`; record its failure instead of printing it."""
-    from incsym.errors import IncsymError
-    from incsym.synth.run import run_synth
+               results: list[dict[str, Any]], failures: list[tuple[int, str]]) -> bool:
+    """Synthesize one spec of `incsym synth`; record its failure instead of printing it.
 
-    variant = variant_of(baseline)
+    Returns whether a report was printed.
+    """
+    from incsym.assess import assess
+    from incsym.present.synth import outcome_json, problems
+
     if cross_check:
         bits = load_any(spec_file, baseline, fmt, gr1c_init).bits()
         if bits > 10:
             click.echo(f"Warning: {spec_file}: {bits} state bits; gr1py is explicit-state "
                        "and may take minutes (11 bits took about 260 s here)", err=True)
-    rep = run_synth(spec_file, variant, engine, out_dir, do_verify, cross_check, fmt=fmt,
-                    gr1c_init=gr1c_init)
-    reports.append(rep)
+    out = assess(spec_file, variant_of(baseline), engine, out_dir, do_verify, cross_check,
+                 fmt=fmt, gr1c_init=gr1c_init, explain=True)
+    results.append(outcome_json(out))
+    failures += problems(out)
     if not as_json:
-        if blank_line:
-            click.echo("")
-        click.echo(_summary(spec_file, rep, command_line(
-            "verify", spec_file, "--counter", baseline=baseline, fmt=fmt, gr1c_init=gr1c_init,
-            out_dir=str(out_dir))), nl=False)
-    if rep.disagreement:
-        assert rep.cross_check is not None
-        votes = ", ".join(f"{k}={'realizable' if v else 'unrealizable'}"
-                          for k, v in rep.cross_check.items())
-        failures.append((1, f"{spec_file}: the solvers disagree on realizability: {votes}; "
-                            "please report this spec"))
-    elif not rep.realizable:
-        if ENGINES[rep.engine].controllers:
-            from incsym.atomic import atomic_write_text
-            from incsym.explain.core import explain, format_explanation, trace_yaml
+        _print_report(spec_file, out, baseline, fmt, gr1c_init, out_dir, blank_line)
+    if mealy_file and out.verdict == "realizable":
+        from incsym.synth.mealy import write_mealy
 
-            checked = rep.certified is True
-            rep.explanation = explain(rep.gr1, rep.certificate, checked=checked)
-            cp = rep.explanation.counter_play
-            if cp is not None:
-                path = out_dir / f"{rep.gr1.name}.{rep.gr1.variant}.counterplay.yaml"
-                atomic_write_text(path, trace_yaml(rep.gr1, cp, checked))
-            if not as_json:
-                click.echo(format_explanation(rep.gr1, rep.explanation), nl=False)
-                if cp is not None:
-                    click.echo(f"wrote {path}")
-        if rep.certified is False:
-            head, _, table = rep.certificate_message.partition("\n")
-            if not as_json and table:
-                click.echo(table, nl=not table.endswith("\n"))
-            failures.append((1, f"{spec_file}: the environment's counter-strategy fails its "
-                                f"independent check: {head}"))
-        failures.append((1, f"{spec_file}: unrealizable ({rep.gr1.variant}): no controller "
-                            "meets the guarantees against every admissible environment"))
-    elif rep.vacuous:
-        first = next(f for f in rep.findings if f.severity == "error")
-        failures.append((1, f"{spec_file}: realizable only vacuously: {first.message}"))
-    elif rep.verified is False:
-        head, _, table = rep.verify_message.partition("\n")
-        if not as_json and table:
-            click.echo(f"counterexample  {head}")
-            click.echo(table, nl=not table.endswith("\n"))
-        failures.append((1, f"{spec_file}: the synthesized controller fails verification: "
-                            f"{head}"))
-    elif mealy_file:
-        from incsym.atomic import atomic_write_text
-        from incsym.synth.mealy import MealyTooLarge, enumerate_mealy, mealy_dot
-
-        if rep.controller is None:
-            raise IncsymError(f"--mealy needs a controller; the {rep.engine} engine "
-                              "decides realizability only")
-        try:
-            machine = enumerate_mealy(rep.controller, max_states)
-        except MealyTooLarge as exc:
-            raise IncsymError(str(exc)) from None
-        atomic_write_text(Path(mealy_file), mealy_dot(rep.controller, machine))
+        machine = write_mealy(out.controller, out.engine, Path(mealy_file), max_states)
         if not as_json:
             empty = ("  (no initial state, so no play: the spec is realizable without one)"
                      if not machine.initial else "")
             click.echo(f"mealy       {len(machine.states)} states, "
                        f"{len(machine.edges)} transitions -> {mealy_file}{empty}")
+    return not as_json
 
 
-def _summary(spec_file: str, rep: Any, verify_counter: str) -> str:
-    g = rep.gr1
-    s = g.settings
-    semantics = f"moore={s.moore} plus_one={s.plus_one} qinit={s.qinit}"
-    if g.init_rule == "gr1c":
-        semantics = f"gr1c, ALL_ENV_EXIST_SYS_INIT ({semantics})"
-    elif g.init_rule == "gr1c_all_init":
-        semantics = (f"gr1c, ALL_INIT (every state of ENVINIT & SYSINIT winning; "
-                     f"moore={s.moore} plus_one={s.plus_one})")
-    elif g.source_format != "yaml":
-        semantics = f"slugs ({semantics})"
-    envs = [g.label(v) for v in g.env_vars]
-    syss = [g.label(v) for v in g.sys_vars if not g.variables[v].aux]
-    aux = len(g.sys_vars) - len(syss)
-    lines = [
-        f"spec        {g.name} ({g.variant})  {spec_file}",
-        f"variables   env {len(envs)}: {', '.join(envs)}",
-        f"            sys {len(syss)}: {', '.join(syss)}"
-        + (f"  (+{aux} monitor{'s' if aux > 1 else ''} of liveness over next values)"
-           if aux else ""),
-        f"bits        {g.bits()}   formulas {len(g.formulas)}",
-        f"semantics   {semantics}",
-        f"engine      {rep.engine}",
-        f"realizable  {'yes' if rep.realizable else 'no'}",
-    ]
-    if rep.strategy_nodes is not None:
-        lines.append(f"strategy    {rep.strategy_nodes} BDD nodes")
-    if rep.cross_check is not None:
-        votes = "  ".join(f"{k} {'yes' if v else 'no'}" for k, v in rep.cross_check.items())
-        lines.append(f"cross-check {votes}" + ("  DISAGREE" if rep.disagreement else
-                                               "  (agree)")
-                     + (f"  ({rep.cross_check_note})" if rep.cross_check_note else ""))
-    if rep.verified is not None:
-        lines.append(f"verified    {'yes' if rep.verified else 'NO'} (independent check of "
-                     "init, safety, dead ends, liveness)")
-    if rep.certified is not None:
-        ran = ", ".join(c.replace("_", " ").replace("env moves", "moves")
-                        for c in rep.certificate_checks)
-        note = f"; {rep.certificate_check_note}" if rep.certificate_check_note else ""
-        lines.append(f"certified   {'yes' if rep.certified else 'NO'} (independent check of the "
-                     f"environment's counter-strategy: {ran}{note})")
-    elif rep.certificate is not None:
-        lines.append(f"certified   not checked (--no-verify; `{verify_counter}` checks the "
-                     "saved counter-strategy)")
-    elif rep.certificate_note:
-        lines.append(f"certified   no certificate: {rep.certificate_note}")
-    lines += [f"vacuity     {f}" for f in rep.findings]
-    if ENGINES[rep.engine].controllers and not rep.findings:
-        lines.append("vacuity     no findings")
-    lines.append("time        " + "  ".join(f"{k} {v:.3f}s" for k, v in rep.timings.items()))
-    if rep.saved:
-        lines.append(f"saved       {rep.saved}")
-    if rep.certificate_saved:
-        lines.append(f"saved       {rep.certificate_saved}")
-    return "\n".join(lines) + "\n"
+def _print_report(spec_file: str, out: Any, baseline: bool, fmt: str | None,
+                  gr1c_init: str | None, out_dir: Path, blank_line: bool) -> None:
+    """One spec's report: the summary, the explanation, the counterexample table."""
+    from incsym.present.explain import format_explanation
+    from incsym.present.synth import summary_text
+
+    if blank_line:
+        click.echo("")
+    click.echo(summary_text(spec_file, out, command_line(
+        "verify", spec_file, "--counter", baseline=baseline, fmt=fmt, gr1c_init=gr1c_init,
+        out_dir=str(out_dir))), nl=False)
+    if out.explanation is not None:
+        click.echo(format_explanation(out.gr1, out.explanation), nl=False)
+        if out.counterplay_saved is not None:
+            click.echo(f"wrote {out.counterplay_saved}")
+    table = (out.certificate_message if out.verdict == "uncertified" else
+             out.verify_message if out.verdict == "unverified" else "").partition("\n")
+    if table[2]:
+        if out.verdict == "unverified":
+            click.echo(f"counterexample  {table[0]}")
+        click.echo(table[2], nl=not table[2].endswith("\n"))

@@ -43,7 +43,7 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: 
       incsym tree specs/traffic_signs.yaml -o tree.png --layout tidy
     """
     from incsym.model import load_spec
-    from incsym.render import scenario_probabilities, tree_dot, write_tree
+    from incsym.present.tree import scenario_probabilities, tree_dot, write_tree
 
     sp = load_spec(spec_file)
     probs = scenario_probabilities(sp, scenario_file) if scenario_file else None

@@ -107,8 +107,7 @@ def _verify_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str 
                 counter: bool, ctrl_file: str | None, out_dir: str,
                 failures: list[tuple[int, str]], echo: _Captured) -> None:
     from incsym.errors import ControllerFileError
-    from incsym.synth.controller import Controller
-    from incsym.synth.run import controller_path
+    from incsym.synth.controller import Controller, controller_path
     from incsym.verify.check import format_counterexample
     from incsym.verify.check import verify as verify_controller
 

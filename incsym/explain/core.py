@@ -25,13 +25,10 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-from incsym.columns import columns
 from incsym.errors import Location
 from incsym.synth.controller import (
     Controller,
     State,
-    step_header,
-    step_row,
     synthesize,
 )
 from incsym.synth.game import Game, build_game
@@ -171,18 +168,34 @@ def weakened(gr1: GR1Spec, drop: Key) -> GR1Spec:
                                                       _key(t) == drop)])
 
 
+def core_member(core: list[Guarantee], name: str) -> Guarantee:
+    """The member of `core` named `name` (its label, e.g. ``sys_safety.stop``, or bare name).
+
+    Raises `IncsymError` (exit 2) naming the members when none is called so.
+    """
+    from incsym.errors import IncsymError
+
+    for g in core:
+        if name in (g.label, g.label.rpartition(".")[2], g.key[1]):
+            return g
+    members = ", ".join(g.label for g in core) or "(none)"
+    raise IncsymError(f'--drop {name}: not a member of the minimal unrealizable core; its '
+                      f"members: {members}")
+
+
 def counter_play(gr1: GR1Spec, core: list[Guarantee], certificate: Any = None,
-                 against: Controller | None = None,
-                 against_name: str = "") -> tuple[CounterPlay | None, str]:
+                 against: Controller | None = None, against_name: str = "",
+                 drop: str | None = None) -> tuple[CounterPlay | None, str]:
     """Play the certified counter-strategy against a controller.
 
     The certificate (`incsym.certify`, computed here unless given) is the
     environment's winning strategy for `gr1`. It is played against `against`,
-    or else against the controller of the spec without one core member (core
-    members in order, rules first, skipping those whose weakened spec is still
-    unrealizable). The play ends when that controller breaks a guarantee of
-    `gr1`, or on a cycle that meets every environment goal and misses a system
-    goal for ever (`incsym.certify.play`).
+    or else against the controller of the spec without one core member: the
+    member named `drop` (`core_member`), or the core members in order, rules
+    first, skipping those whose weakened spec is still unrealizable. The play
+    ends when that controller breaks a guarantee of `gr1`, or on a cycle that
+    meets every environment goal and misses a system goal for ever
+    (`incsym.certify.play`).
     """
     from incsym.certify.counter import CertificateUnavailable, counter_strategy
     from incsym.certify.play import play
@@ -202,6 +215,13 @@ def counter_play(gr1: GR1Spec, core: list[Guarantee], certificate: Any = None,
     order = sorted(core, key=lambda g: (g.key[0] not in ("rule", "source"),
                                         g.label.startswith(("sys_prog", "SYSGOAL",
                                                             "SYS_LIVENESS"))))
+    if drop is not None:
+        chosen = core_member(core, drop)
+        if synthesize(weakened(gr1, chosen.key)).controller is None:
+            return None, (f"the spec without {chosen.label} is still unrealizable (another "
+                          "core remains), so there is no controller to play against; drop "
+                          "another member")
+        order = [chosen]
     for g in order:
         ctrl = synthesize(weakened(gr1, g.key)).controller
         if ctrl is None:
@@ -213,50 +233,27 @@ def counter_play(gr1: GR1Spec, core: list[Guarantee], certificate: Any = None,
 
 
 def explain(gr1: GR1Spec, certificate: Any = None, against: Controller | None = None,
-            against_name: str = "", checked: bool = True) -> Explanation:
+            against_name: str = "", checked: bool = True,
+            drop: str | None = None) -> Explanation:
     """Minimal core and counter-play for an unrealizable `gr1`.
 
     `certificate` is its counter-strategy (computed if not given); `against`
-    a controller to play it against instead of a weakened spec's; `checked`
-    whether the certificate passed its independent check (`synth --no-verify`
-    skips it), which the text says.
+    a controller to play it against instead of a weakened spec's; `drop` the
+    core member whose removal gives that controller (`counter_play`);
+    `checked` whether the certificate passed its independent check (`synth
+    --no-verify` skips it), which the text says.
     """
     core, calls = minimal_core(gr1)
-    play, note = counter_play(gr1, core, certificate, against, against_name)
+    if drop is not None:
+        core_member(core, drop)  # refused before the counter-strategy is played
+    play, note = counter_play(gr1, core, certificate, against, against_name, drop)
     return Explanation(core, play, calls, note, checked=checked)
 
 
-def _strategy(checked: bool) -> str:
+def strategy_words(checked: bool) -> str:
+    """The counter-strategy in words: certified, or not checked (--no-verify)."""
     return ("the environment's certified counter-strategy" if checked else
             "the environment's counter-strategy (not checked: --no-verify)")
-
-
-def format_explanation(gr1: GR1Spec, ex: Explanation) -> str:
-    """The explanation as the CLI prints it."""
-    lines = [f"minimal unrealizable core ({len(ex.core)} of {len(guarantees(gr1))} guarantees, "
-             f"{ex.checks} realizability checks); removing any one makes the core "
-             "realizable:"]
-    lines += [f"  {g}" for g in ex.core]
-    kept = ("trees, perception, layout and env rules" if gr1.slots else
-            "the environment's init, transitions and goals")
-    lines.append(f"  (with every environment assumption kept: {kept}; dropping an assumption only "
-                 "makes a spec harder)")
-    cp = ex.counter_play
-    if cp is None:
-        lines.append(f"counter-play: {ex.note}")
-        return "\n".join(lines) + "\n"
-    lines.append(f"counter-play: {_strategy(ex.checked)}, answering {cp.opponent}:")
-    rows = [step_header(gr1), *(step_row(gr1, str(i), st) for i, st in enumerate(cp.steps))]
-    if not cp.answered and any(v not in cp.steps[-1] for v in gr1.sys_vars):
-        rows[-1][-1] = "(no answer)"  # the last perception got none
-    lines += columns(rows, indent="  ")
-    if cp.loop_start is None:
-        lines += [f"  broken at step {len(cp.steps) - 1}: {v}" for v in cp.violated]
-    else:
-        lines.append(f"  steps {cp.loop_start} .. {len(cp.steps) - 1} repeat for ever: every "
-                     "environment liveness assumption holds, yet never again:")
-        lines += [f"    {v}" for v in cp.violated]
-    return "\n".join(lines) + "\n"
 
 
 def trace_yaml(gr1: GR1Spec, cp: CounterPlay, checked: bool = True) -> str:
@@ -270,47 +267,9 @@ def trace_yaml(gr1: GR1Spec, cp: CounterPlay, checked: bool = True) -> str:
         ending = f"{'breaks' if cp.loop_start is None else 'never again meets'} {what}"
     doc = {
         "description": (f"Counter-play written by incsym explain for {gr1.name} "
-                        f"({gr1.variant}): the perceptions {_strategy(checked)} "
+                        f"({gr1.variant}): the perceptions {strategy_words(checked)} "
                         f"chose against {cp.opponent}, which then {ending}. Replay them "
                         "against that controller with incsym play."),
         "steps": [gr1.trace_step(st) for st in cp.steps],
     }
     return yaml.safe_dump(doc, sort_keys=False, width=100)
-
-
-def opponent(gr1: GR1Spec, other: GR1Spec, name: str,
-             controller_file: str | None = None) -> Controller:
-    """The controller of `other` (spec file `name`) to play `gr1`'s certificate against.
-
-    Its saved controller (`controller_file`) or one synthesized now, refusing an
-    unrealizable or vacuous `other`; `other` must have the variables and ranges of
-    `gr1`, as the play hands one spec's states to the other's controller.
-    """
-    from pathlib import Path
-
-    from incsym.errors import IncsymError
-    from incsym.synth.run import checked_controller
-
-    mine = {v: (i.owner, i.kind, i.lo, i.hi) for v, i in gr1.variables.items()}
-    theirs = {v: (i.owner, i.kind, i.lo, i.hi) for v, i in other.variables.items()}
-    if mine != theirs:
-        raise IncsymError(f"{name}: its variables differ from those of {gr1.file or gr1.name}; "
-                          "--against needs a spec over the same variables and ranges")
-    if controller_file:
-        return Controller.load(Path(controller_file), other)
-    return checked_controller(other, name)
-
-
-def explanation_json(ex: Explanation) -> dict[str, Any]:
-    """The explanation as JSON (`incsym explain --json`, and synth's `explanation`)."""
-    cp = ex.counter_play
-    return {
-        "core": [{"label": g.label, "file": g.loc.file if g.loc else None,
-                  "line": g.loc.line if g.loc else None, "text": g.text} for g in ex.core],
-        "counter_play": None if cp is None else {
-            "weakened_by": None if cp.weakened_by is None else cp.weakened_by.label,
-            "against": cp.against or None,
-            "loop_start": cp.loop_start,
-            "violated": cp.violated,
-            "steps": len(cp.steps)},
-        "note": ex.note}

@@ -16,12 +16,10 @@ from incsym.errors import IncsymError
 if TYPE_CHECKING:
     from incsym.translate.gr1 import GR1Spec
 
-# the one list of each (the CLI's choices come from here)
-FORMATS = ("yaml", "gr1c", "slugsin", "structuredslugs")
-EXPORT_FORMATS = ("slugsin", "gr1c")
-EXTENSIONS = {".yaml": "yaml", ".yml": "yaml", ".spc": "gr1c", ".slugsin": "slugsin",
-              ".structuredslugs": "structuredslugs"}
-GR1C_INITS = ("ALL_ENV_EXIST_SYS_INIT", "ALL_INIT")
+from incsym.interchange.formats import EXPORT_FORMATS, EXTENSIONS, FORMATS, GR1C_INITS
+
+__all__ = ["EXPORT_FORMATS", "EXTENSIONS", "FORMATS", "GR1C_INITS", "check_state_bits",
+           "detect_format", "export", "load_gr1"]
 
 
 def detect_format(path: str | Path, fmt: str | None = None) -> str:
@@ -66,8 +64,6 @@ def load_gr1(path: str | Path, variant: str = "incremental", fmt: str | None = N
     if variant == "baseline":
         raise IncsymError(f"{path}: --baseline applies to incsym's YAML specs (refinement trees); "
                           f"this is a {kind} file")
-    from incsym.limits import check_state_bits
-
     if kind == "gr1c":
         from incsym.interchange.gr1c import load_gr1c
 
@@ -82,7 +78,39 @@ def load_gr1(path: str | Path, variant: str = "incremental", fmt: str | None = N
 
 
 def export(gr1: GR1Spec, fmt: str) -> str:
-    """`gr1` as slugsin or gr1c text (`incsym.interchange.writers`)."""
-    from incsym.interchange.writers import export as write
+    """`gr1` as slugsin or gr1c text, with the same verdict under the target's rules.
 
-    return write(gr1, fmt)
+    What both writers share is in `incsym.interchange.writers`.
+    """
+    if fmt == "slugsin":
+        from incsym.interchange.slugsin import to_slugsin
+
+        return to_slugsin(gr1)
+    if fmt == "gr1c":
+        from incsym.interchange.gr1c import to_gr1c
+
+        return to_gr1c(gr1)
+    raise ValueError(fmt)
+
+
+def check_state_bits(gr1: GR1Spec) -> GR1Spec:
+    """`gr1`, or an error if its state bits exceed the budget, naming the widest variables.
+
+    For games read from gr1c or slugs files; a YAML spec is checked at load
+    (`incsym.model.loader`), before translation.
+    """
+    from incsym.errors import Location, SpecError
+    from incsym.limits import current
+
+    budget = current().max_state_bits
+    total = gr1.bits()
+    if total <= budget:
+        return gr1
+    widths = sorted(((1 if v.kind == "bool" else max(1, (v.hi - v.lo).bit_length()), name)
+                     for name, v in gr1.variables.items()), key=lambda e: (-e[0], e[1]))
+    top = ", ".join(f"{gr1.label(n)} {b}" for b, n in widths[:3])
+    raise SpecError(Location(gr1.file, 0, ""), f"the game needs {total} state bits, more than "
+                    f"the budget of {budget}, over {len(widths)} variables (widest: {top}); "
+                    "raise the budget with `incsym --max-state-bits N ...` (or "
+                    "INCSYM_MAX_STATE_BITS)")
+

@@ -45,7 +45,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-from incsym.interchange import GR1C_INITS
 from incsym.interchange.errors import ExportError, InterchangeError
 from incsym.interchange.foreign import (
     ForeignFormula,
@@ -54,6 +53,7 @@ from incsym.interchange.foreign import (
     build,
     read_source,
 )
+from incsym.interchange.formats import GR1C_INITS
 from incsym.interchange.writers import MAX_NODES, check_exportable, refuse_gr1c_default
 from incsym.model.spec import PARTS, Part
 from incsym.quiet import deep_recursion

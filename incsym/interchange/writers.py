@@ -1,4 +1,4 @@
-"""Writing a `GR1Spec` for slugs or gr1c: what both targets need, and the dispatch.
+"""Writing a `GR1Spec` for slugs or gr1c: what both targets need (`export` dispatches).
 
 Both peers solve the Mealy game in which the system wins once the
 environment breaks its safety (moore=False, plus_one=False), so other
@@ -60,16 +60,3 @@ def refuse_gr1c_default(gr1: GR1Spec) -> None:
                       "the spec is unrealizable (an initial input has no initial answer); "
                       "gr1c's default ALL_ENV_EXIST_SYS_INIT calls such a file realizable (it "
                       "has no initial state at all), so no gr1c file has this verdict")
-
-
-def export(gr1: GR1Spec, fmt: str) -> str:
-    """`gr1` as slugsin or gr1c text, with the same verdict under the target's rules."""
-    if fmt == "slugsin":
-        from incsym.interchange.slugsin import to_slugsin
-
-        return to_slugsin(gr1)
-    if fmt == "gr1c":
-        from incsym.interchange.gr1c import to_gr1c
-
-        return to_gr1c(gr1)
-    raise ValueError(fmt)

@@ -24,7 +24,6 @@ from incsym.scenario.loader import Scenario, load_scenario
 from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds, run_trials
 from incsym.sim.stats import ci95, small_sample_warning, spread_note, summary
 from incsym.synth.controller import Controller
-from incsym.synth.run import checked_controller
 from incsym.translate.gr1 import Variant, translate
 
 SYSTEMS: tuple[Variant, ...] = ("baseline", "incremental")
@@ -46,7 +45,9 @@ class EventResult:
 def controller_for(sc: Scenario, variant: Variant, cache: bool = True) -> Controller:
     """Synthesize (and vacuity-check) the controller of one system, or load it
     from the controller cache (`cache`)."""
-    return checked_controller(translate(sc.spec, variant), sc.spec.file, cache)
+    from incsym.assess import controller_of
+
+    return controller_of(translate(sc.spec, variant), sc.spec.file, cache)
 
 
 def run_event(sc: Scenario, progress: Callable[[int], None] | None = None,

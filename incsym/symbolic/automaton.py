@@ -99,9 +99,7 @@ class Automaton:
         """The real omega ``Automaton`` sharing this table and manager."""
         real = self.__dict__["_omega"]
         if real is None:
-            from incsym.symbolic.core import _automaton
-
-            real = _automaton(self.bdd)
+            real = omega_automaton(self.bdd)
             for k in _SHARED:
                 setattr(real, k, self.__dict__[k])
             self.__dict__["_omega"] = real
@@ -117,3 +115,21 @@ class Automaton:
         real = self.__dict__.get("_omega")
         if real is not None and name in _SHARED:
             setattr(real, name, value)
+
+
+def omega_automaton(bdd: Any) -> Any:
+    """An omega `Automaton` whose manager is `bdd` (omega would allocate its own)."""
+    import types
+
+    from incsym.quiet import silenced
+
+    with silenced():
+        from omega.symbolic import fol
+        from omega.symbolic import temporal as trl
+
+    real = fol._bdd
+    fol._bdd = types.SimpleNamespace(BDD=lambda: bdd)  # what Context.__init__ calls
+    try:
+        return trl.Automaton()
+    finally:
+        fol._bdd = real

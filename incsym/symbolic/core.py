@@ -390,24 +390,6 @@ INITIAL_CACHE = 2 ** 14
 MEMORY_TARGET = 2 ** 27
 
 
-def _automaton(bdd: Any) -> Any:
-    """An omega `Automaton` whose manager is `bdd` (omega would allocate its own)."""
-    import types
-
-    from incsym.quiet import silenced
-
-    with silenced():
-        from omega.symbolic import fol
-        from omega.symbolic import temporal as trl
-
-    real = fol._bdd
-    fol._bdd = types.SimpleNamespace(BDD=lambda: bdd)  # what Context.__init__ calls
-    try:
-        return trl.Automaton()
-    finally:
-        fol._bdd = real
-
-
 def _balanced(items: list[Any], unit: Any, op: Any) -> Any:
     if not items:
         return unit

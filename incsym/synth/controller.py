@@ -21,6 +21,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -336,24 +337,44 @@ class SynthResult:
     timings: dict[str, float]
 
 
-def synthesize(gr1: GR1Spec, engine: str = "native") -> SynthResult:
-    """Build, solve and (if realizable) extract the symbolic controller."""
+Stage = Callable[[str, Callable[[], Any]], Any]
+
+
+def timed(timings: dict[str, float]) -> Stage:
+    """A `Stage` that runs its step and records its wall time in `timings` under its name."""
+    def stage(name: str, step: Callable[[], Any]) -> Any:
+        t0 = time.perf_counter()
+        try:
+            return step()
+        finally:
+            timings[name] = time.perf_counter() - t0
+
+    return stage
+
+
+def synthesize(gr1: GR1Spec, engine: str = "native", stage: Stage | None = None) -> SynthResult:
+    """Build, solve and (if realizable) extract the symbolic controller.
+
+    `stage` runs each step (``build``, ``solve``, ``strategy``), e.g. to time
+    it; by default the wall times go to the result's `timings`.
+    """
     from incsym.synth.engines import engine as get_engine
 
     eng = get_engine(engine)
     timings: dict[str, float] = {}
-    t0 = time.perf_counter()
-    game = build_game(gr1)
-    timings["build"] = time.perf_counter() - t0
-    sol = eng.solve(game)
-    timings["solve"] = sol.solve_seconds
+    run = stage or timed(timings)
+    game = run("build", lambda: build_game(gr1))
+    sol = run("solve", lambda: eng.solve(game))
     ctrl = None
     if sol.realizable:
-        t0 = time.perf_counter()
-        impl, init = eng.strategy(game, sol)
-        timings["strategy"] = time.perf_counter() - t0
+        impl, init = run("strategy", lambda: eng.strategy(game, sol))
         ctrl = Controller(game, impl, init)
     return SynthResult(gr1, game, sol, ctrl, timings)
+
+
+def controller_path(out_dir: Path, gr1: GR1Spec) -> Path:
+    """Where `incsym synth` saves the controller of `gr1` in `out_dir`."""
+    return out_dir / f"{gr1.name}.{gr1.variant}.controller.json"
 
 
 class Stepper:

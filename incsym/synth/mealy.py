@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from incsym.errors import IncsymError
@@ -100,3 +101,22 @@ def mealy_dot(ctrl: Controller, m: Mealy) -> str:
     lines += [f"  s{i} -> s{j};" for i, j in m.edges]
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def write_mealy(ctrl: Controller | None, engine: str, path: Path, max_states: int) -> Mealy:
+    """Enumerate `ctrl` (at most `max_states` states) and write it to `path` as DOT.
+
+    Refused (exit 2) without a controller (an engine that decides realizability
+    only) or past the limit.
+    """
+    from incsym.atomic import atomic_write_text
+
+    if ctrl is None:
+        raise IncsymError(f"--mealy needs a controller; the {engine} engine decides "
+                          "realizability only")
+    try:
+        machine = enumerate_mealy(ctrl, max_states)
+    except MealyTooLarge as exc:
+        raise IncsymError(str(exc)) from None
+    atomic_write_text(path, mealy_dot(ctrl, machine))
+    return machine

@@ -32,6 +32,28 @@ class Finding:
         tags = f" [{'; '.join(self.origins)}]" if self.origins else ""
         return f"{self.severity}: {self.message}{tags}"
 
+    @property
+    def hint(self) -> str:
+        """What to change in the spec so that this error goes away ('' for a warning)."""
+        return HINTS.get(self.kind, "") if self.severity == "error" else ""
+
+
+#: What to change for each kind of vacuity error (docs/semantics.md, sections 8 and 9).
+HINTS = {
+    "env_init_unsat": "the environment's initial condition cannot hold, so every play is won "
+                      "before it starts: relax the env_init conjuncts listed (or the "
+                      "perception facts they come from)",
+    "env_dead_end": "the controller can steer into a state in which the environment has no "
+                    "legal move: weaken the env_safety conjuncts listed, or add a guarantee "
+                    "that keeps the car out of that state",
+    "env_liveness_blocked": "the controller can keep the environment from ever meeting a "
+                            "liveness assumption again (e.g. stand still before the object, "
+                            "so it is never passed): add a guarantee that forces progress "
+                            "there, as go_after_stopping (after the stop, move) does in "
+                            "specs/stop_sign.yaml (docs/semantics.md, section 9); "
+                            "`incsym explain SPEC` names the blocked assumption",
+}
+
 
 def _vars(game: Game, owner: str, primed: bool = False) -> list[str]:
     names = game.gr1.env_vars if owner == "env" else game.gr1.sys_vars
@@ -204,6 +226,31 @@ def check_controller(game: Game, impl: Any, init: Any) -> list[Finding]:
     return out
 
 
+def blocked_goals(game: Game, impl: Any, init: Any) -> list[tuple[Any, str]]:
+    """The environment liveness assumptions the controller can block, one by one.
+
+    For each ``env_prog`` conjunct J alone: the states of the closed loop
+    from which the environment cannot meet J infinitely often against the
+    controller (``nu Z. mu Y. (J /\\ EPre_c(Z)) \\/ EPre_c(Y)``, as
+    `check_controller` computes for all goals at once). Returns each blocked
+    conjunct (`Tagged`) with a reachable state, in the spec's terms, from
+    which the controller blocks it.
+    """
+    aut = game.aut
+    sp = game.space
+    env, sys = _vars(game, "env"), [*_vars(game, "sys"), GOAL]
+    names = env + sys
+    sys_p = [f"{v}'" for v in sys]
+    reach = reachable(game, init & aut.init["env"], aut.action["env"] & impl, names)
+    epre = _EPre(game, impl, names, sys_p, reach)
+    out = []
+    for tagged, goal in game.of_part("env_prog"):
+        lost = reach & ~_env_buchi(game, [goal], epre, reach)
+        if lost != sp.false:
+            out.append((tagged, describe(game, _one(game, lost))))
+    return out
+
+
 def _arena_covers(game: Game, reach: Any, impl: Any) -> bool:
     """Whether the arena's result (from `check_game`) already shows that the
     controller cannot block the environment's liveness.
@@ -267,6 +314,11 @@ def _env_buchi(game: Game, goals: list[Any], epre: Any, within: Any = None) -> A
             z &= y
         if z == zold:
             return z
+
+
+def blocking(findings: list[Finding]) -> Finding | None:
+    """The first finding that makes "realizable" vacuous (severity error), if any."""
+    return next((f for f in findings if f.severity == "error"), None)
 
 
 def reported(game: Game, controller: Any = None) -> list[Finding]:

@@ -1,0 +1,33 @@
+"""`certified`: an unrealizable spec's counter-strategy, checked as it is saved."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from incsym.translate.gr1 import GR1Spec
+
+
+def certified(gr1: GR1Spec, check: bool = True) -> tuple[Any, Any, str]:
+    """The counter-strategy of an unrealizable `gr1` and (with `check`) its independent check.
+
+    Returns ``(counter_strategy, report, note)``; the first two are None, with
+    the reason in `note`, when the spec's semantics have no counter-strategy;
+    the report is None without `check`. The check runs on the certificate as
+    saved: its node table is read back into a fresh game
+    (`incsym.certify.store.reload`) before `incsym.verify.counter.check_counter`
+    runs.
+    """
+    from incsym.certify import store
+    from incsym.certify.counter import CertificateUnavailable, counter_strategy
+    from incsym.verify.counter import check_counter
+
+    try:
+        cs = counter_strategy(gr1)
+    except CertificateUnavailable as exc:
+        return None, None, str(exc)
+    if not check:
+        return cs, None, ""
+    back = store.reload(cs)
+    crep = check_counter(back.game, back.init, back.move, back.update, list(back.memory),
+                         back.empty_init)
+    return cs, crep, ""
