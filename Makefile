@@ -29,13 +29,19 @@ $(STAMP): pyproject.toml constraints.txt
 
 install: $(STAMP) ## create .venv and install incsym with dev tools (idempotent)
 
-test: $(STAMP) ## run the test suite (fast part; installs first if needed)
-	@$(COMPILE)
-	$(BIN)/python -m pytest -q -m "not slow"
+# The fast suite runs in TEST_JOBS pytest-xdist workers (every test keeps its files in
+# its own tmp_path, the session's incsym cache is per worker, ports are the OS's);
+# `make test TEST_JOBS=0` runs it in one process. The slow suites run in one process:
+# their concurrency and signal tests time their own processes.
+TEST_JOBS ?= 2
 
-test-slow: $(STAMP) ## run only the slow property suites (CI runs them after `make test`)
+test: $(STAMP) ## run the fast test suite (under a minute on 2 idle cores; installs first if needed)
 	@$(COMPILE)
-	$(BIN)/python -m pytest -q -m slow
+	$(BIN)/python -m pytest -q -m "not slow" -n $(TEST_JOBS) --durations=10
+
+test-slow: $(STAMP) ## run only the slow suites (CI runs them after `make test`)
+	@$(COMPILE)
+	$(BIN)/python -m pytest -q -m slow --durations=10
 
 test-all: $(STAMP) ## run every test, the slow property suites included
 	@$(COMPILE)

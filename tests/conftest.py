@@ -1,5 +1,6 @@
 """Run every test from the repo root, so relative spec paths resolve; keep incsym's
-disk cache (controllers, parser tables) in a temporary folder, never the user's."""
+disk cache (controllers, parser tables) in a temporary folder, never the user's;
+give the slow tests a longer time limit than the fast ones (pyproject.toml)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,15 @@ from pathlib import Path
 import pytest
 
 from helpers import ROOT
+
+SLOW_TIMEOUT = 1800
+"""Seconds a test marked slow may run (the fast ones: `timeout` in pyproject.toml)."""
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        if item.get_closest_marker("slow") and not item.get_closest_marker("timeout"):
+            item.add_marker(pytest.mark.timeout(SLOW_TIMEOUT))
 
 
 @pytest.fixture(autouse=True)

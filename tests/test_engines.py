@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_properties import specs
@@ -16,16 +17,35 @@ from incsym.cli import main
 from incsym.model import load_spec, load_spec_text
 from incsym.synth import fixpoints, omega_engine
 from incsym.synth.engines import DEFAULT, ENGINES, engine
-from incsym.synth.game import build_game
+from incsym.synth.game import Game, build_game
 from incsym.translate import translate
 
 VARIANTS = ["incremental", "baseline"]
+SETTINGS = [{"moore": m, "plus_one": p, "qinit": q} for m in (False, True)
+            for p in (False, True) for q in ("\\A \\E", "\\E \\A")]
+"""Every combination the loader accepts (it refuses qinit '\\A \\A' and '\\E \\E')."""
+
+
+def with_settings(text: str, synthesis: dict[str, object]) -> str:
+    doc = yaml.safe_load(text)
+    doc["synthesis"] = synthesis
+    return yaml.safe_dump(doc, sort_keys=False)
+
+
+@st.composite
+def games(draw: st.DrawFn) -> str:
+    """A generated spec under any of the game settings, Moore games half of the time."""
+    return with_settings(draw(specs()), draw(st.sampled_from(SETTINGS)))
 
 
 def _same_game_both_ways(text_or_path: str | Path, variant: str) -> bool:
     sp = (load_spec(text_or_path) if isinstance(text_or_path, Path)
           else load_spec_text(text_or_path, "<generated>"))
     game = build_game(translate(sp, variant))  # type: ignore[arg-type]
+    return _solved_alike(game)
+
+
+def _solved_alike(game: Game) -> bool:
     mine = fixpoints.solve(game)
     ref = omega_engine.solve(game)
     assert mine.realizable == ref.realizable
@@ -48,6 +68,43 @@ def test_native_winning_set_and_strategy_are_omegas(path: Path, variant: str) ->
 @given(specs(), st.sampled_from(VARIANTS))
 def test_native_and_omega_agree_on_generated_specs(text: str, variant: str) -> None:
     _same_game_both_ways(text, variant)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(games(), st.sampled_from(VARIANTS))
+def test_native_and_omega_agree_on_generated_games_of_every_setting(text: str,
+                                                                    variant: str) -> None:
+    _same_game_both_ways(text, variant)
+
+
+# a Moore controller commits to its action before it sees the perception: reacting to
+# X(near) with X(brake) is possible only for a Mealy one (it sees X(near) first)
+REACTIVE = """
+name: reactive
+trees: [{name: obj, root: near}]
+perception: {horizon: 1, resolution: {1: 0}}
+layout: {straight: 1}
+actions: {names: [go, brake], exclusive: exactly_one, stationary: "false"}
+rules:
+  sys_safety:
+    - {name: brake_when_near, formula: "X(near@1) -> X(brake)"}
+    - {name: go_when_clear, formula: "X(!near) -> X(go)"}
+  sys_prog:
+    - {name: go_often, formula: go}
+  env_prog:
+    - {name: clear_often, formula: "!near"}
+"""
+
+
+@pytest.mark.parametrize("plus_one", [False, True])
+def test_a_moore_game_is_solved_as_omega_solves_it(plus_one: bool) -> None:
+    """The same spec as a Mealy and as a Moore game: native and omega agree on both,
+    and the two games differ (so an engine that solved a Moore game as Mealy fails)."""
+    realizable = {}
+    for moore in (False, True):
+        text = with_settings(REACTIVE, {"moore": moore, "plus_one": plus_one})
+        realizable[moore] = _solved_alike(build_game(translate(load_spec_text(text, "<r>"))))
+    assert realizable == {False: True, True: False}
 
 
 def test_registry_feeds_engine_option() -> None:

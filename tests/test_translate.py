@@ -76,6 +76,53 @@ def test_persistence_never_coarsens(inc) -> None:  # type: ignore[no-untyped-def
     assert env_ok(inc, obj(STOP_SIGN, C2, prepare_to_stop=True), obj(STOP_SIGN, C1))
 
 
+# Perception that may stay coarse (guaranteed: presence only) in a branching tree: the
+# resolution alone admits every symbol at every distance, so only persistence can refuse
+# forgetting (red -> sign) or changing one's mind (red -> blue) as the car moves on.
+VAGUE = """
+name: vague
+trees:
+  - name: sign
+    root: sign_present
+    levels: [presence, colour, exact]
+    children:
+      sign_present: [red, blue]
+      red: [stop_sign, give_way]
+      blue: [parking]
+perception:
+  horizon: 3
+  resolution: {3: exact, 2: exact, 1: exact, 0: exact}
+  guaranteed: {3: presence, 2: presence, 1: presence, 0: presence}
+layout: {straight: 3}
+actions: {names: [move, halt], exclusive: exactly_one, stationary: halt}
+rules: {}
+"""
+
+
+def test_persistence_refuses_every_step_off_the_subtree_that_resolution_admits() -> None:
+    game = game_of(VAGUE)
+    tree = load_spec_text(VAGUE, "<vague>").trees[0]
+    symbols, cells = game.gr1.variables["sign"].values, game.gr1.variables["sign_cell"].values
+    nodes = [n for n in tree.nodes if n in symbols]
+    assert len(nodes) == len(tree.nodes)
+
+    def moves(n: str, c: str, m: str, d: str) -> bool:
+        now = {"sign": symbols.index(n), "sign_cell": cells.index(c), "move": True}
+        return env_ok(game, now, {"sign": symbols.index(m), "sign_cell": cells.index(d)})
+
+    refused_by_persistence = 0
+    for c, d in zip(cells[1:], cells[2:], strict=False):  # one cell closer when moving
+        # from the root, persistence allows every symbol: what remains is the resolution
+        admitted = {m for m in nodes if moves(tree.root, c, m, d)}
+        assert admitted == set(nodes), (c, d, admitted)
+        for n in nodes:
+            for m in nodes:
+                stays = n == m or n in tree.ancestors(m)
+                assert moves(n, c, m, d) == stays, (n, c, m, d)
+                refused_by_persistence += not stays
+    assert refused_by_persistence > 0
+
+
 def test_passing_the_target_removes_the_object(inc) -> None:  # type: ignore[no-untyped-def]
     assert env_ok(inc, obj(STOP_SIGN, C0, move=True), obj(0, 0))
     assert not env_ok(inc, obj(STOP_SIGN, C0, move=True), obj(STOP_SIGN, C0))
