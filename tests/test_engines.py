@@ -6,8 +6,8 @@ import ast
 from pathlib import Path
 
 import pytest
-from click.testing import CliRunner
 import yaml
+from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_properties import specs

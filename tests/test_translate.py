@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
@@ -111,7 +112,7 @@ def test_persistence_refuses_every_step_off_the_subtree_that_resolution_admits()
         return env_ok(game, now, {"sign": symbols.index(m), "sign_cell": cells.index(d)})
 
     refused_by_persistence = 0
-    for c, d in zip(cells[1:], cells[2:], strict=False):  # one cell closer when moving
+    for c, d in pairwise(cells[1:]):  # one cell closer when moving
         # from the root, persistence allows every symbol: what remains is the resolution
         admitted = {m for m in nodes if moves(tree.root, c, m, d)}
         assert admitted == set(nodes), (c, d, admitted)

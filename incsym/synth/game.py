@@ -130,8 +130,9 @@ def level_order(gr1: GR1Spec) -> list[str | tuple[str, ...]]:
         return plain
     at = {v: k for k, group in enumerate(groups) for v in group}
     out: list[str | tuple[str, ...]] = []
-    for v in plain:
-        assert isinstance(v, str)
+    for item in plain:
+        assert isinstance(item, str)
+        v = item
         if v not in at:
             out.append(v)
         elif groups[at[v]]:  # the group's first member places the whole group
