@@ -265,6 +265,12 @@ class Space:
         bits = self.bits(names)
         return cudd.and_exists(u, v, bits) if bits else u & v
 
+    def and_exist_bits(self, u: Any, v: Any, bits: Sequence[str]) -> Any:
+        """`and_exist` over the bits `bits` (names of BDD variables)."""
+        cudd = import_cudd()
+
+        return cudd.and_exists(u, v, list(bits)) if bits else u & v
+
     def _renaming(self, names: Iterable[str], to_primed: bool) -> dict[str, str]:
         key = (tuple(names), to_primed)
         ren = self._ren_cache.get(key)

@@ -155,8 +155,11 @@ def check_game(game: Game) -> list[Finding]:
                            _culprits(game, "env_safety", one, env_p)))
     goals = game.of_part("env_prog")
     if goals:
-        epre = _EPre(game, aut.action["sys"], env + sys, _vars(game, "sys", True), reach)
-        win = _env_buchi(game, [b for _, b in goals], epre, reach)
+        if bad == sp.false and _quiet_env_wins(game, reach, [b for _, b in goals]):
+            win = reach  # what _env_buchi returns when nothing is lost (proof there)
+        else:
+            epre = _EPre(game, aut.action["sys"], env + sys, _vars(game, "sys", True), reach)
+            win = _env_buchi(game, [b for _, b in goals], epre, reach)
         game.facts["arena_win"] = (reach, win)
         lost = reach & ~win
         if lost != sp.false:
@@ -238,6 +241,70 @@ def _one(game: Game, u: Any) -> Any:
     if not d:
         return u
     return u & sp.cube(d)
+
+
+def quiet_strategy(game: Game) -> Any:
+    """The environment's *quiet* strategy: of the moves ``env_action`` allows in a
+    state, the one whose next values are least, variable by variable in
+    declaration order (for a YAML spec: nothing new perceived, no refinement,
+    each object on the layout's first successor cell).
+
+    It is a sub-relation of ``env_action`` with exactly one move wherever
+    ``env_action`` has one.
+    """
+    sp = game.space
+    bits = [b for v in game.gr1.env_vars for b in reversed(sp.bits_of(f"{v}'"))]
+    sig = game.aut.action["env"]
+    for i, b in enumerate(bits):
+        lit = sp.lit(b)
+        # states (and earlier next bits) that have a move with this bit 0
+        can0 = sp.and_exist_bits(sig, ~lit, bits[i:])
+        sig &= ~(lit & can0)
+    return sig
+
+
+def _quiet_env_wins(game: Game, reach: Any, goals: list[Any]) -> bool:
+    """A certificate that the environment wins every goal from all of `reach`, so
+    that `_env_buchi` over `reach` returns `reach` itself (and nothing is lost).
+
+    Call only when `reach` has no dead end. The system could keep goal J from
+    holding again from some state only if it had a trap inside ``reach /\\ ~J``:
+    a nonempty set C from which, whatever the environment does, it can answer
+    within ρs and stay in C (``C = \\nu Y. ~J /\\ CPre_sys(Y)``; if every such C
+    is empty the environment can force each goal from every reachable state,
+    and so meet them all infinitely often; Büchi games are determined). Such a
+    C holds an infinite play along any environment strategy, in particular the
+    quiet one (`quiet_strategy`), hence a cycle of ``quiet /\\ ρs`` steps inside
+    ``reach /\\ ~J``, whose states have predecessors inside ``reach /\\ ~J``
+    forever. So if the forward pruning ``\\nu Y. reach /\\ ~J /\\ post(Y)`` under
+    those steps is empty, no C exists. The proof is one-sided: when the pruning
+    leaves states (or the environment's relation reads the system's next
+    values), the caller computes the fixpoint.
+
+    Forward sets stay small where the backward ones do not: with K objects, the
+    environment's attractor layers count how many distinct cells the objects
+    that force a stop occupy (exponential in K on any order that keeps each
+    object's bits together), while a state's history depends on little more
+    than its farthest object.
+    """
+    sp = game.space
+    names = [*game.gr1.env_vars, *game.gr1.sys_vars]
+    env_act = game.aut.action["env"]
+    sys_p = set(sp.bits(f"{v}'" for v in [*game.gr1.sys_vars, GOAL]))
+    if sp.support(env_act) & sys_p:
+        return False
+    from incsym.lazyimport import import_cudd
+
+    cudd = import_cudd()
+    rel = cudd.restrict(quiet_strategy(game) & game.aut.action["sys"], reach)
+    for goal in goals:
+        y = reach & ~goal
+        while y != sp.false:
+            ny = y & sp.image(y, rel, names)
+            if ny == y:
+                return False
+            y = ny
+    return True
 
 
 def _env_buchi(game: Game, goals: list[Any], epre: Any, within: Any = None) -> Any:
