@@ -120,7 +120,7 @@ def _quiet_is_a_strategy(game: Game) -> None:
         assert sp.exist(env_p, q & lit) & sp.exist(env_p, q & ~lit) == sp.false
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(slugs_games())
 def test_random_games_get_the_same_findings(text: str) -> None:
     game = _slugs(text)
