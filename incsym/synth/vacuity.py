@@ -32,6 +32,28 @@ class Finding:
         tags = f" [{'; '.join(self.origins)}]" if self.origins else ""
         return f"{self.severity}: {self.message}{tags}"
 
+    @property
+    def hint(self) -> str:
+        """What to change in the spec so that this error goes away ('' for a warning)."""
+        return HINTS.get(self.kind, "") if self.severity == "error" else ""
+
+
+#: What to change for each kind of vacuity error (docs/semantics.md, sections 8 and 9).
+HINTS = {
+    "env_init_unsat": "the environment's initial condition cannot hold, so every play is won "
+                      "before it starts: relax the env_init conjuncts listed (or the "
+                      "perception facts they come from)",
+    "env_dead_end": "the controller can steer into a state in which the environment has no "
+                    "legal move: weaken the env_safety conjuncts listed, or add a guarantee "
+                    "that keeps the car out of that state",
+    "env_liveness_blocked": "the controller can keep the environment from ever meeting a "
+                            "liveness assumption again (e.g. stand still before the object, "
+                            "so it is never passed): add a guarantee that forces progress "
+                            "there, as go_after_stopping (after the stop, move) does in "
+                            "specs/stop_sign.yaml (docs/semantics.md, section 9); "
+                            "`incsym explain SPEC` names the blocked assumption",
+}
+
 
 def _vars(game: Game, owner: str, primed: bool = False) -> list[str]:
     names = game.gr1.env_vars if owner == "env" else game.gr1.sys_vars
@@ -155,8 +177,11 @@ def check_game(game: Game) -> list[Finding]:
                            _culprits(game, "env_safety", one, env_p)))
     goals = game.of_part("env_prog")
     if goals:
-        epre = _EPre(game, aut.action["sys"], env + sys, _vars(game, "sys", True), reach)
-        win = _env_buchi(game, [b for _, b in goals], epre, reach)
+        if bad == sp.false and _quiet_env_wins(game, reach, [b for _, b in goals]):
+            win = reach  # what _env_buchi returns when nothing is lost (proof there)
+        else:
+            epre = _EPre(game, aut.action["sys"], env + sys, _vars(game, "sys", True), reach)
+            win = _env_buchi(game, [b for _, b in goals], epre, reach)
         game.facts["arena_win"] = (reach, win)
         lost = reach & ~win
         if lost != sp.false:
@@ -204,6 +229,31 @@ def check_controller(game: Game, impl: Any, init: Any) -> list[Finding]:
     return out
 
 
+def blocked_goals(game: Game, impl: Any, init: Any) -> list[tuple[Any, str]]:
+    """The environment liveness assumptions the controller can block, one by one.
+
+    For each ``env_prog`` conjunct J alone: the states of the closed loop
+    from which the environment cannot meet J infinitely often against the
+    controller (``nu Z. mu Y. (J /\\ EPre_c(Z)) \\/ EPre_c(Y)``, as
+    `check_controller` computes for all goals at once). Returns each blocked
+    conjunct (`Tagged`) with a reachable state, in the spec's terms, from
+    which the controller blocks it.
+    """
+    aut = game.aut
+    sp = game.space
+    env, sys = _vars(game, "env"), [*_vars(game, "sys"), GOAL]
+    names = env + sys
+    sys_p = [f"{v}'" for v in sys]
+    reach = reachable(game, init & aut.init["env"], aut.action["env"] & impl, names)
+    epre = _EPre(game, impl, names, sys_p, reach)
+    out = []
+    for tagged, goal in game.of_part("env_prog"):
+        lost = reach & ~_env_buchi(game, [goal], epre, reach)
+        if lost != sp.false:
+            out.append((tagged, describe(game, _one(game, lost))))
+    return out
+
+
 def _arena_covers(game: Game, reach: Any, impl: Any) -> bool:
     """Whether the arena's result (from `check_game`) already shows that the
     controller cannot block the environment's liveness.
@@ -240,6 +290,70 @@ def _one(game: Game, u: Any) -> Any:
     return u & sp.cube(d)
 
 
+def quiet_strategy(game: Game) -> Any:
+    """The environment's *quiet* strategy: of the moves ``env_action`` allows in a
+    state, the one whose next values are least, variable by variable in
+    declaration order (for a YAML spec: nothing new perceived, no refinement,
+    each object on the layout's first successor cell).
+
+    It is a sub-relation of ``env_action`` with exactly one move wherever
+    ``env_action`` has one.
+    """
+    sp = game.space
+    bits = [b for v in game.gr1.env_vars for b in reversed(sp.bits_of(f"{v}'"))]
+    sig = game.aut.action["env"]
+    for i, b in enumerate(bits):
+        lit = sp.lit(b)
+        # states (and earlier next bits) that have a move with this bit 0
+        can0 = sp.and_exist_bits(sig, ~lit, bits[i:])
+        sig &= ~(lit & can0)
+    return sig
+
+
+def _quiet_env_wins(game: Game, reach: Any, goals: list[Any]) -> bool:
+    """A certificate that the environment wins every goal from all of `reach`, so
+    that `_env_buchi` over `reach` returns `reach` itself (and nothing is lost).
+
+    Call only when `reach` has no dead end. The system could keep goal J from
+    holding again from some state only if it had a trap inside ``reach /\\ ~J``:
+    a nonempty set C from which, whatever the environment does, it can answer
+    within ρs and stay in C (``C = \\nu Y. ~J /\\ CPre_sys(Y)``; if every such C
+    is empty the environment can force each goal from every reachable state,
+    and so meet them all infinitely often; Büchi games are determined). Such a
+    C holds an infinite play along any environment strategy, in particular the
+    quiet one (`quiet_strategy`), hence a cycle of ``quiet /\\ ρs`` steps inside
+    ``reach /\\ ~J``, whose states have predecessors inside ``reach /\\ ~J``
+    forever. So if the forward pruning ``\\nu Y. reach /\\ ~J /\\ post(Y)`` under
+    those steps is empty, no C exists. The proof is one-sided: when the pruning
+    leaves states (or the environment's relation reads the system's next
+    values), the caller computes the fixpoint.
+
+    Forward sets stay small where the backward ones do not: with K objects, the
+    environment's attractor layers count how many distinct cells the objects
+    that force a stop occupy (exponential in K on any order that keeps each
+    object's bits together), while a state's history depends on little more
+    than its farthest object.
+    """
+    sp = game.space
+    names = [*game.gr1.env_vars, *game.gr1.sys_vars]
+    env_act = game.aut.action["env"]
+    sys_p = set(sp.bits(f"{v}'" for v in [*game.gr1.sys_vars, GOAL]))
+    if sp.support(env_act) & sys_p:
+        return False
+    from incsym.lazyimport import import_cudd
+
+    cudd = import_cudd()
+    rel = cudd.restrict(quiet_strategy(game) & game.aut.action["sys"], reach)
+    for goal in goals:
+        y = reach & ~goal
+        while y != sp.false:
+            ny = y & sp.image(y, rel, names)
+            if ny == y:
+                return False
+            y = ny
+    return True
+
+
 def _env_buchi(game: Game, goals: list[Any], epre: Any, within: Any = None) -> Any:
     """States (of `within`, if given) from which the environment can visit every
     goal infinitely often: nu Z. /\\_J mu Y. (J /\\ EPre(Z)) \\/ EPre(Y).
@@ -267,6 +381,11 @@ def _env_buchi(game: Game, goals: list[Any], epre: Any, within: Any = None) -> A
             z &= y
         if z == zold:
             return z
+
+
+def blocking(findings: list[Finding]) -> Finding | None:
+    """The first finding that makes "realizable" vacuous (severity error), if any."""
+    return next((f for f in findings if f.severity == "error"), None)
 
 
 def reported(game: Game, controller: Any = None) -> list[Finding]:
