@@ -61,15 +61,17 @@ def test_without_the_sumo_extra_one_error_line_says_how_to_install_it(
 
 
 def test_real_sumo_episodes_give_the_same_bytes_for_every_jobs(tmp_path: Path) -> None:
-    outs = {}
-    for jobs in (1, 2):
-        out = tmp_path / f"j{jobs}"
-        r = CliRunner().invoke(main, ["drive", LIGHT, "--episodes", "4", "--seed", "5",
-                                      "--jobs", str(jobs), "--out", str(out)])
-        assert r.exit_code == 0, r.output
-        outs[jobs] = out
+    outs = {jobs: tmp_path / f"j{jobs}" for jobs in (1, 2)}
+    r = CliRunner().invoke(main, ["drive", LIGHT, "--episodes", "4", "--seed", "5",
+                                  "--jobs", "1", "--out", str(outs[1])])
+    assert r.exit_code == 0, r.output
+    # --json prints the results.json it writes
+    two = CliRunner().invoke(main, ["drive", LIGHT, "--episodes", "4", "--seed", "5",
+                                    "--jobs", "2", "--json", "--no-figures", "--out",
+                                    str(outs[2])])
+    assert two.exit_code == 0, two.output
     a, b = ((outs[j] / "results.json").read_bytes() for j in (1, 2))
-    assert a == b
+    assert a == b == two.stdout.encode()
     assert (outs[1] / "episodes.csv").read_bytes() == (outs[2] / "episodes.csv").read_bytes()
     res = json.loads(a)
     assert res["episodes"] == 4 and res["seed"] == 5 and res["backend"] == "libsumo"
@@ -89,10 +91,8 @@ def test_real_sumo_episodes_give_the_same_bytes_for_every_jobs(tmp_path: Path) -
     assert names == ["episodes.csv", "results.json", "traffic_light-metrics.png",
                      "traffic_light-metrics.svg", "traffic_light-speed.png",
                      "traffic_light-speed.svg"]
-    # --json prints the same results.json
-    r = CliRunner().invoke(main, ["drive", LIGHT, "--episodes", "4", "--seed", "5", "--json",
-                                  "--no-figures", "--out", str(tmp_path / "json")])
-    assert r.exit_code == 0 and r.stdout.encode() == a
+    assert sorted(p.name for p in outs[2].iterdir() if not p.name.startswith(".")) == \
+        ["episodes.csv", "results.json"]
 
 
 class Reckless:
@@ -210,12 +210,10 @@ def _sweep(tmp_path: Path, name: str, *extra: str) -> Any:
                                      "--out", str(tmp_path / name), *extra])
 
 
-def test_a_drive_sweep_runs_every_point_in_sumo_the_same_for_every_jobs(tmp_path: Path) -> None:
-    one, two = _sweep(tmp_path, "j1", "--jobs", "1"), _sweep(tmp_path, "j2", "--jobs", "2")
-    assert one.exit_code == 0 and two.exit_code == 0, one.output + two.output
-    for f in ("sweep.json", "sweep.csv"):
-        assert (tmp_path / "j1" / f).read_bytes() == (tmp_path / "j2" / f).read_bytes()
-    data = json.loads((tmp_path / "j1" / "sweep.json").read_text())
+def test_a_drive_sweep_runs_every_point_in_sumo(tmp_path: Path) -> None:
+    one = _sweep(tmp_path, "j2", "--jobs", "2")
+    assert one.exit_code == 0, one.output
+    data = json.loads((tmp_path / "j2" / "sweep.json").read_text())
     assert (data["kind"], data["episodes"], data["s_unit"]) == ("drive", 3, "m")
     by = {(p["values"]["drive.traffic.0.vehs_per_hour"], p["values"]["drive.cell_length"]): p
           for p in data["points"]}
@@ -235,7 +233,7 @@ def test_a_drive_sweep_runs_every_point_in_sumo_the_same_for_every_jobs(tmp_path
             quiet["systems"][v]["time_to_pass"]["mean"]
     # s does not depend on the traffic: the same perception draws at every point
     assert busy["systems"]["incremental"]["mean_s"] == quiet["systems"]["incremental"]["mean_s"]
-    header = (tmp_path / "j1" / "sweep.csv").read_text().splitlines()[0].split(",")
+    header = (tmp_path / "j2" / "sweep.csv").read_text().splitlines()[0].split(",")
     assert header[-7:] == ["collisions", "red_violations", "stop_violations", "conflicts",
                            "failures", "mean_time_to_pass", "reason"]
     assert "2 of 4 points invalid" in one.stdout
@@ -253,9 +251,12 @@ def test_a_drive_sweep_takes_episodes_and_a_compare_sweep_trials(tmp_path: Path)
 
 
 @pytest.mark.slow
-def test_a_drive_sweep_on_a_local_dask_cluster_gives_the_same_bytes(tmp_path: Path) -> None:
-    local = _sweep(tmp_path, "local", "--jobs", "1")
-    dask = _sweep(tmp_path, "dask", "--scheduler", "local", "--jobs", "2")
-    assert local.exit_code == 0 and dask.exit_code == 0, local.output + dask.output
+def test_a_drive_sweep_gives_the_same_bytes_for_every_jobs_and_on_dask(tmp_path: Path) -> None:
+    runs = {"j1": ("--jobs", "1"), "j2": ("--jobs", "2"),
+            "dask": ("--scheduler", "local", "--jobs", "2")}
+    for name, extra in runs.items():
+        r = _sweep(tmp_path, name, *extra)
+        assert r.exit_code == 0, r.output
     for f in ("sweep.json", "sweep.csv"):
-        assert (tmp_path / "local" / f).read_bytes() == (tmp_path / "dask" / f).read_bytes()
+        assert (tmp_path / "j1" / f).read_bytes() == (tmp_path / "j2" / f).read_bytes() == \
+            (tmp_path / "dask" / f).read_bytes()

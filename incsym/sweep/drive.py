@@ -35,7 +35,7 @@ from incsym.drive.metrics import Run, paired, system_summary
 from incsym.drive.world import DriveWorld
 from incsym.errors import IncsymError
 from incsym.sweep.params import Param, Value
-from incsym.sweep.run import PointResult
+from incsym.sweep.points import PointResult
 from incsym.sweep.work import _LOCK, SYSTEMS, Blob
 
 #: At most this many episodes per chunk (a chunk builds its own network, about 0.3 s).

@@ -18,7 +18,8 @@ from incsym import __version__
 from incsym.atomic import OutputSet
 from incsym.figures import save_figure
 from incsym.sweep.params import show, show_value
-from incsym.sweep.run import PointResult, SweepResult
+from incsym.sweep.points import PointResult
+from incsym.sweep.run import SweepResult
 from incsym.sweep.work import SYSTEMS
 
 CSV_COLUMNS = ("point", "status", "system", "trials", "mean_s", "ci95_low", "ci95_high",

@@ -26,7 +26,6 @@ import math
 import os
 import shutil
 import signal
-import statistics
 import tempfile
 import uuid
 from collections import Counter
@@ -37,64 +36,13 @@ from pathlib import Path
 from typing import Any
 
 from incsym.errors import IncsymError
-from incsym.scenario.loader import Scenario
-from incsym.sweep.params import Param, Value, grid
+from incsym.sweep.params import Param, grid
+from incsym.sweep.points import PointResult
 from incsym.sweep.work import SYSTEMS, Blob, Chunk, ChunkResult, blob_of, keep_controller, run_chunk
 
 #: At most this many trials per chunk, and about 4 chunks per worker: with the simulator's
 #: memo a trial costs microseconds, so smaller chunks cost more in scheduling than they save.
 CHUNK_TRIALS = 20_000
-
-
-@dataclass
-class PointResult:
-    """One grid point: its values and either its statistics or why it is invalid."""
-
-    index: int
-    values: dict[str, Value]
-    scenario: Scenario | None = None
-    derived: dict[str, Value] = field(default_factory=dict)  # the --complement values
-    _stats: dict[str, Any] | None = field(default=None, repr=False, compare=False)
-    reason: str = ""  # invalid: why
-    s: dict[str, list[float]] = field(default_factory=dict)
-    chosen: dict[str, list[str]] = field(default_factory=dict)
-
-    @property
-    def ok(self) -> bool:
-        return not self.reason
-
-    def stats(self) -> dict[str, Any]:
-        """Per system mean, median, 95% CI and action counts; the paired difference
-        (computed once: exact standard deviations of 10^5 values take a while)."""
-        if self._stats is None:
-            self._stats = self._compute_stats()
-        return self._stats
-
-    def _compute_stats(self) -> dict[str, Any]:
-        from incsym.sim.compare import s_range
-        from incsym.sim.stats import ci95
-
-        assert self.scenario is not None and self.ok
-        bounds = s_range(self.scenario)
-        out: dict[str, Any] = {}
-        names = list(self.scenario.spec.actions.names)
-        for v in SYSTEMS:
-            xs = self.s[v]
-            lo, hi = ci95(xs, *bounds)
-            counts = Counter(self.chosen[v])
-            order = [a for a in names if counts.get(a)] + sorted(a for a in counts
-                                                                 if a not in names)
-            out[v] = {"mean_s": _r(statistics.fmean(xs)), "median_s": _r(statistics.median(xs)),
-                      "ci95_s": [_r(lo), _r(hi)], "actions": {a: counts[a] for a in order}}
-        diff = [a - b for a, b in zip(self.s["incremental"], self.s["baseline"], strict=True)]
-        lo, hi = ci95(diff, -bounds[1], bounds[1])
-        out["paired_difference"] = {"mean": _r(statistics.fmean(diff)), "ci95": [_r(lo), _r(hi)]}
-        out["s_range"] = list(bounds)
-        return out
-
-
-def _r(x: float) -> float:
-    return round(x, 6)
 
 
 @dataclass
