@@ -97,11 +97,30 @@ def test_targets_say_which_are_met() -> None:
     assert steep["3b"]["met"] is False and "max: vacuity" in steep["3b"]["measured"]
 
 
+def test_the_drive_rows_are_measured_and_the_same_bytes_a_target() -> None:
+    drive = {"sumo": "1.28.0", "backend": "libsumo", "episodes": 100,
+             "worlds": [{"scenario": "traffic_light.yaml", "steps_per_s_per_core": 41000},
+                        {"scenario": "stop_sign.yaml", "steps_per_s_per_core": 39000}],
+             "rows": [{"jobs": 1, "cli": {"wall_s": 12.0, "cpu_s": 11.0}},
+                      {"jobs": 2, "cli": {"wall_s": 7.5, "cpu_s": 13.0}}],
+             "identical_for_every_jobs": True}
+    rows = {t["id"]: t for t in targets(_result(drive=drive))}
+    assert rows["20a"]["met"] is None and rows["20b"]["met"] is None
+    assert rows["20a"]["measured"] == ("traffic_light 41,000, stop_sign 39,000 (slowest "
+                                       "stop_sign.yaml)")
+    assert rows["20b"]["measured"] == ("--jobs 1 12.00 s wall (11.00 s CPU); --jobs 2 7.50 s "
+                                       "wall (13.00 s CPU)")
+    assert rows["20c"]["met"] is True
+    drive["identical_for_every_jobs"] = False
+    assert {t["id"]: t for t in targets(_result(drive=drive))}["20c"]["met"] is False
+
+
 TINY = Plan(cases=((4, 1, 2, 1),), h_series=(2, 4), l_series=(1, 2), l_family=(4, 2, 1),
             repeats=1, cli_repeats=1, series_repeats=1, tulip_cap=20.0,
             tulip_cases=((2, 0, 1, 1),), step_inputs=40, step_specs=("work_zone.yaml",),
             step_cases=((4, 1, 2, 1),), compare_trials=(12,), compare_repeats=1,
-            plain_trials=600, play_steps=20, shipped=False, name="tiny")
+            plain_trials=600, play_steps=20, drive_episodes=2, drive_repeats=1,
+            shipped=False, name="tiny")
 
 
 @pytest.mark.slow
@@ -126,7 +145,13 @@ def test_a_tiny_plan_runs_and_reports_what_it_measured(tmp_path: Path) -> None:
     assert "## Targets (issue 9)" in text and "p_h4_l1_b2_k1" in text
     assert paths[2].read_bytes().startswith(b"\x89PNG")
     ids = {t["id"] for t in data["targets"]}
-    assert {"1c", "3a", "3b", "4a", "5b", "6"} <= ids
+    assert {"1c", "3a", "3b", "4a", "5b", "6", "20a", "20b", "20c"} <= ids
+    d = data["drive"]
+    assert [w["scenario"] for w in d["worlds"]] == ["traffic_light.yaml", "yield_sign.yaml",
+                                                     "stop_sign.yaml"]
+    assert all(w["steps"] > 0 and w["steps_per_s_per_core"] > 0 for w in d["worlds"])
+    assert d["identical_for_every_jobs"] is True
+    assert "## incsym drive in Eclipse SUMO" in text
 
 
 def test_bench_commands_have_help_with_examples() -> None:

@@ -129,6 +129,25 @@ def markdown(r: dict[str, Any], plot_name: str) -> str:
               f"results.json identical for every --jobs and with --no-cache: "
               f"{'yes' if cmp['identical_for_every_jobs'] else 'NO'}; controllers in the "
               f"cache: {cmp['cached_controllers']}.", ""]
+    d = r.get("drive")
+    if d:
+        lines += [f"## incsym drive in Eclipse SUMO {d['sumo']} ({d['backend']})", "",
+                  f"{d['episodes']} paired episodes (both cars) per world in this process on "
+                  "one worker: SUMO steps over the episodes' CPU time, the controller stepped "
+                  "on every cell (synthesis and netconvert excluded).", "",
+                  *_table(["world", "steps", "wall s", "CPU s", "steps/s per core",
+                           "ms per paired episode"],
+                          [[w["scenario"], str(w["steps"]), _s(w["wall_s"]), _s(w["cpu_s"]),
+                            f"{w['steps_per_s_per_core']:,}",
+                            f"{w['ms_per_paired_episode']:.1f}"] for w in d["worlds"]]), "",
+                  *_table(["incsym drive traffic_light.yaml", "wall s", "CPU s",
+                           "peak RSS MB", "results.json sha256"],
+                          [[f"--episodes {d['episodes']} --jobs {x['jobs']}",
+                            _s(x["cli"]["wall_s"]), _s(x["cli"]["cpu_s"]),
+                            f"{x['peak_rss_mb']:.0f}", x["results_sha256"][:16]]
+                           for x in d["rows"]]),
+                  f"results.json identical for every --jobs: "
+                  f"{'yes' if d['identical_for_every_jobs'] else 'NO'}.", ""]
     p = r["play"]
     st = r["startup"]
     lines += ["## Start-up, play and the shipped specs", "",

@@ -66,6 +66,8 @@ class Plan:
     compare_repeats: int = 3
     plain_trials: int = 10000
     play_steps: int = 9000
+    drive_episodes: int = 100  # incsym drive (issue 20); 0: no drive rows
+    drive_repeats: int = 3
     shipped: bool = True
     name: str = "full"
 
@@ -77,7 +79,8 @@ QUICK = Plan(cases=((32, 4, 3, 1), (8, 3, 2, 2)), h_series=(16, 32, 64), l_serie
              repeats=2, cli_repeats=2, series_repeats=1, tulip_cap=10.0,
              tulip_cases=((16, 3, 2, 1), (32, 4, 3, 1)), step_inputs=300,
              step_cases=((32, 4, 3, 1),), compare_trials=(100, 1000), compare_repeats=1,
-             plain_trials=2000, play_steps=900, name="quick")
+             plain_trials=2000, play_steps=900, drive_episodes=20, drive_repeats=1,
+             name="quick")
 
 
 @dataclass
@@ -147,6 +150,7 @@ def run_bench(plan: Plan = FULL, log: Callable[[str], None] = lambda s: None,
         _trials(b)
         _play(b)
         _compare(b)
+        _drive(b)
         b.out["machine"]["load_average_end"] = list(os.getloadavg())
         b.out["notes"] = b.notes
         b.out["targets"] = targets(b.out)
@@ -432,6 +436,62 @@ def _compare(b: Bench) -> None:
                         else 0}
 
 
+#: The worlds of `incsym drive` that the bench drives (the shipped scenarios).
+DRIVE_WORLDS = ("traffic_light.yaml", "yield_sign.yaml", "stop_sign.yaml")
+
+
+def _drive(b: Bench) -> None:
+    """SUMO's throughput with the controller in the loop, and `incsym drive`'s wall time.
+
+    Per world, in this process with one worker: SUMO steps over the CPU time of
+    the episodes (the controller stepped on every cell, the perception drawn,
+    the metrics kept; synthesis and netconvert excluded). Then `incsym drive`
+    on the traffic light in new processes with --jobs 1 and all cores (wall,
+    CPU with the workers), and whether results.json is the same for both.
+    """
+    from incsym.errors import IncsymError
+    from incsym.sim.simulate import available_cores
+
+    n = b.plan.drive_episodes
+    if n <= 0:
+        return
+    try:
+        from incsym.drive import sumo
+        from incsym.drive.run import run_drive
+
+        sumo.require()
+    except IncsymError as exc:
+        _note(b, f"incsym drive not measured: {exc}")
+        return
+    worlds = []
+    for name in DRIVE_WORLDS:
+        b.log(f"incsym drive {name}: {n} paired episodes in process, one worker")
+        res = run_drive(_examples() / "scenarios" / name, episodes=n, jobs=1, cache=False)
+        per_core = res.steps / res.cpu_seconds if res.cpu_seconds > 0 else 0.0
+        worlds.append({"scenario": name, "episodes": n, "steps": res.steps,
+                       "wall_s": round(res.seconds, 4), "cpu_s": round(res.cpu_seconds, 4),
+                       "steps_per_s_per_core": round(per_core),
+                       "ms_per_paired_episode": round(1000 * res.seconds / n, 2)})
+    cores = available_cores()
+    rows: list[dict[str, Any]] = []
+    digests: set[str] = set()
+    sc = str(_examples() / "scenarios" / DRIVE_WORLDS[0])
+    for jobs in sorted({1, cores}):
+        b.log(f"incsym drive {DRIVE_WORLDS[0]} --episodes {n} --jobs {jobs}")
+        out = b.tmp / f"drive_{jobs}"
+        args = ["drive", sc, "--episodes", str(n), "--jobs", str(jobs), "--no-figures",
+                "--out", str(out), "-q"]
+        cli(args, 1, env=b.env)  # warm: the controller cache
+        t, rss = cli(args, b.plan.drive_repeats, env=b.env)
+        sha = hashlib.sha256((out / "results.json").read_bytes()).hexdigest()
+        digests.add(sha)
+        rows.append({"jobs": jobs, "cli": t.to_json(), "peak_rss_mb": round(rss / 1024, 1),
+                     "results_sha256": sha})
+    b.out["drive"] = {"sumo": sumo.version(), "backend": "libsumo", "episodes": n,
+                      "worlds": worlds, "rows": rows, "identical_for_every_jobs":
+                      len(digests) == 1}
+
+
 # --- targets -------------------------------------------------------------------
 def targets(r: dict[str, Any]) -> list[dict[str, Any]]:
     """Each target of issue 9 with what was measured and whether it is met."""
@@ -516,6 +576,20 @@ def targets(r: dict[str, Any]) -> list[dict[str, Any]]:
             + (f"; {len(capped)} over the {capped[0]['cap_s']:g} s cap (ratios above "
                f"{min(c['ratio_at_least'] for c in capped):g}x)" if capped else ""),
             all(c["ratio"] >= 300 for c in finished) if finished else None)
+    d = r.get("drive")
+    if d:
+        slow = min(d["worlds"], key=lambda w: w["steps_per_s_per_core"])
+        add("20a", "incsym drive: SUMO steps/s per core with the controller in the loop "
+            "(measured, no target)", ", ".join(f"{w['scenario'].removesuffix('.yaml')} "
+                                               f"{w['steps_per_s_per_core']:,}"
+                                               for w in d["worlds"])
+            + f" (slowest {slow['scenario']})", None)
+        add("20b", f"incsym drive: {d['episodes']} paired episodes wall (measured, no target)",
+            "; ".join(f"--jobs {x['jobs']} {x['cli']['wall_s']:.2f} s wall "
+                      f"({x['cli']['cpu_s']:.2f} s CPU)" for x in d["rows"]), None)
+        add("20c", "incsym drive: results.json byte-identical for every --jobs",
+            "identical" if d["identical_for_every_jobs"] else "DIFFERENT",
+            d["identical_for_every_jobs"])
     return out
 
 
