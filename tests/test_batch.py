@@ -210,3 +210,37 @@ def test_a_crashing_item_fails_alone_and_an_internal_error_exits_3(
     assert err is not None
     assert err.get("message") == ("internal error (RuntimeError: boom); this is a bug in "
                                   "incsym, please report it")
+
+
+def test_a_file_that_fails_to_load_is_a_junit_error_with_its_own_exit_code(
+        tmp_path: Path) -> None:
+    """A broken file is bad input (exit 2, JUnit <error>), not a negative verdict (exit 1)."""
+    shutil.copy(SPECS / "stop_sign.yaml", tmp_path / "stop.yaml")
+    (tmp_path / "broken.yaml").write_text("name: broken\ntrees: [{name: t, root: a}]\n"
+                                          "perception: {horizon: 4, no_such_key: 1}\n")
+    r = CliRunner().invoke(main, ["batch", str(tmp_path), "--junit", str(tmp_path / "j.xml"),
+                                  "--json", str(tmp_path / "b.json")])
+    assert r.exit_code == 2, r.output
+    assert r.stderr.splitlines()[-1].startswith("Error: 1 of 2 items could not be used (bad "
+                                                f"input: {tmp_path / 'broken.yaml'})")
+    top = ET.parse(tmp_path / "j.xml").getroot()
+    assert (top.get("failures"), top.get("errors")) == ("0", "2")
+    broken = [c for c in top.iter("testcase") if c.get("classname", "").endswith("broken.yaml")]
+    assert len(broken) == 2
+    assert all(c.find("failure") is None for c in broken)
+    errors = [c.find("error") for c in broken]
+    assert all(e is not None and e.get("type") == "bad input" for e in errors)
+    assert "missing required top-level key" in (errors[0].get("message") or "")  # type: ignore[union-attr]
+    data = json.loads((tmp_path / "b.json").read_text())
+    got = {(Path(i["path"]).name, c["got"], c["kind"]) for i in data["items"]
+           for c in i["testcases"] if not c["ok"]}
+    assert got == {("broken.yaml", "bad input", "error")}
+    # a negative verdict beside it is still a <failure>, and bad input still wins: exit 2
+    (tmp_path / "stop.yaml").write_text((SPECS / "stop_sign.yaml").read_text()
+                                        + "expect: unrealizable\n")
+    r = CliRunner().invoke(main, ["batch", str(tmp_path), "--junit", str(tmp_path / "j.xml")])
+    assert r.exit_code == 2
+    top = ET.parse(tmp_path / "j.xml").getroot()
+    assert (top.get("failures"), top.get("errors")) == ("2", "2")
+    (tmp_path / "broken.yaml").unlink()
+    assert CliRunner().invoke(main, ["batch", str(tmp_path)]).exit_code == 1

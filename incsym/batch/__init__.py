@@ -9,9 +9,10 @@
 from __future__ import annotations
 
 from incsym.batch.discover import Item, Skipped, default_paths, discover
-from incsym.batch.item import Case, ItemResult, run_item
+from incsym.batch.item import BAD_INPUT, Case, ItemResult, run_item
 from incsym.batch.report import batch_json, failure_summary, junit_xml, progress_line, table
 from incsym.batch.run import run_items
 
-__all__ = ["Case", "Item", "ItemResult", "Skipped", "batch_json", "default_paths", "discover",
-           "failure_summary", "junit_xml", "progress_line", "run_item", "run_items", "table"]
+__all__ = ["BAD_INPUT", "Case", "Item", "ItemResult", "Skipped", "batch_json", "default_paths",
+           "discover", "failure_summary", "junit_xml", "progress_line", "run_item", "run_items",
+           "table"]

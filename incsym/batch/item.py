@@ -30,7 +30,7 @@ class Case:
     seconds: float = 0.0
     reason: str = ""  # one line, why it failed
     detail: str = ""  # more lines (core, counterexample table), for JUnit and -v
-    kind: str = "failure"  # failure | error (timeout, crash, internal error)
+    kind: str = "failure"  # failure | error (bad input, timeout, crash, internal error)
 
     def to_json(self) -> dict[str, Any]:
         return {"name": self.name, "ok": self.ok, "expected": self.expected, "got": self.got,
@@ -50,6 +50,19 @@ class ItemResult:
     @property
     def ok(self) -> bool:
         return all(c.ok for c in self.cases)
+
+
+#: `Case.got` of an item that cannot be used: a file that does not load (a YAML error, an
+#: unknown key, a scenario naming a missing spec), an error of exit code 2 in the CLI. It is
+#: a JUnit `<error>`, and `incsym batch` exits 2, so CI tells it from a negative verdict.
+BAD_INPUT = "bad input"
+
+
+def _refused(exc: IncsymError) -> tuple[str, str]:
+    """(got, kind) of a testcase stopped by `exc`: bad input is an error, not a verdict."""
+    if exc.exit_code == 2:
+        return BAD_INPUT, "error"
+    return "error", "failure" if exc.exit_code == 1 else "error"
 
 
 def failed_item(item: Item, got: str, reason: str, kind: str, seconds: float) -> ItemResult:
@@ -72,9 +85,8 @@ def run_item(item: Item, cache: bool = True) -> ItemResult:
             return ItemResult(item, cases, time.perf_counter() - t0)
         return _scenario(item, t0, cache)
     except IncsymError as exc:
-        return failed_item(item, "error", str(exc),
-                           "error" if exc.exit_code not in (1, 2) else "failure",
-                           time.perf_counter() - t0)
+        got, kind = _refused(exc)
+        return failed_item(item, got, str(exc), kind, time.perf_counter() - t0)
 
 
 def _expectation(item: Item, spec: Any) -> tuple[str, str]:
@@ -99,8 +111,9 @@ def _spec_case(item: Item, variant: Any, cache: bool) -> Case:
     except IncsymError as exc:
         if exc.exit_code not in (1, 2):
             raise
-        return Case(variant, False, _expectation(item, None)[0], "error",
-                    time.perf_counter() - t0, str(exc))
+        got, kind = _refused(exc)
+        return Case(variant, False, _expectation(item, None)[0], got,
+                    time.perf_counter() - t0, str(exc), kind=kind)
     seconds = time.perf_counter() - t0
     gr1 = rep.gr1
     expected, source = _expectation(item, gr1.spec)
@@ -152,8 +165,9 @@ def _scenario(item: Item, t0: float, cache: bool) -> ItemResult:
         except IncsymError as exc:
             if exc.exit_code not in (1, 2):
                 raise
-            cases[v] = Case(v, False, "realizable", "error", time.perf_counter() - t1,
-                            str(exc))
+            got, kind = _refused(exc)
+            cases[v] = Case(v, False, "realizable", got, time.perf_counter() - t1,
+                            str(exc), kind=kind)
             continue
         rep = out.verify_report
         if rep.ok:

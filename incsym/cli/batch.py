@@ -57,7 +57,9 @@ def batch(paths: tuple[str, ...], jobs: int | None, junit_file: str | None,
     Items run in parallel, each in its own process: a crash or --timeout
     fails that item only. A line per finished item goes to stderr, the table
     to stdout. Exit 0 when every item met its expectations, 1 when some did
-    not, 2 on bad invocation, 3 when an item hit an internal error (a bug).
+    not, 2 on bad invocation or when a file cannot be used (it fails to load:
+    a JUnit <error>, not a <failure>), 3 when an item hit an internal error
+    (a bug).
 
     \b
     Examples:
@@ -70,6 +72,7 @@ def batch(paths: tuple[str, ...], jobs: int | None, junit_file: str | None,
 
     from incsym.atomic import atomic_write_text, check_writable
     from incsym.batch import (
+        BAD_INPUT,
         batch_json,
         default_paths,
         discover,
@@ -124,6 +127,16 @@ def batch(paths: tuple[str, ...], jobs: int | None, junit_file: str | None,
                    f"{__version__}: please report it with the files (-v shows the traceback)",
                    err=True)
         sys.exit(3)
+    unread = [r for r in results if any(c.got == BAD_INPUT for c in r.cases)]
+    if unread:
+        click.echo(f"Error: {len(unread)} of {len(results)} items could not be used (bad "
+                   f"input: {', '.join(r.item.shown for r in unread[:5])}"
+                   f"{f' and {len(unread) - 5} more' if len(unread) > 5 else ''}); "
+                   "their reasons are in the table" + (
+                       f"; {one_line(failure_summary(results))}"
+                       if any(not r.ok for r in results if r not in unread) else ""),
+                   err=True)
+        sys.exit(2)
     if not all(r.ok for r in results):
         click.echo(f"Error: {one_line(failure_summary(results))}", err=True)
         sys.exit(1)
