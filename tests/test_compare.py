@@ -612,3 +612,65 @@ def test_a_scenario_may_embed_its_spec(tmp_path: Path) -> None:
     with pytest.raises(ScenarioError.__mro__[1],
                        match=r'spec\.actions: missing required key "stationary"'):
         load_scenario(p)
+
+
+# --- long runs: progress lines and --summary-only -----------------------------------
+def test_a_long_compare_reports_progress_on_stderr_when_it_is_not_a_terminal(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from incsym.present import progress
+
+    monkeypatch.setattr(progress, "INTERVAL", 0.0)  # every update is "long enough"
+    r = CliRunner().invoke(main, ["compare", "scenarios/yield_sign.yaml", "--trials", "40",
+                                  "--out", str(tmp_path), "--jobs", "1"])
+    assert r.exit_code == 0, r.output
+    lines = [ln for ln in r.stderr.splitlines() if ln.startswith("compare: ")]
+    assert lines, r.stderr
+    assert re.fullmatch(r"compare: \d+/40 trials \(\d+%\), \d+ s(, about \d+ (s|min) left)?",
+                        lines[0])
+    done = [int(ln.split()[1].split("/")[0]) for ln in lines]
+    assert done == sorted(done) and done[-1] < 40
+    assert "compare: " not in r.stdout
+    q = CliRunner().invoke(main, ["compare", "scenarios/yield_sign.yaml", "--trials", "40",
+                                  "--out", str(tmp_path), "-q"])
+    assert q.stderr == "" and q.stdout == ""
+
+
+def test_progress_lines_wait_for_the_interval() -> None:
+    from incsym.present.progress import ProgressLines
+
+    now = [0.0]
+    out = io.StringIO()
+    p = ProgressLines(1000, "compare", "trials", out, interval=10.0, clock=lambda: now[0])
+    for _ in range(9):
+        now[0] += 1.0
+        p.update(10)
+    assert out.getvalue() == ""  # a run shorter than the interval prints nothing
+    now[0] += 1.0
+    p.update(10)
+    assert out.getvalue() == "compare: 100/1000 trials (10%), 10 s, about 2 min left\n"
+    now[0] += 5.0
+    p.update(100)
+    assert out.getvalue().count("\n") == 1
+    now[0] += 5.0
+    p.update(900)  # the end: the report follows, no line
+    assert out.getvalue().count("\n") == 1
+
+
+def test_summary_only_leaves_out_the_per_trial_data(tmp_path: Path) -> None:
+    full, short = tmp_path / "full", tmp_path / "short"
+    for out, extra in ((full, []), (short, ["--summary-only"])):
+        r = CliRunner().invoke(main, ["compare", "scenarios/yield_sign.yaml", "--trials", "30",
+                                      "--out", str(out), *extra])
+        assert r.exit_code == 0, r.output
+    assert (full / "trials.csv").is_file() and not (short / "trials.csv").exists()
+    a = json.loads((full / "results.json").read_text())
+    b = json.loads((short / "results.json").read_text())
+    sa, sb = a["events"][0]["systems"], b["events"][0]["systems"]
+    for v in ("baseline", "incremental"):
+        assert len(sa[v]["s"]) == len(sa[v]["chosen"]) == 30
+        assert "s" not in sb[v] and "chosen" not in sb[v]
+        assert {k: x for k, x in sa[v].items() if k not in ("s", "chosen")} == sb[v]
+    assert a["events"][0]["paired_difference"] == b["events"][0]["paired_difference"]
+    j = CliRunner().invoke(main, ["compare", "scenarios/yield_sign.yaml", "--trials", "30",
+                                  "--json", "--summary-only", "--out", str(tmp_path / "j")])
+    assert "chosen" not in json.loads(j.stdout)["events"][0]["systems"]["baseline"]

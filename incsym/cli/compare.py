@@ -34,6 +34,9 @@ from incsym.cli.options import (
 @seed_option()
 @out_option("Directory for results.json, trials.csv and figures.")
 @json_option("Print results.json instead of the table.")
+@click.option("--summary-only", is_flag=True,
+              help="Leave out the per-trial data: results.json without the arrays s and "
+              "chosen of each system, and no trials.csv (for runs of many trials).")
 @JOBS
 @NO_CACHE
 @QUIET
@@ -41,7 +44,8 @@ from incsym.cli.options import (
 @TIMEOUT
 @command_errors
 def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, out_dir: str,
-            as_json: bool, quiet: bool, jobs: int | None, no_cache: bool) -> None:
+            as_json: bool, summary_only: bool, quiet: bool, jobs: int | None,
+            no_cache: bool) -> None:
     """Compare the baseline and the incremental car on paired trials.
 
     With no SCENARIO arguments, runs the shipped default: both events of the
@@ -51,17 +55,20 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     or the new one, never a mix. Every SCENARIO is read before the first
     trial, and each bad one is reported (then nothing runs). Exit 0, 1
     unrealizable or vacuous, 2 bad input (--out is checked before the first
-    trial), 124 at --timeout.
+    trial), 124 at --timeout. Progress goes to stderr: a bar on a terminal,
+    else a line every 10 seconds of a longer run.
 
     \b
     Examples:
       incsym compare
       incsym compare scenarios/yield_sign.yaml --trials 1000 --seed 7 --out runs/y7
+      incsym compare scenarios/yield_sign.yaml --trials 200000 --summary-only
       incsym compare --json --timeout 600 > results.json
     """
     import time
 
     from incsym.examples import default_scenarios
+    from incsym.present.progress import ProgressLines
     from incsym.sim.compare import report_text, results_json, run_compare
 
     paths = [Path(p) for p in scenarios] or default_scenarios()
@@ -75,14 +82,16 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
             click.echo(f"Error: {one_line(message)}", err=True)
         sys.exit(worst([code for code, _ in failures]))
     total = sum(sc.trials for sc in loaded)
-    show_bar = not quiet and not as_json and sys.stderr.isatty()
+    tty = sys.stderr.isatty()
     with click.progressbar(length=total, label="trials", file=sys.stderr,
-                           hidden=not show_bar) as bar:
-        events, written = run_compare(loaded, trials, seed, Path(out_dir),
-                                      progress=bar.update, jobs=jobs_or_cores(jobs),
-                                      cache=not no_cache)
+                           hidden=quiet or as_json or not tty) as bar:
+        lines = ProgressLines(total, "compare", "trials", sys.stderr)
+        progress = bar.update if tty or quiet else lines.update
+        events, written = run_compare(loaded, trials, seed, Path(out_dir), progress=progress,
+                                      jobs=jobs_or_cores(jobs), cache=not no_cache,
+                                      per_trial=not summary_only)
     if as_json:
-        click.echo(results_json(events, seed, trials), nl=False)
+        click.echo(results_json(events, seed, trials, per_trial=not summary_only), nl=False)
         return
     if quiet:
         return

@@ -134,7 +134,8 @@ def system_trace_json(run: SystemRun) -> str:
 
 
 def system_json(trials: list[TrialResult], actions: list[str],
-                bounds: tuple[float, float]) -> dict[str, Any]:
+                bounds: tuple[float, float], per_trial: bool = True) -> dict[str, Any]:
+    """One system's entry of results.json; without `per_trial`, no arrays ``s``, ``chosen``."""
     s = [t.s for t in trials]
     assert all(x is not None for x in s)
     xs = [float(x) for x in s if x is not None]
@@ -142,20 +143,22 @@ def system_json(trials: list[TrialResult], actions: list[str],
     out: dict[str, Any] = {
         "actions": {a: counts.get(a, 0) for a in actions if counts.get(a, 0)} |
         {a: c for a, c in sorted(counts.items()) if a not in actions},
-        "s": xs,
-        "chosen": [t.chosen for t in trials],
     }
+    if per_trial:
+        out.update(s=xs, chosen=[t.chosen for t in trials])
     out.update(summary(xs, bounds))
     return out
 
 
-def results_json(events: list[EventResult], seed: int | None, trials: int | None) -> str:
-    """The results.json contract (see docs)."""
+def results_json(events: list[EventResult], seed: int | None, trials: int | None,
+                 per_trial: bool = True) -> str:
+    """The results.json contract (see docs); without `per_trial` (``compare
+    --summary-only``) the systems carry no per-trial arrays."""
     evs = []
     for e in events:
         actions = list(e.scenario.spec.actions.names)
         bounds = s_range(e.scenario)
-        systems = {v: system_json(e.trials[v], actions, bounds) for v in SYSTEMS}
+        systems = {v: system_json(e.trials[v], actions, bounds, per_trial) for v in SYSTEMS}
         diff = paired_differences(e)
         lo, hi = ci95(diff, -bounds[1], bounds[1])
         bad = list(e.scenario.bad_actions)
@@ -333,8 +336,12 @@ def _num(x: float) -> str:
 def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
                 seed: int | None = None, out_dir: Path | None = None, figures: bool = True,
                 progress: Callable[[int], None] | None = None, jobs: int = 1,
-                cache: bool = True) -> tuple[list[EventResult], list[Path]]:
+                cache: bool = True,
+                per_trial: bool = True) -> tuple[list[EventResult], list[Path]]:
     """Run every scenario; write results.json, trials.csv and figures to `out_dir`.
+
+    Without `per_trial`, results.json has no per-trial arrays and there is no
+    trials.csv.
 
     The files are one output set (`incsym.atomic.OutputSet` named "compare"):
     they are published together after the last trial, so a reader of
@@ -357,8 +364,9 @@ def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
     try:
         events = [run_event(sc, progress, jobs=jobs, cache=cache) for sc in scenarios]
         if out is not None:
-            out.write_text("results.json", results_json(events, seed, trials))
-            out.write_text("trials.csv", trials_csv(events))
+            out.write_text("results.json", results_json(events, seed, trials, per_trial))
+            if per_trial:
+                out.write_text("trials.csv", trials_csv(events))
             if figures:
                 for e in events:
                     for p in write_figure(e, out.run):
