@@ -60,7 +60,7 @@ def test_cli_table_and_analyze() -> None:
     assert r.stdout.splitlines()[0].split() == ["sign", "always", "allowed", "in", "some",
                                                 "contexts"]
     r = CliRunner().invoke(main, ["table", "specs/stop_sign.yaml", "--json", "--baseline"])
-    rows = json.loads(r.stdout)
+    rows = json.loads(r.stdout)["rows"]
     assert {"perception": {"sign": "stop_sign@c2"}, "always": ["prepare_to_stop"],
             "sometimes": []} in rows
     r = CliRunner().invoke(main, ["analyze", "specs/stop_sign.yaml", "-v"])

@@ -1,13 +1,11 @@
-"""One option vocabulary: grouped help, examples that work, old spellings, the README tables.
+"""One option vocabulary: grouped help, examples that work, old spellings.
 
-The README's option table and its table of renamed options are generated
-from the click commands (`option_table`, `renamed_table`) and compared here;
-``INCSYM_UPDATE_GOLDEN=1`` rewrites them in README.md.
+The option table and the table of renamed options are part of docs/cli.md,
+generated from the click commands (tests/test_cli_reference.py).
 """
 
 from __future__ import annotations
 
-import os
 import re
 import shlex
 import shutil
@@ -21,7 +19,6 @@ from doccheck import DURATION
 from helpers import ROOT
 from incsym.cli import ALIASES, SECTIONS, main
 
-README = ROOT / "README.md"
 STOP = "specs/stop_sign.yaml"
 CONTRA = "specs/unrealizable/stop_sign_contradiction.yaml"
 TRACE = "specs/traces/stop_sign_approach.yaml"
@@ -325,7 +322,7 @@ def test_verify_explain_and_simulate_report_json(shipped: Path) -> None:
     import json
 
     CliRunner().invoke(main, ["synth", STOP])
-    v = json.loads(CliRunner().invoke(main, ["verify", STOP, "--json"]).stdout)
+    v = json.loads(CliRunner().invoke(main, ["verify", STOP, "--json"]).stdout)["results"][0]
     assert v["verified"] is True and v["checks"] == {
         "init_answer": True, "init_guarantee": True, "safety": True, "no_dead_end": True,
         "liveness": True} and v["reachable_states"] == 8
@@ -344,81 +341,3 @@ def test_verify_explain_and_simulate_report_json(shipped: Path) -> None:
     assert json.loads(sp.stdout)["name"] == "stop_sign"
 
 
-# --- the README tables --------------------------------------------------------------------
-MEANINGS = {
-    "--out": "the output folder (or, for `verify`, where `synth` saved)",
-    "-o, --output": "one output file instead of stdout",
-    "--json": "print the report as JSON",
-    "-q, --quiet": "print nothing on stdout (files are still written; failures still print "
-                   "their `Error:` line)",
-    "-v, --verbose": "more detail where the command has more to say (`analyze`: every "
-                     "candidate; `bench`: RESULTS.md in full)",
-    "--from": "read SPEC as `yaml`, `gr1c`, `slugsin` or `structuredslugs` (default: from "
-              "the extension)",
-    "--to": "the output format of `spec`: `text`, `json`, `slugsin` or `gr1c`",
-    "--trace": "the perception trace to play (an input)",
-    "--max-states": "refuse more states than N (`synth --mealy`: machine states; `table`: "
-                    "reachable perceptions)",
-    "--timeout": "stop the whole command after SECONDS, exit 124",
-    "--baseline": "the baseline variant (exact symbols only)",
-    "-j, --jobs": "worker processes for the trials (default: all cores; the results do not "
-                  "depend on N)",
-    "--no-cache": "synthesize even if incsym's controller cache holds the controller, and do "
-                  "not store it",
-    "--engine": "the solver: `native` (default), `omega` or `tulip` (realizability only)",
-    "--verify/--no-verify": "check the controller (or counter-strategy) independently after "
-                            "synthesis (default: on)",
-}
-
-
-def _key(opt: click.Option) -> str:
-    names = ", ".join(sorted(opt.opts, key=lambda o: (o.startswith("--"), o)))
-    return names + "".join(f"/{o}" for o in opt.secondary_opts)
-
-
-def _first_sentence(text: str) -> str:
-    return re.split(r"(?<=[.;])\s", text.strip(), maxsplit=1)[0].rstrip(".;")
-
-
-def option_table() -> str:
-    rows: dict[str, tuple[str, list[str]]] = {}
-    for name, cmd in commands().items():
-        for p in cmd.params:
-            if isinstance(p, click.Option) and not p.hidden:
-                k = _key(p)
-                meaning = MEANINGS.get(k) or _first_sentence(p.help or "").replace("|", "\\|")
-                if meaning[1:2].islower():
-                    meaning = meaning[0].lower() + meaning[1:]
-                rows.setdefault(k, (meaning, []))[1].append(name)
-    lines = ["| option | meaning | commands |", "|---|---|---|"]
-    for k in sorted(rows, key=lambda k: (-len(rows[k][1]), k.lstrip("-").lower())):
-        meaning, cmds = rows[k]
-        every = len(cmds) == len(commands())
-        lines.append(f"| `{k}` | {meaning} | {'all' if every else ', '.join(cmds)} |")
-    return "\n".join(lines) + "\n"
-
-
-def renamed_table() -> str:
-    lines = ["| command | old spelling (hidden, works until the next release) | now |",
-             "|---|---|---|"]
-    for cmd, m in ALIASES.items():
-        lines += [f"| `{cmd}` | `{old}` | `{new}` |" for old, new in m.items()]
-    lines.append("| `simulate` | `simulate SPEC --scenario SC` | `simulate SC` (the scenario "
-                 "names its spec) |")
-    return "\n".join(lines) + "\n"
-
-
-@pytest.mark.parametrize(("marker", "render"), [("options", option_table),
-                                                ("renamed options", renamed_table)])
-def test_the_readme_tables_match_the_commands(marker: str, render: object) -> None:
-    assert callable(render)
-    text = README.read_text()
-    head = f"<!-- {marker}: generated from the commands by tests/test_cli_vocabulary.py -->\n"
-    assert head in text, head
-    start = text.index(head) + len(head)
-    end = text.index("\n\n", start) + 1
-    want = render()
-    if os.environ.get("INCSYM_UPDATE_GOLDEN") == "1":  # pragma: no cover - maintenance
-        README.write_text(text[:start] + want + text[end:])
-        return
-    assert text[start:end] == want

@@ -221,7 +221,7 @@ def test_simulate_reports_one_system_with_the_same_statistics(tmp_path: Path) ->
     r = CliRunner().invoke(main, ["simulate", "scenarios/yield_sign.yaml", "--trials", "2",
                                   "--seed", "1", "-o", str(tmp_path / "t.json")])
     assert r.exit_code == 0, r.output
-    trials = json.loads((tmp_path / "t.json").read_text())
+    trials = json.loads((tmp_path / "t.json").read_text())["trials"]
     assert sorted(t["s"] for t in trials) == [3.0, 4.0]
     assert r.stdout.splitlines() == [
         "yield_sign (incremental): 2 trials, seed 1",

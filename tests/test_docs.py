@@ -23,7 +23,8 @@ from doccheck import Command, expected_exit, incsym_args, matches, report, run_d
 from helpers import PEER_SPECS, ROOT
 from incsym.examples import copy_examples
 
-DOCS = [ROOT / "README.md", ROOT / "docs" / "semantics.md", ROOT / "docs" / "architecture.md",
+DOCS = [ROOT / "README.md", ROOT / "docs" / "guide.md", ROOT / "docs" / "json.md",
+        ROOT / "docs" / "semantics.md", ROOT / "docs" / "architecture.md",
         ROOT / "docs" / "yaml-reference.md", ROOT / "DEVELOPERS.md"]
 TRIVIAL_UN = PEER_SPECS / "gr1c" / "tests" / "specs" / "trivial_un.spc"
 
@@ -100,9 +101,9 @@ def test_every_block_says_what_it_is(doc: Path) -> None:
     assert untagged == [], f"{doc.name}: untagged blocks at lines {untagged}"
 
 
-def test_the_readme_shows_the_outputs_it_promises() -> None:
-    runs = [s.command.line for s in steps((ROOT / "README.md").read_text())
-            if s.kind == "run" and s.command]
+def test_the_readme_and_the_guide_show_the_outputs_they_promise() -> None:
+    runs = [s.command.line for doc in ("README.md", "docs/guide.md")
+            for s in steps((ROOT / doc).read_text()) if s.kind == "run" and s.command]
     for needle in ("$ incsym play ", "$ incsym compare --out incsym-out",
                    "$ incsym simulate ", "$ incsym explain ", "$ incsym table ",
                    "$ incsym analyze specs/stop_sign.yaml -v", "$ incsym batch",

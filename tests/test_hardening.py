@@ -192,10 +192,10 @@ def test_timeout_ends_a_run_stuck_in_c_code(tmp_path: Path) -> None:
 
 
 # --- exit codes -----------------------------------------------------------------------
-def test_help_and_readme_list_every_exit_code() -> None:
+def test_help_and_the_reference_list_every_exit_code() -> None:
     code, out, _ = cli("--help")
     assert code == 0 and "Exit codes:" in out
-    readme = (ROOT / "README.md").read_text()
+    readme = (ROOT / "docs" / "cli.md").read_text()
     for c, _what in EXIT_CODES:
         assert f"\n  {c} " in out.replace(f"  {c}    ", f"  {c} ").replace(
             f"  {c}  ", f"  {c} "), c

@@ -23,7 +23,7 @@ PKG = ROOT / "incsym"
 #: The layers, bottom first. A unit (a top-level module or a subpackage of incsym) may
 #: import units of its own layer or of lower ones; never a unit of a higher layer.
 LAYERS: tuple[tuple[str, frozenset[str]], ...] = tuple((n, frozenset(u.split())) for n, u in (
-    ("shared", "incsym errors names quiet lazyimport columns processes atomic cache expr "
+    ("shared", "incsym errors names quiet lazyimport columns processes atomic cache expr jsondoc "
                "limits figures"),
     ("model", "model symbolic"),
     ("translate", "translate"),

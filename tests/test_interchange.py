@@ -565,7 +565,7 @@ def test_play_table_and_mealy_on_an_imported_spec(tmp_path: Path) -> None:
                         "!x   !y, y           -\n"
                         "x    y               !y\n")
     j = CliRunner().invoke(main, ["table", str(spec), "--json"])
-    assert json.loads(j.stdout) == [
+    assert json.loads(j.stdout)["rows"] == [
         {"perception": {"x": False}, "always": [{"y": False}, {"y": True}], "sometimes": []},
         {"perception": {"x": True}, "always": [{"y": True}], "sometimes": [{"y": False}]}]
     dot = tmp_path / "m.dot"

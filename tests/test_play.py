@@ -109,7 +109,8 @@ def test_play_json_of_a_complete_play_has_a_null_violation() -> None:
     r = CliRunner().invoke(main, ["play", str(STOP), "--trace", APPROACH, "--json"])
     assert (r.exit_code, r.stderr) == (0, "")
     out = json.loads(r.stdout)
-    assert list(out) == ["file", "variant", "trace", "controller", "steps", "violation"]
+    assert list(out) == ["format_version", "command", "file", "variant", "trace", "controller",
+                         "steps", "violation"]
     assert (out["file"], out["variant"], out["trace"], out["controller"],
             out["violation"]) == (str(STOP), "incremental", APPROACH, None, None)
     assert ["+".join(s["actions"]) for s in out["steps"]] == [

@@ -253,10 +253,10 @@ def _valid(text: str, kind: Kind) -> None:
     assert [e.message for e in validator.iter_errors(instance)] == []
 
 
-def test_the_readme_short_reference_is_a_spec_both_accept() -> None:
+def test_the_guide_short_reference_is_a_spec_both_accept() -> None:
     from incsym.model import load_spec_text
 
-    readme = (ROOT / "README.md").read_text()
+    readme = (ROOT / "docs" / "guide.md").read_text()
     section = readme[readme.index("## The YAML model (short reference)"):]
     text = re.search(r"```yaml\n(.*?)```", section, re.S)
     assert text is not None

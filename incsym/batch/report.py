@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import xml.etree.ElementTree as ET
 from typing import Any
 
@@ -96,4 +95,6 @@ def batch_json(results: list[ItemResult], skipped: list[Skipped], seconds: float
                     "testcases_failed": sum(not c.ok for r in results for c in r.cases),
                     "seconds": round(seconds, 3)},
     }
-    return json.dumps(payload, indent=2) + "\n"
+    from incsym.jsondoc import dumps
+
+    return dumps("batch", payload)

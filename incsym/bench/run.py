@@ -529,5 +529,7 @@ def write_outputs(results: dict[str, Any], out_dir: Path) -> list[Path]:
     with atomic_path(paths[2], suffix=".png") as tmp:
         plot(results, tmp)
     atomic_write_text(paths[1], markdown(results, paths[2].name))
-    atomic_write_text(paths[0], json.dumps(results, indent=1) + "\n")
+    from incsym.jsondoc import dumps
+
+    atomic_write_text(paths[0], dumps("bench", results, indent=1))
     return paths

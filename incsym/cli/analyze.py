@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-
 import click
 
 from incsym.cli.command import Command
@@ -49,14 +47,16 @@ def analyze(spec_file: str, baseline: bool, verbose: bool, as_json: bool) -> Non
     sp = load_spec(spec_file)
     results = analyze_spec(sp, variant_of(baseline))
     if as_json:
-        click.echo(json.dumps({
-            "spec": sp.name, "variant": variant_of(baseline),
+        from incsym.jsondoc import dumps
+
+        click.echo(dumps("analyze", {
+            "spec": sp.name, "file": spec_file, "variant": variant_of(baseline),
             "results": [{"subject": a.subject, "outcome": a.outcome,
                          "min_horizon": a.min_horizon,
                          "coarsest_resolution": ([[d, k] for d, k in a.coarsest]
                                                  if a.coarsest else None),
                          "tried": [{"what": t.what, "outcome": t.outcome}
                                    for t in a.attempts]} for a in results],
-            "drivers": drivers(results)}, indent=2))
+            "drivers": drivers(results)}), nl=False)
     else:
         click.echo(format_analysis(sp, results, verbose), nl=False)

@@ -32,7 +32,7 @@ from incsym.cli.options import (
 @command_errors
 def bench(ctx: click.Context, quick: bool, out_dir: str, as_json: bool, quiet: bool,
           verbose: bool, slugsin_dir: str | None) -> None:
-    """Measure incsym against the targets of its performance issue; write the report.
+    """Time incsym against its speed and size targets (listed in RESULTS.md).
 
     Runs the benchmark family P(H, L, b, K) (see `incsym bench generate`), the
     shipped specs, controller steps, paired trials and `incsym compare` on
@@ -45,8 +45,8 @@ def bench(ctx: click.Context, quick: bool, out_dir: str, as_json: bool, quiet: b
 
     \b
     Examples:
-      incsym bench --quick --out /tmp/b      # a couple of minutes
-      make bench                             # the full plan, into bench/
+      incsym bench --quick --out bench-quick  # a couple of minutes
+      make bench                              # the full plan, into bench/
       incsym bench generate --horizon 32 --depth 4 --branching 3 --objects 1 -o p.yaml
     """
     if ctx.invoked_subcommand is not None:

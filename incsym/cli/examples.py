@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
@@ -39,12 +38,13 @@ def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
       cd my-rulebook && incsym synth specs/stop_sign.yaml
     """
     from incsym.examples import copy_examples, list_examples, root
+    from incsym.jsondoc import dumps
 
     items = list_examples()
     if dest is None:
         if as_json:
-            click.echo(json.dumps({"root": str(root()), "examples": [
-                {"kind": e.kind, "path": e.rel, "about": e.about} for e in items]}, indent=2))
+            click.echo(dumps("examples", {"root": str(root()), "examples": [
+                {"kind": e.kind, "path": e.rel, "about": e.about} for e in items]}), nl=False)
         elif not quiet:
             w = max(len(e.rel) for e in items)
             for e in items:
@@ -53,8 +53,8 @@ def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
         return
     written, unchanged = copy_examples(Path(dest), force)
     if as_json:
-        click.echo(json.dumps({"written": [str(p) for p in written],
-                               "unchanged": [str(p) for p in unchanged]}, indent=2))
+        click.echo(dumps("examples", {"written": [str(p) for p in written],
+                                      "unchanged": [str(p) for p in unchanged]}), nl=False)
     elif not quiet:
         click.echo(f"copied {len(written)} files into {dest}"
                    + (f" ({len(unchanged)} already there, unchanged)" if unchanged else ""))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
@@ -79,9 +78,11 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
                                 "why") from None
     steps, failure = play_steps(ctrl, trace)
     if as_json:  # the steps played, also those before a violation, and the violation
-        click.echo(json.dumps(play_json(gr1, steps, failure, file=spec_file,
-                                        variant=gr1.variant, trace=inputs,
-                                        controller=ctrl_file), indent=2))
+        from incsym.jsondoc import dumps
+
+        click.echo(dumps("play", play_json(gr1, steps, failure, file=spec_file,
+                                           variant=gr1.variant, trace=inputs,
+                                           controller=ctrl_file)), nl=False)
     elif steps:
         click.echo(format_steps(gr1, steps), nl=False)
     if failure is not None:

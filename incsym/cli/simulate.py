@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-
 import click
 
 from incsym.cli.command import Command
@@ -78,11 +76,13 @@ def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trial
                      cache=not no_cache)
     if as_json:
         sc = run.scenario
-        click.echo(json.dumps({"name": sc.name, "scenario": scenario_file,
-                               "spec": str(sc.spec_path), "variant": run.variant,
-                               "seed": sc.seed, "trials": len(run.trials),
-                               **system_json(run.trials, list(sc.spec.actions.names),
-                                             s_range(sc))}, indent=2))
+        from incsym.jsondoc import dumps
+
+        click.echo(dumps("simulate", {"name": sc.name, "scenario": scenario_file,
+                                      "spec": str(sc.spec_path), "variant": run.variant,
+                                      "seed": sc.seed, "trials": len(run.trials),
+                                      **system_json(run.trials, list(sc.spec.actions.names),
+                                                    s_range(sc))}), nl=False)
     else:
         click.echo(system_text(run), nl=False)
     if trace_file:

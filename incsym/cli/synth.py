@@ -89,7 +89,7 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
     if cross_check and not ENGINES[engine].controllers:
         raise click.UsageError(f"--cross-check compares the other solvers against a "
                                f"controller engine; drop --engine {engine}")
-    from incsym.present.json import dumps
+    from incsym.jsondoc import dumps
 
     results: list[dict[str, Any]] = []  # --json: one entry per SPEC, in order
     failures: list[tuple[int, str]] = []  # printed last, one Error line each

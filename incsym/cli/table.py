@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-
 import click
 
 from incsym.cli.command import Command
@@ -54,6 +52,9 @@ def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None
     gr1 = load_any(spec_file, baseline, fmt, gr1c_init)
     rows = permissive_table(gr1, limit)
     if as_json:
-        click.echo(json.dumps([r.to_json() for r in rows], indent=2))
+        from incsym.jsondoc import dumps
+
+        click.echo(dumps("table", {"file": spec_file, "variant": gr1.variant,
+                                   "rows": [r.to_json() for r in rows]}), nl=False)
     else:
         click.echo(format_table(gr1, rows), nl=False)

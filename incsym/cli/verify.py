@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -84,8 +83,10 @@ def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
         if out.lines and not as_json:
             click.echo("\n" * printed + "\n".join(out.lines))
             printed = True
-    if as_json and (len(spec_files) > 1 or "error" not in results[0]):
-        click.echo(json.dumps(results if len(spec_files) > 1 else results[0], indent=2))
+    if as_json:  # one document, one entry per SPEC, also for one
+        from incsym.jsondoc import dumps
+
+        click.echo(dumps("verify", {"results": results}), nl=False)
     for _, message in failures:
         click.echo(f"Error: {one_line(message)}", err=True)
     if failures:

@@ -2,9 +2,10 @@
 
 The domain packages return data (`incsym.assess.Outcome`, `Explanation`,
 ...); the modules here turn it into terminal text and JSON documents with
-``format_version``. Only the command line imports this package.
+``format_version`` (the envelope is `incsym.jsondoc`, docs/json.md). Only
+the command line imports this package.
 
-* `json.py`: the envelope of every JSON document (docs/json.md).
+* `progress.py`: progress lines for a stderr that is not a terminal.
 * `synth.py`, `explain.py`: the reports of `incsym synth` and `incsym explain`.
 * `tree.py`: the drawings of refinement trees (`incsym tree`).
 """

@@ -112,7 +112,7 @@ def explain_text(out: Any) -> str:
 
 def explain_json(out: Any) -> str:
     """The `incsym explain --json` document (docs/json.md)."""
-    from incsym.present.json import dumps
+    from incsym.jsondoc import dumps
 
     return dumps("explain", {
         "file": out.file, "variant": out.gr1.variant, "verdict": out.verdict,

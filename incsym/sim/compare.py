@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import statistics
 from collections import Counter
 from collections.abc import Callable
@@ -128,9 +127,15 @@ def system_text(run: SystemRun) -> str:
 
 def system_trace_json(run: SystemRun) -> str:
     """Every trial of `run` with its steps (perception, actions), as `simulate -o` writes."""
-    payload = [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
-                "s": r.s, "chosen": r.chosen, "steps": r.steps} for r in run.trials]
-    return json.dumps(payload, indent=1) + "\n"
+    from incsym.jsondoc import dumps
+
+    sc = run.scenario
+    return dumps("simulate", {
+        "name": sc.name, "scenario": sc.file, "spec": str(sc.spec_path), "variant": run.variant,
+        "seed": sc.seed,
+        "trials": [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
+                    "s": r.s, "chosen": r.chosen, "steps": r.steps} for r in run.trials]},
+        indent=1)
 
 
 def system_json(trials: list[TrialResult], actions: list[str],
@@ -186,7 +191,9 @@ def results_json(events: list[EventResult], seed: int | None, trials: int | None
                                                      else None),
         "events": evs,
     }
-    return json.dumps(payload, indent=2) + "\n"
+    from incsym.jsondoc import dumps
+
+    return dumps("compare", payload)
 
 
 def trials_csv(events: list[EventResult]) -> str:

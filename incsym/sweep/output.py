@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import re
 from pathlib import Path
 from typing import Any
@@ -83,7 +82,9 @@ def sweep_json(res: SweepResult) -> str:
         "complements": list(res.complements),
         "points": [_point_json(p) for p in res.points],
     }
-    return json.dumps(payload, indent=2) + "\n"
+    from incsym.jsondoc import dumps
+
+    return dumps("sweep", payload)
 
 
 def report_text(res: SweepResult) -> str:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 from incsym.model.spec import PARTS
@@ -106,4 +105,6 @@ def to_json(gr1: GR1Spec) -> str:
         ],
         "sha256": gr1.digest(),
     }
-    return json.dumps(payload, indent=2) + "\n"
+    from incsym.jsondoc import dumps
+
+    return dumps("spec", payload)
