@@ -83,3 +83,49 @@ def test_shell_completion_works_as_the_readme_says() -> None:
                                             "COMP_WORDS": "incsym sy", "COMP_CWORD": "1"},
                            capture_output=True, text=True, timeout=60, check=True).stdout
     assert words.split() == ["plain,synth"]
+
+
+def _quickstart() -> list[str]:
+    text = README.read_text()
+    block = text.split("## Quickstart", 1)[1].split("```sh\n", 1)[1].split("```", 1)[0]
+    import shlex
+
+    return [shlex.join(shlex.split(line, comments=True)) for line in block.splitlines()
+            if line.strip()]
+
+
+def test_the_quickstart_leaves_the_checkout_first() -> None:
+    lines = _quickstart()
+    first = next(i for i, line in enumerate(lines) if "incsym" in line.split())
+    assert lines[first] == "cd '$(mktemp -d)' '&&' incsym examples ."
+    # every later output goes into the scratch folder's out/ or the current (scratch) folder
+    for line in lines[first + 1:]:
+        args = line.split()
+        for flag in ("--out", "-o", "--junit", "--mealy"):
+            if flag in args:
+                target = args[args.index(flag) + 1]
+                assert target == "out" or target.startswith("out/"), line
+
+
+@pytest.mark.slow  # about 12 s: a dozen incsym processes
+def test_the_quickstart_runs_in_a_scratch_folder(tmp_path: Path) -> None:
+    """The cheap Quickstart commands, in order, in a folder `incsym examples .` filled: all
+    work, and the only new top-level entry is out/ (the slow ones write there too)."""
+    import shlex
+
+    exe = Path(sys.executable).with_name("incsym")
+    subprocess.run([str(exe), "examples", "."], cwd=tmp_path, check=True, capture_output=True,
+                   timeout=120)
+    before = {p.name for p in tmp_path.iterdir()}
+    slow = ("compare", "batch", "sweep", "analyze", "simulate")
+    for line in _quickstart():
+        args = shlex.split(line)
+        if args[0] != "incsym" or args[1] in slow:
+            continue
+        r = subprocess.run([str(exe), *args[1:]], cwd=tmp_path, capture_output=True,
+                           text=True, timeout=300, env={**os.environ, "INCSYM_CACHE_DIR": ""})
+        assert r.returncode == (1 if args[1] == "explain" else 0), (line, r.stderr)
+    new = {p.name for p in tmp_path.iterdir()} - before
+    assert new == {"out"}, new
+    assert (tmp_path / "out" / "tree.svg").is_file() and (tmp_path / "out" / "spec.schema.json"
+                                                           ).is_file()

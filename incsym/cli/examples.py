@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -46,9 +47,8 @@ def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
             click.echo(dumps("examples", {"root": str(root()), "examples": [
                 {"kind": e.kind, "path": e.rel, "about": e.about} for e in items]}), nl=False)
         elif not quiet:
-            w = max(len(e.rel) for e in items)
-            for e in items:
-                click.echo(f"{e.kind:<18} {e.rel:<{w}}  {e.about}")
+            for line in _listing(items):
+                click.echo(line)
             click.echo(f"shipped in {root()}; `incsym examples DIR` copies them into DIR")
         return
     written, unchanged = copy_examples(Path(dest), force)
@@ -59,3 +59,23 @@ def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
         click.echo(f"copied {len(written)} files into {dest}"
                    + (f" ({len(unchanged)} already there, unchanged)" if unchanged else ""))
         click.echo(f"next: cd {dest} && incsym synth specs/stop_sign.yaml")
+
+
+def _listing(items: list[Any]) -> list[str]:
+    """One line per shipped file (kind, path, what it shows); on a terminal too narrow for
+    that, each description wraps under its file, indented."""
+    import textwrap
+
+    from incsym.columns import columns, terminal_width
+
+    width = terminal_width()
+    lines = columns([[e.kind, e.rel, e.about] for e in items], width=None)
+    if width is None or max(map(len, lines)) <= width:
+        return lines
+    out = []
+    for line, e in zip(columns([[e.kind, e.rel] for e in items], width=None), items,
+                       strict=True):
+        out.append(line)
+        out += textwrap.wrap(e.about, width, initial_indent="    ", subsequent_indent="    ",
+                             break_long_words=False, break_on_hyphens=False)
+    return out
