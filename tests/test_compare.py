@@ -291,8 +291,10 @@ def test_figure_bars_show_the_counts_of_results_json(default_run, index: int) ->
         order = [a for a, _ in action_order(e)]
         assert [t.get_text() for t in ax.get_xticklabels()] == order
         assert ax.get_title() == f"{e.name}: 100 trials"
-        assert [t.get_text() for t in ax.get_legend().get_texts()] == ["incremental (ours)",
-                                                                      "baseline"]
+        assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+            "incremental", "baseline (exact symbols only)"]
+        assert ax.get_ylabel() == "trials (count)"  # bars count trials: not a "frequency"
+        assert "s: distance to the target when the event is first sensed" in ax.get_xlabel()
         bars = {p.get_gid(): p for p in ax.patches if (p.get_gid() or "").startswith("bar-")}
         assert len(bars) == 2 * len(order)
         texts = {t.get_gid(): t for t in ax.texts}

@@ -272,3 +272,17 @@ def test_figure_files_carry_no_date_or_tool_version(tmp_path: Path,
         for word in (b"Matplotlib v", b"matplotlib.org", matplotlib.__version__.encode(),
                      b"<dc:date>", b"Software"):
             assert word not in data, (ext, word)
+
+
+def test_a_tree_can_be_written_as_pdf_and_the_bytes_are_stable(tmp_path: Path) -> None:
+    from click.testing import CliRunner
+
+    from incsym.cli import main
+
+    for name in ("a.pdf", "b.pdf"):
+        r = CliRunner().invoke(main, ["tree", "specs/traffic_signs.yaml", "-o",
+                                      str(tmp_path / name), "--layout", "tidy"])
+        assert r.exit_code == 0, r.output
+    data = (tmp_path / "a.pdf").read_bytes()
+    assert data.startswith(b"%PDF-") and data == (tmp_path / "b.pdf").read_bytes()
+    assert b"CreationDate" not in data and b"Matplotlib" not in data

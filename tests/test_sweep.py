@@ -348,3 +348,33 @@ def test_a_scheduler_address_that_does_not_answer_is_one_error_line(tmp_path: Pa
     assert line.endswith("); start one with `dask scheduler` and give its tcp://host:port, "
                          "or use --scheduler local")
     assert not (tmp_path / "out").exists()
+
+
+def test_a_two_parameter_figure_keeps_every_series_visible(tmp_path: Path) -> None:
+    """Equal series of two groups are shifted apart, each group has its own marker, and the
+    legend stands outside the axes (before, it hid the series and they hid each other)."""
+    import matplotlib.pyplot as plt
+
+    from incsym.sweep.output import param_figure
+    from incsym.sweep.params import parse_params
+    from incsym.sweep.run import run_sweep
+
+    params = parse_params((f"{KEY}=0.3,0.6", "coupling=nested,independent"), SC)
+    res = run_sweep(SC, params, trials=20, seed=3, jobs=1)
+    fig = param_figure(res, KEY)
+    try:
+        (ax,) = fig.axes
+        fig.canvas.draw()
+        lines = {ln.get_gid(): ln for ln in ax.get_lines()}
+        base0, base1 = lines["line-baseline-0"], lines["line-baseline-1"]
+        # the baseline sees only exact signs: its numbers do not depend on this key's
+        # coupling, yet both groups stay visible: shifted apart, with other markers
+        assert list(base0.get_xdata()) != list(base1.get_xdata())
+        shift = abs(base0.get_xdata()[0] - base1.get_xdata()[0])
+        assert 0 < shift <= 0.2 * 0.3 + 1e-9
+        assert base0.get_marker() != base1.get_marker()
+        legend = ax.get_legend().get_window_extent()
+        assert not legend.overlaps(ax.get_window_extent()), "legend over the plot"
+        assert "s: distance to the target" in ax.get_title()
+    finally:
+        plt.close(fig)

@@ -19,12 +19,12 @@ from incsym.cli.options import (
 
 @click.command(cls=Command)
 @SPEC
-@output_option("Write .dot, .svg or .png instead of printing DOT.")
+@output_option("Write .dot, .svg, .png or .pdf instead of printing DOT.")
 @click.option("--probabilities", "scenario_file", type=click.Path(dir_okay=False),
               metavar="SC.yaml", help="Annotate nodes with P(node) from a scenario's ground "
               "truth (total probability over the leaves).")
 @click.option("--layout", type=click.Choice(["auto", "dot", "tidy"]), default="auto",
-              show_default=True, help="How .svg/.png are laid out: graphviz dot, incsym's "
+              show_default=True, help="How .svg/.png/.pdf are laid out: graphviz dot, incsym's "
               "own tidy layout (matplotlib), or auto: dot when it is installed, else tidy.")
 @QUIET
 @VERBOSE
@@ -40,7 +40,7 @@ def tree(spec_file: str, output: str | None, scenario_file: str | None, layout: 
       incsym tree specs/stop_sign.yaml                    # DOT on stdout
       incsym tree specs/traffic_signs.yaml -o tree.svg
       incsym tree specs/yield_sign.yaml --probabilities scenarios/yield_sign.yaml -o yield.png
-      incsym tree specs/traffic_signs.yaml -o tree.png --layout tidy
+      incsym tree specs/traffic_signs.yaml -o tree.pdf --layout tidy
     """
     from incsym.model import load_spec
     from incsym.present.tree import scenario_probabilities, tree_dot, write_tree

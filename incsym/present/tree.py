@@ -77,14 +77,14 @@ def dot_program() -> str | None:
 
 def write_tree(spec: Spec, out: Path, probs: dict[str, float] | None = None,
                layout: Layout = "auto") -> str:
-    """Write the trees to `out` (.dot, .svg or .png), atomically; return the layout used.
+    """Write the trees to `out` (.dot, .svg, .png or .pdf), atomically; return the layout used.
 
     The result is ``"dot"`` (DOT text, or drawn by graphviz) or ``"tidy"``.
     """
     ext = out.suffix.lower()
-    if ext not in (".dot", ".svg", ".png"):
+    if ext not in (".dot", ".svg", ".png", ".pdf"):
         raise SpecError(Location(str(out), 0, ""), f'unknown output type "{ext}"; '
-                        "use .dot, .svg or .png")
+                        "use .dot, .svg, .png or .pdf")
     if ext == ".dot":
         with atomic_path(out, suffix=ext) as tmp:
             tmp.write_text(tree_dot(spec, probs))

@@ -18,7 +18,7 @@ from typing import Any
 from incsym import __version__
 from incsym.atomic import OutputSet
 from incsym.errors import Location, ScenarioError
-from incsym.figures import save_figure
+from incsym.figures import S_MEANING, save_figure
 from incsym.scenario.loader import Scenario, load_scenario
 from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds, run_trials
 from incsym.sim.stats import ci95, small_sample_warning, spread_note, summary
@@ -273,7 +273,8 @@ BAR_STYLE: dict[Variant, dict[str, Any]] = {
     "incremental": {"color": "#1f77b4"},
     "baseline": {"color": "white", "edgecolor": "0.45", "hatch": "///"},
 }
-LEGEND: dict[Variant, str] = {"incremental": "incremental (ours)", "baseline": "baseline"}
+LEGEND: dict[Variant, str] = {"incremental": "incremental",
+                              "baseline": "baseline (exact symbols only)"}
 
 
 def counts(e: EventResult, system: Variant) -> list[tuple[str, int]]:
@@ -311,8 +312,9 @@ def event_figure(e: EventResult) -> Any:
                 ax.text(x + side, v, f"{v}\ns={_num(m)}", ha="center", va="bottom",
                         fontsize=7, gid=f"label-{system}-{a}")
     ax.set_xticks(xs, labels, fontsize=8)
-    ax.set_ylabel("frequency")
-    ax.set_xlabel("chosen action (performance s increases to the right)")
+    ax.set_ylabel("trials (count)")
+    ax.set_xlabel(f"chosen action at first sensing, by mean s (labels: count, mean s)\n"
+                  f"{S_MEANING}", fontsize=8)
     ax.set_title(f"{e.name}: {e.scenario.trials} trials", fontsize=10)
     ax.legend(fontsize=8, frameon=False)
     ax.set_ylim(0, tallest * 1.2)

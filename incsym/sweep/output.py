@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import re
 from pathlib import Path
 from typing import Any
 
 from incsym import __version__
 from incsym.atomic import OutputSet
-from incsym.figures import save_figure
+from incsym.figures import S_MEANING, save_figure
 from incsym.sweep.params import show, show_value
 from incsym.sweep.run import PointResult, SweepResult
 from incsym.sweep.work import SYSTEMS
@@ -122,9 +123,19 @@ def figure_name(key: str) -> str:
     return "sweep-" + re.sub(r"[^A-Za-z0-9_.-]", "_", key)
 
 
+#: Markers of the series of one system, one per value of the other parameters.
+GROUP_MARKERS = ("o", "^", "s", "D", "v", "P", "X", "*")
+
+
 def param_figure(res: SweepResult, key: str) -> Any:
     """Mean s against one parameter, with 95% bands, one line per system (and per value
-    of the other parameters)."""
+    of the other parameters).
+
+    With other parameters, each of their values is a group of series: its own
+    marker, and its points shifted sideways a little (at most a fifth of the
+    smallest gap between two x values, in all), so series with equal values
+    do not hide each other; the legend stands outside the axes, right of them.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -134,40 +145,49 @@ def param_figure(res: SweepResult, key: str) -> Any:
     groups: dict[tuple[Any, ...], list[PointResult]] = {}
     for p in res.points:
         groups.setdefault(tuple(p.values[k] for k in others), []).append(p)
-    fig, ax = plt.subplots(figsize=(5.6, 3.6))
-    shades = [1.0, 0.6, 0.35, 0.2]
     prm = next(p for p in res.params if p.key == key)
     words = any(isinstance(v, str) for v in prm.values)  # categories, in the order given
 
     def x_of(v: Any) -> float:
         return float(prm.values.index(v)) if words else float(v)
 
+    xs_all = sorted({x_of(v) for v in prm.values})
+    gaps = [b - a for a, b in itertools.pairwise(xs_all) if b > a]
+    spread = 0.2 * min(gaps) if gaps and len(groups) > 1 else 0.0
+    fig, ax = plt.subplots(figsize=(5.6 + (2.4 if others else 0.0), 3.8))
     if words:
         ax.set_xticks(range(len(prm.values)), [str(v) for v in prm.values])
+    n = len(groups)
     for gi, (gkey, pts) in enumerate(groups.items()):
         good = [p for p in pts if p.ok]
         if not good:
             continue
-        xs = [x_of(p.values[key]) for p in good]
+        shift = spread * (gi / (n - 1) - 0.5) if n > 1 else 0.0
+        xs = [x_of(p.values[key]) + shift for p in good]
         sts = [p.stats() for p in good]
         suffix = (" (" + ", ".join(f"{k}={show_value(v)}"
                                    for k, v in zip(others, gkey, strict=True))
                   + ")") if others else ""
-        alpha = shades[gi % len(shades)]
+        marker = GROUP_MARKERS[gi % len(GROUP_MARKERS)] if others else None
         for v in SYSTEMS:
             ys = [st[v]["mean_s"] for st in sts]
             lo = [st[v]["ci95_s"][0] for st in sts]
             hi = [st[v]["ci95_s"][1] for st in sts]
-            line, = ax.plot(xs, ys, label=f"{v}{suffix}", alpha=max(alpha, 0.5), **STYLE[v])
+            style = dict(STYLE[v], **({"marker": marker} if marker else {}))
+            line, = ax.plot(xs, ys, label=f"{v}{suffix}", **style)
             line.set_gid(f"line-{v}-{gi}")
-            band = ax.fill_between(xs, lo, hi, color=STYLE[v]["color"], alpha=0.18 * alpha,
-                                   linewidth=0)
+            band = ax.fill_between(xs, lo, hi, color=STYLE[v]["color"],
+                                   alpha=0.18 / (1 + 0.5 * gi), linewidth=0)
             band.set_gid(f"band-{v}-{gi}")
     ax.set_xlabel(key)
     ax.set_ylabel("mean s (95% CI)")
-    ax.set_title(f"{res.name}: {res.trials} paired trials per point, seed {res.seed}",
-                 fontsize=9)
-    ax.legend(fontsize=7, frameon=False)
+    ax.set_title(f"{res.name}: {res.trials} paired trials per point, seed {res.seed}\n"
+                 f"{S_MEANING}", fontsize=8)
+    if others:
+        ax.legend(fontsize=7, frameon=False, loc="upper left", bbox_to_anchor=(1.02, 1.0),
+                  borderaxespad=0.0)
+    else:
+        ax.legend(fontsize=7, frameon=False)
     ax.spines[["top", "right"]].set_visible(False)
     fig.tight_layout()
     return fig
