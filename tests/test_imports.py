@@ -199,3 +199,26 @@ def test_the_documented_layers_are_the_checked_ones() -> None:
         doc.write_text(text[:start] + layers_text() + text[end:])
         return
     assert text[start:end] == layers_text()
+
+
+#: The size a module may reach before it is split along its sections (issue 17: cli.py had
+#: 1,745 lines, model/loader.py 940).
+MAX_LINES = 600
+
+
+def test_no_module_is_over_the_size_limit(graph: tuple[dict[str, Path], dict[str, set[str]]]
+                                          ) -> None:
+    sizes = {m: f.read_text().count("\n") for m, f in graph[0].items()}
+    assert {m: n for m, n in sizes.items() if n > MAX_LINES} == {}
+
+
+def test_commands_call_the_outcome_path_not_the_solver(
+        graph: tuple[dict[str, Path], dict[str, set[str]]]) -> None:
+    """Verdicts and controllers come from `incsym.assess`: no command, job or experiment
+    runs the vacuity checks itself (they did in 8 places)."""
+    mods, edges = graph
+    solver = {"incsym.synth.vacuity"}
+    by_hand = sorted(m for m, targets in edges.items()
+                     if targets & solver and unit(m) in
+                     {"cli", "batch", "bench", "sweep", "sim", "analyze"})
+    assert by_hand == []
