@@ -216,7 +216,7 @@ def test_commands_call_the_outcome_path_not_the_solver(
         graph: tuple[dict[str, Path], dict[str, set[str]]]) -> None:
     """Verdicts and controllers come from `incsym.assess`: no command, job or experiment
     runs the vacuity checks itself (they did in 8 places)."""
-    mods, edges = graph
+    _, edges = graph
     solver = {"incsym.synth.vacuity"}
     by_hand = sorted(m for m, targets in edges.items()
                      if targets & solver and unit(m) in
