@@ -660,19 +660,19 @@ def test_progress_lines_wait_for_the_interval() -> None:
 
 def test_summary_only_leaves_out_the_per_trial_data(tmp_path: Path) -> None:
     full, short = tmp_path / "full", tmp_path / "short"
-    for out, extra in ((full, []), (short, ["--summary-only"])):
+    runs = {}
+    for out, extra in ((full, []), (short, ["--summary-only", "--json"])):
         r = CliRunner().invoke(main, ["compare", "scenarios/yield_sign.yaml", "--trials", "30",
-                                      "--out", str(out), *extra])
+                                      "--out", str(out), "--jobs", "1", *extra])
         assert r.exit_code == 0, r.output
+        runs[out] = r.stdout
     assert (full / "trials.csv").is_file() and not (short / "trials.csv").exists()
     a = json.loads((full / "results.json").read_text())
     b = json.loads((short / "results.json").read_text())
+    assert json.loads(runs[short]) == b  # --json prints the same summary-only document
     sa, sb = a["events"][0]["systems"], b["events"][0]["systems"]
     for v in ("baseline", "incremental"):
         assert len(sa[v]["s"]) == len(sa[v]["chosen"]) == 30
         assert "s" not in sb[v] and "chosen" not in sb[v]
         assert {k: x for k, x in sa[v].items() if k not in ("s", "chosen")} == sb[v]
     assert a["events"][0]["paired_difference"] == b["events"][0]["paired_difference"]
-    j = CliRunner().invoke(main, ["compare", "scenarios/yield_sign.yaml", "--trials", "30",
-                                  "--json", "--summary-only", "--out", str(tmp_path / "j")])
-    assert "chosen" not in json.loads(j.stdout)["events"][0]["systems"]["baseline"]
