@@ -33,7 +33,7 @@ LAYERS: tuple[tuple[str, frozenset[str]], ...] = tuple((n, frozenset(u.split()))
     ("explain", "explain"),
     ("assess", "assess"),
     ("experiment", "analyze scenario examples"),
-    ("simulate", "sim schema"),
+    ("simulate", "sim schema drive"),
     ("jobs", "batch sweep bench"),
     ("present", "present"),
     ("cli", "cli"),
