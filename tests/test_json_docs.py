@@ -94,8 +94,10 @@ def test_the_checked_commands_are_every_command_with_json() -> None:
 
     takes = {name for name, cmd in commands().items()
              if any("--json" in getattr(p, "opts", []) for p in cmd.params)}
-    assert takes - set(RUNS) == {"bench"}  # bench takes minutes; its section names its keys
-    assert re.search(r"format_version, command: \"bench\"", section("bench"))
+    # bench takes minutes and drive needs SUMO: their sections name their keys
+    assert takes - set(RUNS) == {"bench", "drive"}
+    for command in ("bench", "drive"):
+        assert re.search(rf"format_version, command: \"{command}\"", section(command))
 
 
 def test_several_inputs_give_the_shape_of_one(tmp_path: Path,

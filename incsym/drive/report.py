@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from pathlib import Path
 from typing import Any
@@ -72,7 +71,9 @@ def results_json(res: DriveResult) -> str:
         "failures": failures(res),
         "figure_episode": res.figure_episode,
     }
-    return json.dumps(payload, indent=2) + "\n"
+    from incsym.jsondoc import dumps
+
+    return dumps("drive", payload)
 
 
 CSV_FIELDS = ("episode", "system", "truth", "outcome", "reason", "collisions", "red_violation",
