@@ -227,6 +227,10 @@ def _check_distance(spec: Spec, a: Atom, loc: Location) -> None:
         rng = f"{a.lo:g}" if a.lo == a.hi else f"{a.lo:g}..{a.hi:g}"
         raise SpecError(loc, f'"{a}": no cell within the horizon {horizon:g} lies at distance '
                         f"{rng}; cell distances: {', '.join(f'{d:g}' for d in near)}")
+    if a.hi > horizon + 1e-9:
+        raise SpecError(loc, f'"{a}": the range {a.lo:g}..{a.hi:g} reaches past the horizon '
+                        f"{horizon:g} (nothing farther is perceived, so that part of it never "
+                        f'holds); write "{replace(a, hi=float(horizon))}"')
 
 
 def _check_nesting(e: Expr, loc: Location, under_next: bool, env_only: bool,

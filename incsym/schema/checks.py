@@ -60,8 +60,10 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           "`env_init` does not use actions.",
           (r"X \(next\) is not allowed", r"nested X\(X", r"may not use X of the action",
            r"env_init may not use the action")),
-    Check("spec", "A distance range `@lo..hi` is ordered and holds a cell within the horizon.",
-          (r"the range .* is empty", r"no cell within the horizon")),
+    Check("spec", "A distance range `@lo..hi` is ordered, holds a cell within the horizon "
+          "and reaches no farther than the horizon.",
+          (r"the range .* is empty", r"no cell within the horizon",
+           r"the range .* reaches past the horizon")),
     Check("spec", "Names are unique where they share a namespace: rule names across all parts, "
           "tree names, symbols across trees, actions against symbols and tree variables "
           "(`<tree>`, `<tree>_cell`), definitions against all of these.",

@@ -32,7 +32,7 @@ rules:
     - name: full_speed_when_clear
       formula: "X(!sign_present) -> X(move)"
     - name: attention_on_presence
-      formula: "X(exactly(sign_present)@1..5) -> X(attention)"
+      formula: "X(exactly(sign_present)@1) -> X(attention)"
     - name: stop_at_the_line
       formula: "X(stop_sign@0) & !stop_sign@0 -> X(stop)"
     - name: go_after_stopping
