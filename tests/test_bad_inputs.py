@@ -108,3 +108,45 @@ def test_compare_rejects_a_bad_scenario_with_the_expected_line(path: Path,
     assert (r.exit_code, r.stdout) == (2, "")
     assert r.stderr.rstrip("\n") == _expected(path)
     assert not (tmp_path / "out").exists()
+
+
+# Indentation mistakes: the line, how far it is indented and how far the blocks above are,
+# never PyYAML's parser terms (<block end>, <block mapping start>, "mapping values").
+INDENTATION = [
+    ("name: x\ntrees:\n  - name: sign\n    root: a\n   levels: [p]\n", 5,
+     "this line is indented 3 spaces, which matches no block above it: those are indented "
+     "4 (line 4), 2 (line 3) or 0 (line 2); indent it like the block it belongs to"),
+    ("name: x\nperception:\n  horizon: 4\n rules: {}\n", 4,
+     "this line is indented 1 space, which matches no block above it: those are indented "
+     "2 (line 3) or 0 (line 2); indent it like the block it belongs to"),
+    ("actions:\n  names: [a, b]\n    exclusive: exactly_one\n", 3,
+     "this line is indented 4 spaces, more than line 2 above it (2), whose value is "
+     "complete; indent it 2 spaces for another key beside line 2's, or fewer to end that "
+     "block"),
+    ("name: x\ntrees:\n  - name: sign\n      root: a\n", 4,
+     "this line is indented 6 spaces, more than line 3 above it (4), so YAML reads it as "
+     "the rest of line 3's value; indent it 4 spaces for another key beside line 3's, or "
+     'end line 3 with ":" if it belongs under it'),
+    ("actions:\n  names: [a]\n  - b\n", 3,
+     'this line starts a list item ("- ") among the keys of the mapping of line 2; put '
+     'the list under a key ("key:" with the items indented below it) or remove the "- "'),
+    ("rules:\n  sys_safety:\n    - name: a\n      formula: b\n    name: c\n", 5,
+     'this line has a key where the list of line 3 expects an item; start it with "- " '
+     "for a new item, or indent it like the keys of the item above it"),
+    ("name: stop: now\n", 1,
+     'this line has a second ": " in one value; quote the value ("stop: now") if it is '
+     "text"),
+    ("name: x\nperception\n  horizon: 4\n", 2,
+     '"perception" has no ":", but the line below it is indented as if it belonged under '
+     'it; write "perception:" for a key'),
+]
+
+
+@pytest.mark.parametrize(("text", "line", "message"), INDENTATION)
+def test_an_indentation_mistake_is_told_in_words(text: str, line: int, message: str,
+                                                  tmp_path: Path) -> None:
+    (tmp_path / "spec.yaml").write_text(text)
+    r = CliRunner().invoke(main, ["synth", str(tmp_path / "spec.yaml"),
+                                  "--out", str(tmp_path / "out")])
+    assert (r.exit_code, r.stdout) == (2, "")
+    assert r.stderr == f"Error: {tmp_path / 'spec.yaml'}:{line}: not valid YAML: {message}\n"

@@ -133,7 +133,7 @@ def load_located_text(text: str, name: str) -> Node:
         raise SpecError(Location(name, line, ""), f"not valid YAML: {what} at column {col}; "
                         "YAML text may not contain control characters") from None
     except yaml.YAMLError as exc:
-        line, message = _yaml_problem(exc)
+        line, message = _yaml_problem(exc, text)
         raise SpecError(Location(name, line, ""), f"not valid YAML: {message}") from None
     if root is None:
         raise SpecError(Location(name, 1, ""), "the file is empty; expected a mapping")
@@ -162,8 +162,13 @@ class _Guard:
             raise SpecError(loc, f"the document is nested more than {MAX_DEPTH} levels deep")
 
 
-def _yaml_problem(exc: yaml.YAMLError) -> tuple[int, str]:
+def _yaml_problem(exc: yaml.YAMLError, text: str) -> tuple[int, str]:
     """The 1-based line and a one-line description of a YAML parse error."""
+    from incsym.model import yamlindent
+
+    told = yamlindent.explain(exc, text)
+    if told is not None:
+        return told
     mark = getattr(exc, "problem_mark", None)
     line = mark.line + 1 if mark is not None else 0
     problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
