@@ -149,3 +149,50 @@ def test_the_wheel_carries_every_shipped_file(tmp_path: Path) -> None:
     for rel in SHIPPED:
         assert f"incsym/examples/{rel}" in names
     assert "incsym/expr/grammar.lark" in names and "incsym/py.typed" in names
+
+
+# --- the help's example paths outside a checkout ------------------------------------------
+HINT = ("; it names one of incsym's shipped examples, which are not in this folder: "
+        "`incsym examples DIR` copies them into DIR, then run the command from inside DIR")
+
+
+def test_every_example_path_of_the_helps_is_shipped() -> None:
+    """The paths the `Examples:` sections use are the shipped ones, so the hint below
+    covers each of them when it is run outside a checkout (after a pip install)."""
+    from test_cli_vocabulary import _argv, commands, examples_of, help_of
+
+    from incsym.examples import missing_hint
+
+    paths = set()
+    for name in ["", *commands()]:
+        for line in examples_of(help_of(name)):
+            for arg in _argv(line) or []:
+                if arg.split("/")[0] in ("specs", "scenarios") and not arg.startswith("-"):
+                    paths.add(arg)
+    assert {"specs/stop_sign.yaml", "scenarios/yield_sign.yaml"} <= paths
+    assert [p for p in sorted(paths) if missing_hint(Path(p)) != HINT] == []
+
+
+@pytest.mark.parametrize("args", [
+    ["synth", "specs/stop_sign.yaml", "--out", "o"],
+    ["compare", "scenarios/yield_sign.yaml", "--trials", "2", "--out", "o"],
+    ["play", "specs/stop_sign.yaml", "--trace", "specs/traces/stop_sign_approach.yaml"],
+    ["explain", "specs/unrealizable/stop_sign_contradiction.yaml", "--out", "o"],
+    ["batch", "specs"],
+])
+def test_an_example_path_outside_a_checkout_points_at_incsym_examples(
+        args: list[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    r = CliRunner().invoke(main, args)
+    assert (r.exit_code, r.stdout) == (2, "")
+    assert r.stderr.startswith(f"Error: {args[1]}: no such file")
+    assert r.stderr.endswith(f"{HINT}\n") and r.stderr.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_missing_path_that_names_no_example_gets_no_hint(tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    for rel in ("specs/my_spec.yaml", "../specs/stop_sign.yaml", "stop_sign.yaml"):
+        r = CliRunner().invoke(main, ["synth", rel, "--out", "o"])
+        assert (r.exit_code, r.stderr) == (2, f"Error: {rel}: no such file\n")

@@ -112,8 +112,10 @@ def discover(paths: list[Path]) -> tuple[list[Item], list[Skipped]]:
     skipped: list[Skipped] = []
     for p in paths:
         if not p.exists():
+            from incsym.examples import missing_hint
+
             raise IncsymError(f"{p}: no such file or folder (give spec or scenario files, "
-                              "or folders that hold them)")
+                              f"or folders that hold them){missing_hint(p)}")
         explicit = not p.is_dir()
         for f in [p] if explicit else _files(p):
             kind, why = classify(f)

@@ -39,6 +39,18 @@ def path(rel: str) -> Path:
     return root() / rel
 
 
+def missing_hint(given: Path) -> str:
+    """For a relative path missing here that names a shipped example (the paths of the
+    README and of every command's ``Examples:``): how to get the examples, else ""."""
+    if given.is_absolute() or ".." in given.parts or not given.parts:
+        return ""
+    shipped = path(given.as_posix())
+    if not (shipped.is_file() or shipped.is_dir()):
+        return ""
+    return ("; it names one of incsym's shipped examples, which are not in this folder: "
+            "`incsym examples DIR` copies them into DIR, then run the command from inside DIR")
+
+
 def default_scenarios() -> list[Path]:
     """The scenarios `incsym compare` runs when given none."""
     return [path(rel) for rel in DEFAULT_SCENARIOS]
