@@ -16,8 +16,9 @@ below are copied from the lexers of the installed versions:
   before identifiers, so `Trueish` is read as `True` followed by `ish`;
 * gr1py 0.3.1 also evaluates every formula with Python's `eval`
   (`gr1py/tstruct.py`), with ``v_next`` for the next value of ``v``
-  (`gr1py/form/util.py`): Python's keywords (`keyword.kwlist`) are reserved,
-  and `next_clash` finds a variable named like another's ``_next``;
+  (`gr1py/form/util.py`): `next_clash` finds a variable named like another's
+  ``_next``, and `gr1py_names` renames the variables named like a Python
+  keyword (an action ``yield``) in what gr1py is given, so those stay usable;
 * slugs, `tools/StructuredSlugsParser/slugs/compiler.py` (`tokenize`);
 * incsym's own rule language and files: `X`, `exactly`, `moving`,
   `stationary`, `true`, `false`; `none` (nothing known, in perception tables
@@ -27,6 +28,14 @@ omega also names the bits of an integer variable ``v`` ``v_0``, ``v_1``, ...;
 `bit_clash` tells which variable a name would shadow (that check needs the
 spec's integer variables). Names starting with ``_`` belong to the solvers
 (omega's ``_goal`` counter).
+
+All of that holds for the names that become the game's variables (tree names
+and actions: the ``variable`` role). The other names never reach a back end:
+symbols and definitions (``symbol``) are read by incsym's rule language only
+and become numbers, and levels, cells, rules, specs and scenarios
+(``label``) are only shown. They are refused only for the words that incsym
+itself reads there (`SYMBOL_WORDS`, `LABEL_WORDS`), so a level may be named
+``class`` and a cell ``next``.
 """
 
 from __future__ import annotations
@@ -34,6 +43,10 @@ from __future__ import annotations
 import keyword
 import re
 from collections.abc import Iterable
+from typing import Literal
+
+Role = Literal["variable", "symbol", "label"]
+"""What a name becomes: a game variable, a word of the rule language, or a shown label."""
 
 IDENT_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 """An incsym identifier (use `fullmatch`): an ASCII letter, then letters, digits, _."""
@@ -68,12 +81,15 @@ KEYWORDS: dict[str, str] = {
     "none": "nothing known or perceived, in incsym perception tables and traces",
     "absent": "no object, in an incsym scenario's ground truth",
 }
-for _word in keyword.kwlist:
-    KEYWORDS.setdefault(_word, "a Python keyword: gr1py evaluates formulas as Python")
-"""Every reserved word and what it means where it is reserved."""
+"""Every word reserved for a game variable, and what it means where it is reserved."""
 
-CLASSES = ("Python's keywords (and, class, def, in, lambda, ...), any capitalisation of true "
-           "and false, and names starting with True, False or _")
+SYMBOL_WORDS = ("X", "exactly", "moving", "stationary", "none", "absent")
+"""The words reserved for symbols and definitions: incsym's rule language and files."""
+
+LABEL_WORDS = ("none", "absent")
+"""The words reserved for levels, cells, rules, specs and scenarios: incsym's files."""
+
+CLASSES = "any capitalisation of true and false, and names starting with True, False or _"
 """The reserved classes of names, as the error messages list them."""
 
 
@@ -95,11 +111,17 @@ def syntax_problem(name: str) -> str | None:
     return None
 
 
-def reserved_reason(name: str) -> str | None:
-    """Why `name` cannot be an incsym identifier, or None when it can be one."""
+def reserved_reason(name: str, role: Role = "variable") -> str | None:
+    """Why `name` cannot be an incsym identifier in `role`, or None when it can be one."""
     problem = syntax_problem(name)
     if problem is not None:
         return problem
+    if role != "variable":
+        if name in (SYMBOL_WORDS if role == "symbol" else LABEL_WORDS):
+            return f"a reserved word ({KEYWORDS[name]})"
+        if role == "symbol" and name.lower() in ("true", "false"):
+            return f"reserved: rules read {name.lower()} as a constant"
+        return None
     if name.startswith("_"):
         return 'reserved: names starting with "_" are the solvers\' own (omega\'s _goal)'
     if name in KEYWORDS:
@@ -123,10 +145,44 @@ def _char(c: str) -> str:
     return f'"{c}"'
 
 
-def reserved_summary() -> str:
+def reserved_words(role: Role = "variable") -> tuple[str, ...]:
+    """The words `reserved_reason` refuses in `role` (its classes of names aside)."""
+    if role == "variable":
+        return tuple(sorted(KEYWORDS, key=str.lower))
+    if role == "symbol":
+        return (*SYMBOL_WORDS, "true", "false", "TRUE", "FALSE")
+    return LABEL_WORDS
+
+
+def reserved_summary(role: Role = "variable") -> str:
     """The reserved set in one line, for error messages."""
-    words = sorted((w for w in KEYWORDS if not keyword.iskeyword(w)), key=str.lower)
-    return f"reserved words: {', '.join(words)}; also reserved: {CLASSES}"
+    if role == "variable":
+        return f"reserved words: {', '.join(reserved_words())}; also reserved: {CLASSES}"
+    if role == "symbol":
+        return (f"reserved in symbols and definitions: {', '.join(SYMBOL_WORDS)} and any "
+                "capitalisation of true and false")
+    return f"reserved in levels, cells, rules, specs and scenarios: {', '.join(LABEL_WORDS)}"
+
+
+def gr1py_names(variables: Iterable[str]) -> dict[str, str]:
+    """New names for the variables that gr1py's `eval` would read as Python keywords
+    (``yield`` -> ``yield_kw``), each fresh: no other variable's name, nor its
+    ``_next``, nor the ``_next`` of another."""
+    names = list(variables)
+    taken = set(names) | {f"{v}_next" for v in names}
+    out: dict[str, str] = {}
+    for v in names:
+        if not keyword.iskeyword(v):
+            continue
+        i = 0
+        while True:
+            cand = f"{v}_kw" if i == 0 else f"{v}_kw{i}"
+            if cand not in taken and f"{cand}_next" not in taken:
+                break
+            i += 1
+        out[v] = cand
+        taken |= {cand, f"{cand}_next"}
+    return out
 
 
 def next_clash(name: str, variables: Iterable[str]) -> str | None:

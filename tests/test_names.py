@@ -24,7 +24,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from incsym.cli import main
-from incsym.names import KEYWORDS, bit_clash, next_clash, reserved_reason
+from incsym.names import KEYWORDS, Role, bit_clash, gr1py_names, next_clash, reserved_reason
 from incsym.quiet import silenced
 from names_harness import (
     CANONICAL,
@@ -94,6 +94,43 @@ def test_a_reserved_action_is_refused_at_load(word: str, tmp_path: Path) -> None
     assert not (tmp_path / "o").exists()
 
 
+def test_python_keywords_are_renamed_for_gr1py_only_and_freshly() -> None:
+    names = gr1py_names(["yield", "yield_kw", "class", "class_kw_next", "go", "in"])
+    assert names == {"yield": "yield_kw1", "class": "class_kw1", "in": "in_kw"}
+    taken = {"yield", "yield_kw", "class", "class_kw_next", "go", "in"}
+    for new in names.values():
+        assert new not in taken and f"{new}_next" not in taken
+        assert all(new != f"{v}_next" for v in taken)
+
+
+def test_each_role_refuses_only_the_words_read_where_it_goes() -> None:
+    for word in ("class", "yield", "lambda", "in", "not"):  # Python's: gr1py gets them renamed
+        assert reserved_reason(word, "variable") is None, word
+    for word in ("U", "next", "ite", "G", "True", "_x", "class"):  # never in a formula
+        assert reserved_reason(word, "label") is None, word
+    assert reserved_reason("U", "symbol") is None and reserved_reason("_x", "symbol") is None
+    for word in ("X", "exactly", "moving", "stationary", "none", "absent", "tRuE", "FALSE"):
+        assert reserved_reason(word, "symbol") is not None, word
+    for word in ("none", "absent"):
+        assert reserved_reason(word, "label") is not None, word
+    assert reserved_reason("U", "variable") is not None  # omega's until
+
+
+# a name in every role that a back end or Python reserves but where it goes nobody reads
+KEYWORDISH = {"spec": "def", "tree": "class", "root": "lambda", "leaf": "U", "lv0": "class",
+              "lv1": "next", "far": "X", "near": "ite", "go": "yield", "halt": "import",
+              "here": "nonlocal", "r1": "G", "r2": "F", "r3": "True", "r4": "_r4",
+              "r5": "while", "scenario": "assert"}
+
+
+def test_keywords_that_reach_no_formula_give_the_same_outcomes_in_every_command(
+        tmp_path: Path) -> None:
+    got = run_all_isolated(tmp_path, KEYWORDISH)
+    assert got == _base()
+    assert got["synth"][2] == "native yes  omega yes  tulip yes  gr1py yes  (agree)"
+    assert got["synth_unreal"][1] == "native no  omega no  tulip no  gr1py no  (agree)"
+
+
 def test_bit_names_are_found_for_the_integer_variables_only() -> None:
     assert bit_clash("sign_0", ["sign", "sign_cell"]) == "sign"
     assert bit_clash("sign_cell_12", ["sign", "sign_cell"]) == "sign_cell"
@@ -129,9 +166,18 @@ def _variable_roles(n: dict[str, str]) -> list[str]:
             n["here"]]
 
 
+ROLE: dict[str, Role] = {"tree": "variable", "go": "variable", "halt": "variable",
+                        "root": "symbol", "leaf": "symbol", "here": "symbol"}
+"""What each name of the harness becomes; the others are labels."""
+
+
+def _reserved(role: str, name: str) -> str | None:
+    return reserved_reason(name, ROLE.get(role, "label"))
+
+
 def _acceptable(n: dict[str, str]) -> bool:
     """Whether the loader must accept the names `n` (all usable, none clashing)."""
-    if any(reserved_reason(v) is not None for v in n.values()):
+    if any(_reserved(role, v) is not None for role, v in n.items()):
         return False
     unique = _variable_roles(n)
     if len(set(unique)) != len(unique) or len({n["lv0"], n["lv1"]}) != 2:
@@ -200,7 +246,7 @@ def test_generated_names_are_refused_at_load_or_work_in_every_command(
         names: dict[str, str]) -> None:
     with tempfile.TemporaryDirectory() as d:
         case = write_case(Path(d), names)
-        if reserved_reason(names["scenario"]) is not None:  # the scenario's own name
+        if _reserved("scenario", names["scenario"]) is not None:  # the scenario's own name
             r = invoke(["compare", str(case.scenario), "--out", str(Path(d) / "o")])
             assert (r.exit_code, r.stdout) == (2, "")
             assert r.stderr.startswith(f"Error: {case.scenario}:")

@@ -48,13 +48,11 @@ from incsym.model.yamlsrc import (
     refuse_other_kind,
 )
 from incsym.names import (
-    KEYWORDS,
     MAX_LENGTH,
     bit_clash,
     next_clash,
 )
 
-RESERVED = frozenset(KEYWORDS)
 # The identifier rule as far as one JSON-schema pattern can state it (an ASCII letter
 # first, at most 64 characters); incsym.names decides, and explains a refusal.
 NAME_RE = re.compile(rf"^[A-Za-z][A-Za-z0-9_]{{0,{MAX_LENGTH - 1}}}$")

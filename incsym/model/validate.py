@@ -15,6 +15,7 @@ from incsym.model.yamlsrc import (
 )
 from incsym.names import (
     MAX_LENGTH,
+    Role,
     reserved_reason,
     reserved_summary,
     syntax_problem,
@@ -101,16 +102,23 @@ def suggest(word: str, known: Iterable[str]) -> str:
 IDENTIFIER = f"an ASCII letter, then letters, digits or _, at most {MAX_LENGTH} characters"
 
 
+ROLES: dict[str, Role] = {"tree name": "variable", "action name": "variable",
+                         "root symbol": "symbol", "symbol": "symbol",
+                         "definition name": "symbol"}
+"""What each kind of name becomes (`incsym.names.Role`); every other name is a label."""
+
+
 def check_ident(value: str, loc: Location, what: str) -> None:
-    """Refuse `value` unless every engine can take it as a name (see incsym.names)."""
+    """Refuse `value` unless it can be a name where `what` goes (see incsym.names)."""
     problem = syntax_problem(value)
     if problem is not None:
         raise SpecError(loc, f"{what} must be an identifier ({IDENTIFIER}); got "
                         f"{show(value)}: {problem}")
-    reason = reserved_reason(value)
+    role = ROLES.get(what, "label")
+    reason = reserved_reason(value, role)
     if reason is not None:
         raise SpecError(loc, f"{what} {show(value)} is {reason}; rename it "
-                        f"({reserved_summary()})")
+                        f"({reserved_summary(role)})")
 
 
 def boolean(node: Node) -> bool:

@@ -20,10 +20,11 @@ import json
 from pathlib import Path
 from typing import Any, Literal
 
-from incsym.model.loader import NAME_RE, QINITS, RESERVED, SPEC_EXPECT, TOP_KEYS
+from incsym.model.loader import NAME_RE, QINITS, SPEC_EXPECT, TOP_KEYS
 from incsym.model.rules import EXCLUSIVE
 from incsym.model.spec import PARTS
 from incsym.model.trees import TREE_KEYS
+from incsym.names import Role, reserved_words
 from incsym.scenario.loader import COUPLINGS, SYSTEM_NAMES
 from incsym.schema.checks import READINGS, SEMANTIC_CHECKS, STRICTER, Check
 
@@ -38,9 +39,14 @@ DISTANCE = r"^([0-9]+(\.[0-9]*)?|\.[0-9]+)$"
 IDENT = NAME_RE.pattern
 
 
-def _ident(what: str) -> dict[str, Any]:
+def _not_reserved(role: Role) -> dict[str, Any]:
+    return {"enum": sorted(reserved_words(role))}
+
+
+def _ident(what: str, role: Role = "label") -> dict[str, Any]:
+    """An identifier of `role` (what it becomes: `incsym.names.Role`)."""
     return {"title": "identifier", "type": "string", "pattern": IDENT,
-            "not": {"enum": sorted(RESERVED)}, "description": what}
+            "not": _not_reserved(role), "description": what}
 
 
 def _formula(what: str) -> dict[str, Any]:
@@ -65,7 +71,7 @@ LEVEL = {
     "title": "level",
     "description": "a level: a name from the tree's `levels`, a depth number (0 = the root), "
                    "or none (-1: nothing)",
-    "oneOf": [{"type": "string", "pattern": IDENT, "not": {"enum": sorted(RESERVED)}},
+    "oneOf": [{"type": "string", "pattern": IDENT, "not": _not_reserved("label")},
               {"const": "none"}, {"type": "integer", "minimum": -1}],
 }
 
@@ -84,15 +90,15 @@ RULE = _obj({"name": _ident("the rule's name, unique across all parts"),
 def _spec() -> dict[str, Any]:
     tree = _obj({
         "name": _ident("the object class; names its variables (`<name>`, `<name>_cell`, or "
-                       "`<name>1..N` with max_objects > 1)"),
-        "root": _ident("the root symbol: an object of this class is present"),
+                       "`<name>1..N` with max_objects > 1)", "variable"),
+        "root": _ident("the root symbol: an object of this class is present", "symbol"),
         "children": {"type": "object", "description": "each symbol -> the list of its "
                      "refinements (one parent per symbol; symbols are unique across trees)",
-                     "propertyNames": {"pattern": IDENT, "not": {"enum": sorted(RESERVED)}},
+                     "propertyNames": {"pattern": IDENT, "not": _not_reserved("symbol")},
                      "additionalProperties": {
                          "type": ["array", "null"], "uniqueItems": True,
                          "description": "the symbol's refinements (empty: a leaf)",
-                         "items": _ident("a refinement of the symbol")}},
+                         "items": _ident("a refinement of the symbol", "symbol")}},
         "levels": {"type": "array", "uniqueItems": True,
                    "description": "names of the depths 0.. (root first), one per depth; "
                    "default depth0, depth1, ...",
@@ -153,7 +159,7 @@ def _spec() -> dict[str, Any]:
         "actions": _obj({
             "names": {"type": "array", "minItems": 1, "uniqueItems": True,
                       "description": "the car's actions (Boolean system variables)",
-                      "items": _ident("an action")},
+                      "items": _ident("an action", "variable")},
             "exclusive": {"enum": list(EXCLUSIVE), "default": "exactly_one",
                           "description": "how many actions hold at once"},
             "stationary": _formula("an expression over actions: when it holds the car "
@@ -164,7 +170,7 @@ def _spec() -> dict[str, Any]:
         }, ("names", "stationary"), "the car's actions"),
         "define": {"type": "object", "description": "named sub-formulas (macros), expanded "
                    "into the rules and constraints; each may use those above it",
-                   "propertyNames": {"pattern": IDENT, "not": {"enum": sorted(RESERVED)}},
+                   "propertyNames": {"pattern": IDENT, "not": _not_reserved("symbol")},
                    "additionalProperties": _formula("the definition")},
         "rules": _obj({part: {"type": ["array", "null"], "items": {"$ref": "#/definitions/rule"},
                               "description": _PART_WHAT[part]} for part in PARTS},

@@ -34,9 +34,12 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
            r"expected an integer", r"expected a level name or depth number; got -?[0-9]+\.0$",
            r"expected a whole number of cells 0\.\.1000; got [0-9]+\.0$")),
     Check("all", "Names are ASCII identifiers matched in full (a trailing line break is not "
-          "ignored), at most 64 characters, and reserved by no engine: besides the listed "
-          "words, no capitalisation of true or false, and no name starting with True, False "
-          "or _ (see the semantics, section 6).",
+          "ignored), at most 64 characters. Tree names and actions (the game's variables) are "
+          "reserved by no engine: besides the listed words, no capitalisation of true or "
+          "false, and no name starting with True, False or _. Symbols and definitions are "
+          "not X, exactly, moving, stationary, none, absent, true or false (any "
+          "capitalisation); levels, cells, rules, specs and scenarios are not none or absent "
+          "(see the semantics, section 6).",
           (r"must be an identifier", r"is reserved: ", r"is a reserved word")),
     Check("spec", "Tree and action names are not names that omega or gr1py give other "
           "variables: `<v>_<digits>` (the bits of an integer variable `v`, a tree slot or "

@@ -37,6 +37,7 @@ def is_realizable(gr1: GR1Spec, solver: str = "omega") -> tuple[bool, float]:
     runs in a thread with a large stack and a raised recursion limit.
     """
     from incsym.errors import IncsymError
+    from incsym.names import gr1py_names
     from incsym.translate.tulip_out import to_grspec
 
     st = gr1.settings
@@ -50,7 +51,11 @@ def is_realizable(gr1: GR1Spec, solver: str = "omega") -> tuple[bool, float]:
     def work() -> None:
         try:
             with deep_recursion(), silenced():
-                spec = to_grspec(gr1, expand_same=(solver == "gr1py"))
+                if solver == "gr1py":  # it evaluates formulas as Python: no keywords
+                    spec = to_grspec(gr1, expand_same=True,
+                                     names=gr1py_names(gr1.variables))
+                else:
+                    spec = to_grspec(gr1)
                 t0 = time.perf_counter()
                 result["ok"] = bool(tsynth.is_realizable(spec, solver=solver))
                 result["t"] = time.perf_counter() - t0

@@ -10,20 +10,24 @@ from incsym.quiet import import_tulip
 from incsym.translate.gr1 import GR1Spec
 
 
-def to_grspec(gr1: GR1Spec, expand_same: bool = False) -> Any:
+def to_grspec(gr1: GR1Spec, expand_same: bool = False,
+              names: dict[str, str] | None = None) -> Any:
     """Return the TuLiP `GRSpec` (settings moore, plus_one, qinit set explicitly).
 
     With `expand_same`, ``x' = x`` becomes a disjunction over x's values, for
     back ends (gr1c, gr1py) whose grammar compares variables only to numbers.
+    `names` renames variables (gr1py gets ``yield_kw`` for ``yield``,
+    `incsym.names.gr1py_names`).
     """
     from incsym.translate import formula
 
     tspec, _ = import_tulip()
+    names = names or {}
     env_vars: dict[str, Any] = {}
     sys_vars: dict[str, Any] = {}
     for name, info in gr1.variables.items():
         dom: Any = "boolean" if info.kind == "bool" else (info.lo, info.hi)
-        (env_vars if info.owner == "env" else sys_vars)[name] = dom
+        (env_vars if info.owner == "env" else sys_vars)[names.get(name, name)] = dom
     ranges = {n: (v.lo, v.hi) for n, v in gr1.variables.items() if v.kind == "int"}
 
     def text(t: Any) -> str:
@@ -37,7 +41,7 @@ def to_grspec(gr1: GR1Spec, expand_same: bool = False) -> Any:
             raise IncsymError(f"{gr1.file or gr1.name}: {t.origin} is {size} operators written "
                               f"out, more than the {formula.TEXT_NODES} incsym hands to TuLiP "
                               "(TuLiP's text has no shared subformulas); use the omega engine")
-        return formula.to_text(f)
+        return formula.to_text(f, names=names)
 
     parts = {p: [text(t) for t in gr1.part(p)] for p in PARTS}
     return tspec.GRSpec(
