@@ -57,6 +57,8 @@ class SpecError(IncsymError):
     """A spec, scenario or trace file that cannot be accepted."""
 
     exit_code = 2
+    missing = ""
+    """The input's path when the file does not exist (``no such file``), else ""."""
 
     def __init__(self, loc: Location, message: str) -> None:
         super().__init__(f"{loc}: {message}")

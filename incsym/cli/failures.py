@@ -6,6 +6,7 @@ import functools
 import os
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, TypeVar
 
 import click
@@ -78,7 +79,7 @@ def failure_of(exc: BaseException) -> tuple[int, str]:
 
     Prints the traceback first with INCSYM_DEBUG=1.
     """
-    from incsym.errors import IncsymError
+    from incsym.errors import IncsymError, SpecError
 
     if _debug():
         import traceback
@@ -86,6 +87,10 @@ def failure_of(exc: BaseException) -> tuple[int, str]:
         traceback.print_exception(exc, file=sys.stderr)
     if isinstance(exc, IncsymError):
         code, message = exc.exit_code, str(exc)
+        if isinstance(exc, SpecError) and exc.missing:
+            from incsym.examples import missing_hint
+
+            message += missing_hint(Path(exc.missing))
     elif isinstance(exc, KeyboardInterrupt):
         code, message = 130, ("interrupted; nothing half-written was kept, finished and "
                               "earlier outputs are intact")

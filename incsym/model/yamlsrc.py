@@ -87,9 +87,9 @@ def read_input(path: Path, display: str | None = None) -> bytes:
         if path.is_symlink():
             raise SpecError(Location(name, 0, ""), f"a symbolic link to {os.readlink(path)}, "
                             "which does not exist") from None
-        from incsym.examples import missing_hint
-
-        raise SpecError(Location(name, 0, ""), f"no such file{missing_hint(path)}") from None
+        err = SpecError(Location(name, 0, ""), "no such file")
+        err.missing = str(path)  # the command line adds a pointer to the shipped examples
+        raise err from None
     except IsADirectoryError:
         raise SpecError(Location(name, 0, ""), "is a folder; give a YAML file") from None
     except OSError as exc:
