@@ -139,7 +139,11 @@ def load_located_text(text: str, name: str) -> Node:
         raise SpecError(Location(name, line, ""), f"not valid YAML: {message}") from None
     if root is None:
         raise SpecError(Location(name, 1, ""), "the file is empty; expected a mapping")
-    return _convert(root, name, "", _Guard())
+    guard = _Guard()
+    try:
+        return _convert(root, name, "", guard)
+    finally:
+        guard.loader.dispose()
 
 
 MAX_NODES = 200_000
@@ -152,6 +156,9 @@ class _Guard:
     def __init__(self) -> None:
         self.count = 0
         self.active: set[int] = set()
+        # one constructor for the document's scalars (one per scalar cost 10x more: a
+        # 200,000-value alias bomb took 7 s to refuse)
+        self.loader = yaml.SafeLoader("")
 
     def enter(self, node: yaml.Node, loc: Location, depth: int) -> None:
         self.count += 1
@@ -227,16 +234,13 @@ def _convert_node(node: yaml.Node, name: str, path: str, guard: _Guard, depth: i
                  for i, v in enumerate(node.value)]
         return Node(items, loc, "seq")
     assert isinstance(node, yaml.ScalarNode)
-    loader = yaml.SafeLoader("")
     try:
-        value = loader.construct_object(node, deep=True)
+        value = guard.loader.construct_object(node, deep=True)
     except (yaml.YAMLError, ValueError, TypeError, OverflowError):
         if node.tag not in yaml.SafeLoader.yaml_constructors:
             raise SpecError(loc, f'unsupported tag "{_tag(node.tag)}"; write plain YAML values '
                             "without tags") from None
         raise SpecError(loc, f'"{node.value}" is not a valid {_tag(node.tag)} value') from None
-    finally:
-        loader.dispose()
     return Node(value, loc, "scalar", plain_text=node.value if node.style is None else None)
 
 
