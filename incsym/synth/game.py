@@ -55,6 +55,8 @@ class Game:
     facts: dict[str, Any] = field(default_factory=dict, compare=False)
     # each part's conjunction, for `broken` (built on first use)
     _parts: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
+    # each part's conjuncts compiled for full assignments (`_evaluators`)
+    _compiled: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.space is None:
@@ -85,6 +87,15 @@ class Game:
         vals = {k: v for k, v in now.items() if not k.startswith("_")}
         if nxt is not None:
             vals.update({f"{k}'": v for k, v in nxt.items() if not k.startswith("_")})
+        fast = self._evaluators(part)
+        if fast is not None:  # the conjuncts compiled: one walk each, no CUDD call
+            names, limits, evals = fast
+            try:
+                row = [int(vals[n]) for n in names]
+            except KeyError:  # an assignment that leaves the part open: the BDD path
+                row = None
+            if row is not None and all(0 <= x <= m for x, m in zip(row, limits, strict=True)):
+                return [t for t, f in evals if not f(row)]
         sp = self.space
         whole = self._parts.get(part)
         if whole is None:  # one test of the whole part first: most assignments break nothing
@@ -92,6 +103,30 @@ class Game:
         if sp.let(vals, whole) != sp.false:  # then no conjunct is false at `vals` either
             return []
         return [t for t, u in self.of_part(part) if sp.let(vals, u) == sp.false]
+
+    def _evaluators(self, part: str) -> tuple[list[str], list[int], list[tuple[Tagged, Any]]] | None:
+        """The `part` conjuncts compiled over the variables they read (built on first use):
+        the variables, each one's largest value in its bits, and (conjunct, evaluator);
+        None when the manager's order does not allow compiling."""
+        if part in self._compiled:
+            return self._compiled[part]  # type: ignore[no-any-return]
+        from incsym.symbolic.compiled import Compiled
+
+        sp = self.space
+        conj = self.of_part(part)
+        bits = set().union(*(sp.support(u) for _, u in conj)) if conj else set()
+        names = []
+        for v in sp.vars.values():
+            for name, vb in ((v.name, v.bits), (f"{v.name}'", v.pbits)):
+                if bits & set(vb):
+                    names.append(name)
+        try:
+            out: Any = (names, [(1 << len(sp.bits_of(n))) - 1 for n in names],
+                        [(t, Compiled(sp, u, names)) for t, u in conj])
+        except ValueError:
+            out = None
+        self._compiled[part] = out
+        return out  # type: ignore[no-any-return]
 
 
 def goal_count(gr1: GR1Spec) -> int:
