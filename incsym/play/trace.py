@@ -55,63 +55,83 @@ def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:
 
 
 def _step(item: Node, gr1: GR1Spec) -> dict[str, int]:
-    # an omitted variable is false, an omitted integer its range's low end ("none" for slots)
+    if item.kind == "scalar" and item.value is None:
+        return read_perception(gr1, {})
+    if not item.is_map():
+        raise TraceError(item.loc, ("a step maps object slots to node@cell or none; got "
+                                    if gr1.slots else "a step maps environment variables to "
+                                    "values; got ") + repr(item.plain()))
+    plain = {key: (val.value if val.kind == "scalar" else val.plain())
+             for key, val in item.items()}
+    try:
+        return read_perception(gr1, plain)
+    except PerceptionError as exc:
+        raise TraceError(item.child_loc(exc.key), exc.message) from None
+
+
+class PerceptionError(ValueError):
+    """A perception that does not fit the spec: the key at fault and what is wrong."""
+
+    def __init__(self, key: str, message: str) -> None:
+        super().__init__(f"{key}: {message}")
+        self.key = key
+        self.message = message
+
+
+def read_perception(gr1: GR1Spec, items: dict[str, Any]) -> dict[str, int]:
+    """One perception in the spec's terms as an environment assignment.
+
+    A YAML spec maps object slots to ``node@cell`` or ``none``; a gr1c or slugs
+    spec maps environment variables (the file's names) to values. An omitted
+    variable is false, an omitted integer its range's low end (``none`` for
+    slots). Raises `PerceptionError` naming the key at fault (traces and
+    `incsym serve` share this reader).
+    """
     env = {v: (False if gr1.variables[v].kind == "bool" else gr1.variables[v].lo)
            for v in gr1.env_vars}
-    if item.kind == "scalar" and item.value is None:
-        return env
     if not gr1.slots:
-        return _plain_step(item, gr1, env)
-    if not item.is_map():
-        raise TraceError(item.loc, "a step maps object slots to node@cell or none; got "
-                        f"{item.plain()!r}")
+        return _plain_step(items, gr1, env)
     slots = list(gr1.slots)
-    for slot, val in item.items():
-        loc = item.child_loc(slot)
+    for slot, text in items.items():
         if slot not in gr1.slots:
-            raise TraceError(loc, f'unknown object slot "{slot}"; slots: {", ".join(slots)}')
-        text = val.value if val.kind == "scalar" else None
+            raise PerceptionError(slot, f'unknown object slot "{slot}"; slots: '
+                                  f'{", ".join(slots)}')
         if not isinstance(text, str):
-            raise TraceError(loc, f'expected "node@cell" or "none"; got {val.plain()!r}')
+            raise PerceptionError(slot, f'expected "node@cell" or "none"; got {text!r}')
         if text == "none":
             continue
         node, _, cell = text.partition("@")
         kinfo = gr1.variables[slot]
         cinfo = gr1.variables[f"{slot}_cell"]
         if node not in kinfo.values[1:]:
-            raise TraceError(loc, f'unknown symbol "{node}" for slot "{slot}"; symbols: '
-                            f"{', '.join(kinfo.values[1:])}")
+            raise PerceptionError(slot, f'unknown symbol "{node}" for slot "{slot}"; symbols: '
+                                  f"{', '.join(kinfo.values[1:])}")
         if cell not in cinfo.values[1:]:
-            raise TraceError(loc, f'unknown cell "{cell}" (write node@cell); cells in the '
-                            f"horizon: {', '.join(cinfo.values[1:])}")
+            raise PerceptionError(slot, f'unknown cell "{cell}" (write node@cell); cells in '
+                                  f"the horizon: {', '.join(cinfo.values[1:])}")
         env[slot] = kinfo.values.index(node)
         env[f"{slot}_cell"] = cinfo.values.index(cell)
     return env
 
 
-def _plain_step(item: Node, gr1: GR1Spec, env: dict[str, int]) -> dict[str, int]:
+def _plain_step(items: dict[str, Any], gr1: GR1Spec, env: dict[str, int]) -> dict[str, int]:
     """A step of a spec without slots: environment variables (the file's names) to values."""
-    if not item.is_map():
-        raise TraceError(item.loc, "a step maps environment variables to values; got "
-                         f"{item.plain()!r}")
     by_label = {gr1.variables[v].shown: v for v in gr1.env_vars}
-    for name, val in item.items():
-        loc = item.child_loc(name)
+    for name, value in items.items():
         if name not in by_label:
-            raise TraceError(loc, f'unknown environment variable "{name}"; environment '
-                             f"variables: {', '.join(by_label) or '(none)'}")
+            raise PerceptionError(name, f'unknown environment variable "{name}"; environment '
+                                  f"variables: {', '.join(by_label) or '(none)'}")
         info = gr1.variables[by_label[name]]
-        value = val.value if val.kind == "scalar" else None
         if info.kind == "bool":
             if not isinstance(value, bool) and value not in (0, 1):
-                raise TraceError(loc, f'"{name}" is Boolean: give true or false; got '
-                                 f"{val.plain()!r}")
+                raise PerceptionError(name, f'"{name}" is Boolean: give true or false; got '
+                                      f"{value!r}")
             env[info.name] = bool(value)
         else:
             if not isinstance(value, int) or isinstance(value, bool) or \
                     not info.lo <= value <= info.hi:
-                raise TraceError(loc, f'"{name}" takes an integer in {info.lo}..{info.hi}; got '
-                                 f"{val.plain()!r}")
+                raise PerceptionError(name, f'"{name}" takes an integer in {info.lo}..'
+                                      f"{info.hi}; got {value!r}")
             env[info.name] = value
     return env
 
