@@ -47,7 +47,8 @@ def help_of(name: str) -> str:
 def test_help_lists_commands_in_sections_in_the_order_of_work() -> None:
     text = help_of("")
     heads = re.findall(r"^(\w+) commands:$", text, re.M)
-    assert heads == ["Write", "Check", "Synthesize", "Run", "Compare", "Explain", "Batch"]
+    assert heads == ["Write", "Check", "Synthesize", "Run", "Deploy", "Compare", "Explain",
+                     "Batch"]
     listed = re.findall(r"^  (\w+) {2,}", text.split("Write commands:")[1].split("Exit codes")[0],
                         re.M)
     assert sorted(listed) == sorted(main.commands) and len(listed) == len(set(listed))
@@ -123,7 +124,7 @@ def test_every_help_has_examples_and_each_parses(shipped: Path,
     assert "Note:" not in capsys.readouterr().err  # no example uses an old spelling
 
 
-CHEAP = re.compile(r"--timeout|--cross-check|--trials 1000|traffic_signs.yaml --json|"
+CHEAP = re.compile(r"--timeout|--socket|--cross-check|--trials 1000|traffic_signs.yaml --json|"
                    r"traffic_signs.yaml --max-states|^compare|^batch|^bench|^examples$")
 
 
@@ -345,7 +346,7 @@ def test_verify_explain_and_simulate_report_json(shipped: Path) -> None:
 
 # --- the README tables --------------------------------------------------------------------
 MEANINGS = {
-    "--out": "the output folder (or, for `verify`, where `synth` saved)",
+    "--out": "the output folder (or, for `verify` and `serve`, where `synth` saved)",
     "-o, --output": "one output file instead of stdout",
     "--json": "print the report as JSON",
     "-q, --quiet": "print nothing on stdout (files are still written; failures still print "
@@ -354,7 +355,14 @@ MEANINGS = {
                      "candidate; `bench`: RESULTS.md in full)",
     "--from": "read SPEC as `yaml`, `gr1c`, `slugsin` or `structuredslugs` (default: from "
               "the extension)",
-    "--to": "the output format of `spec`: `text`, `json`, `slugsin` or `gr1c`",
+    "--to": "the output format: of `spec` `text`, `json`, `slugsin` or `gr1c`; of `export` "
+            "`c` or `python`",
+    "--controller": "a controller saved by `incsym synth` (else the command synthesizes one; "
+                    "`export` and `serve` first look in --out)",
+    "--seed": "the seed (`compare`, `sweep`, `simulate`: override the scenario's; `export`, "
+              "`verify --code`: of the sampled pairs)",
+    "--code": "check code written by `incsym export` against the controller instead",
+    "--socket": "serve on the loopback TCP port PORT instead of stdin/stdout",
     "--trace": "the perception trace to play (an input)",
     "--max-states": "refuse more states than N (`synth --mealy`: machine states; `table`: "
                     "reachable perceptions)",

@@ -23,6 +23,7 @@ from incsym.cli.command import Command
 from incsym.cli.compare import compare
 from incsym.cli.examples import examples
 from incsym.cli.explain import explain
+from incsym.cli.export import export
 from incsym.cli.failures import (
     EXIT_CODES,
     Terminated,
@@ -32,6 +33,7 @@ from incsym.cli.failures import (
 )
 from incsym.cli.play import play
 from incsym.cli.schema import schema
+from incsym.cli.serve import serve
 from incsym.cli.simulate import simulate
 from incsym.cli.spec import spec
 from incsym.cli.sweep import sweep
@@ -46,6 +48,7 @@ SECTIONS = (
     ("Check", ("spec", "tree", "table", "analyze")),
     ("Synthesize", ("synth", "verify")),
     ("Run", ("play", "simulate")),
+    ("Deploy", ("export", "serve")),
     ("Compare", ("compare",)),
     ("Explain", ("explain",)),
     ("Batch", ("batch", "sweep", "bench")),
@@ -193,5 +196,6 @@ def entry() -> NoReturn:
 
 
 for _command in (synth, spec, tree, play, verify, explain, batch, table, analyze, examples,
-                 schema, compare, sweep, simulate, bench):
+                 schema, compare, sweep, simulate, bench, export,
+                 serve):
     main.add_command(_command)

@@ -25,6 +25,7 @@ from incsym.cli.options import (
     VERBOSE,
     json_option,
     out_option,
+    seed_option,
 )
 
 
@@ -39,14 +40,23 @@ from incsym.cli.options import (
               "unrealizable SPEC, instead of a controller.")
 @click.option("--controller", "ctrl_file", type=click.Path(dir_okay=False),
               help="The saved file to check (default: the one in --out; one SPEC only).")
+@click.option("--code", "code_file", type=click.Path(dir_okay=False), metavar="FILE",
+              help="Check code written by `incsym export` (a .c, .h or .py file) against the "
+              "controller instead: every reachable (state, perception) pair of the closed "
+              "loop (10^6 seeded random ones when there are more), and perceptions the "
+              "assumptions forbid (one SPEC only; the controller: --controller, else the one "
+              "in --out, else synthesized now).")
+@click.option("--sanitize", is_flag=True,
+              help="With --code on C: compile with -fsanitize=address,undefined.")
+@seed_option("With --code: the seed of the sampled pairs (default 0).")
 @out_option("Where `incsym synth` saved controllers.")
 @json_option("Print the checks as JSON (a list for several SPECs).")
 @QUIET
 @VERBOSE
 @command_errors
 def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
-           gr1c_init: str | None, counter: bool, ctrl_file: str | None, out_dir: str,
-           as_json: bool) -> None:
+           gr1c_init: str | None, counter: bool, ctrl_file: str | None, code_file: str | None,
+           sanitize: bool, seed: int | None, out_dir: str, as_json: bool) -> None:
     """Check a saved controller against each SPEC, independently of the solver.
 
     Checks the initial answers, every reachable step against the safety
@@ -64,9 +74,19 @@ def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
       incsym verify specs/traffic_light.yaml specs/yield_sign.yaml --out ctl
       incsym verify specs/unrealizable/stop_sign_contradiction.yaml --counter
       incsym verify trivial_un.spc --counter --out results --json
+      incsym verify specs/stop_sign.yaml --code ctl/stop_sign.c
     """
     if ctrl_file and len(spec_files) != 1:
         raise click.UsageError("--controller names the file of one SPEC; give one SPEC")
+    if code_file is not None:
+        if len(spec_files) != 1 or counter:
+            raise click.UsageError("--code checks the code of one SPEC's controller; give one "
+                                   "SPEC and no --counter")
+        _verify_code(spec_files[0], baseline, fmt, gr1c_init, ctrl_file, out_dir, code_file,
+                     sanitize, seed or 0, as_json)
+        return
+    if sanitize or seed is not None:
+        raise click.UsageError("--sanitize and --seed go with --code")
     failures: list[tuple[int, str]] = []
     printed = False
     results: list[dict[str, Any]] = []
@@ -181,3 +201,25 @@ def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: st
                             f"of {spec_file}"))
         return
     echo(f"certified       {path}: {spec_file} is unrealizable ({gr1.variant})")
+
+
+def _verify_code(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
+                 ctrl_file: str | None, out_dir: str, code_file: str, sanitize: bool,
+                 seed: int, as_json: bool) -> None:
+    """`incsym verify SPEC --code FILE`: the exported code against the controller."""
+    from incsym.cli.export import check_json, check_line, load_controller
+    from incsym.export.equivalence import CodeDiffers, check_code
+
+    gr1 = load_any(spec_file, baseline, fmt, gr1c_init)
+    ctrl = load_controller(spec_file, gr1, baseline, fmt, gr1c_init, ctrl_file, out_dir,
+                           no_cache=False)
+    rep = check_code(ctrl, Path(code_file), spec_file, seed=seed, sanitize=sanitize)
+    if as_json:
+        click.echo(json.dumps({"file": spec_file, "variant": gr1.variant, "code": code_file,
+                               "target": rep.target, **check_json(rep)}, indent=2))
+    elif rep.difference is None:
+        click.echo(f"code       {code_file} ({rep.target})")
+        click.echo(f"checked    {check_line(rep)}")
+        click.echo(f"verified   {code_file} is the controller of {spec_file} ({gr1.variant})")
+    if rep.difference is not None:
+        raise CodeDiffers(rep.difference.message)

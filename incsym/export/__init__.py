@@ -100,7 +100,9 @@ def export_code(ctrl: Controller, target: str, spec_file: str, *, out_dir: Path 
         atomic_write_text(output, texts[output.name])
         return Exported([output], tables, report)
     folder = output.parent if output is not None else (out_dir or Path("."))
-    set_name = f"{Path(next(iter(texts))).stem}.code"
+    # one set per target and file stem: the C pair and the Python module of a spec
+    # live side by side (a set's publish replaces that set's earlier members only)
+    set_name = f"{Path(next(iter(texts))).stem}.{target}-code"
     with OutputSet(folder, set_name) as out:
         for name, text in texts.items():
             out.write_text(name, text)

@@ -213,7 +213,7 @@ def _header(t: Tables, n: _Names) -> str:
             "/* what the monitor found: the broken assumptions' indices, in spec order */",
             "typedef struct {", f"    {p}_status status;", "    unsigned n_broken;",
             f"    uint16_t broken[{max(1, na)}];", f"}} {p}_verdict;", "",
-            f"/* the state before the first perception */",
+            "/* the state before the first perception */",
             f"void {p}_init({p}_state *state);",
             f"/* answer `perception` from `state` (updated on {P}_OK); `verdict` may be 0 */",
             f"{p}_status {p}_step({p}_state *state, const {p}_perception *perception, "
@@ -301,7 +301,7 @@ def _source(t: Tables, n: _Names) -> str:
         load.append(f"    v[{ne + nm + i}] = (uint32_t)p->{n.perception_field[v.name]};")
     load += [f"    for (i = 0; i < {P}_NREAD_; ++i)",
              f"        if (v[i] > {p}_limit_[i])", "            return 0;", "    return 1;", "}"]
-    out += load + [""]
+    out += [*load, ""]
     out += [f"static {p}_status {p}_check_(int started, const uint32_t *v, {p}_verdict "
             f"*verdict, {p}_status none)", "{",
             f"    unsigned i, n = 0, end = started ? {P}_N_ASSUMPTIONS : {P}_NINIT_;",

@@ -24,16 +24,21 @@ from __future__ import annotations
 
 import re
 
-KEYWORDS = frozenset("""
+
+def _words(text: str) -> frozenset[str]:
+    return frozenset(text.split())
+
+
+KEYWORDS = _words("""
 auto break case char const continue default do double else enum extern float for goto if
 inline int long register restrict return short signed sizeof static struct switch typedef
 union unsigned void volatile while _Bool _Complex _Imaginary _Alignas _Alignof _Atomic
 _Generic _Noreturn _Static_assert _Thread_local alignas alignof bool constexpr false nullptr
 static_assert thread_local true typeof typeof_unqual _BitInt _Decimal32 _Decimal64
 _Decimal128
-""".split())
+""")
 
-MACROS = frozenset("""
+MACROS = _words("""
 NULL EOF errno assert offsetof complex imaginary I noreturn stdin stdout stderr FILE BUFSIZ
 FILENAME_MAX FOPEN_MAX L_tmpnam TMP_MAX SEEK_SET SEEK_CUR SEEK_END RAND_MAX EXIT_SUCCESS
 EXIT_FAILURE MB_CUR_MAX CHAR_BIT CHAR_MIN CHAR_MAX SCHAR_MIN SCHAR_MAX UCHAR_MAX SHRT_MIN
@@ -41,7 +46,7 @@ SHRT_MAX USHRT_MAX INT_MIN INT_MAX UINT_MAX LONG_MIN LONG_MAX ULONG_MAX LLONG_MI
 ULLONG_MAX MB_LEN_MAX INFINITY NAN HUGE_VAL HUGE_VALF HUGE_VALL math_errhandling
 va_arg va_start va_end va_copy va_list setjmp longjmp jmp_buf getc putc getchar putchar
 size_t ptrdiff_t wchar_t main linux unix i386 __STDC__ CLOCKS_PER_SEC NDEBUG
-""".split())
+""")
 
 _RESERVED = re.compile(
     r"E[0-9A-Z].*|(is|to|str|mem|wcs)[a-z].*|SIG_?[A-Z].*|LC_[A-Z].*|(u?int).*_t|"

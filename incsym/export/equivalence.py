@@ -60,6 +60,18 @@ class CompileError(IncsymError):
     """The C compiler is missing or refuses the code (exit 2)."""
 
 
+class CodeMismatch(IncsymError):
+    """`incsym export` generated code that is not the controller: a bug (exit 3)."""
+
+    exit_code = 3
+
+
+class CodeDiffers(IncsymError):
+    """`incsym verify --code`: the code is not the controller (exit 1, a negative verdict)."""
+
+    exit_code = 1
+
+
 @dataclass
 class Difference:
     """The first pair on which the code and the controller differ."""

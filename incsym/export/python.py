@@ -11,7 +11,6 @@ answer and the broken assumptions are left in the state) and `monitor`; plus
 from __future__ import annotations
 
 import pprint
-import re
 
 from incsym.export.c import STATUS_TEXT, STATUSES, identity_json, prefix_of
 from incsym.export.tables import Diagram, Tables
@@ -220,7 +219,8 @@ def perception(mapping):
             elif KINDS[i] == "int" and isinstance(val, int) and not isinstance(val, bool):
                 out[i] = val
             else:
-                raise ValueError(f"{key!r} takes {'true or false' if KINDS[i] == 'bool' else 'an integer'}; got {val!r}")
+                want = "true or false" if KINDS[i] == "bool" else "an integer"
+                raise ValueError(f"{key!r} takes {want}; got {val!r}")
         return out
     for slot, text in mapping.items():
         if slot not in SLOTS:
@@ -232,7 +232,8 @@ def perception(mapping):
         node, _, cell = text.partition("@")
         k, c = SLOTS[slot]
         if node not in VALUES[k][1:]:
-            raise ValueError(f"{slot!r}: unknown symbol {node!r}; symbols: {', '.join(VALUES[k][1:])}")
+            raise ValueError(f"{slot!r}: unknown symbol {node!r}; symbols: "
+                             f"{', '.join(VALUES[k][1:])}")
         if cell not in VALUES[c][1:]:
             raise ValueError(f"{slot!r}: unknown cell {cell!r}; cells: {', '.join(VALUES[c][1:])}")
         out[index[k]] = VALUES[k].index(node)

@@ -189,6 +189,28 @@ class Tables:
         return sum(v.width for v in [*self.env, *self.mem])
 
 
+def _width(kind: str, hi: int) -> int:
+    return 1 if kind == "bool" else max(1, int(hi).bit_length())  # omega's unsigned encoding
+
+
+def check_size(gr1: Any) -> None:
+    """Refuse (`ExportError`) a spec whose controller would have more than
+    `MAX_STATE_BITS` state bits, before anything is synthesized."""
+    from incsym.synth.game import goal_count
+
+    env = sum(_width(gr1.variables[v].kind, gr1.variables[v].hi) for v in gr1.env_vars)
+    mem = sum(_width(gr1.variables[v].kind, gr1.variables[v].hi) for v in gr1.sys_vars)
+    mem += _width("int", goal_count(gr1) - 1)
+    if env + mem > MAX_STATE_BITS:
+        raise ExportError(_too_many(gr1, env, mem))
+
+
+def _too_many(gr1: Any, env: int, mem: int) -> str:
+    return (f"{gr1.file or gr1.name} ({gr1.variant}): {env + mem} state bits, more than the "
+            f"{MAX_STATE_BITS} an exported controller may have (perception {env}, actions and "
+            f"goal counter {mem}); the code's tables are fixed-size")
+
+
 def controller_sha256(ctrl: Controller) -> str:
     """SHA-256 of the controller's node table, as `Controller.save` writes it
     (the `bdd_sha256` of its header)."""
@@ -223,10 +245,7 @@ def build_tables(ctrl: Controller, target: str) -> Tables:
     mem = [_var(ctrl, n) for n in mem_names]
     bits = sum(v.width for v in [*env, *mem])
     if bits > MAX_STATE_BITS:
-        raise ExportError(f"{gr1.file or gr1.name} ({gr1.variant}): {bits} state bits, more "
-                          f"than the {MAX_STATE_BITS} an exported controller may have "
-                          f"(perception {sum(v.width for v in env)}, actions and goal counter "
-                          f"{sum(v.width for v in mem)})")
+        raise ExportError(_too_many(gr1, sum(v.width for v in env), sum(v.width for v in mem)))
     wide = [v for v in [*env, *mem] if v.width > MAX_VAR_BITS]
     if wide:
         raise ExportError(f"{wide[0].shown} has {wide[0].width} bits, more than the "

@@ -104,7 +104,8 @@ class Game:
             return []
         return [t for t, u in self.of_part(part) if sp.let(vals, u) == sp.false]
 
-    def _evaluators(self, part: str) -> tuple[list[str], list[int], list[tuple[Tagged, Any]]] | None:
+    def _evaluators(self, part: str
+                    ) -> tuple[list[str], list[int], list[tuple[Tagged, Any]]] | None:
         """The `part` conjuncts compiled over the variables they read (built on first use):
         the variables, each one's largest value in its bits, and (conjunct, evaluator);
         None when the manager's order does not allow compiling."""

@@ -1,0 +1,294 @@
+"""`incsym export` and `incsym verify --code`: standalone code that is the controller.
+
+The fast tier exports every shipped controller to Python (checked on every
+reachable closed-loop pair) and compiles one C pair (strict flags), plus the
+mutation test and the bad inputs; the slow tier compiles every shipped
+controller, both variants, with the strict flags and under the sanitizers,
+and a generated family member with more than 10^4 reachable pairs.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from functools import cache
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from helpers import SPECS
+from incsym.bench.family import family_name, family_spec
+from incsym.cli import main
+from incsym.errors import UnrealizableError
+from incsym.export import MAX_STATE_BITS, ExportError, export_code, render
+from incsym.export.equivalence import CodeFileError, check_code
+from incsym.export.tables import build_tables, check_size
+from incsym.model import load_spec_text
+from incsym.synth.controller import Controller
+from incsym.synth.run import checked_controller
+from incsym.translate import translate
+
+STOP = "specs/stop_sign.yaml"
+CC = shutil.which("cc")
+needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler (cc) on PATH")
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
+
+
+@cache
+def controller(spec: str, variant: str = "incremental") -> Controller:
+    from incsym.cli.common import load_any
+
+    return checked_controller(load_any(spec, variant == "baseline"), spec)
+
+
+@cache
+def family(h: int, depth: int, b: int, k: int) -> Controller:
+    name = family_name(h, depth, b, k)
+    gr1 = translate(load_spec_text(family_spec(h, depth, b, k), f"{name}.yaml"), "incremental")
+    return checked_controller(gr1, name)
+
+
+def realizable(spec: Path, variant: str) -> bool:
+    try:
+        controller(str(spec.relative_to(Path.cwd())), variant)
+    except UnrealizableError:
+        return False
+    return True
+
+
+def invoke(*args: str) -> tuple[int, str, str]:
+    r = CliRunner().invoke(main, list(args))
+    assert r.exception is None or isinstance(r.exception, SystemExit), repr(r.exception)
+    return r.exit_code, r.stdout, r.stderr
+
+
+def one_error(err: str) -> str:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: "), err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+# --- every shipped controller, Python (fast) -------------------------------------------
+@pytest.mark.parametrize("spec", SPECS, ids=lambda p: p.stem)
+def test_every_shipped_controller_exports_to_python_equal_on_every_reachable_pair(
+        spec: Path, tmp_path: Path) -> None:
+    ctrl = controller(f"specs/{spec.name}")
+    done = export_code(ctrl, "python", f"specs/{spec.name}", out_dir=tmp_path, monitor=500)
+    rep = done.report
+    assert rep is not None and rep.difference is None
+    assert rep.exhaustive and rep.pairs >= rep.reachable_states >= 1
+    text = done.files[0].read_text()
+    imports = set(re.findall(r"^(?:import|from) (\w+)", text, re.M))
+    assert imports <= {"json", "sys"}, imports  # the standard library only
+    ident = json.loads(subprocess.run([sys.executable, str(done.files[0]), "--identity"],
+                                      capture_output=True, text=True, check=True).stdout)
+    assert ident["spec_sha256"] == ctrl.gr1.source_sha256
+    assert ident["controller_sha256"] == done.tables.identity["controller_sha256"]
+    assert re.fullmatch(r"[0-9a-f]{64}", ident["controller_sha256"])
+
+
+def test_the_python_module_steps_in_the_specs_terms(tmp_path: Path) -> None:
+    ctrl = controller(STOP)
+    done = export_code(ctrl, "python", STOP, out_dir=tmp_path, check=False)
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("stop_mod", done.files[0])
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    state = mod.new_state()
+    assert mod.step(state, mod.perception({"sign": "none"})) == mod.OK
+    first = ctrl.initial({v: 0 for v in ctrl.env_vars})
+    assert mod.answer(state)["actions"] == [a for a in ctrl.sys_vars if first[a]]
+    assert mod.step(state, mod.perception({"sign": "sign_present@c5"})) == mod.OK
+    assert mod.knowledge(state) == {"sign": "sign_present@c5"}
+    # from c5 the object must come one cell closer: none breaks env_safety
+    assert mod.step(state, mod.perception({"sign": "none"})) == mod.VIOLATION
+    assert state.broken and all(mod.ASSUMPTIONS[i][0] == "env_safety" for i in state.broken)
+    assert mod.knowledge(state) == {"sign": "sign_present@c5"}  # unchanged
+    with pytest.raises(ValueError, match="unknown symbol"):
+        mod.perception({"sign": "bogus@c1"})
+
+
+# --- C (one compile in the fast tier) ----------------------------------------------------
+@needs_cc
+def test_c_export_compiles_strictly_and_equals_the_controller(tmp_path: Path) -> None:
+    code, out, err = invoke("export", STOP, "--to", "c", "--out", str(tmp_path), "--json")
+    assert code == 0, err
+    rep = json.loads(out)
+    assert rep["check"]["equal"] and rep["check"]["exhaustive"]
+    assert sorted(Path(p).name for p in rep["written"]) == ["stop_sign.c", "stop_sign.h"]
+    header = (tmp_path / "stop_sign.h").read_text()
+    # typed enums named as in the YAML; the step function and the monitor
+    assert "STOP_SIGN_SIGN_stop_sign = 4" in header and "STOP_SIGN_CELL_c5 = 1" in header
+    assert "STOP_SIGN_ACTION_stop" in header
+    assert "stop_sign_status stop_sign_step(" in header and "stop_sign_monitor(" in header
+    source = (tmp_path / "stop_sign.c").read_text()
+    assert "malloc" not in source and "#include <stdio.h>" not in source.split("#ifdef")[0]
+    # a user's program: strict flags, no driver, printing the identity
+    prog = tmp_path / "use.c"
+    prog.write_text('#include <stdio.h>\n#include "stop_sign.h"\nint main(void) {\n'
+                    "    stop_sign_state s; stop_sign_perception p = {0}; stop_sign_verdict v;\n"
+                    "    stop_sign_init(&s);\n"
+                    "    if (stop_sign_step(&s, &p, &v) != STOP_SIGN_OK) return 1;\n"
+                    '    printf("%s %s %d\\n", stop_sign_spec_sha256(), '
+                    "stop_sign_controller_sha256(), s.actions.move);\n"
+                    "    return 0;\n}\n")
+    exe = tmp_path / "use"
+    subprocess.run([CC, *STRICT, f"-I{tmp_path}", str(prog), str(tmp_path / "stop_sign.c"),
+                    "-o", str(exe)], check=True, capture_output=True)
+    spec_sha, ctrl_sha, move = subprocess.run([str(exe)], capture_output=True, text=True,
+                                              check=True).stdout.split()
+    assert spec_sha == rep["identity"]["spec_sha256"]
+    assert ctrl_sha == rep["identity"]["controller_sha256"]
+    ctrl = controller(STOP)
+    assert move == str(int(ctrl.initial({v: 0 for v in ctrl.env_vars})["move"]))
+
+
+@needs_cc
+def test_a_mutated_table_entry_fails_the_check_naming_the_pair(tmp_path: Path) -> None:
+    code, _, err = invoke("export", STOP, "--to", "c", "--out", str(tmp_path))
+    assert code == 0, err
+    src = tmp_path / "stop_sign.c"
+    text = src.read_text()
+    m = re.search(r"(static const uint8_t stop_sign_answers_\[\d+\] = \{\n    )(\d+)", text)
+    assert m, "the answers table"
+    flipped = str(1 - int(m.group(2))) if m.group(2) in "01" else "0"
+    mutated = tmp_path / "mut"
+    mutated.mkdir()
+    (mutated / "stop_sign.h").write_text((tmp_path / "stop_sign.h").read_text())
+    (mutated / "stop_sign.c").write_text(text[:m.start(2)] + flipped + text[m.end(2):])
+    code, out, err = invoke("verify", STOP, "--code", str(mutated / "stop_sign.c"))
+    assert code == 1
+    line = one_error(err)
+    assert "differs from the controller" in line
+    assert re.search(r"(at the first step|from state \{.*\}).* on perception \{sign=", line)
+    assert "the controller answers do=" in line and "the code answers do=" in line
+    # the unmutated code verifies
+    code, out, err = invoke("verify", STOP, "--code", str(src))
+    assert code == 0 and "verified" in out, err
+
+
+# --- bad input ---------------------------------------------------------------------------
+def test_an_unknown_target_is_one_error_line(tmp_path: Path) -> None:
+    code, out, err = invoke("export", STOP, "--to", "rust", "--out", str(tmp_path))
+    assert code == 2 and out == ""
+    assert 'unknown target "rust"' in one_error(err)
+    assert not any(tmp_path.iterdir())
+    with pytest.raises(ExportError, match="unknown target"):
+        render(controller(STOP), "java")
+
+
+def test_a_controller_of_another_spec_or_variant_is_refused(tmp_path: Path) -> None:
+    out = tmp_path / "ctl"
+    assert invoke("synth", "specs/traffic_light.yaml", "--out", str(out))[0] == 0
+    other = out / "traffic_light.incremental.controller.json"
+    code, _, err = invoke("export", STOP, "--to", "python", "--controller", str(other),
+                          "--out", str(tmp_path / "code"))
+    assert code == 2 and "different spec or variant" in one_error(err)
+    assert invoke("synth", STOP, "--out", str(out))[0] == 0
+    mine = out / "stop_sign.incremental.controller.json"
+    code, _, err = invoke("export", STOP, "--baseline", "--to", "python", "--controller",
+                          str(mine), "--out", str(tmp_path / "code"))
+    assert code == 2 and "different spec or variant" in one_error(err)
+    assert not (tmp_path / "code").exists()
+
+
+def test_a_damaged_controller_is_refused(tmp_path: Path) -> None:
+    out = tmp_path / "ctl"
+    assert invoke("synth", STOP, "--out", str(out))[0] == 0
+    bdd = out / "stop_sign.incremental.controller.bdd.json"
+    raw = bdd.read_bytes()
+    bdd.resolve().write_bytes(raw[:len(raw) // 2])  # the published file, cut short
+    code, _, err = invoke("export", STOP, "--to", "c", "--out", str(out))
+    assert code == 2 and "does not match its header" in one_error(err)
+
+
+def test_code_of_another_spec_or_controller_is_refused(tmp_path: Path) -> None:
+    code, _, err = invoke("export", "specs/traffic_light.yaml", "--to", "python", "--out",
+                          str(tmp_path))
+    assert code == 0, err
+    code, _, err = invoke("verify", STOP, "--code", str(tmp_path / "traffic_light.py"))
+    assert code == 2 and "exported from another spec or variant" in one_error(err)
+    junk = tmp_path / "junk.py"
+    junk.write_text("print('hello')\n")
+    code, _, err = invoke("verify", STOP, "--code", str(junk))
+    assert code == 2 and "not code exported by `incsym export`" in one_error(err)
+    with pytest.raises(CodeFileError, match=r"expected a \.c, \.h or \.py"):
+        check_code(controller(STOP), tmp_path / "x.txt", STOP)
+
+
+def test_a_spec_too_large_for_static_tables_is_refused_before_synthesis(
+        tmp_path: Path) -> None:
+    # P(32, 1, 2, 8): 8 objects of 6 cell bits and 2 knowledge bits: 64 perception bits
+    spec = tmp_path / "big.yaml"
+    spec.write_text(family_spec(32, 1, 2, 8))
+    code, out, err = invoke("export", str(spec), "--to", "c", "--out", str(tmp_path / "o"))
+    assert code == 2 and out == ""
+    line = one_error(err)
+    assert f"more than the {MAX_STATE_BITS} an exported controller may have" in line
+    assert not (tmp_path / "o").exists()
+    gr1 = translate(load_spec_text(spec.read_text(), str(spec)), "incremental")
+    with pytest.raises(ExportError, match="state bits"):
+        check_size(gr1)
+
+
+def test_export_o_file_names_the_pair_and_writes_nothing_else(tmp_path: Path) -> None:
+    code, out, err = invoke("export", STOP, "--to", "python", "-o", str(tmp_path / "ctl.py"))
+    assert code == 0, err
+    assert (tmp_path / "ctl.py").is_file() and "equal to Controller.step" in out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ctl.py"]
+    code, out, err = invoke("verify", STOP, "--code", str(tmp_path / "ctl.py"), "--json")
+    assert code == 0 and json.loads(out)["equal"], err
+
+
+# --- slow: every shipped controller in C, both variants, sanitizers; a family member -----
+VARIANTS = [(s, v) for s in SPECS for v in ("incremental", "baseline")]
+
+
+@pytest.mark.slow
+@needs_cc
+@pytest.mark.parametrize(("spec", "variant"), VARIANTS,
+                         ids=[f"{s.stem}-{v}" for s, v in VARIANTS])
+def test_every_shipped_controller_in_c_and_python_strict_and_sanitized(
+        spec: Path, variant: str, tmp_path: Path) -> None:
+    if not realizable(spec, variant):
+        pytest.skip(f"{spec.name} is unrealizable in the {variant} variant")
+    rel = f"specs/{spec.name}"
+    ctrl = controller(rel, variant)
+    for target in ("c", "python"):
+        done = export_code(ctrl, target, rel, out_dir=tmp_path)
+        assert done.report is not None and done.report.difference is None, done.report
+        assert done.report.exhaustive
+    rep = check_code(ctrl, tmp_path / f"{done.tables.name}"
+                     f"{'' if variant == 'incremental' else '_baseline'}.c", rel,
+                     sanitize=True)
+    assert rep.difference is None and rep.exhaustive
+
+
+@pytest.mark.slow
+@needs_cc
+def test_a_family_member_with_over_ten_thousand_reachable_pairs(tmp_path: Path) -> None:
+    ctrl = family(8, 2, 2, 2)
+    name = family_name(8, 2, 2, 2)
+    for target in ("c", "python"):
+        done = export_code(ctrl, target, name, out_dir=tmp_path)
+        rep = done.report
+        assert rep is not None and rep.difference is None
+        assert rep.exhaustive and rep.pairs >= 10_000, rep.pairs
+    rep = check_code(ctrl, tmp_path / f"{name}.c", name, sanitize=True, monitor=2000)
+    assert rep.difference is None and rep.pairs >= 10_000
+
+
+def test_tables_bound_a_step(tmp_path: Path) -> None:
+    t = build_tables(controller(STOP), "c")
+    # a walk reads each digit at most once: never more nodes than digits
+    digits = sum(-(-v.width // 6) for v in [*t.env, *t.mem]) + sum(-(-v.width // 6)
+                                                                  for v in t.env)
+    assert 1 <= t.strategy.depth(t.step_root) <= digits
+    assert t.state_bits() <= MAX_STATE_BITS
