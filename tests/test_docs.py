@@ -24,7 +24,7 @@ from helpers import PEER_SPECS, ROOT
 from incsym.examples import copy_examples
 
 DOCS = [ROOT / "README.md", ROOT / "docs" / "semantics.md", ROOT / "docs" / "architecture.md",
-        ROOT / "docs" / "yaml-reference.md", ROOT / "DEVELOPERS.md"]
+        ROOT / "docs" / "yaml-reference.md", ROOT / "docs" / "deploy.md", ROOT / "DEVELOPERS.md"]
 TRIVIAL_UN = PEER_SPECS / "gr1c" / "tests" / "specs" / "trivial_un.spc"
 
 

@@ -166,9 +166,11 @@ def test_a_mutated_table_entry_fails_the_check_naming_the_pair(tmp_path: Path) -
     code, out, err = invoke("verify", STOP, "--code", str(mutated / "stop_sign.c"))
     assert code == 1
     line = one_error(err)
-    assert "differs from the controller" in line
-    assert re.search(r"(at the first step|from state \{.*\}).* on perception \{sign=", line)
-    assert "the controller answers do=" in line and "the code answers do=" in line
+    # the first answer is the first step's (move): the mutation turns move off
+    assert m.group(2) == "1"
+    assert line == (f"Error: {mutated / 'stop_sign.c'}: differs from the controller at the "
+                    "first step, on perception {sign=none}: the controller answers do=move "
+                    "(goal 0), the code answers do=- (goal 0)")
     # the unmutated code verifies
     code, out, err = invoke("verify", STOP, "--code", str(src))
     assert code == 0 and "verified" in out, err

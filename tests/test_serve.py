@@ -83,6 +83,18 @@ def test_serve_over_stdin_answers_every_line_and_goes_on() -> None:
     assert [answers[0]["actions"], answers[1]["actions"]] == expected_actions()
 
 
+def test_the_exchange_docs_deploy_shows_is_the_servers() -> None:
+    import re
+
+    from helpers import ROOT
+
+    blocks = re.findall(r"```json\n(.*?)```", (ROOT / "docs" / "deploy.md").read_text(), re.S)
+    requests, answers = blocks[0], blocks[1]
+    r = CliRunner().invoke(main, ["serve", STOP], input=requests)
+    assert r.exit_code == 0, r.output
+    assert r.stdout == answers
+
+
 def test_a_line_over_the_limit_is_an_error_and_the_session_goes_on() -> None:
     from incsym.cli.common import load_any
 

@@ -108,6 +108,16 @@ def markdown(r: dict[str, Any], plot_name: str) -> str:
                       [[s["controller"], str(s["distinct_inputs"]), f"{s['median_us']:.2f}",
                         f"{s['p99_us']:.2f}", f"{s['bdd_path_median_us']:.1f}",
                         str(s["strategy_nodes"])] for s in r["steps"]]), ""]
+    coded = [s for s in r["steps"] if s.get("code")]
+    if coded:
+        lines += ["Exported code (`incsym export`) on the same pairs: the C step "
+                  "(`cc -std=c99 -O2`; blocks of up to 32 steps in a shuffled order timed "
+                  "with `clock_gettime`, per step) and the Python module's step (each call "
+                  "timed alone, as `Controller.step`).", "",
+                  *_table(["controller", "Controller.step median us", "C median ns",
+                           "C p99 ns", "Python median us", "Python p99 us"],
+                          [[s["controller"], f"{s['median_us']:.2f}",
+                            *_code_cells(s["code"])] for s in coded]), ""]
     tr = r["trials"]
     jobs = [k for k in tr if k.startswith("plain_jobs_")]
     lines += [f"## Paired trials in process ({tr['trials']} trials, {tr['scenario']})", "",
@@ -181,3 +191,11 @@ def plot(r: dict[str, Any], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, format="png", dpi=120, metadata={"Software": None})
     plt.close(fig)
+
+
+def _code_cells(code: dict[str, Any]) -> list[str]:
+    if "error" in code:
+        return ["not exported", "", "", ""]
+    c = [f"{code['c_median_ns']:.1f}", f"{code['c_p99_ns']:.1f}"] if "c_median_ns" in code \
+        else ["no cc", ""]
+    return [*c, f"{code['python_median_us']:.2f}", f"{code['python_p99_us']:.2f}"]

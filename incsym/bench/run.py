@@ -486,6 +486,22 @@ def targets(r: dict[str, Any]) -> list[dict[str, Any]]:
         add("4a", "Controller.step <= 10 us median in process (distinct inputs)",
             f"worst {worst['controller']}: median {worst['median_us']:.1f} us, p99 "
             f"{worst['p99_us']:.1f} us", all(s["median_us"] <= 10 for s in r["steps"]))
+    coded = [s for s in r.get("steps", []) if s.get("code") and "error" not in s["code"]]
+    shipped = [s for s in coded if not s["controller"].startswith("p_h")]
+    with_c = [s for s in shipped if "c_median_ns" in s["code"]]
+    if with_c:
+        worst = max(with_c, key=lambda s: s["code"]["c_median_ns"])
+        add("4c", "exported C step <= 100 ns median (shipped specs, `incsym export --to c`)",
+            f"worst {worst['controller']}: median {worst['code']['c_median_ns']:.1f} ns, p99 "
+            f"{worst['code']['c_p99_ns']:.1f} ns (Controller.step {worst['median_us']:.2f} us)",
+            all(s["code"]["c_median_ns"] <= 100 for s in with_c))
+    if shipped:
+        worst = max(shipped, key=lambda s: s["code"]["python_median_us"])
+        add("4d", "exported Python step <= 3 us median (shipped specs, `--to python`)",
+            f"worst {worst['controller']}: median {worst['code']['python_median_us']:.2f} us, "
+            f"p99 {worst['code']['python_p99_us']:.2f} us (Controller.step "
+            f"{worst['median_us']:.2f} us)",
+            all(s["code"]["python_median_us"] <= 3 for s in shipped))
     if r.get("play"):
         p = r["play"]
         add("4b", f"incsym play of a {p['steps']}-step trace <= 1.0 s",

@@ -3,7 +3,8 @@
 ``python -m incsym.bench.worker stages FILE OUT_DIR REPEATS``: one untimed
 warm-up run of the pipeline, then REPEATS timed runs (`measure.run_stages`).
 ``... steps FILE COUNT [SCENARIO]``: `Controller.step` times on COUNT distinct
-inputs of the controller of FILE. ``... trials SCENARIO TRIALS JOBS``: plain
+inputs of the controller of FILE, and the exported C and Python steps on the
+same inputs (`incsym.export.timing`). ``... trials SCENARIO TRIALS JOBS``: plain
 stepping (no memo) of TRIALS paired trials on 1 and on JOBS processes, and the
 memoised simulator's time per trial. ``... tulip FILE``: TuLiP's enumerated
 path, ``tulip.synth.synthesize`` to a ``MealyMachine``, after one warm-up on a
@@ -44,6 +45,13 @@ def steps(path: str, count: int, variant: str = "incremental") -> dict[str, Any]
     out["strategy_nodes"] = ctrl.size()
     rel = ctrl.stepper.step_rel
     out["compiled_nodes"] = rel.size if rel is not None else None
+    from incsym.export import ExportError
+    from incsym.export.timing import code_step_times
+
+    try:  # the exported C and Python code on the same pairs (`incsym export`)
+        out["code"] = code_step_times(ctrl, pairs)
+    except ExportError as exc:
+        out["code"] = {"error": str(exc)}
     return out
 
 

@@ -35,6 +35,11 @@ def _root(d: Diagram, r: int) -> int:
     return ~r if r < d.n_leaves else r - d.n_leaves
 
 
+def _py_status(status: str) -> str:
+    return STATUS_TEXT[status].replace("the answer is in state->actions",
+                                       "answer(state) gives the answer")
+
+
 def _literal(value: object) -> str:
     return pprint.pformat(value, width=96, compact=True, sort_dicts=False)
 
@@ -75,8 +80,7 @@ def _module(t: Tables, name: str) -> str:
         "",
         "Status codes:",
         "",
-        *(f"- {s} ({i}): {STATUS_TEXT[s].replace('state->actions', 'state.answer')}"
-          for i, s in enumerate(STATUSES)),
+        *(f"- {s} ({i}): {_py_status(s)}" for i, s in enumerate(STATUSES)),
     ]
     doc_text = "\n".join(doc).replace("\\", "\\\\").replace('"""', '\\"\\"\\"')
     lines = [
