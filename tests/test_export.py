@@ -20,11 +20,12 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from helpers import SPECS
+from helpers import PEER_SPECS, SPECS, gr1c_init_of, peer_id, peer_manifest
 from incsym.bench.family import family_name, family_spec
 from incsym.cli import main
 from incsym.errors import UnrealizableError
 from incsym.export import MAX_STATE_BITS, ExportError, export_code, render
+from incsym.export.cnames import Namer
 from incsym.export.equivalence import CodeFileError, check_code
 from incsym.export.tables import build_tables, check_size
 from incsym.model import load_spec_text
@@ -176,6 +177,39 @@ def test_a_mutated_table_entry_fails_the_check_naming_the_pair(tmp_path: Path) -
     assert code == 0 and "verified" in out, err
 
 
+def test_past_the_limit_the_closed_loop_is_sampled_from_the_seed(tmp_path: Path) -> None:
+    from incsym.export.equivalence import Reference, closed_loop
+
+    ctrl = controller("specs/traffic_light.yaml")
+    ref = Reference(ctrl)
+    full = closed_loop(ref, 10**6, 0)
+    assert full[2] and len(full[0]) > 300
+    a, b, c = (closed_loop(ref, 300, seed) for seed in (5, 5, 6))
+    assert not a[2] and len(a[0]) == 300
+    assert a[0] == b[0] and a[0] != c[0]  # reproducible from the seed
+    assert set(a[0]) <= set(full[0])  # reachable pairs only
+    done = export_code(ctrl, "python", "specs/traffic_light.yaml", out_dir=tmp_path,
+                       limit=300, monitor=100)
+    assert done.report is not None and not done.report.exhaustive
+    assert done.report.pairs == 300 and done.report.difference is None
+
+
+def test_a_mutated_python_table_fails_the_check(tmp_path: Path) -> None:
+    code, _, err = invoke("export", STOP, "--to", "python", "--out", str(tmp_path))
+    assert code == 0, err
+    text = (tmp_path / "stop_sign.py").read_text()
+    m = re.search(r"^_ANSWERS = \(\((\d)", text, re.M)
+    assert m and m.group(1) == "1"
+    bad = tmp_path / "bad" / "stop_sign.py"
+    bad.parent.mkdir()
+    bad.write_text(text[:m.start(1)] + "0" + text[m.end(1):])
+    code, _, err = invoke("verify", STOP, "--code", str(bad))
+    assert code == 1
+    assert one_error(err) == (f"Error: {bad}: differs from the controller at the first step, on "
+                              "perception {sign=none}: the controller answers do=move (goal 0), "
+                              "the code answers do=- (goal 0)")
+
+
 # --- bad input ---------------------------------------------------------------------------
 def test_an_unknown_target_is_one_error_line(tmp_path: Path) -> None:
     code, out, err = invoke("export", STOP, "--to", "rust", "--out", str(tmp_path))
@@ -275,6 +309,18 @@ def test_every_shipped_controller_in_c_and_python_strict_and_sanitized(
 
 @pytest.mark.slow
 @needs_cc
+def test_c_export_to_one_file_names_its_header_after_it(tmp_path: Path) -> None:
+    code, out, err = invoke("export", STOP, "--to", "c", "-o", str(tmp_path / "ecu.c"))
+    assert code == 0 and "equal to Controller.step" in out, err
+    assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith(".")) == \
+        ["ecu.c", "ecu.h"]
+    assert '#include "ecu.h"' in (tmp_path / "ecu.c").read_text()
+    code, out, err = invoke("verify", STOP, "--code", str(tmp_path / "ecu.h"), "--sanitize")
+    assert code == 0 and "verified" in out, err
+
+
+@pytest.mark.slow
+@needs_cc
 def test_a_family_member_with_over_ten_thousand_reachable_pairs(tmp_path: Path) -> None:
     ctrl = family(8, 2, 2, 2)
     name = family_name(8, 2, 2, 2)
@@ -294,3 +340,43 @@ def test_tables_bound_a_step(tmp_path: Path) -> None:
                                                                   for v in t.env)
     assert 1 <= t.strategy.depth(t.step_root) <= digits
     assert t.state_bits() <= MAX_STATE_BITS
+
+
+def test_c_names_are_mangled_into_unreserved_identifiers() -> None:
+    n = Namer()
+    got = {w: n(w) for w in ("int", "register", "size_t", "out_t", "EXIT", "isx", "SIGA",
+                             "[SYS_LIVENESS#1]", "x@0.0.3", "9lives", "Ebit", "is_on")}
+    assert got == {"int": "int_", "register": "register_", "size_t": "size_t_",
+                   "out_t": "out_t_", "EXIT": "v_EXIT", "isx": "v_isx", "SIGA": "v_SIGA",
+                   "[SYS_LIVENESS#1]": "SYS_LIVENESS_1", "x@0.0.3": "x_0_0_3",
+                   "9lives": "v_9lives", "Ebit": "Ebit", "is_on": "is_on"}
+    assert n("x") == "x" and n("x") == "x_"  # unique
+    why = {want: reason for want, _, reason in n.mangled}
+    assert why["int"] == "a C keyword" and why["x@0.0.3"] == "not a C identifier"
+    assert why["EXIT"] == "reserved by the C standard library"
+
+
+def test_a_spec_without_perception_exports(tmp_path: Path) -> None:
+    spec = tmp_path / "lonely.spc"  # no environment variable: the perception is empty
+    spec.write_text("ENV: ;\nSYS: x;\nSYSINIT: x;\nSYSTRANS: [](x' <-> !x);\n"
+                    "SYSGOAL: []<>x;\n")
+    code, out, err = invoke("export", str(spec), "--to", "python", "--out", str(tmp_path))
+    assert code == 0 and "equal to Controller.step" in out, err
+
+
+REALIZABLE_PEERS = [e for e in peer_manifest() if e["expected"] == "realizable"]
+
+
+@pytest.mark.slow
+@needs_cc
+@pytest.mark.skipif(not REALIZABLE_PEERS, reason="the peers' suite is not on this machine")
+@pytest.mark.parametrize("entry", REALIZABLE_PEERS, ids=peer_id)
+def test_every_realizable_peer_spec_exports_to_c_and_python(entry: dict[str, str],
+                                                            tmp_path: Path) -> None:
+    # imported names ([SYS_LIVENESS#1], x@0.0.3), no perception, no assumptions
+    path = str(PEER_SPECS / entry["file"])
+    for target in ("c", "python"):
+        code, out, err = invoke("export", path, *gr1c_init_of(entry), "--to", target,
+                                "--out", str(tmp_path / target), "--json")
+        assert code == 0, err
+        assert json.loads(out)["check"]["equal"]

@@ -89,9 +89,18 @@ def export_code(ctrl: Controller, target: str, spec_file: str, *, out_dir: Path 
             for name, text in texts.items():
                 (Path(tmp) / name).write_text(text)
             main = Path(tmp) / next(iter(texts))
-            report = check_code(ctrl, main, spec_file, seed=seed,
-                                limit=equivalence.LIMIT if limit is None else limit,
-                                monitor=equivalence.MONITOR if monitor is None else monitor)
+            try:
+                report = check_code(ctrl, main, spec_file, seed=seed,
+                                    limit=equivalence.LIMIT if limit is None else limit,
+                                    monitor=equivalence.MONITOR if monitor is None else monitor)
+            except equivalence.CompileError as exc:
+                # name the file as it would be written, never the private folder
+                where = str(output.parent if output is not None else out_dir or Path("."))
+                text = str(exc).replace(tmp, where)
+                if exc.refused:  # incsym's own code does not compile: a bug
+                    raise equivalence.CodeMismatch(
+                        f"{text}; this is a bug in incsym: nothing was written") from None
+                raise equivalence.CompileError(text) from None
         if report.difference is not None:
             return Exported([], tables, report)
         report.file = (output if output is not None else

@@ -289,7 +289,8 @@ def _source(t: Tables, n: _Names) -> str:
 
     # loading the value vector
     load = [f"static int {p}_load_(const {p}_state *s, const {p}_perception *p, uint32_t *v)",
-            "{", "    unsigned i;", "    if (s->started) {"]
+            "{", "    unsigned i;", "    (void)p;  /* unused when the spec has no perception */",
+            "    if (s->started) {"]
     for i, v in enumerate(t.env):
         load.append(f"        v[{i}] = (uint32_t)s->perception.{n.perception_field[v.name]};")
     for j, v in enumerate(t.mem):
@@ -340,8 +341,12 @@ def _source(t: Tables, n: _Names) -> str:
             f"{p}_verdict *verdict)", "{", f"    uint32_t v[{P}_NV_];",
             f"    if (!{p}_load_(state, perception, v))", f"        return {p}_bad_(verdict);",
             f"    return {p}_check_(state->started, v, verdict, {P}_OK);", "}", ""]
-    out += [f"const char *{p}_assumption(unsigned i)", "{",
-            f"    return i < {P}_N_ASSUMPTIONS ? {p}_assumption_names_[i] : 0;", "}", ""]
+    if t.assumptions:
+        out += [f"const char *{p}_assumption(unsigned i)", "{",
+                f"    return i < {P}_N_ASSUMPTIONS ? {p}_assumption_names_[i] : 0;", "}", ""]
+    else:  # no table to index (and `i < 0` would be a warning)
+        out += [f"const char *{p}_assumption(unsigned i)", "{", "    (void)i;",
+                f"    (void){p}_assumption_names_;", "    return 0;", "}", ""]
     out += _names_table(f"{p}_action_name", f"{p}_action", [v.shown for v in acts], 0)
     for v in t.env:
         if v.enum and f"{v.enum}" in n.enum_type and not any(
@@ -358,6 +363,9 @@ def _source(t: Tables, n: _Names) -> str:
 
 
 def _names_table(fn: str, typ: str, names: list[str], lo: int) -> list[str]:
+    if not names:
+        return [f"const char *{fn}({typ} value)", "{", "    (void)value;", "    return 0;", "}",
+                ""]
     table = _table("names", "char *const", [c_string(x) for x in names], 4)
     return [f"const char *{fn}({typ} value)", "{", *(f"    {x}" for x in table),
             f"    uint32_t i = (uint32_t)value - {lo}u;",
@@ -410,6 +418,7 @@ def _main(t: Tables, n: _Names) -> list[str]:
         f"    while ((got = {p}_read_(x, {count})) == 1) {{",
         f"        {p}_state s;", f"        {p}_perception p;", f"        {p}_verdict v;",
         f"        {p}_status r;", "        unsigned i;", f"        {p}_init(&s);",
+        "        memset(&p, 0, sizeof p);",
         "        s.started = (unsigned char)(x[0] != 0);", *store,
         f"        r = {p}_step(&s, &p, &v);", '        printf("%d", (int)r);',
         f"        if (r == {P}_OK) {{", *answer, "        } else {",

@@ -48,6 +48,8 @@ va_arg va_start va_end va_copy va_list setjmp longjmp jmp_buf getc putc getchar 
 size_t ptrdiff_t wchar_t main linux unix i386 __STDC__ CLOCKS_PER_SEC NDEBUG
 """)
 
+_IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+
 _RESERVED = re.compile(
     r"E[0-9A-Z].*|(is|to|str|mem|wcs)[a-z].*|SIG_?[A-Z].*|LC_[A-Z].*|(u?int).*_t|"
     r"U?INT.*_(MAX|MIN|C)|(PRI|SCN)[a-zX].*|.*_t")
@@ -72,10 +74,25 @@ class Namer:
         self.mangled: list[tuple[str, str, str]] = []  # (wanted, given, why)
 
     def __call__(self, wanted: str, check: bool = True) -> str:
-        """A unique identifier for `wanted`; `check` also refuses reserved names."""
-        why = reserved(wanted) if check else ""
-        name = wanted + "_" if why else wanted
-        while name in self.taken or (check and reserved(name)):
+        """A unique identifier for `wanted`; `check` also refuses reserved names.
+
+        A name that is not a C identifier (an imported spec's ``[SYS_LIVENESS#1]``
+        or ``x@0.0.3``) has each other character replaced by ``_``, and the
+        ``_`` at its ends dropped (a leading ``_`` and a capital are reserved).
+        """
+        why = ""
+        name = wanted
+        if not _IDENT.fullmatch(name):
+            name = re.sub(r"[^A-Za-z0-9_]", "_", name).strip("_")
+            if not name or not name[0].isalpha():
+                name = f"v_{name}"
+            why = "not a C identifier"
+        if check and reserved(name):
+            why = why or reserved(name)
+            name += "_"  # a keyword or macro, or a name ending in _t
+            if reserved(name):  # a reserved prefix (E1, isx, SIGx, ...): a trailing _ is not enough
+                name = f"v_{name.rstrip('_')}"
+        while name in self.taken:
             why = why or "already the name of another declaration"
             name += "_"
         self.taken.add(name)

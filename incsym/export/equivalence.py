@@ -57,7 +57,12 @@ class CodeFileError(IncsymError):
 
 
 class CompileError(IncsymError):
-    """The C compiler is missing or refuses the code (exit 2)."""
+    """The C compiler is missing or refuses the code (exit 2: of a file given to
+    `verify --code`; `export` reports its own code refused as a bug, exit 3)."""
+
+    def __init__(self, message: str, refused: bool = False) -> None:
+        super().__init__(message)
+        self.refused = refused
 
 
 class CodeMismatch(IncsymError):
@@ -343,8 +348,9 @@ class CCode:
                                f"{exc.strerror or exc}") from None
         if done.returncode:
             self.close()
-            first = (done.stderr.strip().splitlines() or ["(no message)"])[0]
-            raise CompileError(f"{source}: the C compiler refused it: {first}")
+            lines = done.stderr.strip().splitlines() or ["(no message)"]
+            first = next((x for x in lines if "error" in x), lines[0])
+            raise CompileError(f"{source}: the C compiler refused it: {first}", refused=True)
         self.sanitize = sanitize
 
     def run(self, pairs: Sequence[Pair]) -> list[Outcome]:

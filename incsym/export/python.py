@@ -49,6 +49,8 @@ def _module(t: Tables, name: str) -> str:
     ne, nm = t.n_env, t.n_mem
     env = tuple(v.shown for v in t.env)
     acts = tuple(v.shown for v in t.mem if v.owner == "sys")
+    sys_kinds = tuple(v.kind for v in t.mem if v.owner == "sys")
+    aux = tuple(v.shown for v in t.mem if v.owner == "sys" and v.aux)
     values = {v.shown: v.values for v in t.env if v.values}
     kinds = tuple(v.kind for v in t.env)
     limits = tuple((1 << v.width) - 1 for v in t.env)
@@ -94,7 +96,10 @@ def _module(t: Tables, name: str) -> str:
         f"STATUS = {_literal(tuple(s.lower() for s in STATUSES))}", "",
         "# the perception's variables (ENV), their kinds, the actions, the slots",
         f"ENV = {_literal(env)}", f"KINDS = {_literal(kinds)}",
-        f"ACTIONS = {_literal(acts)}",
+        "# the system variables (ACTIONS: the actions of a YAML spec), their kinds, and",
+        "# those that are an imported spec's auxiliary monitors (not actions)",
+        f"ACTIONS = {_literal(acts)}", f"SYS_KINDS = {_literal(sys_kinds)}",
+        f"AUX = {_literal(aux)}",
         f"SLOTS = {_literal(slots)}  # object slot: (knowledge variable, cell variable)",
         "# the names of each enumerated variable's values (index = value)",
         f"VALUES = {_literal(values)}",
@@ -246,9 +251,16 @@ def perception(mapping):
 
 
 def answer(state):
-    """The last answer: the actions taken (ACTIONS names) and the goal counter."""
+    """The last answer: the actions taken (the Boolean system variables that are on,
+    auxiliary monitors left out) and the goal counter; for a spec without object
+    slots also every system variable's value ("system")."""
     mem = state.values[_NE:]
-    return {"actions": [a for a, on in zip(ACTIONS, mem) if on], "goal": mem[-1]}
+    out = {"actions": [a for a, k, x in zip(ACTIONS, SYS_KINDS, mem)
+                       if k == "bool" and x and a not in AUX], "goal": mem[-1]}
+    if not SLOTS:
+        out["system"] = {a: (bool(x) if k == "bool" else x)
+                         for a, k, x in zip(ACTIONS, SYS_KINDS, mem) if a not in AUX}
+    return out
 
 
 def knowledge(state):

@@ -81,6 +81,7 @@ class Var:
     width: int  # bits
     values: tuple[str, ...] = ()  # display names of lo..hi (an enumeration), or ()
     enum: str = ""  # the enumeration's name: "cell", a tree's name, or "" for none
+    aux: bool = False  # an auxiliary monitor variable of an imported spec (not an action)
 
 
 @dataclass(frozen=True)
@@ -328,7 +329,7 @@ def _var(ctrl: Controller, name: str) -> Var:
     elif info.values:
         enum = info.slot_of or name  # a tree's knowledge, shared by its slots
     return Var(name, info.shown, info.owner, info.kind, info.lo, info.hi, width,
-               tuple(info.values), enum)
+               tuple(info.values), enum, info.aux)
 
 
 Digit = tuple[int, int, int, tuple[str, ...]]  # slot, shift, width, bits (least first)
