@@ -95,6 +95,29 @@ def test_the_exchange_docs_deploy_shows_is_the_servers() -> None:
     assert r.stdout == answers
 
 
+def test_serve_takes_a_saved_controller_that_names_its_spec(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    out = tmp_path / "ctl"
+    r = CliRunner().invoke(main, ["synth", "specs/yield_sign.yaml", "--baseline", "--out",
+                                  str(out)])
+    assert r.exit_code == 0, r.output
+    saved = out / "yield_sign.baseline.controller.json"
+    r = CliRunner().invoke(main, ["serve", str(saved)], input='{"sign": "none"}\n')
+    assert r.exit_code == 0, r.output
+    answer = json.loads(r.stdout)
+    ANSWER.validate(answer)
+    assert answer["status"] == "ok" and answer["knowledge"] == {"sign": "none"}
+    r = CliRunner().invoke(main, ["serve", str(saved), "--baseline"])
+    assert r.exit_code == 2 and "names its spec and variant" in r.stderr
+    # run from another folder, the header's relative spec path is not there
+    monkeypatch.chdir(tmp_path)
+    r = CliRunner().invoke(main, ["serve", str(saved)], input="{}\n")
+    assert r.exit_code == 2 and r.stdout == ""
+    assert r.stderr == (f"Error: {saved}: names its spec specs/yield_sign.yaml, which is not "
+                        "there (from this folder); give the spec: `incsym serve SPEC "
+                        f"--controller {saved}`\n")
+
+
 def test_a_line_over_the_limit_is_an_error_and_the_session_goes_on() -> None:
     from incsym.cli.common import load_any
 
