@@ -21,6 +21,7 @@ import pytest
 from click.testing import CliRunner
 
 from helpers import PEER_SPECS, SPECS, gr1c_init_of, peer_id, peer_manifest
+from incsym.assess import controller_of
 from incsym.bench.family import family_name, family_spec
 from incsym.cli import main
 from incsym.errors import UnrealizableError
@@ -30,7 +31,6 @@ from incsym.export.equivalence import CodeFileError, check_code
 from incsym.export.tables import build_tables, check_size
 from incsym.model import load_spec_text
 from incsym.synth.controller import Controller
-from incsym.synth.run import checked_controller
 from incsym.translate import translate
 
 STOP = "specs/stop_sign.yaml"
@@ -43,14 +43,14 @@ STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
 def controller(spec: str, variant: str = "incremental") -> Controller:
     from incsym.cli.common import load_any
 
-    return checked_controller(load_any(spec, variant == "baseline"), spec)
+    return controller_of(load_any(spec, variant == "baseline"), spec)
 
 
 @cache
 def family(h: int, depth: int, b: int, k: int) -> Controller:
     name = family_name(h, depth, b, k)
     gr1 = translate(load_spec_text(family_spec(h, depth, b, k), f"{name}.yaml"), "incremental")
-    return checked_controller(gr1, name)
+    return controller_of(gr1, name)
 
 
 def realizable(spec: Path, variant: str) -> bool:

@@ -13,10 +13,10 @@ from typing import Any
 import pytest
 from click.testing import CliRunner
 
+from incsym.assess import controller_of
 from incsym.cli import main
 from incsym.play.serve import MAX_LINE, Session
 from incsym.schema.messages import MESSAGES, message_schema
-from incsym.synth.run import checked_controller
 
 STOP = "specs/stop_sign.yaml"
 jsonschema = pytest.importorskip("jsonschema")
@@ -58,7 +58,7 @@ def check_answers(answers: list[dict[str, Any]]) -> None:
 def expected_actions() -> list[list[str]]:
     from incsym.cli.common import load_any
 
-    ctrl = checked_controller(load_any(STOP, False), STOP)
+    ctrl = controller_of(load_any(STOP, False), STOP)
     s0 = ctrl.initial({v: 0 for v in ctrl.env_vars})
     gr1 = ctrl.gr1
     s1 = ctrl.step(s0, {"sign": gr1.variables["sign"].values.index("sign_present"),
@@ -121,7 +121,7 @@ def test_serve_takes_a_saved_controller_that_names_its_spec(
 def test_a_line_over_the_limit_is_an_error_and_the_session_goes_on() -> None:
     from incsym.cli.common import load_any
 
-    s = Session(checked_controller(load_any(STOP, False), STOP))
+    s = Session(controller_of(load_any(STOP, False), STOP))
     assert s.answer("x" * (MAX_LINE + 1))["status"] == "error"
     assert s.answer(LINES[0])["status"] == "ok"
 

@@ -122,10 +122,10 @@ def load_controller(spec_file: str, gr1: Any, baseline: bool, fmt: str | None,
                     no_cache: bool) -> Any:
     """The controller `--controller` names, else the one `incsym synth` saved in
     `out_dir`, else one synthesized now (through the cache)."""
+    from incsym.assess import controller_of
     from incsym.cli.common import advise_synth, command_line
     from incsym.errors import UnrealizableError
-    from incsym.synth.controller import Controller
-    from incsym.synth.run import checked_controller, controller_path
+    from incsym.synth.controller import Controller, controller_path
 
     path = Path(ctrl_file) if ctrl_file else controller_path(Path(out_dir), gr1)
     if ctrl_file or path.is_file():
@@ -133,7 +133,7 @@ def load_controller(spec_file: str, gr1: Any, baseline: bool, fmt: str | None,
                                        gr1c_init=gr1c_init, out_dir=str(path.parent))):
             return Controller.load(path, gr1)
     try:
-        return checked_controller(gr1, spec_file, cache=not no_cache)
+        return controller_of(gr1, spec_file, cache=not no_cache)
     except UnrealizableError as exc:
         why = command_line("explain", spec_file, baseline=baseline, fmt=fmt,
                            gr1c_init=gr1c_init)

@@ -282,6 +282,12 @@ class Space:
         bits = self.bits(names)
         return cudd.and_exists(u, v, bits) if bits else u & v
 
+    def and_exist_bits(self, u: Any, v: Any, bits: Sequence[str]) -> Any:
+        """`and_exist` over the bits `bits` (names of BDD variables)."""
+        cudd = import_cudd()
+
+        return cudd.and_exists(u, v, list(bits)) if bits else u & v
+
     def _renaming(self, names: Iterable[str], to_primed: bool) -> dict[str, str]:
         key = (tuple(names), to_primed)
         ren = self._ren_cache.get(key)
@@ -405,24 +411,6 @@ INITIAL_CACHE = 2 ** 14
 # unlimited). With 1 GiB a manager costs about 3 ms to create, with 128 MiB
 # about 0.4 ms (measured here); the largest bench spec peaks at under 100 MB.
 MEMORY_TARGET = 2 ** 27
-
-
-def _automaton(bdd: Any) -> Any:
-    """An omega `Automaton` whose manager is `bdd` (omega would allocate its own)."""
-    import types
-
-    from incsym.quiet import silenced
-
-    with silenced():
-        from omega.symbolic import fol
-        from omega.symbolic import temporal as trl
-
-    real = fol._bdd
-    fol._bdd = types.SimpleNamespace(BDD=lambda: bdd)  # what Context.__init__ calls
-    try:
-        return trl.Automaton()
-    finally:
-        fol._bdd = real
 
 
 def _balanced(items: list[Any], unit: Any, op: Any) -> Any:
