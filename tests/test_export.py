@@ -356,6 +356,19 @@ def test_c_names_are_mangled_into_unreserved_identifiers() -> None:
     assert why["EXIT"] == "reserved by the C standard library"
 
 
+@needs_cc
+def test_a_tree_named_cell_gets_its_own_enumeration(tmp_path: Path) -> None:
+    spec = tmp_path / "cells.yaml"
+    spec.write_text(Path(STOP).read_text().replace("  - name: sign\n", "  - name: cell\n"))
+    code, _, err = invoke("export", str(spec), "--to", "c", "--out", str(tmp_path / "o"))
+    assert code == 0, err
+    header = (tmp_path / "o" / "stop_sign.h").read_text()
+    assert "STOP_SIGN_CELL_c5 = 1" in header and "} stop_sign_cell;" in header
+    # the tree's enumeration is another type; its "none" is renamed, as listed
+    assert "STOP_SIGN_CELL_sign_present = 1" in header and "STOP_SIGN_CELL_none_ = 0" in header
+    assert "stop_sign_cell_ cell;" in header and "stop_sign_cell cell_cell;" in header
+
+
 def test_a_spec_without_perception_exports(tmp_path: Path) -> None:
     spec = tmp_path / "lonely.spc"  # no environment variable: the perception is empty
     spec.write_text("ENV: ;\nSYS: x;\nSYSINIT: x;\nSYSTRANS: [](x' <-> !x);\n"

@@ -73,12 +73,13 @@ def _names(t: Tables) -> _Names:
         g(f"{P}_{s}", check=False)
     enum_type: dict[str, str] = {}
     enum_const: dict[tuple[str, int], str] = {}
-    for v in t.env:
+    for v in sorted(t.env, key=lambda v: v.enum != "cell"):  # the cells keep their names
         if v.enum and v.enum not in enum_type:
-            enum_type[v.enum] = g(f"{p}_{v.enum}", check=False)
+            enum_type[v.enum] = g(f"{p}_{label(v.enum)}", check=False)
             g(f"{enum_type[v.enum]}_name", check=False)
             for i, sym in enumerate(v.values):
-                enum_const[(v.enum, v.lo + i)] = g(f"{P}_{v.enum.upper()}_{sym}", check=False)
+                enum_const[(v.enum, v.lo + i)] = g(f"{P}_{label(v.enum).upper()}_{sym}",
+                                                   check=False)
     fields = Namer()
     perception_field = {v.name: fields(v.shown) for v in t.env}
     actions = Namer()
@@ -90,6 +91,11 @@ def _names(t: Tables) -> _Names:
             action_const[v.name] = g(f"{P}_ACTION_{v.shown}", check=False)
     return _Names(p, P, g, enum_type, enum_const, perception_field, action_field,
                   action_const, fields, actions)
+
+
+def label(key: str) -> str:
+    """An enumeration's name in the code: ``cell``, or the tree's name."""
+    return key.partition(":")[2] or key
 
 
 def _ctype(t: Tables, n: _Names, v: Var) -> str:
@@ -170,8 +176,9 @@ def _header(t: Tables, n: _Names) -> str:
         done.add(v.enum)
         what = ("a cell of the layout in the perception's frame (none: no object)"
                 if v.enum == "cell" else
-                f"knowledge of tree {v.enum}: the most refined node known (none: nothing)"
-                if v.name in t.slots or v.enum != v.name else f"values of {v.shown}")
+                f"knowledge of tree {label(v.enum)}: the most refined node known (none: "
+                "nothing)" if v.name in t.slots or label(v.enum) != v.name else
+                f"values of {v.shown}")
         out.append(f"/* {c_comment(what)} */")
         out.append("typedef enum {")
         items = [f"    {n.enum_const[(v.enum, v.lo + i)]} = {v.lo + i}"
@@ -226,7 +233,7 @@ def _header(t: Tables, n: _Names) -> str:
             "/* the YAML name of an action, or 0 */",
             f"const char *{p}_action_name({p}_action action);"]
     for key, typ in n.enum_type.items():
-        out.append(f"/* the YAML name of a {key} value, or 0 */")
+        out.append(f"/* the YAML name of a {label(key)} value, or 0 */")
         out.append(f"const char *{typ}_name({typ} value);")
     out += ["/* where the code came from: one JSON object (format, spec, variant, SHA-256s) */",
             f"const char *{p}_identity(void);",

@@ -80,7 +80,7 @@ class Var:
     hi: int
     width: int  # bits
     values: tuple[str, ...] = ()  # display names of lo..hi (an enumeration), or ()
-    enum: str = ""  # the enumeration's name: "cell", a tree's name, or "" for none
+    enum: str = ""  # the enumeration: "cell", "tree:<name>" (knowledge), or "" for none
     aux: bool = False  # an auxiliary monitor variable of an imported spec (not an action)
 
 
@@ -326,8 +326,8 @@ def _var(ctrl: Controller, name: str) -> Var:
     enum = ""
     if any(name == f"{s}_cell" for s in gr1.slots):
         enum = "cell"  # every slot's cells are the same horizon cells
-    elif info.values:
-        enum = info.slot_of or name  # a tree's knowledge, shared by its slots
+    elif info.values:  # a tree's knowledge, shared by its slots (a tree may be named "cell")
+        enum = f"tree:{info.slot_of or name}"
     return Var(name, info.shown, info.owner, info.kind, info.lo, info.hi, width,
                tuple(info.values), enum, info.aux)
 
