@@ -153,7 +153,7 @@ def _doc_lines(t: Tables, n: _Names) -> list[str]:
         f" table nodes ({len(t.strategy.nodes)} strategy nodes, {len(t.answers)} answers,",
         f"{len(t.monitor.nodes)} monitor nodes for {len(t.assumptions)} environment assumptions).",
     ]
-    mangled = [*n.fields.mangled, *n.actions.mangled]
+    mangled = [*n.fields.mangled, *n.actions.mangled, *n.globals.mangled]
     if mangled:
         lines += ["", "Names changed for C:"]
         lines += [f"  {want} is {got} ({why})" for want, got, why in mangled]
