@@ -95,6 +95,20 @@ def test_targets_say_which_are_met() -> None:
     steep = {t["id"]: t for t in targets(_result(h_series={"rows": [], "exponents": {
         "load": 0.2, "vacuity": 1.4}}))}
     assert steep["3b"]["met"] is False and "max: vacuity" in steep["3b"]["measured"]
+    code = {"c_median_ns": 40.0, "c_p99_ns": 50.0, "python_median_us": 0.9,
+            "python_p99_us": 1.5}
+    steps = [{"controller": "stop_sign (incremental)", "median_us": 3.0, "p99_us": 5.0,
+              "code": code},
+             {"controller": "traffic_light (incremental)", "median_us": 3.0, "p99_us": 5.0,
+              "code": {**code, "c_median_ns": 140.0, "python_median_us": 3.5}},
+             {"controller": family_name(32, 4, 3, 1), "median_us": 3.0, "p99_us": 5.0,
+              "code": {"error": "too large"}}]
+    exported = {t["id"]: t for t in targets(_result(steps=steps))}
+    assert exported["4c"]["met"] is False and exported["4d"]["met"] is False
+    assert "worst traffic_light (incremental): median 140.0 ns" in exported["4c"]["measured"]
+    assert "(Controller.step 3.00 us)" in exported["4d"]["measured"]
+    fine = {t["id"]: t["met"] for t in targets(_result(steps=steps[:1]))}
+    assert fine["4c"] is True and fine["4d"] is True
 
 
 TINY = Plan(cases=((4, 1, 2, 1),), h_series=(2, 4), l_series=(1, 2), l_family=(4, 2, 1),
@@ -126,7 +140,9 @@ def test_a_tiny_plan_runs_and_reports_what_it_measured(tmp_path: Path) -> None:
     assert "## Targets (issue 9)" in text and "p_h4_l1_b2_k1" in text
     assert paths[2].read_bytes().startswith(b"\x89PNG")
     ids = {t["id"] for t in data["targets"]}
-    assert {"1c", "3a", "3b", "4a", "5b", "6"} <= ids
+    assert {"1c", "3a", "3b", "4a", "4d", "5b", "6"} <= ids
+    assert all("python_median_us" in s["code"] for s in data["steps"])
+    assert "Exported code (`incsym export`)" in text
 
 
 def test_bench_commands_have_help_with_examples() -> None:

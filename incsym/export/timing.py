@@ -26,10 +26,11 @@ import time
 from pathlib import Path
 from typing import Any
 
-from incsym.export import render
+from incsym.export import c as c_target
+from incsym.export import python as py_target
 from incsym.export.c import _ctype, _names
 from incsym.export.equivalence import CompileError, PythonCode, Reference, compiler
-from incsym.export.tables import Tables
+from incsym.export.tables import Tables, build_tables
 
 BLOCK = 32
 ROUNDS = 20
@@ -104,12 +105,13 @@ def code_step_times(ctrl: Any, pairs: list[tuple[dict[str, Any], dict[str, Any]]
     tmp = Path(tempfile.mkdtemp(prefix="incsym-bench-code-"))
     try:
         out: dict[str, Any] = {}
-        _, texts = render(ctrl, "python")
-        (name, text), = texts.items()
-        (tmp / name).write_text(text)
-        out.update(_python_times(PythonCode(tmp / name), raw, rounds))
+        tables = build_tables(ctrl, "python")  # once for both targets (the identity aside)
+        text, name = py_target.render(tables)
+        (tmp / f"{name}.py").write_text(text)
+        out.update(_python_times(PythonCode(tmp / f"{name}.py"), raw, rounds))
         if shutil.which(compiler()[0]) is not None and raw:
-            out.update(_c_times(ctrl, raw, tmp))
+            tables.identity = {**tables.identity, "target": "c"}
+            out.update(_c_times(tables, raw, tmp))
         return out
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -140,12 +142,12 @@ def _python_times(code: PythonCode, raw: list[tuple[tuple[int, ...], tuple[int, 
             "python_p99_us": times[min(len(times) - 1, int(0.99 * len(times)))] / 1000}
 
 
-def _c_times(ctrl: Any, raw: list[tuple[tuple[int, ...], tuple[int, ...]]],
+def _c_times(tables: Tables, raw: list[tuple[tuple[int, ...], tuple[int, ...]]],
              tmp: Path) -> dict[str, Any]:
-    tables, texts = render(ctrl, "c")
-    for name, text in texts.items():
-        (tmp / name).write_text(text)
-    source = tmp / next(iter(texts))
+    header, text, prefix = c_target.render(tables)
+    (tmp / f"{prefix}.h").write_text(header)
+    source = tmp / f"{prefix}.c"
+    source.write_text(text)
     block = min(BLOCK, len(raw))
     rounds = max(ROUNDS, -(-4000 * block // len(raw)))  # at least about 4000 blocks' worth
     (tmp / "bench.c").write_text(bench_source(tables, len(raw), block, rounds))
