@@ -124,7 +124,10 @@ def test_every_help_has_examples_and_each_parses(shipped: Path,
     assert "Note:" not in capsys.readouterr().err  # no example uses an old spelling
 
 
-CHEAP = re.compile(r"--timeout|--socket|--cross-check|--trials 1000|traffic_signs.yaml --json|"
+# not run here: long runs, `drive` (SUMO episodes; tests/test_drive.py runs the command) and
+# `serve --socket` (a server runs until stopped; tests/test_serve.py runs one)
+CHEAP = re.compile(r"--timeout|--socket|--cross-check|--trials 1000|^drive|"
+                   r"traffic_signs.yaml --json|"
                    r"traffic_signs.yaml --max-states|^compare|^batch|^bench|^examples$")
 
 
@@ -360,8 +363,8 @@ MEANINGS = {
             "`c` or `python`",
     "--controller": "a controller saved by `incsym synth` (else the command synthesizes one; "
                     "`export` and `serve` first look in --out)",
-    "--seed": "the seed (`compare`, `sweep`, `simulate`: override the scenario's; `export`, "
-              "`verify --code`: of the sampled pairs)",
+    "--seed": "the seed (`compare`, `drive`, `sweep`, `simulate`: override the scenario's; "
+              "`export`, `verify --code`: of the sampled pairs)",
     "--code": "check code written by `incsym export` against the controller instead",
     "--socket": "serve on the loopback TCP port PORT instead of stdin/stdout",
     "--trace": "the perception trace to play (an input)",

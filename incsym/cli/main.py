@@ -21,6 +21,7 @@ from incsym.cli.batch import batch
 from incsym.cli.bench import bench
 from incsym.cli.command import Command
 from incsym.cli.compare import compare
+from incsym.cli.drive import drive
 from incsym.cli.examples import examples
 from incsym.cli.explain import explain
 from incsym.cli.export import export
@@ -49,7 +50,7 @@ SECTIONS = (
     ("Synthesize", ("synth", "verify")),
     ("Run", ("play", "simulate")),
     ("Deploy", ("export", "serve")),
-    ("Compare", ("compare",)),
+    ("Compare", ("compare", "drive")),
     ("Explain", ("explain",)),
     ("Batch", ("batch", "sweep", "bench")),
 )
@@ -196,6 +197,6 @@ def entry() -> NoReturn:
 
 
 for _command in (synth, spec, tree, play, verify, explain, batch, table, analyze, examples,
-                 schema, compare, sweep, simulate, bench, export,
+                 schema, compare, drive, sweep, simulate, bench, export,
                  serve):
     main.add_command(_command)
