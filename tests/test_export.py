@@ -220,6 +220,19 @@ def test_an_unknown_target_is_one_error_line(tmp_path: Path) -> None:
         render(controller(STOP), "java")
 
 
+def test_no_c_compiler_is_one_error_line_and_nothing_written(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    code, out, err = invoke("export", STOP, "--to", "c", "--out", str(tmp_path / "o"))
+    assert code == 2 and out == ""
+    assert one_error(err) == (f"Error: cannot run the C compiler '{tmp_path / 'no-such-cc'}': "
+                              "No such file or directory")
+    assert not (tmp_path / "o").exists()
+    code, out, err = invoke("export", STOP, "--to", "c", "--out", str(tmp_path / "o"),
+                            "--no-check")
+    assert code == 0 and "checked    no (--no-check)" in out, err
+
+
 def test_a_controller_of_another_spec_or_variant_is_refused(tmp_path: Path) -> None:
     out = tmp_path / "ctl"
     assert invoke("synth", "specs/traffic_light.yaml", "--out", str(out))[0] == 0

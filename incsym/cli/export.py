@@ -18,11 +18,11 @@ from incsym.cli.options import (
     GR1C_INIT,
     NO_CACHE,
     QUIET,
-    VERBOSE,
     json_option,
     out_option,
     output_option,
     seed_option,
+    verbose_option,
 )
 
 
@@ -48,7 +48,8 @@ from incsym.cli.options import (
 @json_option("Print what was written and checked as JSON.")
 @NO_CACHE
 @QUIET
-@VERBOSE
+@verbose_option("Also print the time of each part of the check (reference, load or compile, "
+                "run).")
 @command_errors
 def export(spec_file: str, target: str, baseline: bool, fmt: str | None,
            gr1c_init: str | None, ctrl_file: str | None, out_dir: str, output: str | None,
