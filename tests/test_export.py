@@ -328,6 +328,14 @@ def test_c_export_to_one_file_names_its_header_after_it(tmp_path: Path) -> None:
     assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith(".")) == \
         ["ecu.c", "ecu.h"]
     assert '#include "ecu.h"' in (tmp_path / "ecu.c").read_text()
+    exe = tmp_path / "driver"  # the source's own main prints where it came from
+    subprocess.run([CC, *STRICT, "-DSTOP_SIGN_MAIN", str(tmp_path / "ecu.c"), "-o", str(exe)],
+                   check=True, capture_output=True)
+    ident = json.loads(subprocess.run([str(exe), "--identity"], capture_output=True,
+                                      text=True, check=True).stdout)
+    ctrl = controller(STOP)
+    assert ident["target"] == "c" and ident["spec_sha256"] == ctrl.gr1.source_sha256
+    assert ident["gr1_sha256"] == ctrl.gr1.digest()
     code, out, err = invoke("verify", STOP, "--code", str(tmp_path / "ecu.h"), "--sanitize")
     assert code == 0 and "verified" in out, err
 

@@ -375,11 +375,6 @@ class CCode:
                                "pairs")
         return out
 
-    def identity(self) -> dict[str, Any]:
-        done = subprocess.run([str(self.exe), "--identity"], capture_output=True, text=True,
-                              check=False)
-        return dict(json.loads(done.stdout))
-
     def close(self) -> None:
         shutil.rmtree(self.tmp, ignore_errors=True)
 

@@ -122,14 +122,6 @@ class Diagram:
                                   "too large to export as fixed-size tables")
         return ref
 
-    def walk(self, ref: int, values: Sequence[int]) -> int:
-        """The leaf that `values` reach from `ref`."""
-        nodes, children, leaves = self.nodes, self.children, self.n_leaves
-        while ref >= leaves:
-            slot, shift, mask, base = nodes[ref - leaves]
-            ref = children[base + ((values[slot] >> shift) & mask)]
-        return ref
-
     def depth(self, ref: int) -> int:
         """The most nodes a walk from `ref` visits."""
         memo: dict[int, int] = {}

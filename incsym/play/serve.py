@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import io
 import json
-import socket
 import socketserver
 import threading
 from collections.abc import Callable, Iterable
@@ -41,8 +40,6 @@ from incsym.synth.game import GOAL
 MAX_LINE = 1 << 20
 """Longest request line (bytes, without the newline); a longer one is answered
 with an error and skipped."""
-
-PROTOCOL = "incsym-serve/1"
 
 
 class Session:
@@ -188,8 +185,3 @@ def serve_tcp(ctrl: Controller, port: int, ready: Callable[[int], None]) -> None
     with server:
         ready(server.server_address[1])
         server.serve_forever(poll_interval=0.2)
-
-
-def connect(port: int, timeout: float = 10.0) -> socket.socket:
-    """A client socket to a local server (tests and examples)."""
-    return socket.create_connection(("127.0.0.1", port), timeout=timeout)
