@@ -93,6 +93,16 @@ def test_every_shipped_controller_exports_to_python_equal_on_every_reachable_pai
     assert re.fullmatch(r"[0-9a-f]{64}", ident["controller_sha256"])
 
 
+def test_the_code_is_the_same_bytes_every_time(tmp_path: Path) -> None:
+    from incsym.cli.common import load_any
+
+    ctrl = controller(STOP)
+    again = controller_of(load_any(STOP, False), STOP, cache=False)  # synthesized anew
+    first = render(ctrl, "c")[1]
+    assert render(again, "c")[1] == first
+    assert render(again, "python")[1] == render(ctrl, "python")[1]
+
+
 def test_the_python_module_steps_in_the_specs_terms(tmp_path: Path) -> None:
     ctrl = controller(STOP)
     done = export_code(ctrl, "python", STOP, out_dir=tmp_path, check=False)
