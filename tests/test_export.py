@@ -86,8 +86,10 @@ def test_every_shipped_controller_exports_to_python_equal_on_every_reachable_pai
     text = done.files[0].read_text()
     imports = set(re.findall(r"^(?:import|from) (\w+)", text, re.M))
     assert imports <= {"json", "sys"}, imports  # the standard library only
-    ident = json.loads(subprocess.run([sys.executable, str(done.files[0]), "--identity"],
-                                      capture_output=True, text=True, check=True).stdout)
+    # -I -S: no site-packages, no user paths: the module runs on the standard library alone
+    ident = json.loads(subprocess.run([sys.executable, "-I", "-S", str(done.files[0]),
+                                       "--identity"], capture_output=True, text=True,
+                                      check=True).stdout)
     assert ident["spec_sha256"] == ctrl.gr1.source_sha256
     assert ident["controller_sha256"] == done.tables.identity["controller_sha256"]
     assert re.fullmatch(r"[0-9a-f]{64}", ident["controller_sha256"])
