@@ -354,6 +354,26 @@ def test_c_export_to_one_file_names_its_header_after_it(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 @needs_cc
+@pytest.mark.skipif(shutil.which("g++") is None, reason="no C++ compiler (g++) on PATH")
+def test_the_c_header_serves_a_cpp_program(tmp_path: Path) -> None:
+    code, _, err = invoke("export", STOP, "--to", "c", "--out", str(tmp_path))
+    assert code == 0, err
+    (tmp_path / "use.cpp").write_text(
+        '#include "stop_sign.h"\nint main() {\n    stop_sign_state s;\n'
+        "    stop_sign_perception p = {STOP_SIGN_SIGN_none, STOP_SIGN_CELL_none};\n"
+        "    stop_sign_init(&s);\n"
+        "    return stop_sign_step(&s, &p, nullptr) == STOP_SIGN_OK && s.actions.move ? 0 : 1;"
+        "\n}\n")
+    subprocess.run([CC, *STRICT, "-c", str(tmp_path / "stop_sign.c"), "-o",
+                    str(tmp_path / "ctl.o")], check=True, capture_output=True)
+    subprocess.run(["g++", "-std=c++17", "-Wall", "-Wextra", "-Werror", "-pedantic",
+                    f"-I{tmp_path}", str(tmp_path / "use.cpp"), str(tmp_path / "ctl.o"),
+                    "-o", str(tmp_path / "use")], check=True, capture_output=True)
+    assert subprocess.run([str(tmp_path / "use")], check=False).returncode == 0
+
+
+@pytest.mark.slow
+@needs_cc
 def test_a_family_member_with_over_ten_thousand_reachable_pairs(tmp_path: Path) -> None:
     ctrl = family(8, 2, 2, 2)
     name = family_name(8, 2, 2, 2)
