@@ -44,7 +44,8 @@ def help_of(name: str) -> str:
 def test_help_lists_commands_in_sections_in_the_order_of_work() -> None:
     text = help_of("")
     heads = re.findall(r"^(\w+) commands:$", text, re.M)
-    assert heads == ["Write", "Check", "Synthesize", "Run", "Compare", "Explain", "Batch"]
+    assert heads == ["Write", "Check", "Synthesize", "Run", "Deploy", "Compare", "Explain",
+                     "Batch"]
     listed = re.findall(r"^  (\w+) {2,}", text.split("Write commands:")[1].split("Exit codes")[0],
                         re.M)
     assert sorted(listed) == sorted(main.commands) and len(listed) == len(set(listed))
@@ -123,7 +124,7 @@ def test_every_help_has_examples_and_each_parses(shipped: Path,
 # not run here: long runs, and `drive` (SUMO episodes; tests/test_drive.py runs the command)
 CHEAP = re.compile(r"--timeout|--cross-check|--trials 1000|^drive|"
                    r"traffic_signs.yaml --json|"
-                   r"traffic_signs.yaml --max-states|^compare|^batch|^bench|^examples$")
+                   r"traffic_signs.yaml --max-states|^compare|^batch|^bench|^examples$|--socket")
 
 
 def test_the_cheap_examples_run(shipped: Path) -> None:
