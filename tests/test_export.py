@@ -305,7 +305,7 @@ def test_export_o_file_names_the_pair_and_writes_nothing_else(tmp_path: Path) ->
     assert (tmp_path / "ctl.py").is_file() and "equal to Controller.step" in out
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ctl.py"]
     code, out, err = invoke("verify", STOP, "--code", str(tmp_path / "ctl.py"), "--json")
-    assert code == 0 and json.loads(out)["equal"], err
+    assert code == 0 and json.loads(out)["results"][0]["equal"], err
 
 
 # --- slow: every shipped controller in C, both variants, sanitizers; a family member -----

@@ -24,8 +24,10 @@ YIELD = "scenarios/yield_sign.yaml"
 #: command -> the arguments of a cheap run that prints its JSON on stdout
 RUNS: dict[str, list[list[str]]] = {
     "synth": [["synth", STOP, "--json", "--out", "o"], ["synth", CONTRA, "--json", "--out", "o"]],
+    "export": [["export", STOP, "--to", "python", "--out", "x", "--json"]],
     "verify": [["verify", STOP, "--json", "--out", "o"],
-               ["verify", CONTRA, "--counter", "--json", "--out", "o"]],
+               ["verify", CONTRA, "--counter", "--json", "--out", "o"],
+               ["verify", STOP, "--code", "x/stop_sign.py", "--json"]],
     "explain": [["explain", CONTRA, "--json", "--out", "o"]],
     "play": [["play", STOP, "--trace", "specs/traces/stop_sign_approach.yaml", "--json"]],
     "table": [["table", "specs/work_zone.yaml", "--json"]],

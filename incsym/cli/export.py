@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +23,7 @@ from incsym.cli.options import (
     seed_option,
     verbose_option,
 )
+from incsym.jsondoc import dumps
 
 
 @click.command(cls=Command)
@@ -96,11 +96,12 @@ def export(spec_file: str, target: str, baseline: bool, fmt: str | None,
                            f"{rep.difference.message}")
     ident = done.tables.identity
     if as_json:
-        click.echo(json.dumps({"file": spec_file, "variant": gr1.variant, "target": target,
-                               "written": [str(p) for p in done.files],
-                               "identity": ident,
-                               "check": None if rep is None else check_json(rep)},
-                              indent=2))
+        click.echo(dumps("export", {"file": spec_file, "variant": gr1.variant,
+                                    "target": target,
+                                    "written": [str(p) for p in done.files],
+                                    "identity": ident,
+                                    "check": None if rep is None else check_json(rep)}),
+                   nl=False)
         return
     click.echo(f"wrote      {', '.join(str(p) for p in done.files)}")
     click.echo(f"spec       {ident['spec_file'] or ident['spec']} ({gr1.variant}), SHA-256 "

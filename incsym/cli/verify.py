@@ -215,8 +215,11 @@ def _verify_code(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str
                            no_cache=False)
     rep = check_code(ctrl, Path(code_file), spec_file, seed=seed, sanitize=sanitize)
     if as_json:
-        click.echo(json.dumps({"file": spec_file, "variant": gr1.variant, "code": code_file,
-                               "target": rep.target, **check_json(rep)}, indent=2))
+        from incsym.jsondoc import dumps
+
+        click.echo(dumps("verify", {"results": [{"file": spec_file, "variant": gr1.variant,
+                                                 "code": code_file, "target": rep.target,
+                                                 **check_json(rep)}]}), nl=False)
     elif rep.difference is None:
         click.echo(f"code       {code_file} ({rep.target})")
         click.echo(f"checked    {check_line(rep)}")
