@@ -220,8 +220,7 @@ def param_figure(res: SweepResult, key: str) -> Any:
     drive = res.kind == "drive"
     ax.set_ylabel("mean s in metres (95% CI)" if drive else "mean s (95% CI)")
     what = "paired episodes in SUMO" if drive else "paired trials"
-    ax.set_title(f"{res.name}: {res.trials} {what} per point, seed {res.seed}
-"
+    ax.set_title(f"{res.name}: {res.trials} {what} per point, seed {res.seed}\n"
                  f"{S_MEANING}", fontsize=8)
     if others:
         ax.legend(fontsize=7, frameon=False, loc="upper left", bbox_to_anchor=(1.02, 1.0),
