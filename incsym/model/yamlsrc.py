@@ -87,7 +87,9 @@ def read_input(path: Path, display: str | None = None) -> bytes:
         if path.is_symlink():
             raise SpecError(Location(name, 0, ""), f"a symbolic link to {os.readlink(path)}, "
                             "which does not exist") from None
-        raise SpecError(Location(name, 0, ""), "no such file") from None
+        err = SpecError(Location(name, 0, ""), "no such file")
+        err.missing = str(path)  # the command line adds a pointer to the shipped examples
+        raise err from None
     except IsADirectoryError:
         raise SpecError(Location(name, 0, ""), "is a folder; give a YAML file") from None
     except OSError as exc:
@@ -133,11 +135,15 @@ def load_located_text(text: str, name: str) -> Node:
         raise SpecError(Location(name, line, ""), f"not valid YAML: {what} at column {col}; "
                         "YAML text may not contain control characters") from None
     except yaml.YAMLError as exc:
-        line, message = _yaml_problem(exc)
+        line, message = _yaml_problem(exc, text)
         raise SpecError(Location(name, line, ""), f"not valid YAML: {message}") from None
     if root is None:
         raise SpecError(Location(name, 1, ""), "the file is empty; expected a mapping")
-    return _convert(root, name, "", _Guard())
+    guard = _Guard()
+    try:
+        return _convert(root, name, "", guard)
+    finally:
+        guard.loader.dispose()
 
 
 MAX_NODES = 200_000
@@ -150,6 +156,9 @@ class _Guard:
     def __init__(self) -> None:
         self.count = 0
         self.active: set[int] = set()
+        # one constructor for the document's scalars (one per scalar cost 10x more: a
+        # 200,000-value alias bomb took 7 s to refuse)
+        self.loader = yaml.SafeLoader("")
 
     def enter(self, node: yaml.Node, loc: Location, depth: int) -> None:
         self.count += 1
@@ -162,8 +171,13 @@ class _Guard:
             raise SpecError(loc, f"the document is nested more than {MAX_DEPTH} levels deep")
 
 
-def _yaml_problem(exc: yaml.YAMLError) -> tuple[int, str]:
+def _yaml_problem(exc: yaml.YAMLError, text: str) -> tuple[int, str]:
     """The 1-based line and a one-line description of a YAML parse error."""
+    from incsym.model import yamlindent
+
+    told = yamlindent.explain(exc, text)
+    if told is not None:
+        return told
     mark = getattr(exc, "problem_mark", None)
     line = mark.line + 1 if mark is not None else 0
     problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
@@ -220,16 +234,13 @@ def _convert_node(node: yaml.Node, name: str, path: str, guard: _Guard, depth: i
                  for i, v in enumerate(node.value)]
         return Node(items, loc, "seq")
     assert isinstance(node, yaml.ScalarNode)
-    loader = yaml.SafeLoader("")
     try:
-        value = loader.construct_object(node, deep=True)
+        value = guard.loader.construct_object(node, deep=True)
     except (yaml.YAMLError, ValueError, TypeError, OverflowError):
         if node.tag not in yaml.SafeLoader.yaml_constructors:
             raise SpecError(loc, f'unsupported tag "{_tag(node.tag)}"; write plain YAML values '
                             "without tags") from None
         raise SpecError(loc, f'"{node.value}" is not a valid {_tag(node.tag)} value') from None
-    finally:
-        loader.dispose()
     return Node(value, loc, "scalar", plain_text=node.value if node.style is None else None)
 
 
