@@ -404,7 +404,7 @@ class _Loop:
     def _answer(self, x: float, before: tuple[tuple[int, ...], tuple[int, ...]] | None) -> None:
         sim, run = self.sim, self.run
         positions = {tree: self.pos - self.placement.get(tree, 0) for tree in self.trees}
-        env = sim.perception(self.draw.world, positions)
+        env = sim.perceive_at(self.draw.world, positions)
         # the run-time monitor's place (issue 19): the perception is checked against the
         # assumptions before the controller steps; policy `error` ends the run
         mem = sim.react(before, env, self.draw.index, run.decisions, self.draw.world)

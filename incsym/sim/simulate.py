@@ -23,7 +23,7 @@ from __future__ import annotations
 import bisect
 import random
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, TypeVar, cast
 
 import networkx as nx
@@ -402,12 +402,18 @@ class Simulator:
                                   f"violated the guarantee {origin}")
 
     # --- a closed loop that moves the objects itself (incsym.drive) -----------------
-    def perception(self, world: World, positions: dict[str, int]) -> tuple[int, ...]:
-        """The perception when each tree's object is at path position `positions[tree]`.
+    def perceive_at(self, world: World, positions: dict[str, int],
+                    leaves: dict[str, str] | None = None) -> tuple[int, ...]:
+        """The perception when each tree's object is at path position `positions[tree]`
+        (a closed loop that moves the objects itself: `incsym.drive`).
 
         Position 0 is the farthest horizon cell, ``len(path) - 1`` the target;
         a position outside (or a tree left out) is an object not in view.
+        `leaves` overrides the world's true leaf of a tree (what an outside
+        simulator shows now, e.g. a light's current colour).
         """
+        if leaves:
+            world = replace(world, truth={**world.truth, **leaves})
         env = [0] * len(self.env_vars)
         n = len(self.path)
         for tree, (ik, ic, cells) in zip(self._trees, self._slot_pos, strict=True):
