@@ -3,16 +3,16 @@
 * `discover.py`: which files are specs and which are scenarios (by content).
 * `item.py`: one item's job (`run_item`) and its verdicts (`Case`, `ItemResult`).
 * `run.py`: items on forked processes, with a per-item time limit (`run_items`).
-* `report.py`: progress lines, the summary table, JUnit XML and JSON.
+
+What the command prints and writes (progress lines, the table, JUnit XML,
+JSON) is `incsym.present.batch`.
 """
 
 from __future__ import annotations
 
 from incsym.batch.discover import Item, Skipped, default_paths, discover
 from incsym.batch.item import BAD_INPUT, Case, ItemResult, run_item
-from incsym.batch.report import batch_json, failure_summary, junit_xml, progress_line, table
 from incsym.batch.run import run_items
 
-__all__ = ["BAD_INPUT", "Case", "Item", "ItemResult", "Skipped", "batch_json", "default_paths",
-           "discover", "failure_summary", "junit_xml", "progress_line", "run_item", "run_items",
-           "table"]
+__all__ = ["BAD_INPUT", "Case", "Item", "ItemResult", "Skipped", "default_paths", "discover",
+           "run_item", "run_items"]

@@ -71,17 +71,8 @@ def batch(paths: tuple[str, ...], jobs: int | None, junit_file: str | None,
     import time
 
     from incsym.atomic import atomic_write_text, check_writable
-    from incsym.batch import (
-        BAD_INPUT,
-        batch_json,
-        default_paths,
-        discover,
-        failure_summary,
-        junit_xml,
-        progress_line,
-        run_items,
-        table,
-    )
+    from incsym.batch import BAD_INPUT, default_paths, discover, run_items
+    from incsym.present.batch import batch_json, failure_summary, junit_xml, progress_line, table
 
     roots = [Path(p) for p in paths] or default_paths()
     for f in (junit_file, json_file):

@@ -7,5 +7,7 @@ the command line imports this package.
 
 * `progress.py`: progress lines for a stderr that is not a terminal.
 * `synth.py`, `explain.py`: the reports of `incsym synth` and `incsym explain`.
+* `batch.py`: what `incsym batch` prints and writes (progress lines, the table,
+  JUnit XML, JSON).
 * `tree.py`: the drawings of refinement trees (`incsym tree`).
 """
