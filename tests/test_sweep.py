@@ -355,7 +355,7 @@ def test_a_two_parameter_figure_keeps_every_series_visible(tmp_path: Path) -> No
     legend stands outside the axes (before, it hid the series and they hid each other)."""
     import matplotlib.pyplot as plt
 
-    from incsym.sweep.output import param_figure
+    from incsym.present.sweep import param_figure
     from incsym.sweep.params import parse_params
     from incsym.sweep.run import run_sweep
 

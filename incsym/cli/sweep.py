@@ -74,8 +74,8 @@ def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
     import time
 
     from incsym.atomic import check_writable
+    from incsym.present.sweep import report_text, sweep_json, write_outputs
     from incsym.sweep import parse_params, run_sweep
-    from incsym.sweep.output import report_text, sweep_json, write_outputs
     from incsym.sweep.params import parse_complements
 
     if scheduler is not None and scheduler != "local" and "://" not in scheduler:

@@ -9,5 +9,6 @@ the command line imports this package.
 * `synth.py`, `explain.py`: the reports of `incsym synth` and `incsym explain`.
 * `batch.py`: what `incsym batch` prints and writes (progress lines, the table,
   JUnit XML, JSON).
+* `sweep.py`: sweep.csv, sweep.json, the figures and the report of `incsym sweep`.
 * `tree.py`: the drawings of refinement trees (`incsym tree`).
 """

@@ -3,7 +3,9 @@
 * `params.py`: `--param KEY=V1,V2,...` checked against the files, and the grid.
 * `work.py`: the unit of work (`Chunk`), controllers as bytes (`Blob`), trial seeds.
 * `run.py`: points, synthesis once per distinct spec, the executors (`run_sweep`).
-* `output.py`: sweep.csv, sweep.json, the figures and the terminal report.
+
+sweep.csv, sweep.json, the figures and the terminal report are
+`incsym.present.sweep`.
 """
 
 from __future__ import annotations
