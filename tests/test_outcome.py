@@ -166,3 +166,13 @@ def test_synth_json_has_one_shape_for_one_spec_or_several(tmp_path: Path) -> Non
     assert [r["verdict"] for r in one["results"]] == ["realizable"]
     assert [r["verdict"] for r in both["results"]] == ["realizable", "unrealizable"]
     assert set(one["results"][0]) == set(both["results"][1])
+
+
+def test_batch_gives_a_vacuous_spec_its_hint(specs: Path) -> None:
+    (specs / "trace.yaml").unlink()
+    r = CliRunner().invoke(main, ["batch", str(specs / "blocking.yaml"), "--json", "-"])
+    assert r.exit_code == 1
+    cases = json.loads(r.stdout)["items"][0]["testcases"]
+    inc = next(c for c in cases if c["name"] == "incremental")
+    assert inc["got"] == "vacuous" and inc["detail"].startswith("hint: ")
+    assert "forces progress" in inc["detail"]

@@ -135,6 +135,7 @@ def _spec_case(item: Item, variant: Any, cache: bool) -> Case:
     elif got == "vacuous":
         assert rep.blocking is not None
         reason += f": realizable only vacuously: {rep.blocking.message}"
+        detail = f"hint: {rep.blocking.hint}" if rep.blocking.hint else ""
     elif got == "unverified":
         head, _, table = rep.verify_message.partition("\n")
         reason += f": the controller fails verification: {head}"
