@@ -25,7 +25,7 @@ from incsym.examples import copy_examples
 
 DOCS = [ROOT / "README.md", ROOT / "docs" / "guide.md", ROOT / "docs" / "json.md",
         ROOT / "docs" / "semantics.md", ROOT / "docs" / "architecture.md",
-        ROOT / "docs" / "yaml-reference.md", ROOT / "DEVELOPERS.md"]
+        ROOT / "docs" / "yaml-reference.md", ROOT / "docs" / "deploy.md", ROOT / "DEVELOPERS.md"]
 TRIVIAL_UN = PEER_SPECS / "gr1c" / "tests" / "specs" / "trivial_un.spc"
 
 

@@ -28,7 +28,7 @@ LAYERS: tuple[tuple[str, frozenset[str]], ...] = tuple((n, frozenset(u.split()))
     ("model", "model symbolic"),
     ("translate", "translate"),
     ("synth", "synth"),
-    ("read, play, verify", "interchange play verify"),
+    ("read, play, verify, export", "interchange play verify export"),
     ("certify", "certify"),
     ("explain", "explain"),
     ("assess", "assess"),

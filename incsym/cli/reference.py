@@ -23,7 +23,7 @@ WIDTH = 80
 
 #: One meaning per shared option (an option's own first help sentence otherwise).
 MEANINGS = {
-    "--out": "the output folder (or, for `verify`, where `synth` saved)",
+    "--out": "the output folder (or, for `verify` and `serve`, where `synth` saved)",
     "-o, --output": "one output file instead of stdout",
     "--json": "print the report as JSON (docs/json.md)",
     "-q, --quiet": "print nothing on stdout (files are still written; failures still print "
@@ -32,7 +32,10 @@ MEANINGS = {
                      "candidate; `bench`: RESULTS.md in full)",
     "--from": "read SPEC as `yaml`, `gr1c`, `slugsin` or `structuredslugs` (default: from "
               "the extension)",
-    "--to": "the output format of `spec`: `text`, `json`, `slugsin` or `gr1c`",
+    "--to": "the output format: of `spec` `text`, `json`, `slugsin` or `gr1c`; of `export` "
+            "`c` or `python`",
+    "--code": "check code written by `incsym export` against the controller instead",
+    "--socket": "serve on the loopback TCP port PORT instead of stdin/stdout",
     "--trace": "the perception trace to play (an input)",
     "--max-states": "refuse more states than N (`synth --mealy`: machine states; `table`: "
                     "reachable perceptions)",
