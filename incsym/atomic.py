@@ -1,8 +1,14 @@
 """Atomic outputs: single files, and sets of files published together.
 
-Single files (`atomic_path`, `atomic_write_text`) are written to a temporary
-file beside the target and renamed over it, so a reader sees the old file or
-the new one, never a part.
+Single files (`atomic_path`, `atomic_write_text`; ``-o FILE``) are written to a
+temporary file beside the target and renamed over it, so a reader sees the old
+file or the new one, never a part. What is never renamed over (`output_target`):
+a character device or a FIFO is written through (``-o /dev/null``, ``-o
+/dev/stdout`` and ``-o >(gzip > x.gz)`` work, and the device node stays a device
+node); a symbolic link is followed (its target is replaced, the link stays);
+a socket, a block device, a folder, a dangling link or a link loop is refused,
+and so is a file the command reads as an input (`incsym.inputs.guarding`).
+An existing regular file is replaced, as ``cc -o`` and ``sort -o`` do.
 
 An output set (`OutputSet`) is the files of one result that belong together:
 compare's results.json, trials.csv and figures; a controller's header and BDD.
@@ -21,7 +27,10 @@ concurrent runs into one DIR publish one after the other and never remove
 each other's files; a reader that needs a consistent pair of files
 (`Controller.load`) resolves ``current`` once under a shared lock. The
 previous set is kept for readers that resolved it a moment ago; older run
-folders are deleted. Nothing is written outside DIR.
+folders are deleted. Nothing is written outside DIR. A member's place
+``DIR/<file>`` is replaced only when it is absent, a symbolic link or a regular
+file that is not an input of the command: a FIFO, device, socket or folder
+there is refused by name.
 
 Files get the usual permissions (0666 less the umask), not mkstemp's 0600.
 """
@@ -31,8 +40,11 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import re
 import shutil
 import socket
+import stat
+import sys
 import tempfile
 import time
 from collections.abc import Iterator
@@ -107,31 +119,157 @@ def check_writable(path: Path, what: str = "output folder") -> Path:
     return path
 
 
+#: How long a FIFO given as -o FILE may go without a reader before the write is given up.
+FIFO_WAIT_SECONDS = 10.0
+_FD_PATH = re.compile(r"/dev/fd/([0-9]+)|/proc/(?:self|[0-9]+)/fd/([0-9]+)")
+_STREAMS = {"/dev/stdout": 1, "/dev/stderr": 2}
+
+
+def _own_fd(path: Path) -> int | None:
+    """The descriptor of this process that `path` names (``/dev/stdout``, ``/dev/fd/N``,
+    ``/proc/self/fd/N``), else None."""
+    text = os.path.normpath(str(path))
+    if text in _STREAMS:
+        return _STREAMS[text]
+    m = _FD_PATH.fullmatch(text)
+    if m is None:
+        return None
+    if text.startswith("/proc/") and not text.startswith(("/proc/self/",
+                                                          f"/proc/{os.getpid()}/")):
+        return None
+    return int(m.group(1) or m.group(2))
+
+
+def output_target(path: Path) -> tuple[str, Path]:
+    """How the output file `path` is written: ``("replace", where)`` or ``("through", path)``.
+
+    * a new file, or an existing regular file: written beside it and renamed over
+      it (``where``: the file itself, a symbolic link's target when `path` is a
+      link, so the link stays);
+    * a character device (``/dev/null``, a terminal) or a FIFO, and any path that
+      names one of this process's descriptors (``/dev/stdout``, ``/dev/fd/N``):
+      written through (opened for writing, never replaced);
+    * refused (`OutputError`): an empty name, a folder, a socket, a block device,
+      a dangling link, a link loop, and a file this command reads as an input
+      (`incsym.inputs.guarding`).
+    """
+    from incsym.inputs import is_input, special_kind
+
+    if not str(path):
+        raise OutputError("an empty output file name; give a file")
+    if _own_fd(path) is not None:
+        return "through", path
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        if os.path.islink(path):
+            raise OutputError(f"cannot write {path}: a symbolic link to {os.readlink(path)}, "
+                              "which does not exist; remove the link or give another file"
+                              ) from None
+        return "replace", path
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise OutputError(f"cannot write {path}: a symbolic link loop; remove the link or "
+                              "give another file") from None
+        raise OutputError(f"cannot write {path}: {_why(exc)}") from None
+    kind = special_kind(st.st_mode)
+    if kind is None:
+        if is_input(st):
+            raise OutputError(f"cannot write {path}: it is an input of this command; write "
+                              "the output to another file")
+        return "replace", Path(os.path.realpath(path)) if os.path.islink(path) else path
+    if stat.S_ISCHR(st.st_mode) or stat.S_ISFIFO(st.st_mode):
+        return "through", path
+    if kind == "a folder":
+        raise OutputError(f"cannot write {path}: it is a folder")
+    raise OutputError(f"cannot write {path}: it is {kind}; an output file may be a regular "
+                      "file, a character device (such as /dev/null) or a FIFO")
+
+
+def _open_through(path: Path) -> tuple[int, bool]:
+    """A descriptor to write `path` through, and whether it is this process's own."""
+    own = _own_fd(path)
+    if own is not None:
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        return own, True
+    flags = os.O_WRONLY | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
+    deadline = time.monotonic() + FIFO_WAIT_SECONDS
+    while True:
+        try:
+            # O_NONBLOCK: a FIFO without a reader fails with ENXIO instead of blocking
+            fd = os.open(path, flags | os.O_NONBLOCK)
+            break
+        except OSError as exc:
+            if exc.errno != errno.ENXIO or time.monotonic() > deadline:
+                if exc.errno == errno.ENXIO:
+                    raise OutputError(f"cannot write {path}: a FIFO that no process reads "
+                                      f"(waited {FIFO_WAIT_SECONDS:g} s); start its reader "
+                                      "first") from None
+                raise OutputError(f"cannot write {path}: {_why(exc)}") from None
+            time.sleep(0.05)
+    os.set_blocking(fd, True)
+    return fd, False
+
+
+def _write_through(path: Path, data_file: Path) -> None:
+    """Copy `data_file` into `path` (a device, a FIFO or a descriptor of this process)."""
+    fd, own = _open_through(path)
+    try:
+        with open(data_file, "rb") as src:
+            while chunk := src.read(1024 * 1024):
+                view = memoryview(chunk)
+                while view:
+                    view = view[os.write(fd, view):]
+    except OSError as exc:
+        raise OutputError(f"cannot write {path}: {_why(exc)}") from None
+    finally:
+        if not own:
+            os.close(fd)
+
+
 @contextlib.contextmanager
 def atomic_path(path: Path, suffix: str = "") -> Iterator[Path]:
-    """Yield a temporary path beside `path`; on success it replaces `path`.
+    """Yield a temporary path; on success its content becomes `path` (`output_target`).
 
-    Any failure to create, write or rename is an `OutputError` naming `path`
-    (never the hidden temporary file).
+    A regular file is replaced atomically by a rename (a reader sees the old
+    file or the new one); a device or FIFO is written through from a private
+    temporary folder. Any failure to create, write or rename is an
+    `OutputError` naming `path` (never the hidden temporary file).
     """
-    if path.is_dir() and not path.is_symlink():
-        raise OutputError(f"cannot write {path}: it is a folder")
-    ensure_dir(path.parent)
+    how, where = output_target(path)
+    if how == "through":
+        private = tempfile.mkdtemp(prefix="incsym-out-")
+        try:
+            tmp = Path(private) / f"output{suffix}"
+            tmp.touch()
+            yield tmp
+            _write_through(path, tmp)
+        finally:
+            shutil.rmtree(private, ignore_errors=True)
+        return
+    ensure_dir(where.parent)
     try:
-        fd, tmp = tempfile.mkstemp(dir=str(path.parent), prefix=f".{path.name}.", suffix=suffix)
+        fd, tmp_name = tempfile.mkstemp(dir=str(where.parent), prefix=f".{where.name}.",
+                                        suffix=suffix)
     except OSError as exc:
         raise OutputError(f"cannot write {path}: {_why(exc)}") from None
     os.close(fd)
     try:
         try:
-            yield Path(tmp)
-            os.chmod(tmp, 0o666 & ~_umask())
-            os.replace(tmp, path)
+            yield Path(tmp_name)
+            os.chmod(tmp_name, 0o666 & ~_umask())
+            how, again = output_target(path)  # the target may have changed meanwhile
+            if how != "replace" or again != where:
+                raise OutputError(f"cannot write {path}: it changed while the output was "
+                                  "written; run the command again")
+            os.replace(tmp_name, where)
         except OSError as exc:
             raise OutputError(f"cannot write {path}: {_why(exc)}") from None
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        if os.path.exists(tmp_name):
+            os.unlink(tmp_name)
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -267,6 +405,8 @@ class OutputSet:
             # swap of `current` and `published` made the caller discard the folder that
             # `current` had just come to name, leaving every link of DIR dangling
             with locked(self.out_dir, exclusive=True), held():
+                for f in self.members:  # refused before any link changes
+                    _check_place(self.out_dir / f)
                 old = _current(self.base)
                 for f in self.members:
                     _link(self.out_dir / f, f"{STATE_DIR}/{self.name}/{CURRENT}/{f}")
@@ -309,11 +449,34 @@ def _members(run: Path) -> set[str]:
         return set()
 
 
-def _link(at: Path, target: str) -> None:
-    """Make `at` a symbolic link to `target`, replacing what is there atomically."""
-    if at.is_dir() and not at.is_symlink():
+def _check_place(at: Path) -> os.stat_result | None:
+    """The `os.lstat` of `at` (None: absent) if a member's link may replace what is there:
+    a symbolic link, or a regular file that is not an input; else an `OutputError`."""
+    from incsym.inputs import is_input, special_kind
+
+    try:
+        st = os.lstat(at)
+    except FileNotFoundError:
+        return None
+    if stat.S_ISLNK(st.st_mode):
+        return st
+    kind = special_kind(st.st_mode)
+    if kind == "a folder":
         raise OutputError(f"cannot write {at}: a folder is in the way")
-    if at.is_symlink() and os.readlink(at) == target:
+    if kind is not None:
+        raise OutputError(f"cannot write {at}: {kind} is in the way; remove it or give "
+                          "another output folder")
+    if is_input(st):
+        raise OutputError(f"cannot write {at}: it is an input of this command; give "
+                          "another output folder")
+    return st
+
+
+def _link(at: Path, target: str) -> None:
+    """Make `at` a symbolic link to `target`, replacing what is there atomically
+    (only a link or a regular file that is not an input: `_check_place`)."""
+    st = _check_place(at)
+    if st is not None and stat.S_ISLNK(st.st_mode) and os.readlink(at) == target:
         return
     tmp = at.with_name(f".{at.name}.link-{os.getpid()}-{time.monotonic_ns()}")
     try:

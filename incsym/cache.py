@@ -1,4 +1,4 @@
-"""incsym's one disk cache: saved controllers and the rule parser's tables.
+"""incsym's one disk cache: saved controllers (data only: nothing read from it runs code).
 
 Location: ``$INCSYM_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/incsym``, else
 ``~/.cache/incsym``. Setting ``INCSYM_CACHE_DIR`` to the empty string turns

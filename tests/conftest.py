@@ -1,5 +1,5 @@
 """Run every test from the repo root, so relative spec paths resolve; keep incsym's
-disk cache (controllers, parser tables) in a temporary folder, never the user's."""
+disk cache (controllers) in a temporary folder, never the user's."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""incsym's disk cache: checked controllers and the rule parser's tables."""
+"""incsym's disk cache: checked controllers (and the rule parser, which never uses it)."""
 
 from __future__ import annotations
 
@@ -121,18 +121,38 @@ def test_play_and_simulate_reuse_the_cache(private: Path,
     assert sim_again.exit_code == 0 and sim_again.stdout == sim_first.stdout
 
 
-def test_the_rule_parser_tables_are_cached(private: Path) -> None:
+class _Planted:
+    """Unpickling this creates the file `marker` (code a planted cache would run)."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (open, (str(self.marker), "w"))
+
+
+def test_a_planted_parser_pickle_is_never_loaded(private: Path, tmp_path: Path) -> None:
+    """Issue 23, row 2: the rule parser came from `lark/expr-*/parser.pickle` in the cache,
+    so a planted pickle ran code in every later incsym process."""
+    import pickle
     import subprocess
     import sys
 
-    code = "from incsym.expr.parser import parse; print(repr(parse('X(a) & !b -> c@1..2')))"
-    env = dict(os.environ)
-    out = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          env=env, check=True).stdout for _ in range(2)]
-    assert out[0] == out[1] and "Implies" in out[0]
-    tables = list(private.glob("lark/*/parser.pickle"))
-    assert len(tables) == 1
-    tables[0].write_bytes(b"damaged")
-    again = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                           env=env, check=True)
-    assert again.stdout == out[0] and again.stderr == ""
+    marker = tmp_path / "ran"
+    planted = pickle.dumps(_Planted(marker))
+    with pytest.raises(FileNotFoundError):  # the bait works when unpickled...
+        pickle.loads(pickle.dumps(_Planted(tmp_path / "no" / "such")))
+    for key in ("expr-" + "0" * 24, "expr-65a1923c7d2bce0dfa1e1ba9"):
+        (private / "lark" / key).mkdir(parents=True)
+        (private / "lark" / key / "parser.pickle").write_bytes(planted)
+    code = ("from incsym.expr.parser import parse; from incsym.model import load_spec; "
+            "print(repr(parse('X(a) & !b -> c@1..2'))); load_spec('specs/stop_sign.yaml')")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert "Implies" in run.stdout and run.stderr == ""
+    assert not marker.exists(), "a planted pickle ran"
+    assert sorted(p.name for p in private.rglob("*") if p.is_file()) == ["parser.pickle"] * 2, \
+        "the parser writes nothing into the cache"
+    import incsym.expr.parser as parser
+
+    assert "pickle" not in Path(parser.__file__).read_text()

@@ -284,7 +284,7 @@ def test_synth_saves_the_certificate_and_verify_counter_checks_it(tmp_path: Path
     assert ("certified   yes (independent check of the environment's counter-strategy: support, "
             "init, env safety, moves, memory, env goals, sys goals)") in r.stdout.splitlines()
     header = json.loads(saved.read_text())
-    assert header["format"] == "incsym-counterstrategy/1"
+    assert header["format"] == "incsym-counterstrategy/2"
     assert header["gr1_sha256"] == translate(load_spec(CONTRA)).digest()
     assert header["bdd_file"] == "stop_sign_contradiction.incremental.counterstrategy.bdd.json"
     v = CliRunner().invoke(main, ["verify", CONTRA, "--counter", "--out", str(tmp_path)])

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import functools
+
+import lark
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -92,3 +95,59 @@ def _strip(e: object) -> object:
 @given(exprs())
 def test_print_parse_round_trip(e: object) -> None:
     assert _strip(parse(str(e))) == _strip(e)
+
+
+# --- the shipped parser tables (issue 23, row 2: no cache, no pickle) --------------------
+def test_the_shipped_tables_are_for_this_grammar_and_the_installed_lark() -> None:
+    """The tables' key binds lark's version, the options and the grammar; their bytes vary
+    from build to build (lark orders states by hashes), so equality is checked by parsing
+    (the next test)."""
+    import json
+    import os
+    from pathlib import Path
+
+    import lark
+
+    from incsym.expr import parser as P
+
+    path = Path(P.__file__).with_name(P.TABLES)
+    if os.environ.get("INCSYM_UPDATE_GOLDEN") == "1":  # pragma: no cover - maintenance
+        path.write_text(P.tables_json(), encoding="utf-8")
+    shipped = json.loads(path.read_text(encoding="utf-8"))
+    if shipped["lark"] != lark.__version__:  # pragma: no cover - another lark installed
+        pytest.skip(f"tables built by lark {shipped['lark']}, lark {lark.__version__} is "
+                    "installed (the parser is built in process; regenerate the tables)")
+    assert shipped["key"] == P._grammar_key(P._grammar()), (
+        "grammar.lark changed: INCSYM_UPDATE_GOLDEN=1 pytest tests/test_expr.py")
+
+
+@functools.cache
+def _fresh_parser() -> lark.Lark:
+    from incsym.expr import parser as P
+
+    return lark.Lark(P._grammar(), **P.OPTIONS)
+
+
+@given(exprs())
+def test_the_shipped_tables_parse_as_a_freshly_built_parser(e: object) -> None:
+    from incsym.expr import parser as P
+
+    text = str(e)
+    assert P._parser().parse(text) == _fresh_parser().parse(text)
+
+
+def test_other_lark_versions_build_the_parser_in_process(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    from incsym.expr import parser as P
+
+    loads: list[object] = []
+    monkeypatch.setattr(lark.Lark, "_load_from_dict",
+                        classmethod(lambda cls, *a, **k: loads.append(a)))
+    P._parser.cache_clear()
+    try:
+        assert P._parser() is None and len(loads) == 1, "the shipped tables are used"
+        P._parser.cache_clear()
+        monkeypatch.setattr(lark, "__version__", "0.0.1")
+        assert isinstance(P._parser(), lark.Lark) and len(loads) == 1
+    finally:
+        P._parser.cache_clear()

@@ -28,7 +28,7 @@ from incsym import atomic
 from incsym.cli import EXIT_CODES, main
 from incsym.errors import ControllerFault, OutputError
 from incsym.model import load_spec
-from incsym.synth.controller import Controller, synthesize
+from incsym.synth.controller import Controller, seal, synthesize
 from incsym.translate import translate
 
 STOP = "specs/stop_sign.yaml"
@@ -63,9 +63,8 @@ def test_dev_zero_is_refused_at_once() -> None:
     for fmt in ("yaml", "gr1c", "slugsin", "structuredslugs"):
         code, out, err = cli("spec", "/dev/zero", "--from", fmt)
         assert (code, out) == (2, "")
-        assert err == ("Error: /dev/zero: larger than the input limit of 8 MiB; raise it with "
-                       "`incsym --max-input-size SIZE ...` (or INCSYM_MAX_INPUT_SIZE) if the "
-                       "file is meant to be this big\n")
+        assert err == ("Error: /dev/zero: is a character device, not a regular file; incsym "
+                       "reads its inputs from regular files only\n")
     assert time.perf_counter() - t0 < 10
 
 
@@ -368,7 +367,7 @@ def test_no_teardown_message_follows_an_error(tmp_path: Path) -> None:
     bdd.resolve().write_text(text)
     h = json.loads(header.resolve().read_text())
     h["bdd_sha256"] = hashlib.sha256(text.encode()).hexdigest()
-    header.resolve().write_text(json.dumps(h))
+    header.resolve().write_text(json.dumps(seal(h)))
     p = run("verify", STOP, "--out", str(out))
     assert p.returncode == 2
     assert one_error(p.stderr) == (
@@ -566,13 +565,13 @@ def test_a_bdd_file_naming_another_specs_bdd_is_refused(tmp_path: Path) -> None:
     h = json.loads(real.read_text())
     h["bdd_file"] = "work.bdd.json"
     h["bdd_sha256"] = hashlib.sha256(work_bdd.read_bytes()).hexdigest()
-    real.write_text(json.dumps(h))
+    real.write_text(json.dumps(seal(h)))
     code, _, err = cli("verify", STOP, "--controller", str(header))
     assert code == 2
     assert err.startswith(f"Error: {header.parent / 'work.bdd.json'}: not a strategy BDD of this "
                           "spec: it uses the variable ")
     h["bdd_file"] = "../b/stop.bdd.json"
-    real.write_text(json.dumps(h))
+    real.write_text(json.dumps(seal(h)))
     code, _, err = cli("verify", STOP, "--controller", str(header))
     assert (code, err) == (2, f"Error: {header}: damaged controller header (bdd_file must name "
                               f"a file beside the header); run `incsym synth {STOP} --out "

@@ -61,7 +61,7 @@ def markdown(r: dict[str, Any], plot_name: str) -> str:
         "In process: a fresh worker process per case, one warm-up run, then the median of "
         "the repeats. `synthesis` = translate + build + solve + strategy; `CLI` = `incsym "
         "synth FILE` in a new process (load, translate, solve, strategy, vacuity, verify, "
-        "save), with incsym's cache warm (the rule parser's tables).",
+        "save).",
         "",
         "## Targets (issue 9)",
         "",

@@ -212,7 +212,7 @@ def _shipped(b: Bench) -> None:
         rel = path.relative_to(specs.parent)
         args = ["synth", str(path), "--out", str(b.tmp / "out")]
         expect = (1,) if "unrealizable" in path.parts else (0,)
-        cli(args, 1, env=b.env, ok=expect)  # warm-up: the parser tables
+        cli(args, 1, env=b.env, ok=expect)  # warm-up: the page cache
         t, rss = cli(args, b.plan.cli_repeats, env=b.env, ok=expect)
         rows.append({"spec": str(rel), "exit": expect[0], "cli": t.to_json(),
                      "peak_rss_mb": round(rss / 1024, 1)})
@@ -412,7 +412,7 @@ def _compare(b: Bench) -> None:
             b.log(f"incsym compare --trials {n} --jobs {jobs}")
             out = b.tmp / f"compare_{n}_{jobs}"
             args = ["compare", "--trials", str(n), "--jobs", str(jobs), "--out", str(out), "-q"]
-            cli(args, 1, env=b.env)  # warm: parser tables and the controller cache
+            cli(args, 1, env=b.env)  # warm: the controller cache
             t, rss = cli(args, b.plan.compare_repeats, env=b.env)
             sha = hashlib.sha256((out / "results.json").read_bytes()).hexdigest()
             digests.setdefault(n, set()).add(sha)

@@ -22,10 +22,13 @@ from incsym.certify import bddio
 from incsym.certify.counter import CounterStrategy, declare_memory
 from incsym.errors import ControllerFileError, IncsymError
 from incsym.quiet import silenced
+from incsym.synth.controller import seal
 from incsym.synth.omega_engine import Game, build_game
 from incsym.translate.gr1 import GR1Spec
 
-FORMAT = "incsym-counterstrategy/1"
+FORMAT = "incsym-counterstrategy/2"
+#: The format before every header field was bound by the header's hash.
+OLD_FORMAT = "incsym-counterstrategy/1"
 
 
 class CertificateFileError(IncsymError):
@@ -65,26 +68,31 @@ def reload(cs: CounterStrategy) -> LoadedCertificate:
                              dict(cs.memory), cs.empty_init, Path())
 
 
+def _variables(gr1: GR1Spec) -> dict[str, Any]:
+    """The header's record of `gr1`'s variables."""
+    return {k: {"owner": v.owner, "type": v.kind, "lo": v.lo, "hi": v.hi, "label": v.shown}
+            for k, v in gr1.variables.items()}
+
+
 def save(cs: CounterStrategy, path: Path) -> None:
     """Write the certificate (node table, then header) atomically."""
     gr1 = cs.gr1
     bdd_path = path.with_suffix(".bdd.json")
     table = _table(cs)
     table_text = json.dumps(table, separators=(",", ":")) + "\n"
-    header = {
+    header = seal({
         "format": FORMAT,
         "incsym_version": __version__,
         **gr1.file_identity(),
         "init_rule": gr1.init_rule,
-        "variables": {k: {"owner": v.owner, "type": v.kind, "lo": v.lo, "hi": v.hi,
-                          "label": v.shown} for k, v in gr1.variables.items()},
+        "variables": _variables(gr1),
         "memory": {k: list(r) for k, r in cs.memory.items()},
         "empty_init": cs.empty_init,
         "bdd_file": bdd_path.name,
         "bdd_sha256": hashlib.sha256(table_text.encode()).hexdigest(),
         "bdd_nodes": len(table["nodes"]),
         "ranks": cs.stats.get("ranks"),
-    }
+    })
     with OutputSet(path.parent, path.name.removesuffix(".json")) as out:
         out.write_text(bdd_path.name, table_text)
         out.write_text(path.name, json.dumps(header, indent=2) + "\n")
@@ -103,7 +111,7 @@ def _load(path: Path, gr1: GR1Spec) -> LoadedCertificate:
     def bad(msg: str) -> CertificateFileError:
         return CertificateFileError(f"{path}: {msg}; run `incsym synth` again")
 
-    from incsym.synth.controller import BDD_MAX_BYTES, HEADER_MAX_BYTES, read_bounded
+    from incsym.synth.controller import BDD_MAX_BYTES, HEADER_MAX_BYTES, read_bounded, sealed
 
     with locked(path.parent, exclusive=False):  # header and table from one published set
         real = resolve_member(path)
@@ -117,11 +125,20 @@ def _load(path: Path, gr1: GR1Spec) -> LoadedCertificate:
         if isinstance(name, str) and name and Path(name).name == name and \
                 not name.startswith("."):
             raw = read_bounded(real.parent / name, BDD_MAX_BYTES, "counter-strategy BDD")
+    if isinstance(header, dict) and header.get("format") == OLD_FORMAT:
+        raise bad(f"made by an older incsym (format {OLD_FORMAT}, whose header fields are not "
+                  "bound by a hash)")
     if not isinstance(header, dict) or header.get("format") != FORMAT:
         got = header.get("format") if isinstance(header, dict) else None
         raise CertificateFileError(f"{path}: not an incsym counter-strategy (format {got!r}, "
                                    f"expected {FORMAT!r})")
-    if header.get("gr1_sha256") != gr1.digest():
+    if not sealed(header):
+        raise bad("damaged header (its fields do not match its header_sha256: edited or "
+                  "damaged)")
+    ident = gr1.file_identity()
+    if header.get("gr1_sha256") != gr1.digest() or header.get("variant") != ident["variant"] \
+            or header.get("settings") != ident["settings"] or \
+            header.get("variables") != _variables(gr1):
         raise bad(f"was computed for a different spec or variant ({header.get('spec')}, "
                   f"{header.get('variant')})")
     try:

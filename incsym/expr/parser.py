@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import hashlib
+import json
 from functools import cache
-from importlib import resources
+from pathlib import Path
+from typing import Any
 
 import lark
 
-from incsym.cache import entry, publishing
 from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
 
 
@@ -20,27 +21,81 @@ class ExprSyntaxError(ValueError):
         self.column = column
 
 
+OPTIONS: dict[str, Any] = {"parser": "lalr", "propagate_positions": True}
+TABLES = "tables.json"
+TABLES_FORMAT = "incsym-lark-tables/1"
+
+
+_HERE = Path(__file__).parent  # package data beside the module (importlib.resources: +2 ms)
+
+
+def _grammar() -> str:
+    return (_HERE / "grammar.lark").read_text(encoding="utf-8")
+
+
+def _grammar_key(text: str) -> str:
+    """What the shipped tables must have been built from: lark's version, the options and
+    the grammar."""
+    return hashlib.sha256(f"{lark.__version__}\n{sorted(OPTIONS.items())}\n{text}".encode()
+                          ).hexdigest()
+
+
 @cache
 def _parser() -> lark.Lark:
-    """The LALR parser, from incsym's cache when built before (see incsym.cache)."""
-    text = resources.files("incsym.expr").joinpath("grammar.lark").read_text()
-    options = {"parser": "lalr", "propagate_positions": True}
-    key = hashlib.sha256(f"{lark.__version__}\n{sorted(options.items())}\n{text}".encode())
-    where = entry("lark", f"expr-{key.hexdigest()[:24]}")
-    if where is not None:
-        try:
-            with open(where / "parser.pickle", "rb") as f:
-                return lark.Lark.load(f)
-        except Exception:  # absent, damaged or foreign: build it again
-            pass
-    parser = lark.Lark(text, **options)  # type: ignore[arg-type]
-    if where is not None:
-        try:
-            with publishing(where) as tmp, open(tmp / "parser.pickle", "wb") as f:
-                parser.save(f)
-        except OSError:
-            pass
-    return parser
+    """The LALR parser: its tables shipped with incsym (`tables_json`), or built here.
+
+    The tables are package data (as trusted as the code) in a plain JSON
+    encoding, read with lark's own deserializer, which builds only lark's
+    grammar classes: nothing read can run code, and no cache is involved.
+    Another lark version than the one that built them, or another grammar,
+    builds the parser in this process instead (25 to 60 ms).
+    """
+    text = _grammar()
+    try:
+        shipped = json.loads((_HERE / TABLES).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        shipped = None
+    if isinstance(shipped, dict) and shipped.get("format") == TABLES_FORMAT and \
+            shipped.get("key") == _grammar_key(text):
+        return lark.Lark._load_from_dict(_decode(shipped["data"]), _decode(shipped["memo"]))
+    return lark.Lark(text, **OPTIONS)
+
+
+def tables_json() -> str:
+    """The JSON text of the shipped tables for the installed lark and the grammar
+    (written to incsym/expr/tables.json by `INCSYM_UPDATE_GOLDEN=1 pytest
+    tests/test_expr.py`)."""
+    from lark.grammar import Rule
+    from lark.lexer import TerminalDef
+
+    text = _grammar()
+    data, memo = lark.Lark(text, **OPTIONS).memo_serialize([TerminalDef, Rule])
+    doc = {"format": TABLES_FORMAT, "lark": lark.__version__, "key": _grammar_key(text),
+           "data": _encode(data), "memo": _encode(memo)}
+    return json.dumps(doc, sort_keys=True, separators=(",", ":")) + "\n"
+
+
+def _encode(x: Any) -> Any:
+    """`x` (dicts with any keys, tuples, lists, scalars) as JSON that `_decode` restores."""
+    if isinstance(x, dict):
+        return {"d": [[_encode(k), _encode(v)] for k, v in x.items()]}
+    if isinstance(x, tuple):
+        return {"t": [_encode(v) for v in x]}
+    if isinstance(x, list):
+        return [_encode(v) for v in x]
+    if x is None or isinstance(x, bool | int | float | str):
+        return x
+    raise TypeError(f"cannot encode {type(x).__name__} in the parser tables")
+
+
+def _decode(x: Any) -> Any:
+    if isinstance(x, dict):
+        if "d" in x:
+            return {_decode(k): _decode(v) for k, v in x["d"]}
+        return tuple(_decode(v) for v in x["t"])
+    if isinstance(x, list):
+        return [_decode(v) for v in x]
+    return x
 
 
 def _num(tok: lark.Token) -> float:

@@ -7,7 +7,6 @@ validators can say ``FILE:LINE: key.path: message``.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -73,32 +72,27 @@ def _join(path: str, key: str | int) -> str:
 def read_input(path: Path, display: str | None = None) -> bytes:
     """The bytes of the input file `path`, refused past `limits.current().max_input_bytes`.
 
-    At most that many bytes (plus one) are read, so ``/dev/zero`` or a huge
-    file is refused at once, before any parsing.
+    A regular file only (`incsym.inputs.read_file`: a FIFO, a socket, a device
+    or a folder is refused before reading), and at most that many bytes (plus
+    one), read in chunks, so ``/dev/zero`` or a huge file is refused at once,
+    before any parsing, and a large limit costs nothing.
     """
     from incsym import limits
+    from incsym.inputs import InputProblem, read_file
 
     name = display if display is not None else str(path)
     cap = limits.current().max_input_bytes
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read(cap + 1)
-    except FileNotFoundError:
-        if path.is_symlink():
-            raise SpecError(Location(name, 0, ""), f"a symbolic link to {os.readlink(path)}, "
-                            "which does not exist") from None
-        raise SpecError(Location(name, 0, ""), "no such file") from None
-    except IsADirectoryError:
-        raise SpecError(Location(name, 0, ""), "is a folder; give a YAML file") from None
-    except OSError as exc:
-        raise SpecError(Location(name, 0, ""), f"cannot read file: {exc.strerror or exc}"
-                        ) from None
-    if len(raw) > cap:
-        raise SpecError(Location(name, 0, ""), f"larger than the input limit of "
-                        f"{limits.show_size(cap)}; raise it with `incsym --max-input-size "
-                        "SIZE ...` (or INCSYM_MAX_INPUT_SIZE) if the file is meant to be "
-                        "this big")
-    return raw
+        return read_file(path, cap)
+    except InputProblem as exc:
+        if exc.code == "large":
+            raise SpecError(Location(name, 0, ""), f"larger than the input limit of "
+                            f"{limits.show_size(cap)}; raise it with `incsym --max-input-size "
+                            "SIZE ...` (or INCSYM_MAX_INPUT_SIZE) if the file is meant to be "
+                            "this big") from None
+        if exc.code == "folder":
+            raise SpecError(Location(name, 0, ""), "is a folder; give a YAML file") from None
+        raise SpecError(Location(name, 0, ""), exc.detail) from None
 
 
 def decode_input(raw: bytes, name: str) -> str:

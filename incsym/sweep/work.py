@@ -3,7 +3,7 @@
 A `Chunk` carries everything a worker needs and pickles small: the point's
 `Scenario` (a few kB) and, per system, the GR(1) digest of its controller.
 The controllers themselves travel once per worker as `Blob`s: the two files of
-the saved controller (format ``incsym-controller/2``, header and node table),
+the saved controller (format ``incsym-controller/3``, header and node table),
 which the worker writes into a private temporary folder and reloads with
 `Controller.load` (it checks the digest and the BDD's SHA-256). Loaded
 controllers and simulators are kept per process (a few, most recent first).

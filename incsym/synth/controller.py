@@ -34,7 +34,28 @@ from incsym.synth.game import GOAL, Game, Solution, build_game
 from incsym.translate.gr1 import GR1Spec
 
 State = dict[str, Any]
-FORMAT = "incsym-controller/2"
+FORMAT = "incsym-controller/3"
+#: Formats of earlier incsyms, refused with a request to synthesize again (and why).
+OLD_FORMATS = {"incsym-controller/1": "which does not hash its BDD",
+               "incsym-controller/2": "whose header fields are not bound by a hash"}
+SEAL = "header_sha256"
+
+
+def seal(header: dict[str, Any]) -> dict[str, Any]:
+    """`header` with its `SEAL`: the SHA-256 of every other field (the BDD's hash included),
+    so no field can be edited without the file being refused as damaged."""
+    return {**header, SEAL: _seal_of(header)}
+
+
+def _seal_of(header: dict[str, Any]) -> str:
+    body = {k: v for k, v in header.items() if k != SEAL}
+    return hashlib.sha256(json.dumps(body, sort_keys=True, separators=(",", ":"),
+                                     ensure_ascii=False).encode()).hexdigest()
+
+
+def sealed(header: dict[str, Any]) -> bool:
+    """Whether `header`'s fields are the ones its `SEAL` was computed over."""
+    return isinstance(header.get(SEAL), str) and header[SEAL] == _seal_of(header)
 
 
 @dataclass
@@ -179,20 +200,16 @@ class Controller:
         with silenced():
             table = bddio.dump({"impl": self.impl, "init": self.init})
         bdd_text = json.dumps(table, separators=(",", ":")) + "\n"
-        header = {
+        header = seal({
             "format": FORMAT,
             "incsym_version": __version__,
             **gr1.file_identity(),
-            "variables": {
-                k: {"owner": v.owner, "type": v.kind, "lo": v.lo, "hi": v.hi,
-                    "values": list(v.values)}
-                for k, v in gr1.variables.items()
-            },
+            "variables": _variables(gr1),
             "goal_range": list(self.aut.vars[GOAL]["dom"]),
             "bdd_file": bdd_name,
             "bdd_sha256": hashlib.sha256(bdd_text.encode()).hexdigest(),
             "strategy_nodes": self.size(),
-        }
+        })
         with OutputSet(path.parent, path.name.removesuffix(".json")) as out:
             out.write_text(bdd_name, bdd_text)
             out.write_text(path.name, json.dumps(header, indent=2) + "\n")
@@ -203,20 +220,34 @@ class Controller:
         """Reload a saved controller for `gr1` without re-solving the game.
 
         Refuses (`ControllerFileError`, naming the file) a header of another
-        format, spec or variant, a BDD file whose SHA-256 differs from the
-        header's, and a BDD over variables this spec's game does not have.
+        format, a header whose fields do not match its seal (`seal`: any field
+        edited), a header of another spec or variant (its digest, variant,
+        settings, variables or goal range differ from this spec's), a BDD file
+        whose SHA-256 differs from the header's, and a BDD over variables this
+        spec's game does not have.
         """
+        from incsym.synth.game import goal_count
+
         header_raw, bdd_raw, bdd_path = _read_pair(path)
         header = _header(path, header_raw)
-        if header.get("gr1_sha256") != gr1.digest():
+        if not sealed(header):
+            raise ControllerFileError(
+                f"{path}: damaged controller header (its fields do not match its "
+                f"{SEAL}: edited or damaged); run `incsym synth` again")
+        ident = gr1.file_identity()
+        if header.get("gr1_sha256") != gr1.digest() or \
+                header.get("variant") != ident["variant"] or \
+                header.get("settings") != ident["settings"] or \
+                header.get("variables") != _variables(gr1):
             raise ControllerFileError(
                 f"{path}: was synthesized for a different spec or variant "
                 f"({header.get('spec')}, {header.get('variant')}); run `incsym synth` again")
-        try:
-            lo, hi = (int(x) for x in header["goal_range"])
-        except (KeyError, TypeError, ValueError):
-            raise ControllerFileError(f"{path}: damaged controller header (goal_range); run "
-                                      "`incsym synth` again") from None
+        goals = [0, goal_count(gr1) - 1]
+        if header.get("goal_range") != goals:
+            raise ControllerFileError(f"{path}: damaged controller header (goal_range is not "
+                                      f"this spec's {goals[0]}..{goals[1]}); run `incsym "
+                                      "synth` again")
+        lo, hi = goals
         if hashlib.sha256(bdd_raw).hexdigest() != header.get("bdd_sha256"):
             raise ControllerFileError(
                 f"{bdd_path}: does not match its header {path} (the SHA-256 differs: the "
@@ -228,7 +259,7 @@ class Controller:
             raise ControllerFileError(f"{bdd_path}: damaged strategy BDD (not JSON: {exc}); "
                                       "run `incsym synth` again") from None
         game = build_game(gr1)
-        game.aut.declare_variables(**{GOAL: (lo, hi)})
+        game.aut.declare_variables(**{GOAL: (lo, hi)})  # the range the game declared
         game.aut.varlist["impl"] = [*gr1.sys_vars, GOAL]
         with silenced():
             game.aut.prime_varlists()
@@ -250,20 +281,26 @@ BDD_MAX_BYTES = 2 * 1024 * 1024 * 1024
 
 
 def read_bounded(path: Path, cap: int, what: str) -> bytes:
+    """The bytes of the saved file `path` (a regular file of at most `cap` bytes), or a
+    `ControllerFileError` naming it (`incsym.inputs.read_file`)."""
+    from incsym.inputs import InputProblem, read_file
+
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read(cap + 1)
-    except FileNotFoundError:
-        raise ControllerFileError(f"{path}: no such {what}; run `incsym synth` again"
+        return read_file(path, cap)
+    except InputProblem as exc:
+        if exc.code in ("missing", "dangling"):
+            gone = f"no such {what}" if exc.code == "missing" else exc.detail
+            raise ControllerFileError(f"{path}: {gone}; run `incsym synth` again") from None
+        if exc.code == "folder":
+            raise ControllerFileError(f"{path}: is a folder, not a {what}") from None
+        if exc.code == "large":
+            raise ControllerFileError(f"{path}: larger than {cap} bytes; not an incsym "
+                                      f"{what}") from None
+        if exc.code == "unreadable":
+            raise ControllerFileError(f"{path}: {exc.detail.replace('file', f'the {what}', 1)}"
+                                      ) from None
+        raise ControllerFileError(f"{path}: {exc.detail}; give the {what} incsym saved"
                                   ) from None
-    except IsADirectoryError:
-        raise ControllerFileError(f"{path}: is a folder, not a {what}") from None
-    except OSError as exc:
-        raise ControllerFileError(f"{path}: cannot read the {what}: "
-                                  f"{exc.strerror or exc}") from None
-    if len(raw) > cap:
-        raise ControllerFileError(f"{path}: larger than {cap} bytes; not an incsym {what}")
-    return raw
 
 
 def _read_pair(path: Path) -> tuple[bytes, bytes, Path]:
@@ -290,13 +327,19 @@ def _header(path: Path, raw: bytes) -> dict[str, Any]:
     if not isinstance(header, dict):
         raise ControllerFileError(f"{path}: not an incsym controller (expected a JSON object)")
     fmt = header.get("format")
-    if fmt == "incsym-controller/1":
-        raise ControllerFileError(f"{path}: made by an older incsym (format {fmt}, which does "
-                                  "not hash its BDD); run `incsym synth` again")
+    if isinstance(fmt, str) and fmt in OLD_FORMATS:
+        raise ControllerFileError(f"{path}: made by an older incsym (format {fmt}, "
+                                  f"{OLD_FORMATS[fmt]}); run `incsym synth` again")
     if fmt != FORMAT:
         raise ControllerFileError(f"{path}: not an incsym controller (format {fmt!r}, "
                                   f"expected {FORMAT!r})")
     return header
+
+
+def _variables(gr1: GR1Spec) -> dict[str, Any]:
+    """The header's record of `gr1`'s variables."""
+    return {k: {"owner": v.owner, "type": v.kind, "lo": v.lo, "hi": v.hi,
+                "values": list(v.values)} for k, v in gr1.variables.items()}
 
 
 def _assumptions(bad: list[str]) -> str:
