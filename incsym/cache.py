@@ -8,7 +8,10 @@ outside the output folder a command is given.
 Every entry is published atomically: written in a private temporary folder
 inside the cache, then renamed into place. Concurrent runs that build the
 same entry both succeed; one rename wins and the other run's copy is
-removed. A damaged or foreign entry is ignored and rebuilt. Keys are content
+removed. A damaged or foreign entry is removed (`discard`) and rebuilt; the
+cache holds data only (JSON), so nothing read from it can run code, and a
+controller read from it is verified before it is used
+(`incsym.synth.run.checked_controller`). Keys are content
 hashes, so a changed spec, variant, semantics or incsym version never meets
 a stale entry; old entries are never needed again and may be deleted at any
 time (``rm -rf ~/.cache/incsym``).
@@ -20,6 +23,7 @@ import contextlib
 import os
 import shutil
 import tempfile
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -61,6 +65,19 @@ def publishing(final: Path) -> Iterator[Path]:
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+def discard(final: Path) -> None:
+    """Remove the entry `final` (renamed aside first, so a reader that resolved it keeps
+    its files and a new entry can take the name at once); errors are ignored."""
+    trash = final.with_name(f".{final.name}.discarded-{os.getpid()}-{time.monotonic_ns()}")
+    try:
+        os.rename(final, trash)
+    except OSError:
+        with contextlib.suppress(OSError):
+            final.unlink()  # a file or a link, not a folder
+        return
+    shutil.rmtree(trash, ignore_errors=True)
 
 
 def _umask() -> int:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any
 
@@ -156,3 +155,52 @@ def test_a_planted_parser_pickle_is_never_loaded(private: Path, tmp_path: Path) 
     import incsym.expr.parser as parser
 
     assert "pickle" not in Path(parser.__file__).read_text()
+
+
+def test_a_damaged_entry_is_replaced_by_the_new_controller(
+        private: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Issue 23, row 14: a damaged entry was ignored but never replaced (the rename onto an
+    existing folder failed), so every later run synthesized again."""
+    gr1 = translate(load_spec(STOP))
+    checked_controller(gr1, str(STOP))
+    entry = private / "controllers" / cache_key(gr1)
+    (entry / "controller.bdd.json").resolve().write_text("{ damaged")
+    checked_controller(translate(load_spec(STOP)), str(STOP))
+    _no_synthesis(monkeypatch)
+    again = checked_controller(translate(load_spec(STOP)), str(STOP))
+    assert again.initial({"sign": 0, "sign_cell": 0})["move"] is True
+    assert sorted(p.name for p in (private / "controllers").iterdir()) == [entry.name]
+
+
+def _forge(entry: Path) -> None:
+    """Make the cached controller allow every move (hashes and seal made consistent)."""
+    import hashlib
+    import json
+
+    from incsym.synth.controller import seal
+
+    table = '{"format":"incsym-bdd/1","vars":[],"nodes":[],"roots":{"impl":1,"init":1}}\n'
+    (entry / "controller.bdd.json").resolve().write_text(table)
+    header_file = (entry / "controller.json").resolve()
+    header = json.loads(header_file.read_text())
+    header["bdd_sha256"] = hashlib.sha256(table.encode()).hexdigest()
+    header_file.write_text(json.dumps(seal(header)))
+
+
+def test_a_forged_entry_is_refused_naming_the_entry_and_no_cache(private: Path) -> None:
+    """Row 14: a forged entry was caught only by the simulator, as "internal error: trial 0,
+    step 1: the controller violated ...", exit 1, naming neither the entry nor --no-cache."""
+    sc = "scenarios/yield_sign.yaml"
+    runner = CliRunner()
+    assert runner.invoke(main, ["simulate", sc, "--trials", "5", "--seed", "1"]).exit_code == 0
+    entries = sorted((private / "controllers").iterdir())
+    assert len(entries) == 1
+    _forge(entries[0])
+    r = runner.invoke(main, ["simulate", sc, "--trials", "5", "--seed", "1"])
+    assert (r.exit_code, r.stdout) == (2, "")
+    assert r.stderr.startswith(f"Error: the controller cache entry {entries[0]} fails "
+                               "verification (")
+    assert r.stderr.endswith(f"): it was forged or damaged; delete it (rm -r {entries[0]}) or "
+                             "run with --no-cache\n")
+    fresh = runner.invoke(main, ["simulate", sc, "--trials", "5", "--seed", "1", "--no-cache"])
+    assert fresh.exit_code == 0, fresh.output

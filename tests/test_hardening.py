@@ -684,3 +684,83 @@ def test_the_time_limit_fires_again_after_a_swallowed_alarm() -> None:
                     raise
     assert fired == 2
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+# --- issue 23: the whole header is bound (rows 13 and 16) -----------------------------
+def _controller_header(tmp_path: Path) -> tuple[Path, dict[str, object]]:
+    ctrl = synthesize(translate(load_spec(STOP))).controller
+    assert ctrl is not None
+    path = tmp_path / "c" / "stop_sign.incremental.controller.json"
+    ctrl.save(path)
+    return path, json.loads(path.resolve().read_text())
+
+
+def _edited(value: object) -> object:
+    """`value` changed but of the same JSON kind."""
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, int | float):
+        return value + 1
+    if isinstance(value, str):
+        return value + "x"
+    if isinstance(value, list):
+        return [*value, value[-1] if value else 0]
+    assert isinstance(value, dict)
+    k = next(iter(value))
+    return {**value, k: _edited(value[k])}
+
+
+def test_every_header_field_is_bound_by_the_seal(tmp_path: Path) -> None:
+    """Row 16: `variables`, `settings`, `spec_sha256` and `variant` could be edited and the
+    file was still accepted; every field now is inside the header's hash."""
+    path, header = _controller_header(tmp_path)
+    gr1 = translate(load_spec(STOP))
+    assert Controller.load(path, gr1).size() > 0
+    fields = [k for k in header if k != "header_sha256"]
+    assert {"variables", "settings", "spec_sha256", "variant", "goal_range"} <= set(fields)
+    from incsym.errors import ControllerFileError
+
+    for key in fields:
+        path.resolve().write_text(json.dumps({**header, key: _edited(header[key])}))
+        with pytest.raises(ControllerFileError) as caught:
+            Controller.load(path, gr1)
+        msg = str(caught.value)
+        if key != "format":
+            assert msg == (f"{path}: damaged controller header (its fields do not match its "
+                           "header_sha256: edited or damaged); run `incsym synth` again"), key
+
+
+def test_an_edited_goal_range_is_the_refusal_of_a_damaged_controller(tmp_path: Path) -> None:
+    """Row 13: "internal error (ValueError: attempted to redeclare _goal)", exit 3."""
+    path, header = _controller_header(tmp_path)
+    for goals in ([0, 5], [3, 1], ["a", 0], [0, 2**40]):
+        edited = {**header, "goal_range": goals}
+        for text in (json.dumps(edited), json.dumps(seal(edited))):
+            path.resolve().write_text(text)
+            code, out, err = cli("verify", STOP, "--controller", str(path))
+            assert (code, out) == (2, ""), err
+            assert one_error(err).startswith(f"Error: {path}: damaged controller header ("), err
+    path.resolve().write_text(json.dumps(seal({**header, "goal_range": [0, 5]})))
+    assert cli("verify", STOP, "--controller", str(path))[2] == (
+        f"Error: {path}: damaged controller header (goal_range is not this spec's 0..0); run "
+        f"`incsym synth {STOP} --out {path.parent}` again\n")
+
+
+def test_a_resealed_header_of_other_variables_is_another_specs(tmp_path: Path) -> None:
+    path, header = _controller_header(tmp_path)
+    variables = dict(header["variables"])  # type: ignore[call-overload]
+    variables["move"] = {**variables["move"], "owner": "env"}
+    path.resolve().write_text(json.dumps(seal({**header, "variables": variables})))
+    assert cli("verify", STOP, "--controller", str(path))[2].startswith(
+        f"Error: {path}: was synthesized for a different spec or variant (stop_sign, "
+        "incremental)")
+
+
+def test_a_controller_of_format_2_asks_for_synth_again(tmp_path: Path) -> None:
+    path, header = _controller_header(tmp_path)
+    old = {k: v for k, v in header.items() if k != "header_sha256"}
+    path.resolve().write_text(json.dumps({**old, "format": "incsym-controller/2"}))
+    assert cli("verify", STOP, "--controller", str(path))[2] == (
+        f"Error: {path}: made by an older incsym (format incsym-controller/2, whose header "
+        f"fields are not bound by a hash); run `incsym synth {STOP} --out {path.parent}` "
+        "again\n")

@@ -101,13 +101,13 @@ def _cached_case(item: Item, variant: Any) -> Case | None:
 
     if item.path.suffix not in YAML_SUFFIXES:
         return None
-    from incsym.cache import entry
+    from incsym.cache import discard, entry
     from incsym.model import load_spec
     from incsym.synth.controller import Controller
     from incsym.synth.engines import DEFAULT
     from incsym.synth.run import cache_key
     from incsym.translate.gr1 import translate
-    from incsym.verify.check import format_counterexample, verify
+    from incsym.verify.check import verify
 
     t0 = time.perf_counter()
     try:
@@ -116,21 +116,25 @@ def _cached_case(item: Item, variant: Any) -> Case | None:
         where = entry("controllers", cache_key(gr1, DEFAULT))
         if where is None or not (where / "controller.json").is_file():
             return None
+    except IncsymError:
+        return None  # run_synth will report it
+    try:
         ctrl = Controller.load(where / "controller.json", gr1)
     except IncsymError:
-        return None  # run_synth will report it, or synthesize afresh
+        discard(where)  # damaged: run_synth synthesizes afresh
+        return None
     expected, source = _expectation(item, spec)
     rep = verify(ctrl)
-    got = "realizable" if rep.ok else "unverified"
+    if not rep.ok:  # it passed every check when it was stored: forged or damaged since
+        why = rep.counterexample.message if rep.counterexample is not None else "unknown"
+        return Case(variant, False, expected, "error", time.perf_counter() - t0,
+                    f"the controller cache entry {where} fails verification ({why}): it was "
+                    "forged or damaged; delete it or run with --no-cache")
+    got = "realizable"
     if got == expected:
         return Case(variant, True, expected, got, time.perf_counter() - t0)
-    reason, detail = f"expected {expected} ({source}), got {got}", ""
-    if rep.counterexample is not None:
-        reason += f": the controller fails verification: {rep.counterexample.message}"
-        detail = format_counterexample(ctrl, rep.counterexample).rstrip("\n")
-    else:
-        reason += ": a controller exists"
-    return Case(variant, False, expected, got, time.perf_counter() - t0, reason, detail)
+    return Case(variant, False, expected, got, time.perf_counter() - t0,
+                f"expected {expected} ({source}), got {got}: a controller exists")
 
 
 def _spec_case(item: Item, variant: Any) -> Case:

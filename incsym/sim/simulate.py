@@ -28,7 +28,7 @@ from typing import Any, TypeVar, cast
 
 import networkx as nx
 
-from incsym.errors import AssumptionViolation, ScenarioError, SimulationError
+from incsym.errors import AssumptionViolation, ControllerFileError, ScenarioError, SimulationError
 from incsym.model.spec import Perception, Tree
 from incsym.scenario.loader import ABSENT, Scenario
 from incsym.synth.controller import Controller, State, show_slot
@@ -398,6 +398,12 @@ class Simulator:
         else:
             bad = game.broken("sys_safety", self._state(*before), nxt)
         for origin in bad or ["(the conjunction of the guarantees)"]:
+            if self.ctrl.source is not None:  # read from a file: the file is at fault
+                raise ControllerFileError(
+                    f"{self.ctrl.who()} violated the guarantee {origin} (trial {trial}, step "
+                    f"{step}): the saved controller was forged or damaged; synthesize it "
+                    "again (for a controller from incsym's cache: run with --no-cache, or "
+                    "delete the entry)")
             raise SimulationError(f"internal error: trial {trial}, step {step}: the controller "
                                   f"violated the guarantee {origin}")
 

@@ -230,10 +230,6 @@ class Controller:
 
         header_raw, bdd_raw, bdd_path = _read_pair(path)
         header = _header(path, header_raw)
-        if not sealed(header):
-            raise ControllerFileError(
-                f"{path}: damaged controller header (its fields do not match its "
-                f"{SEAL}: edited or damaged); run `incsym synth` again")
         ident = gr1.file_identity()
         if header.get("gr1_sha256") != gr1.digest() or \
                 header.get("variant") != ident["variant"] or \
@@ -333,6 +329,10 @@ def _header(path: Path, raw: bytes) -> dict[str, Any]:
     if fmt != FORMAT:
         raise ControllerFileError(f"{path}: not an incsym controller (format {fmt!r}, "
                                   f"expected {FORMAT!r})")
+    if not sealed(header):
+        raise ControllerFileError(f"{path}: damaged controller header (its fields do not "
+                                  f"match its {SEAL}: edited or damaged); run `incsym synth` "
+                                  "again")
     return header
 
 

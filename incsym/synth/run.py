@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import shlex
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -262,17 +264,33 @@ def checked_controller(gr1: GR1Spec, what: str, cache: bool = True) -> Controlle
 
     `what` names the spec in the error messages. With `cache` (the default),
     a controller that passed these checks before is loaded from incsym's
-    cache (`incsym.cache`) instead, and a new one is stored there.
+    cache (`incsym.cache`) instead, and a new one is stored there. A cached
+    controller is verified again (`incsym.verify.check.verify`, milliseconds):
+    an entry that cannot be loaded (damaged) is replaced by a new one; one that
+    loads but fails verification (forged, or damaged consistently with its
+    hashes) is refused with a `ControllerFileError` naming the entry and
+    ``--no-cache``.
     """
-    from incsym.cache import entry, publishing
-    from incsym.errors import IncsymError, UnrealizableError, VacuityError
+    from incsym.cache import discard, entry, publishing
+    from incsym.errors import ControllerFileError, IncsymError, UnrealizableError, VacuityError
 
     where = entry("controllers", cache_key(gr1)) if cache else None
-    if where is not None and (where / "controller.json").is_file():
+    if where is not None and os.path.lexists(where):
         try:
-            return Controller.load(where / "controller.json", gr1)
-        except IncsymError:  # damaged or foreign: synthesize again
-            pass
+            ctrl = Controller.load(where / "controller.json", gr1)
+        except IncsymError:  # damaged or foreign: replaced below
+            discard(where)
+        else:
+            from incsym.verify.check import verify
+
+            rep = verify(ctrl)
+            if rep.ok:
+                return ctrl
+            why = rep.counterexample.message if rep.counterexample is not None else "unknown"
+            raise ControllerFileError(
+                f"the controller cache entry {where} fails verification ({why}): it was "
+                f"forged or damaged; delete it (rm -r {shlex.quote(str(where))}) or run with "
+                "--no-cache")
     res = synthesize(gr1)
     if res.controller is None:
         raise UnrealizableError(f"{what}: unrealizable ({gr1.variant})")
@@ -285,6 +303,6 @@ def checked_controller(gr1: GR1Spec, what: str, cache: bool = True) -> Controlle
         try:
             with publishing(where) as tmp:
                 ctrl.save(tmp / "controller.json")
-        except OSError:  # an unwritable cache is no error: the controller is still used
-            pass
+        except (OSError, IncsymError):  # an unwritable cache is no error: the controller is
+            pass                        # still used
     return ctrl
