@@ -134,6 +134,57 @@ def test_discovery_tells_specs_scenarios_and_other_yaml_apart(tmp_path: Path) ->
     assert sorted(Path(s.shown).name for s in skipped) == ["ci.yml", "t.yaml"]
 
 
+def test_symbolic_link_cycles_are_searched_once(tmp_path: Path) -> None:
+    """Issue 23, row 3: two `ln -s . x` links made discovery exponential (os.walk followed
+    every path x/y/x/... down to the kernel's link limit)."""
+    import subprocess
+    import sys
+
+    shutil.copy(SPECS / "yield_sign.yaml", tmp_path / "yield_sign.yaml")
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "x").symlink_to(".")
+    (tmp_path / "y").symlink_to(".")
+    (tmp_path / "sub" / "up").symlink_to("..")
+    code = ("import sys; from pathlib import Path; from incsym.batch import discover; "
+            "items, skipped = discover([Path(sys.argv[1])]); "
+            "print(len(items), sorted(Path(s.shown).name for s in skipped))")
+    r = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True,
+                       text=True, timeout=60, check=True)
+    assert r.stdout == "1 ['up', 'x', 'y']\n"
+    items, skipped = discover([tmp_path])
+    assert {s.why for s in skipped} == {"a symbolic link to a folder searched already (a "
+                                        "cycle, or a second way to it)"}
+
+
+def test_discovery_is_bounded_by_the_timeout(tmp_path: Path) -> None:
+    from incsym.errors import TimeLimitReached
+
+    shutil.copy(SPECS / "yield_sign.yaml", tmp_path / "yield_sign.yaml")
+    with pytest.raises(TimeLimitReached, match=r"^time limit reached while looking for specs "
+                       r"under .*: 0 folders searched \(--timeout\); give fewer or smaller "
+                       r"folders$"):
+        discover([tmp_path], seconds=-1.0)
+    assert len(discover([tmp_path], seconds=60)[0]) == 1
+
+
+def test_a_fifo_among_the_items_never_blocks(tmp_path: Path) -> None:
+    """Row 4: a `*.yaml` FIFO in a batch folder blocked discovery forever (it was opened
+    for reading); named explicitly it is refused, found in a folder it is an item that
+    fails with the loader's refusal."""
+    import os
+
+    os.mkfifo(tmp_path / "pipe.yaml")
+    shutil.copy(SPECS / "yield_sign.yaml", tmp_path / "yield_sign.yaml")
+    items, _ = discover([tmp_path])
+    assert [(i.kind, i.path.name) for i in items] == [("spec", "pipe.yaml"),
+                                                       ("spec", "yield_sign.yaml")]
+    r = CliRunner().invoke(main, ["batch", str(tmp_path / "pipe.yaml")])
+    assert (r.exit_code, r.stderr) == (2, f"Error: {tmp_path / 'pipe.yaml'}: is a FIFO (named "
+                                          "pipe), not a regular file; incsym reads its inputs "
+                                          "from regular files only; give a spec or a scenario "
+                                          "file\n")
+
+
 def test_bad_invocations_exit_2_with_one_error_line(tmp_path: Path) -> None:
     r = CliRunner().invoke(main, ["batch", str(tmp_path / "nope")])
     assert r.exit_code == 2

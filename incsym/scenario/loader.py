@@ -8,6 +8,7 @@ Synthesis never sees these numbers (Kamale et al., ICRA 2023, Sec. V-B).
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -15,7 +16,7 @@ from pathlib import Path
 from typing import Any, cast
 
 from incsym.errors import Location, ScenarioError, SpecError
-from incsym.model import Spec, load_spec
+from incsym.model import Spec
 from incsym.model.loader import distance_key, identifier, suggest
 from incsym.model.spec import Perception, Tree
 from incsym.model.yamlsrc import (
@@ -175,10 +176,10 @@ def load_scenario(path: str | Path, trials: int | None = None,
         if spec_path.is_dir():
             raise _err(spec_node.loc, f'spec "{spec_node.value}" is a folder ({spec_path}); '
                        "give the spec file")
-        if not spec_path.exists():
+        if not spec_path.exists() and not spec_path.is_symlink():
             raise _err(spec_node.loc, f'spec file "{spec_node.value}" not found (looked at '
                        f"{spec_path})")
-        spec = load_spec(spec_path, _display(spec_path), of_spec or None)
+        spec = _named_spec(spec_path, spec_node, of_spec)
     trees = {t.name: t for t in spec.trees}
     ev = root.get("event")
     if ev is not None and not isinstance(ev.value, str):
@@ -223,6 +224,41 @@ def load_scenario(path: str | Path, trials: int | None = None,
         resolution_line=(root.child_loc("resolution").line if root.get("resolution")
                          else spec_node.loc.line),
     )
+
+
+def _named_spec(path: Path, node: Node, overrides: dict[str, Any]) -> Spec:
+    """The spec file `path` that the scenario's `spec:` (`node`) names.
+
+    It must be a YAML file (``.yaml`` or ``.yml``, a regular file) whose top
+    level is a mapping with ``trees:``; until it is known to be a spec, no
+    refusal quotes anything from it (the scenario may name any readable file,
+    ``/etc/shadow`` say). Faults inside a spec are located as `incsym spec`
+    locates them.
+    """
+    from incsym.model.loader import build_spec
+
+    named = f'spec "{node.value}" (looked at {path})'
+    if path.suffix not in (".yaml", ".yml"):
+        raise _err(node.loc, f"{named} is not a YAML file (the name ends in neither .yaml "
+                   "nor .yml); give the path of an incsym spec")
+    shown = _display(path)
+    try:
+        raw = read_input(path, shown)
+    except SpecError as exc:
+        raise _err(node.loc, f"{named}: {exc.message}") from None
+    check = f"check it with `incsym spec {shown}`"
+    try:
+        root = load_located_text(decode_input(raw, shown), shown)
+    except SpecError as exc:
+        line = f" (line {exc.loc.line})" if exc.loc.line else ""
+        raise _err(node.loc, f"{named} is not readable YAML{line}; {check}") from None
+    if not root.is_map() or root.get("trees") is None:
+        raise _err(node.loc, f"{named} is not an incsym spec (its top level is not a mapping "
+                   "with trees:); give the path of a spec")
+    if overrides:
+        override(root, overrides)
+        raw += ("\n# overrides " + json.dumps(overrides, sort_keys=True)).encode()
+    return build_spec(root, raw)
 
 
 def _display(path: Path) -> str:
