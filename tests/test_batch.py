@@ -151,7 +151,7 @@ def test_symbolic_link_cycles_are_searched_once(tmp_path: Path) -> None:
     r = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True,
                        text=True, timeout=60, check=True)
     assert r.stdout == "1 ['up', 'x', 'y']\n"
-    items, skipped = discover([tmp_path])
+    _items, skipped = discover([tmp_path])
     assert {s.why for s in skipped} == {"a symbolic link to a folder searched already (a "
                                         "cycle, or a second way to it)"}
 

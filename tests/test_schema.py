@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 from click.testing import CliRunner
 
 from helpers import ROOT
@@ -344,38 +345,40 @@ def test_each_stricter_example_is_loaded_but_refused_by_the_schema(
         assert complaints, f"the schema accepts {form}"
 
 
-def _yaml12(text: str) -> object:
-    """A plain scalar as YAML 1.2's core schema reads it (the YAML 1.2.2 spec, 10.3.2)."""
-    if re.fullmatch(r"null|Null|NULL|~|", text):
-        return None
-    if re.fullmatch(r"true|True|TRUE|false|False|FALSE", text):
-        return text.lower() == "true"
-    if re.fullmatch(r"[-+]?[0-9]+", text):
-        return int(text, 10)
-    if re.fullmatch(r"0o[0-7]+", text):
-        return int(text[2:], 8)
-    if re.fullmatch(r"0x[0-9a-fA-F]+", text):
-        return int(text[2:], 16)
-    if re.fullmatch(r"[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?", text):
-        return float(text)
-    return text
-
-
-@pytest.mark.parametrize(("text", "loader", "editor", "instead"), READINGS,
+@pytest.mark.parametrize(("text", "yaml11", "yaml12", "instead"), READINGS,
                          ids=[r[0] for r in READINGS])
-def test_values_the_loader_and_editors_read_differently(text: str, loader: object,
-                                                        editor: object, instead: str) -> None:
-    from incsym.model.yamlsrc import load_located_text
+def test_values_yaml_11_and_12_read_differently_are_refused(text: str, yaml11: object,
+                                                            yaml12: object, instead: str) -> None:
+    """Issue 23, row 6: `horizon: 010` was read as 8, `0x0A` as 10, `1_000` as 1000 without a
+    word; now each is refused, naming both readings."""
+    import datetime
 
-    got = load_located_text(f"v: {text}\n", "<value>").plain()["v"]
-    assert (type(got), got) == (type(loader), loader)
-    assert (type(_yaml12(text)), _yaml12(text)) == (type(editor), editor)
+    from incsym.model.yamlsrc import load_located_text
+    from incsym.model.yamlsrc import yaml12 as read12
+
+    got = yaml.safe_load(f"v: {text}\n")["v"]
+    if yaml11 == "a date":
+        assert isinstance(got, datetime.date)
+    else:
+        assert (type(got), got) == (type(yaml11), yaml11)
+    assert (type(read12(text)), read12(text)) == (type(yaml12), yaml12)
+    with pytest.raises(SpecError) as caught:
+        load_located_text(f"v: {text}\n", "<value>")
+    assert str(caught.value).startswith(f'<value>:1: v: "{text}" is ')
     for written in re.findall(r"`([^`]+)`", instead):
         both = load_located_text(f"v: {written}\n", "<value>").plain()["v"]
-        assert both == _yaml12(written) and type(both) is type(_yaml12(written)), written
+        assert _same(both, yaml.safe_load(f"v: {written}")["v"]), written
+        if not written.startswith("'"):
+            assert _same(both, read12(written)), written
+
+
+def _same(a: object, b: object) -> bool:
+    return type(a) is type(b) and a == b
 
 
 def test_the_reference_examples_of_those_values_hold(tmp_path: Path) -> None:
+    from incsym.model.yamlsrc import yaml12
+
     sc = (ROOT / "scenarios" / "yield_sign.yaml").read_text()
     assert "trials: 100" in sc
     (tmp_path / "scenarios").mkdir()
@@ -383,13 +386,18 @@ def test_the_reference_examples_of_those_values_hold(tmp_path: Path) -> None:
     spec = (ROOT / "specs" / "yield_sign.yaml").read_text()
     (tmp_path / "specs" / "yield_sign.yaml").write_text(spec)
     (tmp_path / "scenarios" / "octal.yaml").write_text(sc.replace("trials: 100", "trials: 010"))
-    assert load_scenario(tmp_path / "scenarios" / "octal.yaml").trials == 8
-    assert _yaml12("010") == 10
+    with pytest.raises(SpecError, match=r'trials: "010" is the number 8 to YAML 1.1 and the '
+                       r"number 10 to YAML 1.2 \(editors\), so incsym does not guess: write 8 "
+                       r"or 10 in decimal, or quote it for the text$"):
+        load_scenario(tmp_path / "scenarios" / "octal.yaml")
+    assert yaml12("010") == 10
     from incsym.model import load_spec_text
 
     text = _stop_sign_with("horizon: 5\n", "horizon: 5e0\n")
-    with pytest.raises(SpecError, match=r'a finite number > 0; got "5e0"'):
+    message = ('perception.horizon: "5e0" is text to YAML 1.1 and the number 5.0 to YAML 1.2 '
+               "(editors), so incsym does not guess: write 5.0 in decimal, or quote it for "
+               "the text")
+    with pytest.raises(SpecError, match=re.escape(message) + "$"):
         load_spec_text(text)
-    assert _yaml12("5e0") == 5.0
     doc = (ROOT / "docs" / "yaml-reference.md").read_text()
-    assert 'finite number > 0; got "5e0"`)' in doc.replace("\n", " ")
+    assert message in doc.replace("\n", " ")

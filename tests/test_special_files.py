@@ -184,7 +184,7 @@ def test_o_writes_through_a_link_to_dev_null_and_replaces_nothing(tmp_path: Path
     link (as root: the device node itself) became a regular file."""
     link = tmp_path / "null"
     link.symlink_to("/dev/null")
-    code, out, err = cli("spec", STOP, "-o", str(link))
+    code, _out, err = cli("spec", STOP, "-o", str(link))
     assert (code, err) == (0, ""), err
     assert link.is_symlink() and os.readlink(link) == "/dev/null"
     assert stat.S_ISCHR(os.stat("/dev/null").st_mode)

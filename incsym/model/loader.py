@@ -488,8 +488,8 @@ def _depth_table(node: Node, trees: tuple[Tree, ...]) -> tuple[tuple[float, int]
         kloc = node.child_loc(key)
         parsed = distance_key(key)
         if parsed is None:
-            raise SpecError(kloc, f"distance must be a number >= 0 in ASCII digits (e.g. 4 or "
-                            f"2.5); got {_show(key)}")
+            raise SpecError(kloc, f"distance must be a number >= 0 in ASCII decimal digits "
+                            f"without leading zeros (e.g. 4, 2.5 or .5); got {_show(key)}")
         dist = parsed
         if dist < 0:
             raise SpecError(kloc, f"distance must be >= 0; got {key}")
@@ -511,14 +511,15 @@ def _depth_table(node: Node, trees: tuple[Tree, ...]) -> tuple[tuple[float, int]
     return tuple(out)
 
 
-_DISTANCE_RE = re.compile(r"[0-9]+(?:\.[0-9]*)?|\.[0-9]+")
+_DISTANCE_RE = re.compile(r"(?:0|[1-9][0-9]*)(?:\.[0-9]*)?|\.[0-9]+")
 
 
 def distance_key(key: str) -> float | None:
     """The distance that the mapping key `key` writes (ASCII decimal >= 0: 4, 2.5, .5), or None.
 
     Stricter than `float`, which also takes "1e3", "1_0", "inf" and non-ASCII
-    digits such as "٣".
+    digits such as "٣"; a leading zero ("04", which YAML 1.1 reads as octal) is
+    refused like a value's (`incsym.model.yamlsrc.reading_problem`).
     """
     return float(key) if _DISTANCE_RE.fullmatch(key) else None
 

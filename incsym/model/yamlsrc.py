@@ -3,10 +3,26 @@
 `load_located` returns a `Node` tree: plain Python values plus, for each
 mapping key and sequence item, its source line and dotted key path, so the
 validators can say ``FILE:LINE: key.path: message``.
+
+Plain values are read as YAML 1.1 (PyYAML) reads them, except that a value
+YAML 1.1 and YAML 1.2 (what editors and yaml-language-server use) read
+differently, and every number not written in decimal, is refused with a
+located error naming both readings and what to write (`reading_problem`):
+``horizon: 010`` is 8 to YAML 1.1 and 10 to YAML 1.2, ``0x0A``, ``1_000`` and
+``1:20`` are numbers to YAML 1.1 only, ``5e0`` and ``0o7`` to YAML 1.2 only,
+``yes`` and ``on`` are true to YAML 1.1 only. Decimal numbers (``10``,
+``+5``, ``-2.5``, ``.5``, ``1.0e+3``) and ``.inf``/``.nan`` mean the same to
+both and are read.
+
+Composition uses libyaml (`yaml.CSafeLoader`) when PyYAML has it, 10 to 20
+times faster than the pure-Python composer on large files; a document it
+refuses is composed again in pure Python, so every message is PyYAML's own.
 """
 
 from __future__ import annotations
 
+import math
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -115,7 +131,7 @@ def load_located(path: Path, display: str | None = None) -> Node:
 def load_located_text(text: str, name: str) -> Node:
     """Parse YAML `text` (named `name` in messages) into a `Node` tree."""
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        root = _compose(text)
     except RecursionError:
         raise SpecError(Location(name, 0, ""), "not valid YAML: nested too deeply") from None
     except yaml.reader.ReaderError as exc:
@@ -131,7 +147,59 @@ def load_located_text(text: str, name: str) -> Node:
         raise SpecError(Location(name, line, ""), f"not valid YAML: {message}") from None
     if root is None:
         raise SpecError(Location(name, 1, ""), "the file is empty; expected a mapping")
-    return _convert(root, name, "", _Guard())
+    guard = _Guard()
+    try:
+        return _convert(root, name, "", guard)
+    finally:
+        guard.loader.dispose()
+
+
+def _compose(text: str) -> yaml.Node | None:
+    """The node graph of `text`, as PyYAML's pure-Python composer makes it.
+
+    libyaml composes it when it can be trusted to agree: it differs on tabs,
+    byte order marks and the line of an empty value (measured with a
+    differential fuzzer, `tests/test_yaml_readings.py`), so a text with those,
+    and one libyaml refuses, is composed in Python (which also raises PyYAML's
+    own errors).
+    """
+    fast = getattr(yaml, "CSafeLoader", None)
+    if fast is not None and not _UNSURE.search(text):
+        try:
+            node: yaml.Node | None = yaml.compose(text, Loader=fast)
+        except yaml.YAMLError:
+            node = None
+        else:
+            if node is not None and not _has_empty_plain(node):
+                return node
+    return yaml.compose(text, Loader=yaml.SafeLoader)
+
+
+# what the Python reader refuses (control characters), tabs, byte order marks, a block
+# scalar's indicator followed by "#" (which libyaml takes for a comment) and a "?" inside
+# a word (which libyaml takes in flow collections)
+_UNSURE = re.compile("[^\\x0A\\x0D\\x20-\\x7E\\x85\\xA0-\\uD7FF\\uE000-\\uFEFE\\uFF00-\\uFFFD"
+                     "\\U00010000-\\U0010ffff]|[|>][-+0-9]*#|\\?[^ \\n\\r]")
+
+
+def _has_empty_plain(root: yaml.Node) -> bool:
+    """Whether the graph holds an empty plain scalar (libyaml puts it on the next line)."""
+    stack = [root]
+    seen: set[int] = set()
+    while stack:
+        n = stack.pop()
+        if id(n) in seen:
+            continue
+        seen.add(id(n))
+        if isinstance(n, yaml.ScalarNode):
+            if n.value == "" and not n.style:
+                return True
+        elif isinstance(n, yaml.SequenceNode):
+            stack.extend(n.value)
+        else:
+            for k, v in n.value:
+                stack += [k, v]
+    return False
 
 
 MAX_NODES = 200_000
@@ -144,6 +212,7 @@ class _Guard:
     def __init__(self) -> None:
         self.count = 0
         self.active: set[int] = set()
+        self.loader = yaml.SafeLoader("")  # constructs the scalars of one document
 
     def enter(self, node: yaml.Node, loc: Location, depth: int) -> None:
         self.count += 1
@@ -214,17 +283,108 @@ def _convert_node(node: yaml.Node, name: str, path: str, guard: _Guard, depth: i
                  for i, v in enumerate(node.value)]
         return Node(items, loc, "seq")
     assert isinstance(node, yaml.ScalarNode)
-    loader = yaml.SafeLoader("")
     try:
-        value = loader.construct_object(node, deep=True)
+        value = guard.loader.construct_object(node, deep=True)
     except (yaml.YAMLError, ValueError, TypeError, OverflowError):
         if node.tag not in yaml.SafeLoader.yaml_constructors:
             raise SpecError(loc, f'unsupported tag "{_tag(node.tag)}"; write plain YAML values '
                             "without tags") from None
         raise SpecError(loc, f'"{node.value}" is not a valid {_tag(node.tag)} value') from None
-    finally:
-        loader.dispose()
-    return Node(value, loc, "scalar", plain_text=node.value if node.style is None else None)
+    if not node.style and node.tag.startswith("tag:yaml.org,2002:"):
+        problem = reading_problem(node.value, value)
+        if problem is not None:
+            raise SpecError(loc, problem)
+    return Node(value, loc, "scalar", plain_text=None if node.style else node.value)
+
+
+# --- YAML 1.1 against YAML 1.2 --------------------------------------------------------
+_INT_12 = re.compile(r"[-+]?[0-9]+")
+_OCT_12 = re.compile(r"0o[0-7]+")
+_HEX_12 = re.compile(r"0x[0-9a-fA-F]+")
+_FLOAT_12 = re.compile(r"[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?")
+_DECIMAL_INT = re.compile(r"[-+]?(0|[1-9][0-9]*)")
+_DECIMAL_FLOAT = re.compile(r"[-+]?(\.[0-9]+|(0|[1-9][0-9]*)\.[0-9]*)([eE][-+][0-9]+)?|"
+                            r"[-+]?\.(inf|Inf|INF)|\.(nan|NaN|NAN)")
+
+
+def decimal_number(text: str) -> int | float | None:
+    """The number `text` writes in a spelling both YAML versions read alike (a decimal
+    integer, or a decimal with a point: ``4``, ``-2``, ``0.5``, ``.5``, ``1.0e+3``), else None.
+
+    For numbers given outside YAML (`incsym sweep --param`), so they take the same
+    spellings as the files."""
+    if _DECIMAL_INT.fullmatch(text):
+        return int(text)
+    if _DECIMAL_FLOAT.fullmatch(text) and "n" not in text.lower():  # not .inf or .nan
+        return float(text)
+    return None
+
+
+def yaml12(text: str) -> object:
+    """A plain scalar as YAML 1.2's core schema reads it (the YAML 1.2.2 spec, 10.3.2)."""
+    if re.fullmatch(r"null|Null|NULL|~|", text):
+        return None
+    if re.fullmatch(r"true|True|TRUE|false|False|FALSE", text):
+        return text.lower() == "true"
+    if _INT_12.fullmatch(text):
+        return int(text, 10)
+    if _OCT_12.fullmatch(text):
+        return int(text[2:], 8)
+    if _HEX_12.fullmatch(text):
+        return int(text[2:], 16)
+    if _FLOAT_12.fullmatch(text):
+        return float(text)
+    if re.fullmatch(r"[-+]?\.(inf|Inf|INF)", text):
+        return -math.inf if text.startswith("-") else math.inf
+    if re.fullmatch(r"\.(nan|NaN|NAN)", text):
+        return math.nan
+    return text
+
+
+def _same(a: object, b: object) -> bool:
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a):
+        return math.isnan(b)
+    return a == b
+
+
+def _reading(v: object) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, int | float):
+        return f"the number {v!r}"
+    if isinstance(v, str):
+        return "text"
+    return f"a {type(v).__name__}"  # a date or a time
+
+
+def reading_problem(text: str, value: object) -> str | None:
+    """Why the plain scalar `text` (which YAML 1.1 reads as `value`) is refused, or None.
+
+    Refused: a value YAML 1.2 reads otherwise, and a number not in decimal.
+    """
+    v12 = yaml12(text)
+    if _same(value, v12):
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if not number or (_DECIMAL_FLOAT if isinstance(value, float) else _DECIMAL_INT
+                          ).fullmatch(text):
+            return None
+        return (f'"{text}" is not a decimal number (YAML reads it as {value!r}); incsym reads '
+                f"numbers only in decimal: write {value!r}")
+    numbers = [v for v in (value, v12) if isinstance(v, int | float) and
+               not isinstance(v, bool)]
+    if isinstance(value, bool):
+        advice = f"write {str(value).lower()}, or quote it for the text"
+    elif numbers:
+        shown = " or ".join(dict.fromkeys(repr(v) for v in numbers))
+        advice = f"write {shown} in decimal, or quote it for the text"
+    else:
+        advice = f'quote it ("{text}") for the text'
+    return (f'"{text}" is {_reading(value)} to YAML 1.1 and {_reading(v12)} to YAML 1.2 '
+            f"(editors), so incsym does not guess: {advice}")
 
 
 # --- overriding values (incsym sweep) -------------------------------------------

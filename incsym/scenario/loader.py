@@ -357,8 +357,8 @@ def _resolution(node: Node | None, trees: dict[str, Tree], spec: Spec,
                 dloc = table.child_loc(dkey)
                 dist = distance_key(dkey)
                 if dist is None:
-                    raise _err(dloc, "distance must be a number >= 0 in ASCII digits (e.g. 4 "
-                               f'or 2.5); got "{_escape(dkey)}"')
+                    raise _err(dloc, "distance must be a number >= 0 in ASCII decimal digits "
+                               f'without leading zeros (e.g. 4, 2.5 or .5); got "{_escape(dkey)}"')
                 if dist < 0 or dist > spec.perception.horizon + 1e-9:
                     raise _err(dloc, f"distance must be within 0.."
                                f"{spec.perception.horizon:g} (the spec's horizon); got {dkey}")

@@ -22,11 +22,13 @@ class Check:
 SEMANTIC_CHECKS: tuple[Check, ...] = (
     Check("all", "The file is UTF-8 YAML with plain values: no syntax errors, duplicate keys, "
           "tags, recursive aliases, alias bombs (over 200,000 values) or nesting deeper than "
-          "100 levels, and not empty. These are checked while reading, before any schema "
-          "applies.",
+          "100 levels, and not empty; every plain value means the same to YAML 1.1 and YAML "
+          "1.2, and numbers are written in decimal (below: values that editors read "
+          "differently). These are checked while reading, before any schema applies.",
           (r"not valid YAML", r"duplicate key", r"unsupported tag", r"is not a valid !!",
            r"alias refers to itself", r"expands to more than", r"nested more than",
-           r"not UTF-8", r"the file is empty")),
+           r"not UTF-8", r"the file is empty", r"so incsym does not guess",
+           r"is not a decimal number")),
     Check("all", "Numbers are finite (YAML's `.nan` and `.inf` are numbers to a schema) and "
           "whole numbers are written without a decimal point (`2`, not `2.0`, which a schema "
           "takes as an integer).",
@@ -123,10 +125,13 @@ STRICTER: tuple[tuple[str, str], ...] = (
     ("a trace's `description` that is not a string", "the loader does not look at it"),
 )
 
-#: Plain values that the loaders (YAML 1.1) and editors (YAML 1.2) read differently: what
-#: you write, the loader's value, the editor's value, and what to write instead.
+#: Plain values that YAML 1.1 (PyYAML) and YAML 1.2 (editors) read differently, and numbers
+#: not written in decimal: what you write, YAML 1.1's value, YAML 1.2's value, and what to
+#: write instead. The loaders refuse every one of them, naming both readings
+#: (`incsym.model.yamlsrc.reading_problem`).
 READINGS: tuple[tuple[str, object, object, str], ...] = (
     ("010", 8, 10, "`8` or `10`: no leading zeros (YAML 1.1 reads them as octal)"),
+    ("0x0A", 10, 10, "`10` (only decimal numbers are read)"),
     ("0o10", "0o10", 8, "`8`"),
     ("0b11", 3, "0b11", "`3`"),
     ("1_000", 1000, "1_000", "`1000`"),
@@ -138,4 +143,6 @@ READINGS: tuple[tuple[str, object, object, str], ...] = (
     ("no", False, "no", "`false`"),
     ("on", True, "on", "`true`"),
     ("off", False, "off", "`false`"),
+    ("-.5", "-.5", -0.5, "`-0.5`"),
+    ("2024-05-01", "a date", "2024-05-01", "`'2024-05-01'` (quoted: the text)"),
 )

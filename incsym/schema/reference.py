@@ -168,6 +168,8 @@ def stricter_list() -> str:
 def _value(v: object) -> str:
     if isinstance(v, bool):
         return f"`{str(v).lower()}`"
+    if v == "a date":
+        return "a date"
     if isinstance(v, str):
         return f"the text `{v}`"
     return f"the number `{v}`"
@@ -175,7 +177,7 @@ def _value(v: object) -> str:
 
 def readings_table() -> str:
     """The Markdown table of `READINGS`."""
-    lines = ["| you write | the loader reads (YAML 1.1) | editors read (YAML 1.2) | write |",
+    lines = ["| you write | YAML 1.1 (PyYAML) reads | editors (YAML 1.2) read | write instead |",
              "|---|---|---|---|"]
     for text, loader, editor, instead in READINGS:
         lines.append(f"| `{text}` | {_value(loader)} | {_value(editor)} | {instead} |")

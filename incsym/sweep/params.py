@@ -19,7 +19,14 @@ from pathlib import Path
 from typing import Any
 
 from incsym.errors import IncsymError
-from incsym.model.yamlsrc import Node, decode_input, load_located_text, lookup, read_input
+from incsym.model.yamlsrc import (
+    Node,
+    decimal_number,
+    decode_input,
+    load_located_text,
+    lookup,
+    read_input,
+)
 from incsym.scenario.loader import COUPLINGS, SWEEP_ADDABLE
 
 Value = int | float | str
@@ -43,16 +50,14 @@ class Param:
 
 
 def _number(text: str, as_int: bool) -> Value | None:
-    t = text.strip()
-    try:
-        if as_int and t.lstrip("+-").isdigit():
-            return int(t)
-        v = float(t)
-    except ValueError:
+    """The number `text` in a decimal spelling the YAML loader also takes, else None
+    (`yamlsrc.decimal_number`: no `1_000`, `0x0A`, `010` or `1e3`)."""
+    v = decimal_number(text.strip())
+    if v is None or math.isinf(v):
         return None
-    if math.isnan(v) or math.isinf(v):
-        return None
-    return int(v) if as_int and v == int(v) else v
+    if as_int:
+        return int(v) if v == int(v) else v
+    return float(v) if isinstance(v, int) else v
 
 
 def _sources(scenario: Path) -> tuple[Node, Node | None, str]:
