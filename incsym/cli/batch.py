@@ -18,6 +18,8 @@ from incsym.cli.options import (
     NO_CACHE,
     PROCESSES,
     QUIET,
+    OutputPath,
+    Seconds,
     verbose_option,
 )
 
@@ -25,13 +27,13 @@ from incsym.cli.options import (
 @click.command(cls=Command)
 @click.argument("paths", nargs=-1, type=click.Path(), metavar="[PATH ...]")
 @PROCESSES
-@click.option("--junit", "junit_file", type=click.Path(dir_okay=False), metavar="FILE",
+@click.option("--junit", "junit_file", type=OutputPath(dir_okay=False), metavar="FILE",
               help="Write JUnit XML: one testcase per item and variant, the reason in each "
               "failure.")
-@click.option("--json", "json_file", type=click.Path(dir_okay=False, allow_dash=True),
+@click.option("--json", "json_file", type=OutputPath(dir_okay=False, allow_dash=True),
               metavar="FILE", help="Write the results as JSON to FILE (- prints them instead "
               "of the table).")
-@click.option("--timeout", "item_timeout", type=click.FloatRange(0, min_open=True),
+@click.option("--timeout", "item_timeout", type=Seconds(),
               metavar="SECONDS", help="Stop an item that runs longer than this; it fails, "
               "the others go on.")
 @NO_CACHE

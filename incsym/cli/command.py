@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import click
 
 # Old spellings, per command: they work for one release, are not shown in any
@@ -26,10 +28,46 @@ class _OptionClash(click.ClickException):
     exit_code = 2
 
 
+class NotUtf8(click.ClickException):
+    """An argument that is not valid UTF-8 (exit 2, one ``Error:`` line)."""
+
+    exit_code = 2
+
+
+def refuse_non_utf8(args: list[str]) -> None:
+    """Refuse an argument holding bytes that are not UTF-8 (`NotUtf8`).
+
+    Python hands such bytes over as lone surrogates; every name incsym is given
+    reaches its UTF-8 outputs (reports, headers, the reproduce lines) and its
+    stdout, where they used to fail as "internal error (UnicodeEncodeError)".
+    """
+    for arg in args:
+        try:
+            arg.encode("utf-8")
+        except UnicodeEncodeError:
+            raw = os.fsencode(arg)
+            shown = raw.decode("utf-8", "backslashreplace")
+            bad = _first_bad_byte(raw)
+            raise NotUtf8(f"the argument '{shown}' is not valid UTF-8 (byte 0x{bad:02x}); "
+                          "incsym writes the names it is given into UTF-8 outputs: rename "
+                          "the file or folder") from None
+
+
+def _first_bad_byte(raw: bytes) -> int:
+    """The first byte of `raw` that does not decode as UTF-8 (-1: none)."""
+    try:
+        raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        return raw[exc.start]
+    return -1  # pragma: no cover - only called on undecodable bytes
+
+
 class Command(click.Command):
-    """A command that still takes its old option spellings (`ALIASES`), unlisted."""
+    """A command that still takes its old option spellings (`ALIASES`), unlisted, and
+    refuses arguments that are not UTF-8 (`refuse_non_utf8`)."""
 
     def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        refuse_non_utf8(args)
         aliases = ALIASES.get(self.name or "", {})
         out: list[str] = []
         used: dict[str, int] = {}  # old spelling -> how often it was given

@@ -74,6 +74,19 @@ class advise_synth:
             raise new from None
 
 
+def check_output_file(output: str | None, *inputs: str) -> None:
+    """Refuse ``-o FILE`` before any work is done: a file `atomic.output_target` would
+    refuse, among them one of `inputs` (recorded as inputs first) or an input read so far."""
+    if output is None:
+        return
+    from incsym.atomic import output_target
+    from incsym.inputs import note_input
+
+    for path in inputs:
+        note_input(Path(path))
+    output_target(Path(output))
+
+
 def write_or_print(text: str, output: str | None) -> None:
     """Print `text`, or write it to `output` (atomically) and say so."""
     if output is None:

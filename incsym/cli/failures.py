@@ -151,7 +151,7 @@ def command_errors(fn: F) -> F:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         import contextlib
 
-        from incsym import limits
+        from incsym import inputs, limits
 
         timeout = kwargs.pop("timeout", None)
         quiet = bool(kwargs.get("quiet"))
@@ -163,6 +163,7 @@ def command_errors(fn: F) -> F:
         try:
             with contextlib.ExitStack() as stack:
                 stack.enter_context(limits.time_limit(timeout))
+                stack.enter_context(inputs.guarding())  # -o never replaces an input
                 if quiet:
                     stack.enter_context(contextlib.redirect_stdout(
                         stack.enter_context(open(os.devnull, "w"))))

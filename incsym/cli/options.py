@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -34,16 +35,30 @@ def verbose_option(text: str = "More detail (the same output where this command 
     return click.option("-v", "--verbose", is_flag=True, help=text)
 
 
+class OutputPath(click.Path):
+    """A path to write (a file, or with ``file_okay=False`` a folder); an empty name is
+    refused (``--out ''`` was taken as the working folder, ``-o ''`` as ``.``)."""
+
+    def convert(self, value: Any, param: click.Parameter | None,
+                ctx: click.Context | None) -> Any:
+        if isinstance(value, str) and not value:
+            if self.file_okay:
+                self.fail("an empty file name; give a file", param, ctx)
+            self.fail(f"an empty folder name; give a folder (leave --out out for "
+                      f"{DEFAULT_OUT})", param, ctx)
+        return super().convert(value, param, ctx)
+
+
 def out_option(text: str, default: str = DEFAULT_OUT) -> Callable[[F], F]:
     """--out DIR (the parameter `out_dir`): the folder a command writes its files into."""
-    return click.option("--out", "out_dir", type=click.Path(file_okay=False), default=default,
+    return click.option("--out", "out_dir", type=OutputPath(file_okay=False), default=default,
                         show_default=True, help=text)
 
 
 def output_option(text: str, dest: str = "output",
                   metavar: str | None = "FILE") -> Callable[[F], F]:
     """-o/--output FILE: write one file instead of printing (or beside the printed text)."""
-    return click.option("-o", "--output", dest, type=click.Path(dir_okay=False),
+    return click.option("-o", "--output", dest, type=OutputPath(dir_okay=False),
                         metavar=metavar, help=text)
 
 
@@ -57,9 +72,39 @@ def trials_option(text: str = "Override the trial count.") -> Callable[[F], F]:
     return click.option("--trials", type=click.IntRange(1, 1_000_000), help=text)
 
 
+#: The largest seed: a scenario's `seed:` takes the same range.
+MAX_SEED = 2**63 - 1
+
+
 def seed_option(text: str = "Override the seed.") -> Callable[[F], F]:
-    """--seed N: the seed every trial's draws derive from."""
-    return click.option("--seed", type=click.IntRange(0), help=text)
+    """--seed N: the seed every trial's draws derive from (0 to 2^63 - 1, as `seed:`)."""
+    return click.option("--seed", type=click.IntRange(0, MAX_SEED), help=text)
+
+
+#: The longest --timeout: a year (setitimer and the supervisor's deadline overflowed
+#: on `inf` and 1e308).
+MAX_TIMEOUT_SECONDS = 365 * 24 * 3600
+
+
+class Seconds(click.ParamType[float, Any]):
+    """A time limit: a finite number of seconds above 0, at most `MAX_TIMEOUT_SECONDS`."""
+
+    name = "seconds"
+
+    def convert(self, value: Any, param: click.Parameter | None,
+                ctx: click.Context | None) -> float:
+        if isinstance(value, float):
+            seconds = value
+        else:
+            try:
+                seconds = float(str(value).strip())
+            except ValueError:
+                self.fail(f"{value!r} is not a number of seconds", param, ctx)
+        if not math.isfinite(seconds) or not 0 < seconds <= MAX_TIMEOUT_SECONDS:
+            self.fail(f"{value!r} is not a time limit: give seconds above 0 and at most "
+                      f"{MAX_TIMEOUT_SECONDS} (a year); leave the option out for no limit",
+                      param, ctx)
+        return seconds
 
 
 QUIET = quiet_option()
@@ -77,7 +122,7 @@ NO_CACHE = click.option("--no-cache", "no_cache", is_flag=True,
 JOBS = click.option("--jobs", "-j", type=click.IntRange(1), default=None, metavar="N",
                     help="Worker processes for the trials (default: all cores; runs of "
                     "fewer than 1000 trials use one). Results do not depend on N.")
-TIMEOUT = click.option("--timeout", type=click.FloatRange(0, min_open=True), metavar="SECONDS",
+TIMEOUT = click.option("--timeout", type=Seconds(), metavar="SECONDS",
                        help="Stop after this many seconds of the whole command: exit 124, "
                        "nothing written, earlier outputs unchanged.")
 

@@ -21,6 +21,7 @@ from incsym.cli.options import (
     GR1C_INIT,
     NO_CACHE,
     QUIET,
+    TIMEOUT,
     VERBOSE,
     json_option,
 )
@@ -41,6 +42,7 @@ from incsym.cli.options import (
 @NO_CACHE
 @QUIET
 @VERBOSE
+@TIMEOUT
 @command_errors
 def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
          ctrl_file: str | None, as_json: bool, no_cache: bool) -> None:

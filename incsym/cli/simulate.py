@@ -8,6 +8,7 @@ import click
 
 from incsym.cli.command import Command
 from incsym.cli.common import (
+    check_output_file,
     jobs_or_cores,
     variant_of,
     write_or_print,
@@ -73,6 +74,7 @@ def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trial
         spec_file, scenario_file = scenario_file, old_scenario
     else:
         spec_file = str(load_scenario(scenario_file, trials, seed).spec_path)
+    check_output_file(trace_file, scenario_file, spec_file)  # before the trials run
     run = run_system(spec_file, scenario_file, variant_of(baseline), trials, seed,
                      keep_steps=trace_file is not None, jobs=jobs_or_cores(jobs),
                      cache=not no_cache)

@@ -24,6 +24,7 @@ from incsym.cli.options import (
     QUIET,
     TIMEOUT,
     VERBOSE,
+    OutputPath,
     json_option,
     out_option,
 )
@@ -42,7 +43,7 @@ from incsym.synth.engines import help_text as engine_help
               show_default=True, help=engine_help())
 @out_option("Directory for the saved controller.")
 @json_option("Print the report(s) as JSON.")
-@click.option("--mealy", "mealy_file", type=click.Path(dir_okay=False), metavar="FILE.dot",
+@click.option("--mealy", "mealy_file", type=OutputPath(dir_okay=False), metavar="FILE.dot",
               help="Also enumerate the controller as an explicit Mealy machine (DOT); only "
               "for small controllers (one spec).")
 @click.option("--max-states", type=click.IntRange(1), default=500, show_default=True,

@@ -17,6 +17,7 @@ from incsym.cli.options import (
     FORMAT,
     GR1C_INIT,
     QUIET,
+    TIMEOUT,
     VERBOSE,
     json_option,
 )
@@ -33,6 +34,7 @@ from incsym.cli.options import (
               "each) than N.")
 @QUIET
 @VERBOSE
+@TIMEOUT
 @command_errors
 def table(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
           as_json: bool, limit: int) -> None:

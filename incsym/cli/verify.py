@@ -22,6 +22,7 @@ from incsym.cli.options import (
     FORMAT,
     GR1C_INIT,
     QUIET,
+    TIMEOUT,
     VERBOSE,
     json_option,
     out_option,
@@ -43,6 +44,7 @@ from incsym.cli.options import (
 @json_option("Print the checks as JSON (a list for several SPECs).")
 @QUIET
 @VERBOSE
+@TIMEOUT
 @command_errors
 def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
            gr1c_init: str | None, counter: bool, ctrl_file: str | None, out_dir: str,

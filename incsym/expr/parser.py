@@ -57,7 +57,9 @@ def _parser() -> lark.Lark:
         shipped = None
     if isinstance(shipped, dict) and shipped.get("format") == TABLES_FORMAT and \
             shipped.get("key") == _grammar_key(text):
-        return lark.Lark._load_from_dict(_decode(shipped["data"]), _decode(shipped["memo"]))
+        loaded: lark.Lark = lark.Lark._load_from_dict(  # type: ignore[no-untyped-call]
+            _decode(shipped["data"]), _decode(shipped["memo"]))
+        return loaded
     return lark.Lark(text, **OPTIONS)
 
 
