@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import keyword
 import re
-from collections.abc import Iterable
+from collections.abc import Container
 
 IDENT_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 """An incsym identifier (use `fullmatch`): an ASCII letter, then letters, digits, _."""
@@ -129,21 +129,22 @@ def reserved_summary() -> str:
     return f"reserved words: {', '.join(words)}; also reserved: {CLASSES}"
 
 
-def next_clash(name: str, variables: Iterable[str]) -> str | None:
-    """The variable whose gr1py next-value name (``v_next``) `name` is, or None."""
+def next_clash(name: str, variables: Container[str]) -> str | None:
+    """The variable whose gr1py next-value name (``v_next``) `name` is, or None.
+
+    `variables` is a set or a mapping (one lookup per name: a spec of 40,000
+    actions named ``a_next`` made a scan of a list quadratic)."""
     if name.endswith("_next"):
         base = name[: -len("_next")]
-        for v in variables:
-            if v == base:
-                return v
+        if base in variables:
+            return base
     return None
 
 
-def bit_clash(name: str, int_vars: Iterable[str]) -> str | None:
-    """The integer variable of which `name` would be an omega bit (``v_3``), or None."""
+def bit_clash(name: str, int_vars: Container[str]) -> str | None:
+    """The integer variable of which `name` would be an omega bit (``v_3``), or None
+    (`int_vars`: a set or a mapping)."""
     base, sep, digits = name.rpartition("_")
-    if sep and digits and digits.isascii() and digits.isdigit():
-        for v in int_vars:
-            if v == base:
-                return v
+    if sep and digits and digits.isascii() and digits.isdigit() and base in int_vars:
+        return base
     return None

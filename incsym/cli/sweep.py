@@ -78,9 +78,16 @@ def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
     from incsym.sweep.output import report_text, sweep_json, write_outputs
     from incsym.sweep.params import parse_complements
 
-    if scheduler is not None and scheduler != "local" and "://" not in scheduler:
-        raise click.BadParameter(f'"{scheduler}": give local or a scheduler address such as '
-                                 "tcp://127.0.0.1:8786", param_hint="'--scheduler'")
+    if scheduler is not None and scheduler != "local":
+        scheme, sep, where = scheduler.partition("://")
+        if not sep or not where:
+            raise click.BadParameter(f'"{scheduler}": give local or a scheduler address such '
+                                     "as tcp://127.0.0.1:8786", param_hint="'--scheduler'")
+        if scheme != "tcp":  # tls:// was "internal error (TypeError ...)": no certificates
+            raise click.BadParameter(f'"{scheduler}": incsym connects to Dask schedulers over '
+                                     f"tcp:// only ({scheme}:// would need certificates and "
+                                     "settings incsym does not take); give tcp://HOST:PORT "
+                                     "or local", param_hint="'--scheduler'")
     t0 = time.perf_counter()
     prm = parse_params(params, Path(scenario))
     comp = parse_complements(complements, prm, Path(scenario))

@@ -228,7 +228,7 @@ def _check_bit_names(trees: tuple[Tree, ...], actions: tuple[str, ...], names_no
         (v, f'variable "{v}" of tree "{t.name}"', t.loc) for v, t in owner.items()]
     variables += [(a, f'action "{a}"', n.loc) for a, n in zip(actions, names_node.value,
                                                             strict=True)]
-    every = [v for v, _, _ in variables]
+    every = {v for v, _, _ in variables}
     for name, what, loc in variables:
         kind = "action" if what.startswith("action") else "tree"
         v = bit_clash(name, owner)

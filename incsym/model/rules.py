@@ -38,10 +38,12 @@ def read_actions(node: Node) -> Actions:
     names = [name_of(x, "action name") for x in sequence(names_node, "action names")]
     if not names:
         raise SpecError(names_node.loc, "at least one action is needed")
+    first: dict[str, int] = {}  # a name's first index (a scan of names[:i] was quadratic)
     for i, n in enumerate(names):
-        if n in names[:i]:
+        if n in first:
             raise SpecError(names_node.value[i].loc, f'duplicate action "{n}" (first at '
-                            f"actions.names[{names.index(n)}]); action names must be distinct")
+                            f"actions.names[{first[n]}]); action names must be distinct")
+        first[n] = i
     ex = node.get("exclusive")
     exclusive = ex.value if ex is not None else "exactly_one"
     if ex is not None and (ex.kind != "scalar" or exclusive not in EXCLUSIVE):

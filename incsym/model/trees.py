@@ -57,10 +57,12 @@ def _tree(item: Node, tname: str) -> Tree:
                 names: list[str] = []
             else:
                 names = [name_of(x, "symbol") for x in sequence(lst, "symbols")]
+            listed: set[str] = set()  # a scan of names[:i] was quadratic
             for i, n in enumerate(names):
-                if n in names[:i]:
+                if n in listed:
                     raise SpecError(lst.value[i].loc, f'duplicate child "{n}" under "{pname}"; '
                                     "list each refinement once")
+                listed.add(n)
             kids[pname] = tuple(names)
             kids_loc[pname] = ploc
     # walk from the root: detect cycles, second parents, unreachable parents
@@ -68,22 +70,32 @@ def _tree(item: Node, tname: str) -> Tree:
     order: list[str] = []
     children: dict[str, tuple[str, ...]] = {}
 
-    def visit(n: str, chain: list[str]) -> None:
+    # pre-order, without recursion (a deep tree hit Python's recursion limit) and with
+    # the path from the root as a set (a scan of the chain list was quadratic)
+    path: list[str] = []  # the ancestors of the node being entered
+    on_path: set[str] = set()
+    todo: list[tuple[str, bool]] = [(root, False)]
+    while todo:
+        n, leaving = todo.pop()
+        if leaving:
+            on_path.discard(path.pop())
+            continue
         order.append(n)
         cs = kids.get(n, ())
         for c in cs:
-            if c in chain or c == n:
-                cyc = " -> ".join([*chain[chain.index(c):], n, c]) if c in chain else f"{n} -> {c}"
+            if c in on_path or c == n:
+                cyc = " -> ".join([*path[path.index(c):], n, c]) if c in on_path \
+                    else f"{n} -> {c}"
                 raise SpecError(kids_loc[n], f"cycle in refinement tree: {cyc}")
             if c in parent:
                 raise SpecError(kids_loc[n], f'symbol "{c}" has two parents: "{parent[c]}" and '
                                 f'"{n}"; a refinement tree gives each symbol one parent')
             parent[c] = n
         children[n] = cs
-        for c in cs:
-            visit(c, [*chain, n])
-
-    visit(root, [])
+        path.append(n)
+        on_path.add(n)
+        todo.append((n, True))
+        todo.extend((c, False) for c in reversed(cs))
     for p, ploc in kids_loc.items():
         if p not in parent:
             # either an orphan or part of a cycle disconnected from the root

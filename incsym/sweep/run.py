@@ -301,32 +301,150 @@ def _dask_client(scheduler: str, jobs: int) -> Iterator[Any]:
                     with contextlib.suppress(Exception):
                         cluster.close(timeout=2)
                 return
+            # Dask's own log lines (a lost scheduler's reconnect tracebacks, ERROR) are
+            # not printed: every failure of the run is one Error: line of incsym's.
+            # Dask's loggers have levels of their own and share the handlers of
+            # "distributed", so the handlers drop them.
+            handlers = list(logging.getLogger("distributed").handlers)
+            for h in handlers:
+                h.addFilter(_drop_all)
             try:
-                with _alarm_for_main_thread():
-                    client = dist.Client(scheduler, timeout="10s")
-            except (OSError, TimeoutError, ValueError) as exc:
-                raise IncsymError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler "
-                                  f"there ({exc}); start one with `dask scheduler` and give "
-                                  "its tcp://host:port, or use --scheduler local") from None
-            try:
-                yield client
+                client = _connect(dist, scheduler)
+                try:
+                    _wait_for_a_worker(client, scheduler)
+                    yield client
+                finally:
+                    with contextlib.suppress(Exception):
+                        client.close(timeout=1)
             finally:
-                client.close()
+                for h in handlers:
+                    h.removeFilter(_drop_all)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
 
-def _run_dask(client: Any, tasks: list[Chunk], blobs: dict[str, Blob]) -> Iterator[ChunkResult]:
-    [shared] = client.scatter([blobs], broadcast=True)
-    futures = [client.submit(run_chunk, t, shared, pure=False) for t in tasks]
+def _drop_all(_record: Any) -> bool:
+    """A logging filter that drops every record."""
+    return False
+
+
+#: How long a Dask scheduler may take to connect and answer, and a sweep may go without
+#: any worker, before the sweep is given up (exit 2).
+DASK_SECONDS = 10.0
+
+
+def _connect(dist: Any, scheduler: str) -> Any:
+    """A `distributed.Client` of the scheduler at `scheduler`, connected within
+    `DASK_SECONDS`, else an `IncsymError` (exit 2) saying why.
+
+    Dask's own `timeout` bounds the TCP connect but not its handshake: a peer that
+    accepts and never answers held the sweep as long as it held the socket, and a
+    peer that is not Dask made Dask allocate whatever length its bytes spelled
+    ("out of memory"). Here the whole start is bounded (`callback_timeout`), and a
+    client that failed to start is marked closed, so its finalizer does not wait
+    another 10 s on a peer that will never answer.
+    """
+
+    class _Bounded(dist.Client):  # type: ignore[misc, name-defined]
+        def start(self, **kwargs: Any) -> None:
+            kwargs.setdefault("callback_timeout", DASK_SECONDS)
+            try:
+                super().start(**kwargs)
+            except BaseException:
+                self.status = "closed"
+                with contextlib.suppress(Exception):
+                    self._loop_runner.stop()
+                raise
+
+    advice = ("start one with `dask scheduler` and give its tcp://host:port, or use "
+              "--scheduler local")
     try:
-        for fut in _distributed().as_completed(futures):
-            part: ChunkResult = fut.result()
-            yield part
-    finally:  # stopped early (--timeout, Ctrl-C): the workers drop what is left
+        with _alarm_for_main_thread():
+            return _Bounded(scheduler, timeout=f"{DASK_SECONDS:g}s")
+    except (OSError, TimeoutError) as exc:
+        why = str(exc) or type(exc).__name__
+        raise IncsymError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler there "
+                          f"({why}; incsym waits at most {DASK_SECONDS:g} s); {advice}") from None
+    except (Exception, MemoryError) as exc:  # what a peer that is not Dask makes Dask raise
+        why = f"{type(exc).__name__}: {str(exc).splitlines()[0][:100]}" if str(exc) \
+            else type(exc).__name__
+        raise IncsymError(f"--scheduler {scheduler}: the peer there does not speak Dask's "
+                          f"protocol ({why}); {advice}") from None
+
+
+def _wait_for_a_worker(client: Any, scheduler: str) -> None:
+    """Refuse a scheduler without a worker after `DASK_SECONDS` (its tasks would wait
+    forever)."""
+    try:
+        client.wait_for_workers(1, timeout=DASK_SECONDS)
+    except Exception as exc:
+        why = f" ({type(exc).__name__})" if not isinstance(exc, TimeoutError) else ""
+        raise IncsymError(f"--scheduler {scheduler}: the scheduler has no worker (waited "
+                          f"{DASK_SECONDS:g} s){why}; start one with `dask worker "
+                          f"{scheduler}`") from None
+
+
+class _Lost(IncsymError):
+    """The Dask scheduler or every worker went away during the sweep (exit 2)."""
+
+
+def _run_dask(client: Any, tasks: list[Chunk], blobs: dict[str, Blob]) -> Iterator[ChunkResult]:
+    """The tasks' results as they complete; a scheduler or the last worker lost (or no
+    worker for `DASK_SECONDS`) is a `_Lost` error naming what happened, never a hang
+    or "internal error (FutureCancelledError)"."""
+    import time
+
+    dist = _distributed()
+    futures: list[Any] = []
+    try:
+        [shared] = client.scatter([blobs], broadcast=True)
+        futures = [client.submit(run_chunk, t, shared, pure=False) for t in tasks]
+        pending = list(futures)
+        idle_since: float | None = None
+        while pending:
+            try:
+                done, not_done = dist.wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                done, not_done = set(), set(pending)
+            pending = [f for f in pending if f in not_done]
+            for fut in [f for f in futures if f in done]:
+                part: ChunkResult = fut.result()
+                yield part
+            if done:
+                idle_since = None
+                continue
+            if _workers_now(client) > 0:
+                idle_since = None
+            elif idle_since is None:
+                idle_since = time.monotonic()
+            elif time.monotonic() - idle_since > DASK_SECONDS:
+                raise _Lost(f"the Dask scheduler {client.scheduler.address} has had no worker "
+                            f"for {DASK_SECONDS:g} s with {len(pending)} of {len(futures)} "
+                            "tasks left (every worker was lost); nothing was written; start "
+                            "workers and run the sweep again")
+    except (IncsymError, GeneratorExit):
+        raise
+    except Exception as exc:  # the scheduler lost, a worker killed while running a task
+        if isinstance(exc, dist.client.FutureCancelledError | dist.CancelledError | OSError |
+                      dist.comm.CommClosedError | dist.scheduler.KilledWorker | TimeoutError):
+            raise _Lost(f"the Dask cluster failed during the sweep ({type(exc).__name__}: "
+                        f"{str(exc).splitlines()[0][:160] if str(exc) else 'no detail'}): the "
+                        "scheduler or a worker was lost; nothing was written; check the "
+                        "cluster and run the sweep again") from None
+        raise
+    finally:  # stopped early (--timeout, Ctrl-C, an error): the workers drop what is left
         left = [f for f in futures if not f.done()]
         if left:
-            client.cancel(left)
+            with contextlib.suppress(Exception):
+                client.cancel(left)
+
+
+def _workers_now(client: Any) -> int:
+    """How many workers the scheduler has now (0 when it cannot be asked)."""
+    try:
+        return len(client.scheduler_info()["workers"])
+    except Exception:
+        return 0
 
 
 def _workers(client: Any) -> int:

@@ -120,9 +120,9 @@ def level_order(gr1: GR1Spec) -> list[str | tuple[str, ...]]:
     env = list(gr1.env_vars)
     first: list[str] = []
     for slot in gr1.slots:
-        for v in (f"{slot}_cell", slot):
-            if v in gr1.variables and v not in first:
-                first.append(v)
+        for name in (f"{slot}_cell", slot):
+            if name in gr1.variables and name not in first:
+                first.append(name)
     rest = [v for v in env if v not in first]
     plain: list[str | tuple[str, ...]] = [*first, *rest, *gr1.sys_vars, GOAL]
     groups = bit_groups(gr1)
