@@ -160,6 +160,22 @@ def parse(text: str) -> Expr:
     """Return the AST of `text`, or raise `ExprSyntaxError` naming the column."""
     if not isinstance(text, str) or not text.strip():
         raise ExprSyntaxError("empty expression", 1)
+    from incsym.expr.fastparse import Fallback, parse_fast
+
+    try:  # a well-formed expression, read directly (lark: about 80 us a token)
+        result: Expr | lark.Tree[Any] | tuple[Any, ...] = parse_fast(text)
+    except Fallback:  # malformed, or nested deeply: lark decides and words the error
+        result = _parse_lark(text)
+    if isinstance(result, lark.Tree | tuple):  # pragma: no cover - grammar guarantees
+        raise ExprSyntaxError("malformed expression", 1)
+    if _depth(result) > MAX_DEPTH:
+        raise ExprSyntaxError(f"the expression is nested too deeply (more than {MAX_DEPTH} "
+                              "levels)", 1)
+    return result
+
+
+def _parse_lark(text: str) -> Expr | lark.Tree[Any] | tuple[Any, ...]:
+    """`text` parsed by lark's LALR parser and `_Build` (raises `ExprSyntaxError`)."""
     try:
         tree = _parser().parse(text)
     except lark.exceptions.UnexpectedCharacters as exc:
@@ -179,15 +195,10 @@ def parse(text: str) -> Expr:
     except lark.exceptions.UnexpectedEOF:
         raise ExprSyntaxError("the expression ends too early", len(text) + 1) from None
     try:
-        result = _Build().transform(tree)
+        result: Expr | lark.Tree[Any] | tuple[Any, ...] = _Build().transform(tree)
     except RecursionError:
         raise ExprSyntaxError(f"the expression is nested too deeply (more than "
                               f"{MAX_DEPTH} levels)", 1) from None
-    if isinstance(result, lark.Tree | tuple):  # pragma: no cover - grammar guarantees
-        raise ExprSyntaxError("malformed expression", 1)
-    if _depth(result) > MAX_DEPTH:
-        raise ExprSyntaxError(f"the expression is nested too deeply (more than {MAX_DEPTH} "
-                              "levels)", 1)
     return result
 
 
