@@ -188,4 +188,5 @@ def test_seed_above_2_63_is_refused_like_a_scenario_seed(command: list[str],
     sc.write_text(_scenario(tmp_path).read_text().replace("seed: 2023", f"seed: {2**63}"))
     code, _, err = cli("simulate", str(sc), "--trials", "2")
     assert code == 2 and "seed" in err
-    assert cli(*args, "--seed", str(2**63 - 1))[0] == 0
+    if command[0] == "simulate":  # the largest seed is taken (one run is enough)
+        assert cli(*args, "--seed", str(2**63 - 1))[0] == 0

@@ -4,7 +4,7 @@
 accepts, and accept none that lark refuses; whatever it leaves to lark
 (`Fallback`) gets lark's answer and lark's error message. Seeded generators:
 well-formed expressions with random spacing, and random token soups (mostly
-malformed).
+malformed): 2 seeds of each in the fast suite, 10 in the slow one.
 """
 
 from __future__ import annotations
@@ -86,14 +86,17 @@ def _agree(text: str) -> str:
     return "same"
 
 
-@pytest.mark.parametrize("seed", range(4))
+SEEDS = [0, 1, *(pytest.param(s, marks=pytest.mark.slow) for s in range(2, 10))]
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 def test_well_formed_expressions_parse_as_lark_parses_them(seed: int) -> None:
     gen = Gen(seed)
     outcomes = [_agree(f"{gen.ws()}{gen.expr()}{gen.ws()}") for _ in range(400)]
     assert outcomes.count("same") > 200  # most are accepted directly
 
 
-@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("seed", SEEDS)
 def test_token_soups_are_refused_as_lark_refuses_them(seed: int) -> None:
     gen = Gen(100 + seed)
     for _ in range(1000):
@@ -116,12 +119,13 @@ def test_deep_nesting_is_left_to_lark() -> None:
     assert parser.parse(text) == Atom("a", None, None, False, MAX_NESTING + 2)
 
 
-def test_a_formula_of_200000_conjuncts_is_parsed_directly(monkeypatch: pytest.MonkeyPatch
-                                                          ) -> None:
-    """lark took over 60 s on it (1.2 million tokens); it is never asked here."""
+@pytest.mark.parametrize("n", [pytest.param(200_000, marks=pytest.mark.slow), 20_000])
+def test_a_long_formula_is_parsed_without_lark(n: int, monkeypatch: pytest.MonkeyPatch
+                                               ) -> None:
+    """lark took over 60 s on 200,000 conjuncts (1.2 million tokens); it is never asked."""
     def no_lark() -> None:
         raise AssertionError("lark's parser was used")
 
     monkeypatch.setattr(parser, "_parser", no_lark)
-    e = parser.parse(" & ".join(["(move | stop)"] * 200_000))
-    assert isinstance(e, And) and len(e.args) == 200_000
+    e = parser.parse(" & ".join(["(move | stop)"] * n))
+    assert isinstance(e, And) and len(e.args) == n

@@ -137,3 +137,21 @@ def test_the_walk_keeps_the_pre_order() -> None:
     spec = load_spec_text(spec_text(children={"sign_present": ["a", "b"], "a": ["a1", "a2"],
                                               "b": ["b1"]}))
     assert spec.trees[0].nodes == ("sign_present", "a", "a1", "a2", "b", "b1")
+
+
+def test_the_gr1c_lexer_tries_every_rule_that_can_start_at_a_character() -> None:
+    """The lexer tries only the rules that can start with the character at hand (trying all
+    14 at every character made a 4.6 MB SYSTRANS take 14 s to lex): every rule that
+    matches a string must be listed under its first character."""
+    from incsym.interchange import gr1c
+
+    tails = ["", "[]<>", "]", ">", "=", "NVINIT:", "YS:", "rue", "alse", "a", "1", " ENV:",
+             "\t[]", " \t[]<>"]
+    for kind, rx in gr1c._RULES:
+        for c in map(chr, range(256)):
+            for tail in tails:
+                m = rx.match(c + tail)
+                if m and m.end() > 0:
+                    assert (kind, rx) in gr1c._BY_FIRST.get(c, []), (kind, c, tail)
+    for c, rules in gr1c._BY_FIRST.items():  # in gr1c_scan.l's order (ties go to the first)
+        assert rules == [r for r in gr1c._RULES if r in rules], c

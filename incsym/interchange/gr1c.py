@@ -103,6 +103,17 @@ _RULES: list[tuple[str, re.Pattern[str]]] = [
     ("COMMENT", re.compile(r"#[^\n]*")),
     ("SPACE", re.compile(r"[ \t\r]+")),
 ]
+_LETTERS = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ_"
+# the characters each rule can start with: at a position only those rules are tried
+# (trying all 14 at every character made lexing a 4.6 MB SYSTRANS take 14 s)
+_FIRST = {"AND_LIVENESS": "&", "AND_SAFETY": "&", "LIVENESS": "[", "SAFETY": "[",
+          "EVENTUALLY": "<", "OP": "<>!-", "CHAR": "()&|!=';,<>", "NEWLINE": "\n",
+          "CONST": "TF", "KEYWORD": " \t\rES", "NAME": _LETTERS, "NUMBER": "0123456789",
+          "COMMENT": "#", "SPACE": " \t\r"}
+_BY_FIRST: dict[str, list[tuple[str, re.Pattern[str]]]] = {}
+for _kind, _rx in _RULES:
+    for _c in _FIRST[_kind]:
+        _BY_FIRST.setdefault(_c, []).append((_kind, _rx))
 
 
 @dataclass(frozen=True)
@@ -121,7 +132,7 @@ def _lex(text: str, file: str) -> list[Tok]:
     pos, line, line_start = 0, 1, 0
     while pos < len(text):
         best: tuple[str, int] | None = None
-        for kind, rx in _RULES:
+        for kind, rx in _BY_FIRST.get(text[pos], ()):
             if kind == "KEYWORD" and pos != line_start:
                 continue
             m = rx.match(text, pos)
