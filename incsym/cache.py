@@ -11,7 +11,7 @@ same entry both succeed; one rename wins and the other run's copy is
 removed. A damaged or foreign entry is removed (`discard`) and rebuilt; the
 cache holds data only (JSON), so nothing read from it can run code, and a
 controller read from it is verified before it is used
-(`incsym.synth.run.checked_controller`). Keys are content
+(`incsym.assess.run._from_cache`). Keys are content
 hashes, so a changed spec, variant, semantics or incsym version never meets
 a stale entry; old entries are never needed again and may be deleted at any
 time (``rm -rf ~/.cache/incsym``).

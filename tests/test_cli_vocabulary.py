@@ -123,7 +123,9 @@ def test_every_help_has_examples_and_each_parses(shipped: Path,
     assert "Note:" not in capsys.readouterr().err  # no example uses an old spelling
 
 
-CHEAP = re.compile(r"--timeout|--cross-check|--trials 1000|traffic_signs.yaml --json|"
+# not run here: long runs, and `drive` (SUMO episodes; tests/test_drive.py runs the command)
+CHEAP = re.compile(r"--timeout|--cross-check|--trials 1000|^drive|"
+                   r"traffic_signs.yaml --json|"
                    r"traffic_signs.yaml --max-states|^compare|^batch|^bench|^examples$")
 
 
@@ -332,8 +334,9 @@ def test_verify_explain_and_simulate_report_json(shipped: Path) -> None:
     e = CliRunner().invoke(main, ["explain", CONTRA, "--json", "--out", "e"])
     assert e.exit_code == 1
     ej = json.loads(e.stdout)
-    assert ej["realizable"] is False and len(ej["core"]) == 5
-    assert ej["counter_play"]["weakened_by"] == "sys_safety.prepare_for_hexagon"
+    assert (ej["format_version"], ej["command"], ej["verdict"]) == (1, "explain", "unrealizable")
+    assert ej["realizable"] is False and len(ej["explanation"]["core"]) == 5
+    assert ej["explanation"]["counter_play"]["weakened_by"] == "sys_safety.prepare_for_hexagon"
     s = json.loads(CliRunner().invoke(main, ["simulate", "scenarios/yield_sign.yaml",
                                              "--json"]).stdout)
     assert (s["trials"], s["mean_s"], s["actions"]) == (
