@@ -362,7 +362,7 @@ def _connect(dist: Any, scheduler: str) -> Any:
         with _alarm_for_main_thread():
             return _Bounded(scheduler, timeout=f"{DASK_SECONDS:g}s")
     except (OSError, TimeoutError) as exc:
-        why = str(exc) or type(exc).__name__
+        why = str(exc).rstrip(".") or type(exc).__name__
         raise IncsymError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler there "
                           f"({why}; incsym waits at most {DASK_SECONDS:g} s); {advice}") from None
     except (Exception, MemoryError) as exc:  # what a peer that is not Dask makes Dask raise
