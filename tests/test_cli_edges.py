@@ -190,3 +190,20 @@ def test_seed_above_2_63_is_refused_like_a_scenario_seed(command: list[str],
     assert code == 2 and "seed" in err
     if command[0] == "simulate":  # the largest seed is taken (one run is enough)
         assert cli(*args, "--seed", str(2**63 - 1))[0] == 0
+
+
+def test_batch_skips_found_names_that_are_not_utf8(tmp_path: Path) -> None:
+    """Found in a folder (not given as an argument), such a name reached batch's report as
+    "internal error (UnicodeEncodeError)" in the item, exit 3."""
+    root = os.fsencode(str(tmp_path / "rb"))
+    os.makedirs(root + b"/d\xfe")
+    for name in (b"/ok.yaml", b"/x\xff.yaml", b"/d\xfe/y.yaml"):
+        shutil.copy(STOP, root + name)
+    code, out, err = cli("batch", str(tmp_path / "rb"), "-v", "--junit",
+                         str(tmp_path / "j.xml"), "--json", str(tmp_path / "r.json"))
+    assert code == 0, err
+    assert "2 of 2 testcases as expected (1 of 1 items)" in out
+    why = "the name is not valid UTF-8; incsym writes item names into UTF-8 reports: rename it"
+    for shown in ("d\\xfe", "x\\xff.yaml"):
+        assert f"{tmp_path / 'rb'}/{shown}: {why}" in err + out, err + out
+    assert (tmp_path / "j.xml").read_text().count("<testcase") == 2

@@ -116,6 +116,13 @@ def _files(folder: Path, deadline: float | None, seen: set[tuple[int, int]],
             if e.name.startswith("."):
                 continue
             try:
+                e.name.encode("utf-8")
+            except UnicodeEncodeError:  # reached the UTF-8 report as UnicodeEncodeError
+                shown = os.fsencode(_shown(Path(e.path))).decode("utf-8", "backslashreplace")
+                skipped.append(Skipped(shown, "the name is not valid UTF-8; incsym writes "
+                                       "item names into UTF-8 reports: rename it"))
+                continue
+            try:
                 is_dir = e.is_dir()  # follows links
             except OSError:
                 is_dir = False
