@@ -190,6 +190,7 @@ INPUTS = [
     Position("sweep SC", lambda p, t: ["sweep", p, "--param", KEY, "--trials", "2", "--out",
                                         str(t / "o")]),
     Position("tree --probabilities", lambda p, t: ["tree", YIELD, "--probabilities", p]),
+    Position("drive SC", lambda p, t: ["drive", p, "--episodes", "1", "--out", str(t / "o")]),
     Position("scenario spec:", lambda p, t: ["simulate", _scenario_naming(p, t), "--trials",
                                               "2"]),
     Position("batch PATH", lambda p, t: ["batch", p, "-q"]),
@@ -266,6 +267,7 @@ OUTPUTS = [
     Out("sweep --out", lambda p, t: ["sweep", SC, "--param", KEY, "--trials", "2", "--out", p],
         "", False),
     Out("explain --out", lambda p, t: ["explain", UNREAL, "--out", p], "", False, done=1),
+    Out("drive --out", lambda p, t: ["drive", SC, "--episodes", "1", "--out", p], "", False),
     Out("synth --out DIR/member", lambda p, t: ["synth", STOP, "--out", str(Path(p).parent)],
         "", False),
 ]
