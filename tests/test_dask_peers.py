@@ -185,11 +185,12 @@ def cluster(tmp: Path, workers: int) -> Iterator[tuple[str, subprocess.Popen[str
             p.stderr.close()
 
 
-def _sweep(address: str, out: Path, **kw: Any) -> subprocess.Popen[str]:
+def _sweep(address: str, out: Path, quiet: bool = True) -> subprocess.Popen[str]:
     return subprocess.Popen([sys.executable, "-m", "incsym", "sweep", str(SC), "--param",
                              f"{KEY}=0.2,0.3,0.4,0.5,0.6,0.7", "--trials", "1000000",
-                             "--scheduler", address, "--out", str(out), "-q"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+                             "--scheduler", address, "--out", str(out),
+                             "-q" if quiet else "-v"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
 LOST = ("Error: the Dask cluster failed during the sweep (", "): the scheduler or a worker "
@@ -201,15 +202,21 @@ LOST = ("Error: the Dask cluster failed during the sweep (", "): the scheduler o
 def test_the_only_worker_or_the_scheduler_lost_mid_sweep_is_exit_2(victim: str,
                                                                   tmp_path: Path) -> None:
     with cluster(tmp_path, 1) as (address, sched, workers):
-        p = _sweep(address, tmp_path / "out")
-        time.sleep(8)  # synthesis done, chunks running on the worker
+        p = _sweep(address, tmp_path / "out", quiet=False)
+        assert p.stderr is not None
+        before = []
+        while sum("synthesized" in x for x in before) < 2:  # both controllers, before Dask
+            before.append(p.stderr.readline())
+            assert before[-1], before
+        time.sleep(4)  # connected, chunks running on the worker (1,000,000 trials a point)
         assert p.poll() is None, p.communicate()
         (workers[0] if victim == "worker" else sched).kill()
         _, err = p.communicate(timeout=120)
     assert p.returncode == 2, err
-    assert len(err.splitlines()) == 1, err
-    [line] = err.splitlines()
-    assert line.startswith(LOST[0]) and line.endswith(LOST[1]), line
+    lines = err.splitlines()
+    assert [x for x in lines if x.startswith("Error:")] == lines[-1:], err
+    assert not any("distributed" in x or "Traceback" in x for x in lines), err
+    assert lines[-1].startswith(LOST[0]) and lines[-1].endswith(LOST[1]), lines[-1]
     assert not (tmp_path / "out").exists()
 
 
