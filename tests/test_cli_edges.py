@@ -207,3 +207,21 @@ def test_batch_skips_found_names_that_are_not_utf8(tmp_path: Path) -> None:
     for shown in ("d\\xfe", "x\\xff.yaml"):
         assert f"{tmp_path / 'rb'}/{shown}: {why}" in err + out, err + out
     assert (tmp_path / "j.xml").read_text().count("<testcase") == 2
+
+
+def test_examples_force_replaces_regular_files_only(tmp_path: Path) -> None:
+    """`examples DIR --force` wrote the shipped spec into a FIFO in its place (or waited for a
+    reader); now anything but a regular file in the way is refused before a file is copied."""
+    (tmp_path / "specs").mkdir()
+    fifo = tmp_path / "specs" / "stop_sign.yaml"
+    os.mkfifo(fifo)
+    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)  # a reader is there to take bytes
+    try:
+        code, out, err = cli("examples", str(tmp_path), "--force")
+        got = os.read(reader, 65536)
+    finally:
+        os.close(reader)
+    assert (code, out, got) == (2, "", b"")
+    assert err == (f"Error: {fifo}: a FIFO (named pipe) is in the way; nothing was copied "
+                   "(remove it, or choose an empty folder)\n")
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["specs", "stop_sign.yaml"]

@@ -251,6 +251,8 @@ class Out:
     suffix: str
     through: bool  # a file (a device is written through); else a folder
     done: int = 0  # the exit code of a run that wrote its output
+    member: str | None = None  # the special is this file inside the folder given
+    links_replaced: bool = False  # a link at `member` is replaced (an output set's place)
 
 
 OUTPUTS = [
@@ -268,8 +270,13 @@ OUTPUTS = [
         "", False),
     Out("explain --out", lambda p, t: ["explain", UNREAL, "--out", p], "", False, done=1),
     Out("drive --out", lambda p, t: ["drive", SC, "--episodes", "1", "--out", p], "", False),
-    Out("synth --out DIR/member", lambda p, t: ["synth", STOP, "--out", str(Path(p).parent)],
-        "", False),
+    Out("synth --out DIR/member", lambda p, t: ["synth", STOP, "--out", p], "", False,
+        member="stop_sign.incremental.controller.json", links_replaced=True),
+    Out("examples DIR", lambda p, t: ["examples", p, "-q"], "", False),
+    Out("examples DIR/member", lambda p, t: ["examples", p, "--force", "-q"], "", False,
+        member="specs/stop_sign.yaml"),
+    Out("bench generate -o", lambda p, t: ["bench", "generate", "-H", "4", "-L", "1", "-b",
+                                           "2", "-o", p], ".yaml", True),
 ]
 OUTPUT_CASES = [(o, kind) for o in OUTPUTS for kind in KINDS]
 
@@ -277,19 +284,19 @@ OUTPUT_CASES = [(o, kind) for o in OUTPUTS for kind in KINDS]
 def _output_case(o: Out, kind: str, tmp: Path) -> None:
     folder = tmp / "out"
     folder.mkdir()
-    name = "stop_sign.incremental.controller.json" if o.name.endswith("member") else \
-        f"x{o.suffix}"
-    p = make(folder / name, kind)
+    p = folder / (o.member or f"x{o.suffix}")
+    p.parent.mkdir(parents=True, exist_ok=True)
+    make(p, kind)
     before = identity(p)
-    code, _out, err = run(*o.args(str(p), tmp))
+    code, _out, err = run(*o.args(str(folder if o.member else p), tmp))
     assert code in (o.done, 2), (o.name, kind, code, err)
     link = kind in ("null", "zero", "loop", "dangling")
-    member = o.name.endswith("member")
+    member = o.member is not None
     if code == 2:
         assert len(errors(err)) == 1, (o.name, kind, err)
         assert "internal error" not in err
     else:  # written through a device; a member's link replaced; an --out that is a folder
-        assert (o.through and kind in ("null", "zero")) or (member and link) or \
+        assert (o.through and kind in ("null", "zero")) or (o.links_replaced and link) or \
             (not o.through and not member and kind == "folder"), (o.name, kind, err)
     if member and link and code == 0:  # the member's place holds the output set's link now
         assert os.readlink(p).startswith(".incsym/"), os.readlink(p)

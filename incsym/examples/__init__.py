@@ -114,6 +114,20 @@ def list_examples() -> list[Example]:
     return sorted(out, key=lambda e: (order[e.kind], e.rel))
 
 
+def _in_the_way(path: Path) -> str | None:
+    """What is at `path` if it is neither absent nor a regular file (links followed)."""
+    import os
+
+    from incsym.inputs import special_kind
+
+    if not os.path.lexists(path):
+        return None
+    try:
+        return special_kind(os.stat(path).st_mode)
+    except OSError:
+        return "a dangling symbolic link or a link loop"
+
+
 def copy_examples(dest: Path, force: bool = False) -> tuple[list[Path], list[Path]]:
     """Copy every shipped file into `dest` (specs/, scenarios/, schemas/); never clobber.
 
@@ -121,6 +135,11 @@ def copy_examples(dest: Path, force: bool = False) -> tuple[list[Path], list[Pat
     is an error unless `force`; nothing is written then.
     """
     items = [(root() / e.rel, dest / e.rel) for e in list_examples()]
+    for _, d in items:  # even --force replaces regular files only (a FIFO was written into)
+        why = _in_the_way(d)
+        if why:
+            raise IncsymError(f"{d}: {why} is in the way; nothing was copied (remove it, or "
+                              "choose an empty folder)")
     clash = [d for s, d in items if d.exists() and (not d.is_file() or
                                                     d.read_bytes() != s.read_bytes())]
     if clash and not force:
