@@ -162,8 +162,10 @@ def discover(paths: list[Path], seconds: float | None = None
     seen: set[tuple[int, int]] = set()
     for p in paths:
         if not os.path.lexists(p):
+            from incsym.examples import missing_hint
+
             raise IncsymError(f"{p}: no such file or folder (give spec or scenario files, "
-                              "or folders that hold them)")
+                              f"or folders that hold them){missing_hint(p)}")
         explicit = not p.is_dir()
         if explicit:
             try:

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -39,23 +39,43 @@ def examples(dest: str | None, force: bool, as_json: bool, quiet: bool) -> None:
       cd my-rulebook && incsym synth specs/stop_sign.yaml
     """
     from incsym.examples import copy_examples, list_examples, root
+    from incsym.jsondoc import dumps
 
     items = list_examples()
     if dest is None:
         if as_json:
-            click.echo(json.dumps({"root": str(root()), "examples": [
-                {"kind": e.kind, "path": e.rel, "about": e.about} for e in items]}, indent=2))
+            click.echo(dumps("examples", {"root": str(root()), "examples": [
+                {"kind": e.kind, "path": e.rel, "about": e.about} for e in items]}), nl=False)
         elif not quiet:
-            w = max(len(e.rel) for e in items)
-            for e in items:
-                click.echo(f"{e.kind:<18} {e.rel:<{w}}  {e.about}")
+            for line in _listing(items):
+                click.echo(line)
             click.echo(f"shipped in {root()}; `incsym examples DIR` copies them into DIR")
         return
     written, unchanged = copy_examples(Path(dest), force)
     if as_json:
-        click.echo(json.dumps({"written": [str(p) for p in written],
-                               "unchanged": [str(p) for p in unchanged]}, indent=2))
+        click.echo(dumps("examples", {"written": [str(p) for p in written],
+                                      "unchanged": [str(p) for p in unchanged]}), nl=False)
     elif not quiet:
         click.echo(f"copied {len(written)} files into {dest}"
                    + (f" ({len(unchanged)} already there, unchanged)" if unchanged else ""))
         click.echo(f"next: cd {dest} && incsym synth specs/stop_sign.yaml")
+
+
+def _listing(items: list[Any]) -> list[str]:
+    """One line per shipped file (kind, path, what it shows); on a terminal too narrow for
+    that, each description wraps under its file, indented."""
+    import textwrap
+
+    from incsym.columns import columns, terminal_width
+
+    width = terminal_width()
+    lines = columns([[e.kind, e.rel, e.about] for e in items], width=None)
+    if width is None or max(map(len, lines)) <= width:
+        return lines
+    out = []
+    for line, e in zip(columns([[e.kind, e.rel] for e in items], width=None), items,
+                       strict=True):
+        out.append(line)
+        out += textwrap.wrap(e.about, width, initial_indent="    ", subsequent_indent="    ",
+                             break_long_words=False, break_on_hyphens=False)
+    return out

@@ -24,6 +24,7 @@ from incsym.cli.compare import compare
 from incsym.cli.drive import drive
 from incsym.cli.examples import examples
 from incsym.cli.explain import explain
+from incsym.cli.export import export
 from incsym.cli.failures import (
     EXIT_CODES,
     Terminated,
@@ -33,6 +34,7 @@ from incsym.cli.failures import (
 )
 from incsym.cli.play import play
 from incsym.cli.schema import schema
+from incsym.cli.serve import serve
 from incsym.cli.simulate import simulate
 from incsym.cli.spec import spec
 from incsym.cli.sweep import sweep
@@ -47,6 +49,7 @@ SECTIONS = (
     ("Check", ("spec", "tree", "table", "analyze")),
     ("Synthesize", ("synth", "verify")),
     ("Run", ("play", "simulate")),
+    ("Deploy", ("export", "serve")),
     ("Compare", ("compare", "drive")),
     ("Explain", ("explain",)),
     ("Batch", ("batch", "sweep", "bench")),
@@ -194,5 +197,6 @@ def entry() -> NoReturn:
 
 
 for _command in (synth, spec, tree, play, verify, explain, batch, table, analyze, examples,
-                 schema, compare, drive, sweep, simulate, bench):
+                 schema, compare, drive, sweep, simulate, bench, export,
+                 serve):
     main.add_command(_command)

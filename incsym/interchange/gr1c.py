@@ -110,10 +110,7 @@ _FIRST = {"AND_LIVENESS": "&", "AND_SAFETY": "&", "LIVENESS": "[", "SAFETY": "["
           "EVENTUALLY": "<", "OP": "<>!-", "CHAR": "()&|!=';,<>", "NEWLINE": "\n",
           "CONST": "TF", "KEYWORD": " \t\rES", "NAME": _LETTERS, "NUMBER": "0123456789",
           "COMMENT": "#", "SPACE": " \t\r"}
-_BY_FIRST: dict[str, list[tuple[str, re.Pattern[str]]]] = {}
-for _kind, _rx in _RULES:
-    for _c in _FIRST[_kind]:
-        _BY_FIRST.setdefault(_c, []).append((_kind, _rx))
+_BY_FIRST = {c: [r for r in _RULES if c in _FIRST[r[0]]] for c in set("".join(_FIRST.values()))}
 
 
 @dataclass(frozen=True)

@@ -108,7 +108,10 @@ def read_input(path: Path, display: str | None = None) -> bytes:
                             "this big") from None
         if exc.code == "folder":
             raise SpecError(Location(name, 0, ""), "is a folder; give a YAML file") from None
-        raise SpecError(Location(name, 0, ""), exc.detail) from None
+        err = SpecError(Location(name, 0, ""), exc.detail)
+        if exc.code == "missing":
+            err.missing = str(path)  # the command line adds a pointer to the shipped examples
+        raise err from None
 
 
 def decode_input(raw: bytes, name: str) -> str:
@@ -143,7 +146,7 @@ def load_located_text(text: str, name: str) -> Node:
         raise SpecError(Location(name, line, ""), f"not valid YAML: {what} at column {col}; "
                         "YAML text may not contain control characters") from None
     except yaml.YAMLError as exc:
-        line, message = _yaml_problem(exc)
+        line, message = _yaml_problem(exc, text)
         raise SpecError(Location(name, line, ""), f"not valid YAML: {message}") from None
     if root is None:
         raise SpecError(Location(name, 1, ""), "the file is empty; expected a mapping")
@@ -212,7 +215,9 @@ class _Guard:
     def __init__(self) -> None:
         self.count = 0
         self.active: set[int] = set()
-        self.loader = yaml.SafeLoader("")  # constructs the scalars of one document
+        # one constructor for the document's scalars (one per scalar cost 10x more: a
+        # 200,000-value alias bomb took 7 s to refuse)
+        self.loader = yaml.SafeLoader("")
 
     def enter(self, node: yaml.Node, loc: Location, depth: int) -> None:
         self.count += 1
@@ -225,8 +230,13 @@ class _Guard:
             raise SpecError(loc, f"the document is nested more than {MAX_DEPTH} levels deep")
 
 
-def _yaml_problem(exc: yaml.YAMLError) -> tuple[int, str]:
+def _yaml_problem(exc: yaml.YAMLError, text: str) -> tuple[int, str]:
     """The 1-based line and a one-line description of a YAML parse error."""
+    from incsym.model import yamlindent
+
+    told = yamlindent.explain(exc, text)
+    if told is not None:
+        return told
     mark = getattr(exc, "problem_mark", None)
     line = mark.line + 1 if mark is not None else 0
     problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
