@@ -1,8 +1,7 @@
-"""incsym's disk cache: checked controllers and the rule parser's tables."""
+"""incsym's disk cache: checked controllers (and the rule parser, which never uses it)."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any
 
@@ -122,18 +121,87 @@ def test_play_and_simulate_reuse_the_cache(private: Path,
     assert sim_again.exit_code == 0 and sim_again.stdout == sim_first.stdout
 
 
-def test_the_rule_parser_tables_are_cached(private: Path) -> None:
+class _Planted:
+    """Unpickling this creates the file `marker` (code a planted cache would run)."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (open, (str(self.marker), "w"))
+
+
+def test_a_planted_parser_pickle_is_never_loaded(private: Path, tmp_path: Path) -> None:
+    """Issue 23, row 2: the rule parser came from `lark/expr-*/parser.pickle` in the cache,
+    so a planted pickle ran code in every later incsym process."""
+    import pickle
     import subprocess
     import sys
 
-    code = "from incsym.expr.parser import parse; print(repr(parse('X(a) & !b -> c@1..2')))"
-    env = dict(os.environ)
-    out = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          env=env, check=True).stdout for _ in range(2)]
-    assert out[0] == out[1] and "Implies" in out[0]
-    tables = list(private.glob("lark/*/parser.pickle"))
-    assert len(tables) == 1
-    tables[0].write_bytes(b"damaged")
-    again = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                           env=env, check=True)
-    assert again.stdout == out[0] and again.stderr == ""
+    marker = tmp_path / "ran"
+    planted = pickle.dumps(_Planted(marker))
+    with pytest.raises(FileNotFoundError):  # the bait works when unpickled...
+        pickle.loads(pickle.dumps(_Planted(tmp_path / "no" / "such")))
+    for key in ("expr-" + "0" * 24, "expr-65a1923c7d2bce0dfa1e1ba9"):
+        (private / "lark" / key).mkdir(parents=True)
+        (private / "lark" / key / "parser.pickle").write_bytes(planted)
+    code = ("from incsym.expr.parser import parse; from incsym.model import load_spec; "
+            "print(repr(parse('X(a) & !b -> c@1..2'))); load_spec('specs/stop_sign.yaml')")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert "Implies" in run.stdout and run.stderr == ""
+    assert not marker.exists(), "a planted pickle ran"
+    assert sorted(p.name for p in private.rglob("*") if p.is_file()) == ["parser.pickle"] * 2, \
+        "the parser writes nothing into the cache"
+    import incsym.expr.parser as parser
+
+    assert "pickle" not in Path(parser.__file__).read_text()
+
+
+def test_a_damaged_entry_is_replaced_by_the_new_controller(
+        private: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Issue 23, row 14: a damaged entry was ignored but never replaced (the rename onto an
+    existing folder failed), so every later run synthesized again."""
+    gr1 = translate(load_spec(STOP))
+    checked_controller(gr1, str(STOP))
+    entry = private / "controllers" / cache_key(gr1)
+    (entry / "controller.bdd.json").resolve().write_text("{ damaged")
+    checked_controller(translate(load_spec(STOP)), str(STOP))
+    _no_synthesis(monkeypatch)
+    again = checked_controller(translate(load_spec(STOP)), str(STOP))
+    assert again.initial({"sign": 0, "sign_cell": 0})["move"] is True
+    assert sorted(p.name for p in (private / "controllers").iterdir()) == [entry.name]
+
+
+def _forge(entry: Path) -> None:
+    """Make the cached controller allow every move (hashes and seal made consistent)."""
+    import hashlib
+    import json
+
+    from incsym.synth.controller import seal
+
+    table = '{"format":"incsym-bdd/1","vars":[],"nodes":[],"roots":{"impl":1,"init":1}}\n'
+    (entry / "controller.bdd.json").resolve().write_text(table)
+    header_file = (entry / "controller.json").resolve()
+    header = json.loads(header_file.read_text())
+    header["bdd_sha256"] = hashlib.sha256(table.encode()).hexdigest()
+    header_file.write_text(json.dumps(seal(header)))
+
+
+def test_a_forged_entry_is_refused_naming_the_entry_and_no_cache(private: Path) -> None:
+    """Row 14: a forged entry was caught only by the simulator, as "internal error: trial 0,
+    step 1: the controller violated ...", exit 1, naming neither the entry nor --no-cache."""
+    sc = "scenarios/yield_sign.yaml"
+    runner = CliRunner()
+    assert runner.invoke(main, ["simulate", sc, "--trials", "5", "--seed", "1"]).exit_code == 0
+    entries = sorted((private / "controllers").iterdir())
+    assert len(entries) == 1
+    _forge(entries[0])
+    r = runner.invoke(main, ["simulate", sc, "--trials", "5", "--seed", "1"])
+    assert (r.exit_code, r.stdout) == (2, "")
+    assert r.stderr.startswith(f"Error: the controller cache entry {entries[0]} fails "
+                               "verification (")
+    assert r.stderr.endswith(f"): it was forged or damaged; delete it (rm -r {entries[0]}) or "
+                             "run with --no-cache\n")
+    fresh = runner.invoke(main, ["simulate", sc, "--trials", "5", "--seed", "1", "--no-cache"])
+    assert fresh.exit_code == 0, fresh.output
