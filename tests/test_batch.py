@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import shutil
+import subprocess
+import sys
 import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -210,3 +212,24 @@ def test_a_crashing_item_fails_alone_and_an_internal_error_exits_3(
     assert err is not None
     assert err.get("message") == ("internal error (RuntimeError: boom); this is a bug in "
                                   "incsym, please report it")
+
+
+def test_the_parent_imports_what_each_forked_item_needs() -> None:
+    """Children fork from a warm parent: an item imports none of incsym's modules again."""
+    code = """
+import sys
+from pathlib import Path
+from incsym.batch.discover import discover
+from incsym.batch.item import run_item
+from incsym.batch.run import warm_up
+found = discover([Path("specs/stop_sign.yaml"), Path("specs/unrealizable"),
+                  Path("scenarios/traffic_light.yaml")])
+items, _ = found
+warm_up(items)
+before = set(sys.modules)
+for it in items:
+    run_item(it, cache=False)
+print(sorted(m for m in set(sys.modules) - before if m.startswith(("incsym", "dd", "yaml"))))
+"""
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert p.stdout.strip() == "[]", p.stdout

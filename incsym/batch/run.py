@@ -58,6 +58,31 @@ def _child(item: Item, conn: Connection, cache: bool) -> None:
         os._exit(code)
 
 
+def warm_up(items: list[Item]) -> None:
+    """Import, in this (the parent) process, what every item's child needs: each fork
+    then starts with it loaded instead of importing it again (measured: about 25 ms
+    of CPU per item, a third of a small spec's two variants)."""
+    import ctypes  # noqa: F401  (synth.game.keep_alive uses it)
+
+    from incsym.lazyimport import import_cudd
+
+    import_cudd()
+    import incsym.assess
+    import incsym.certify.checked
+    import incsym.certify.counter
+    import incsym.certify.store
+    import incsym.interchange
+    import incsym.symbolic.automaton
+    import incsym.synth.engines
+    import incsym.synth.initial
+    import incsym.verify.check
+    import incsym.verify.counter
+    if any(it.kind != "spec" for it in items):
+        import incsym.scenario
+        import incsym.sim.compare
+        import incsym.sim.simulate  # noqa: F401
+
+
 def run_items(items: list[Item], jobs: int, timeout: float | None,
               on_done: Callable[[ItemResult], None] | None = None,
               cache: bool = True) -> list[ItemResult]:
@@ -69,6 +94,7 @@ def run_items(items: list[Item], jobs: int, timeout: float | None,
     pending = list(range(len(items)))
     running: dict[int, _Child] = {}  # pid -> child
     ctx = mp.get_context("fork")
+    warm_up(items)
 
     def finish(ch: _Child, result: ItemResult) -> None:
         results[ch.index] = result
