@@ -97,11 +97,33 @@ def test_targets_say_which_are_met() -> None:
     assert steep["3b"]["met"] is False and "max: vacuity" in steep["3b"]["measured"]
 
 
+def _crowded(*pairs: tuple[float, float]) -> dict[str, Any]:
+    """A K series whose rows take (incsym CLI CPU, slugs CPU) seconds."""
+    rows = [{"name": f"p_k{k}", "params": {"K": k}, "peak_rss_mb": 50.0 * k,
+             "cli": {"wall_s": c, "cpu_s": c}, "synthesis": {"wall_s": c / 4, "cpu_s": c / 4},
+             "slugs": {"wall_s": sl, "cpu_s": sl}} for k, (c, sl) in enumerate(pairs, 1)]
+    return {"family": {"H": 8, "L": 2, "b": 2}, "rows": rows, "fastest_stage": "vacuity",
+            "exponents": {"vacuity": 2.5, "slugs": 1.9}}
+
+
+def test_crowded_targets_compare_with_slugs_process_against_process() -> None:
+    ok = {t["id"]: t for t in targets(_result(k_series=[_crowded((0.3, 0.25), (0.6, 0.5))]))}
+    assert ok["22-1a"]["met"] is True and "2 of 2 within" in ok["22-1a"]["measured"]
+    assert ok["22-1b"]["met"] is True
+    assert "vacuity K^2.50 (slugs K^1.90)" in ok["22-1c"]["measured"]
+    assert ok["22-4"]["met"] is True
+    slow = {t["id"]: t for t in targets(_result(k_series=[_crowded((0.3, 0.1), (7.0, 1.0))]))}
+    assert slow["22-1a"]["met"] is False and "p_k2: 7.000 s" in slow["22-1a"]["measured"]
+    assert slow["22-1b"]["met"] is False
+    assert slow["22-4"]["met"] is True
+
+
 TINY = Plan(cases=((4, 1, 2, 1),), h_series=(2, 4), l_series=(1, 2), l_family=(4, 2, 1),
             repeats=1, cli_repeats=1, series_repeats=1, tulip_cap=20.0,
             tulip_cases=((2, 0, 1, 1),), step_inputs=40, step_specs=("work_zone.yaml",),
             step_cases=((4, 1, 2, 1),), compare_trials=(12,), compare_repeats=1,
-            plain_trials=600, play_steps=20, shipped=False, name="tiny")
+            plain_trials=600, play_steps=20, shipped=False, k_series=(((3, 1, 2), (1, 2)),),
+            name="tiny")
 
 
 @pytest.mark.slow
@@ -123,10 +145,15 @@ def test_a_tiny_plan_runs_and_reports_what_it_measured(tmp_path: Path) -> None:
     assert data["trials"]["same_results"] is True
     assert data["compare"]["identical_for_every_jobs"] is True
     text = paths[1].read_text()
-    assert "## Targets (issue 9)" in text and "p_h4_l1_b2_k1" in text
+    assert "## Targets (issues 9 and 22)" in text and "p_h4_l1_b2_k1" in text
     assert paths[2].read_bytes().startswith(b"\x89PNG")
     ids = {t["id"] for t in data["targets"]}
-    assert {"1c", "3a", "3b", "4a", "5b", "6"} <= ids
+    assert {"1c", "3a", "3b", "4a", "5b", "6", "22-1c", "22-4"} <= ids
+    crowded = data["k_series"][0]
+    assert [r["params"]["K"] for r in crowded["rows"]] == [1, 2]
+    assert crowded["fastest_stage"] in crowded["exponents"]
+    assert "## Crowded series P(3, 1, 2, K)" in text
+    assert "exponents_in_tree_nodes" in data["l_series"]
 
 
 def test_bench_commands_have_help_with_examples() -> None:

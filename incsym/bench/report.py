@@ -32,18 +32,24 @@ def _table(head: list[str], rows: list[list[str]]) -> list[str]:
 def _family_rows(rows: list[dict[str, Any]]) -> list[str]:
     head = ["case", "nodes", "bits", "reachable", "strategy", *(f"{s} ms" for s in STAGES),
             "synthesis ms (CPU)", "vacuity+verify ms (CPU)", "CLI s (CPU)", "peak RSS MB",
-            "slugs s (CPU)"]
+            "slugs s (CPU)", "CLI / slugs (CPU)"]
     body = []
     for c in rows:
         sl = c.get("slugs")
+        ratio = "-" if not sl or not sl["cpu_s"] else f"{c['cli']['cpu_s'] / sl['cpu_s']:.2f}"
         body.append([
             c["name"], str(c["tree_nodes"]), str(c["bits"]), str(c["reachable_states"]),
             str(c["strategy_nodes"]), *(_ms(c["stages"][s]["wall_s"]) for s in STAGES),
             f"{_ms(c['synthesis']['wall_s'])} ({_ms(c['synthesis']['cpu_s'])})",
             f"{_ms(c['checks']['wall_s'])} ({_ms(c['checks']['cpu_s'])})",
             f"{_s(c['cli']['wall_s'])} ({_s(c['cli']['cpu_s'])})", f"{c['peak_rss_mb']:.0f}",
-            "-" if not sl else f"{_s(sl['wall_s'])} ({_s(sl['cpu_s'])})"])
+            "-" if not sl else f"{_s(sl['wall_s'])} ({_s(sl['cpu_s'])})", ratio])
     return _table(head, body)
+
+
+def _exponent_line(what: str, exps: dict[str, Any]) -> str:
+    return (f"Fitted exponents of CPU time in {what} (least squares of log t on log x): " +
+            ", ".join(f"{k} {v:.2f}" for k, v in exps.items() if v is not None))
 
 
 def markdown(r: dict[str, Any], plot_name: str) -> str:
@@ -63,7 +69,7 @@ def markdown(r: dict[str, Any], plot_name: str) -> str:
         "synth FILE` in a new process (load, translate, solve, strategy, vacuity, verify, "
         "save), with incsym's cache warm (the rule parser's tables).",
         "",
-        "## Targets (issue 9)",
+        "## Targets (issues 9 and 22)",
         "",
         *_table(["#", "target", "measured", "met"],
                 [[t["id"], t["target"], t["measured"],
@@ -99,6 +105,17 @@ def markdown(r: dict[str, Any], plot_name: str) -> str:
     ls = r["l_series"]
     f = ls["family"]
     lines += [f"## L series (H{f['H']} b{f['b']} K{f['K']})", "", *_family_rows(ls["rows"]), ""]
+    if ls.get("exponents_in_tree_nodes"):
+        lines += [_exponent_line("the number of tree nodes", ls["exponents_in_tree_nodes"]),
+                  ""]
+    for ks in r.get("k_series", []):
+        f = ks["family"]
+        lines += [f"## Crowded series P({f['H']}, {f['L']}, {f['b']}, K)", "",
+                  "K objects of the tree in view at once. `incsym synth` and slugs "
+                  "`--symbolicStrategy` on the same game in new processes, by turns.", "",
+                  *_family_rows(ks["rows"]), "", _exponent_line("K", ks["exponents"]) +
+                  (f"; fastest stage: {ks['fastest_stage']}" if ks.get("fastest_stage")
+                   else ""), ""]
     lines += ["## Controller steps", "",
               "`Controller.step` on distinct (state, perception) pairs from random walks of "
               "the closed loop; every call is a real evaluation (compiled strategy, no memo). "
@@ -159,7 +176,8 @@ def plot(r: dict[str, Any], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = [*r["cases"], *r["h_series"]["rows"], *r["l_series"]["rows"]]
+    rows = [*r["cases"], *r["h_series"]["rows"], *r["l_series"]["rows"],
+            *(row for ks in r.get("k_series", []) for row in ks["rows"])]
     seen: dict[str, dict[str, Any]] = {c["name"]: c for c in rows}
     pts = sorted(seen.values(), key=lambda c: c["reachable_states"])
     xs = [c["reachable_states"] for c in pts]
@@ -171,6 +189,11 @@ def plot(r: dict[str, Any], path: Path) -> None:
             label="synthesis (translate..strategy)")
     ax.plot(xs, [c["cli"]["wall_s"] for c in pts], marker="s", linewidth=1.6, color="black",
             label="incsym synth (new process)")
+    theirs = [c for c in pts if c.get("slugs")]
+    if theirs:
+        ax.plot([c["reachable_states"] for c in theirs], [c["slugs"]["wall_s"] for c in theirs],
+                marker="x", linewidth=1.2, linestyle="--", color="gray",
+                label="slugs --symbolicStrategy (new process)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("reachable closed-loop states")

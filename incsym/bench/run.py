@@ -36,8 +36,10 @@ from incsym.bench.measure import (
     STAGES,
     SYNTHESIS,
     BenchError,
+    Timed,
     cli,
     fit_exponent,
+    incsym_command,
     median_of,
     run_process,
 )
@@ -54,6 +56,8 @@ class Plan:
     h_family: tuple[int, int, int] = (5, 3, 1)  # depth, branching, objects
     l_series: tuple[int, ...] = (3, 4, 5, 6, 7)
     l_family: tuple[int, int, int] = (32, 3, 1)  # horizon, branching, objects
+    # the crowded series: (horizon, depth, branching) and the numbers of objects K
+    k_series: tuple[tuple[tuple[int, int, int], tuple[int, ...]], ...] = ()
     repeats: int = 5  # in-process runs per case
     cli_repeats: int = 5  # new processes per command
     series_repeats: int = 3
@@ -71,13 +75,16 @@ class Plan:
 
 
 MAIN = ((32, 4, 3, 1), (64, 5, 3, 1), (128, 5, 4, 1), (8, 3, 2, 2), (16, 3, 3, 2))
+CROWDED = (((32, 4, 3), (1, 2, 3, 4, 5, 6)), ((16, 3, 3), (1, 2, 3, 4, 5, 6)),
+           ((64, 5, 3), (1, 2, 3, 4)))
 FULL = Plan(cases=MAIN, h_series=(16, 32, 64, 128, 256, 512),
-            tulip_cases=((16, 3, 2, 1), (16, 3, 3, 1), *MAIN))
+            tulip_cases=((16, 3, 2, 1), (16, 3, 3, 1), *MAIN), k_series=CROWDED)
 QUICK = Plan(cases=((32, 4, 3, 1), (8, 3, 2, 2)), h_series=(16, 32, 64), l_series=(3, 4),
              repeats=2, cli_repeats=2, series_repeats=1, tulip_cap=10.0,
              tulip_cases=((16, 3, 2, 1), (32, 4, 3, 1)), step_inputs=300,
              step_cases=((32, 4, 3, 1),), compare_trials=(100, 1000), compare_repeats=1,
-             plain_trials=2000, play_steps=900, name="quick")
+             plain_trials=2000, play_steps=900, k_series=(((16, 3, 3), (1, 2, 3)),),
+             name="quick")
 
 
 @dataclass
@@ -232,7 +239,7 @@ def _case(b: Bench, p: Params, repeats: int, cli_repeats: int) -> dict[str, Any]
               _med([r["vacuity"] + r["verify"] for r in data["cpu"]]))
     args = ["synth", str(path), "--out", str(b.tmp / "out")]
     cli(args, 1, env=b.env)
-    t, rss = cli(args, cli_repeats, env=b.env)
+    t, rss, slugs = _interleaved(b, path, args, cli_repeats)
     row: dict[str, Any] = {
         "name": name, "params": dict(zip(("H", "L", "b", "K"), p, strict=True)),
         **data["facts"],
@@ -240,9 +247,37 @@ def _case(b: Bench, p: Params, repeats: int, cli_repeats: int) -> dict[str, Any]
         "synthesis": {"wall_s": round(synth[0], 6), "cpu_s": round(synth[1], 6)},
         "checks": {"wall_s": round(checks[0], 6), "cpu_s": round(checks[1], 6)},
         "cli": t.to_json(), "peak_rss_mb": round(rss / 1024, 1),
-        "slugs": _slugs(b, path),
+        "slugs": slugs,
     }
     return row
+
+
+def _interleaved(b: Bench, path: Path, args: list[str],
+                 repeats: int) -> tuple[Timed, int, dict[str, Any] | None]:
+    """`incsym args` and slugs on the same game, run by turns (process against process,
+    so a change of the machine's load falls on both): incsym's median and peak RSS,
+    and slugs' row (None without slugs)."""
+    exe, src = _slugs_input(b, path)
+    mine: list[tuple[float, float]] = []
+    theirs: list[tuple[float, float]] = []
+    rss = slugs_rss = 0
+    answer = ""
+    for _ in range(repeats):
+        p = run_process([*incsym_command(), *args], env=b.env)
+        if p.returncode != 0:
+            raise BenchError(f"incsym {' '.join(args)}: exit {p.returncode}")
+        mine.append((p.wall, p.cpu))
+        rss = max(rss, p.max_rss_kb)
+        if exe is not None and src is not None:
+            q = run_process([exe, "--symbolicStrategy", str(src), str(b.tmp / "slugs.bdd")])
+            theirs.append((q.wall, q.cpu))
+            slugs_rss = max(slugs_rss, q.max_rss_kb)
+            answer = "realizable" if "is realizable" in q.stdout else q.stdout.strip()[-80:]
+    slugs = None
+    if theirs:
+        slugs = {**median_of(theirs).to_json(), "result": answer,
+                 "peak_rss_mb": round(slugs_rss / 1024, 1)}
+    return median_of(mine), rss, slugs
 
 
 def _med(xs: list[float]) -> float:
@@ -251,11 +286,12 @@ def _med(xs: list[float]) -> float:
     return float(statistics.median(xs))
 
 
-def _slugs(b: Bench, path: Path) -> dict[str, Any] | None:
+def _slugs_input(b: Bench, path: Path) -> tuple[str | None, Path | None]:
+    """slugs' binary and the slugsin file of `path` (None, None when slugs is absent)."""
     exe = shutil.which("slugs")
     if exe is None:
         _note(b, "slugs: no `slugs` binary on PATH; the slugs column is left out")
-        return None
+        return None, None
     from incsym.model import load_spec
     from incsym.translate import translate
 
@@ -268,7 +304,7 @@ def _slugs(b: Bench, path: Path) -> dict[str, Any] | None:
         if given is None or not given.is_file():
             _note(b, "slugs: incsym.interchange.slugsin (issue 11) is not in this incsym and "
                   "no --slugsin file was given; the slugs column is left out")
-            return None
+            return None, None
         text = given.read_text()
         _note(b, "slugs: slugsin files read from the --slugsin folder (this incsym cannot "
               "export slugsin itself); each is checked to declare the spec's bits")
@@ -278,14 +314,7 @@ def _slugs(b: Bench, path: Path) -> dict[str, Any] | None:
     else:
         text = to_slugsin(gr1)
     src.write_text(text)
-    samples = []
-    answer = ""
-    for _ in range(b.plan.cli_repeats):
-        p = run_process([exe, "--symbolicStrategy", str(src), str(b.tmp / "slugs.bdd")])
-        samples.append((p.wall, p.cpu))
-        answer = "realizable" if "is realizable" in p.stdout else p.stdout.strip()[-80:]
-    t = median_of(samples)
-    return {**t.to_json(), "result": answer}
+    return exe, src
 
 
 def _slugs_bits(text: str) -> int:
@@ -352,7 +381,36 @@ def _series(b: Bench) -> None:
     h, br, k = pl.l_family
     lrows = [_case(b, (h, d2, br, k), pl.series_repeats, pl.series_repeats)
              for d2 in pl.l_series]
-    b.out["l_series"] = {"family": {"H": h, "b": br, "K": k}, "rows": lrows}
+    b.out["l_series"] = {"family": {"H": h, "b": br, "K": k}, "rows": lrows,
+                         "exponents_in_tree_nodes": _exponents(lrows, "tree_nodes")}
+    crowded = []
+    for (h, d, br), ks in pl.k_series:
+        krows = [_case(b, (h, d, br, k2), pl.series_repeats, pl.series_repeats) for k2 in ks]
+        exps = _exponents(krows, "K")
+        stage_exps = {s: v for s, v in exps.items() if s in STAGES and v is not None}
+        crowded.append({"family": {"H": h, "L": d, "b": br}, "rows": krows, "exponents": exps,
+                        "fastest_stage": max(stage_exps, key=lambda s: stage_exps[s])
+                        if stage_exps else None})
+    b.out["k_series"] = crowded
+
+
+def _exponents(rows: list[dict[str, Any]], x: str) -> dict[str, float | None]:
+    """Fitted exponent of each stage's (and synthesis', checks', the CLI's and slugs')
+    CPU time in `x` (a parameter, or ``tree_nodes``)."""
+    xs = [r["params"][x] if x in r["params"] else r[x] for r in rows]
+    out: dict[str, float | None] = {}
+    for key in [*STAGES, "synthesis", "checks", "cli", "slugs"]:
+        if key == "slugs" and not all(r.get("slugs") for r in rows):
+            continue
+        v = fit_exponent(xs, [_cpu(r, key) for r in rows])
+        out[key] = round(v, 3) if v is not None else None
+    return out
+
+
+def _cpu(row: dict[str, Any], key: str) -> float:
+    if key in ("synthesis", "checks", "cli", "slugs"):
+        return float(row[key]["cpu_s"])
+    return float(row["stages"][key]["cpu_s"])
 
 
 def _t(row: dict[str, Any], key: str) -> float:
@@ -508,6 +566,36 @@ def targets(r: dict[str, Any]) -> list[dict[str, Any]]:
     if big:
         add("7", "peak RSS on P(128,5,4,1) <= 300 MB", f"{big['peak_rss_mb']:.1f} MB",
             big["peak_rss_mb"] <= 300)
+    crowded = [row for fam in r.get("k_series", []) for row in fam["rows"]]
+    timed = [c for c in crowded if c.get("slugs")]
+    if timed:
+        def ratio(c: dict[str, Any], key: str) -> float:
+            return float(c[key]["cpu_s"]) / max(1e-9, float(c["slugs"]["cpu_s"]))
+
+        worst = max(timed, key=lambda c: ratio(c, "cli"))
+        add("22-1a", "crowded series: incsym synth CLI <= 1.5x slugs --symbolicStrategy "
+            "(CPU, process against process, interleaved)",
+            f"worst {worst['name']}: {worst['cli']['cpu_s']:.3f} s vs slugs "
+            f"{worst['slugs']['cpu_s']:.3f} s ({ratio(worst, 'cli'):.2f}x); "
+            f"{sum(ratio(c, 'cli') <= 1.5 for c in timed)} of {len(timed)} within",
+            all(ratio(c, "cli") <= 1.5 for c in timed))
+        worst = max(timed, key=lambda c: ratio(c, "synthesis"))
+        add("22-1b", "crowded series: in-process synthesis <= 1.0x slugs (CPU)",
+            f"worst {worst['name']}: {worst['synthesis']['cpu_s']:.3f} s vs slugs "
+            f"{worst['slugs']['cpu_s']:.3f} s ({ratio(worst, 'synthesis'):.2f}x)",
+            all(ratio(c, "synthesis") <= 1.0 for c in timed))
+    if crowded:
+        fams = [f for f in r["k_series"] if f.get("fastest_stage")]
+        add("22-1c", "crowded series: the stage that grows fastest in K, fitted exponent",
+            "; ".join(f"P({f['family']['H']},{f['family']['L']},{f['family']['b']},K): "
+                      f"{f['fastest_stage']} K^{f['exponents'][f['fastest_stage']]:.2f}"
+                      + (f" (slugs K^{f['exponents']['slugs']:.2f})"
+                         if f["exponents"].get("slugs") is not None else "")
+                      for f in fams), None)
+        worst = max(crowded, key=lambda c: c["peak_rss_mb"])
+        add("22-4", "crowded series: peak RSS of incsym synth <= 300 MB on every case",
+            f"largest {worst['name']}: {worst['peak_rss_mb']:.1f} MB",
+            all(c["peak_rss_mb"] <= 300 for c in crowded))
     finished = [c for c in r.get("tulip", []) if c["finished"]]
     capped = [c for c in r.get("tulip", []) if not c["finished"]]
     if finished or capped:
