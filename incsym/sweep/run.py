@@ -26,7 +26,6 @@ import math
 import os
 import shutil
 import signal
-import statistics
 import tempfile
 import uuid
 from collections import Counter
@@ -37,64 +36,13 @@ from pathlib import Path
 from typing import Any
 
 from incsym.errors import IncsymError
-from incsym.scenario.loader import Scenario
-from incsym.sweep.params import Param, Value, grid
+from incsym.sweep.params import Param, grid
+from incsym.sweep.points import PointResult
 from incsym.sweep.work import SYSTEMS, Blob, Chunk, ChunkResult, blob_of, keep_controller, run_chunk
 
 #: At most this many trials per chunk, and about 4 chunks per worker: with the simulator's
 #: memo a trial costs microseconds, so smaller chunks cost more in scheduling than they save.
 CHUNK_TRIALS = 20_000
-
-
-@dataclass
-class PointResult:
-    """One grid point: its values and either its statistics or why it is invalid."""
-
-    index: int
-    values: dict[str, Value]
-    scenario: Scenario | None = None
-    derived: dict[str, Value] = field(default_factory=dict)  # the --complement values
-    _stats: dict[str, Any] | None = field(default=None, repr=False, compare=False)
-    reason: str = ""  # invalid: why
-    s: dict[str, list[float]] = field(default_factory=dict)
-    chosen: dict[str, list[str]] = field(default_factory=dict)
-
-    @property
-    def ok(self) -> bool:
-        return not self.reason
-
-    def stats(self) -> dict[str, Any]:
-        """Per system mean, median, 95% CI and action counts; the paired difference
-        (computed once: exact standard deviations of 10^5 values take a while)."""
-        if self._stats is None:
-            self._stats = self._compute_stats()
-        return self._stats
-
-    def _compute_stats(self) -> dict[str, Any]:
-        from incsym.sim.compare import s_range
-        from incsym.sim.stats import ci95
-
-        assert self.scenario is not None and self.ok
-        bounds = s_range(self.scenario)
-        out: dict[str, Any] = {}
-        names = list(self.scenario.spec.actions.names)
-        for v in SYSTEMS:
-            xs = self.s[v]
-            lo, hi = ci95(xs, *bounds)
-            counts = Counter(self.chosen[v])
-            order = [a for a in names if counts.get(a)] + sorted(a for a in counts
-                                                                 if a not in names)
-            out[v] = {"mean_s": _r(statistics.fmean(xs)), "median_s": _r(statistics.median(xs)),
-                      "ci95_s": [_r(lo), _r(hi)], "actions": {a: counts[a] for a in order}}
-        diff = [a - b for a, b in zip(self.s["incremental"], self.s["baseline"], strict=True)]
-        lo, hi = ci95(diff, -bounds[1], bounds[1])
-        out["paired_difference"] = {"mean": _r(statistics.fmean(diff)), "ci95": [_r(lo), _r(hi)]}
-        out["s_range"] = list(bounds)
-        return out
-
-
-def _r(x: float) -> float:
-    return round(x, 6)
 
 
 @dataclass
@@ -111,6 +59,7 @@ class SweepResult:
     workers: int = 1
     specs: int = 0  # distinct specs synthesized
     complements: list[str] = field(default_factory=list)
+    kind: str = "compare"  # or "drive": every point's episodes ran in SUMO (sweep/drive.py)
 
 
 def build_points(scenario: Path, params: list[Param], trials: int | None,
@@ -193,20 +142,24 @@ def chunks(points: list[PointResult], digests: dict[int, dict[str, str]], seed: 
 
 # --- executors ----------------------------------------------------------------------
 _BLOBS: dict[str, Blob] = {}
+_FN: Callable[[Any, dict[str, Blob]], Any] = run_chunk
 
 
-def _local_chunk(chunk: Chunk) -> ChunkResult:
-    return run_chunk(chunk, _BLOBS)
+def _local_chunk(chunk: Any) -> Any:
+    return _FN(chunk, _BLOBS)
 
 
-def _run_local(tasks: list[Chunk], blobs: dict[str, Blob],
-               jobs: int) -> Generator[ChunkResult, None, None]:
-    global _BLOBS
-    _BLOBS = blobs
+def _run_local(tasks: list[Any], blobs: dict[str, Blob], jobs: int,
+               fn: Callable[[Any, dict[str, Blob]], Any] = run_chunk
+               ) -> Generator[Any, None, None]:
+    """`fn(task, blobs)` of every task: `run_chunk` (compare trials) or
+    `drive.run_drive_chunk` (SUMO episodes)."""
+    global _BLOBS, _FN
+    _BLOBS, _FN = blobs, fn
     try:
         if jobs == 1:
             for t in tasks:
-                yield run_chunk(t, blobs)
+                yield fn(t, blobs)
             return
         from incsym import processes
 
@@ -215,7 +168,7 @@ def _run_local(tasks: list[Chunk], blobs: dict[str, Blob],
                                                ordered=False)) as results:
             yield from results
     finally:
-        _BLOBS = {}
+        _BLOBS, _FN = {}, run_chunk
 
 
 def _distributed() -> Any:
@@ -316,13 +269,13 @@ def _dask_client(scheduler: str, jobs: int) -> Iterator[Any]:
         shutil.rmtree(scratch, ignore_errors=True)
 
 
-def _run_dask(client: Any, tasks: list[Chunk], blobs: dict[str, Blob]) -> Iterator[ChunkResult]:
+def _run_dask(client: Any, tasks: list[Any], blobs: dict[str, Blob],
+              fn: Callable[[Any, dict[str, Blob]], Any] = run_chunk) -> Iterator[Any]:
     [shared] = client.scatter([blobs], broadcast=True)
-    futures = [client.submit(run_chunk, t, shared, pure=False) for t in tasks]
+    futures = [client.submit(fn, t, shared, pure=False) for t in tasks]
     try:
         for fut in _distributed().as_completed(futures):
-            part: ChunkResult = fut.result()
-            yield part
+            yield fut.result()
     finally:  # stopped early (--timeout, Ctrl-C): the workers drop what is left
         left = [f for f in futures if not f.done()]
         if left:
@@ -338,59 +291,90 @@ def _workers(client: Any) -> int:
 def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
               seed: int | None = None, jobs: int = 1, scheduler: str | None = None,
               progress: Callable[[str], None] | None = None,
-              cache: bool = True, complements: list[str] | None = None) -> SweepResult:
-    """Run every grid point (see the module); invalid points keep their reason."""
-    from incsym.scenario import load_scenario
+              cache: bool = True, complements: list[str] | None = None,
+              drive: bool = False) -> SweepResult:
+    """Run every grid point (see the module); invalid points keep their reason.
 
-    base = load_scenario(scenario, trials, seed)  # the file itself must be good
-    points = build_points(scenario, params, trials, seed, complements)
-    n_trials, n_seed = base.trials, base.seed
+    With `drive` (implied by a ``drive.`` parameter) every point is a paired run
+    in SUMO (`incsym.sweep.drive`) and `trials` counts its episodes.
+    """
+    from incsym.sweep import drive as dsw
+
+    mode = drive or dsw.is_drive(params)
+    base_file, name, n_trials, n_seed = _base(scenario, trials, seed, mode)
+    points: list[Any] = (dsw.build_points(scenario, params, trials, seed, complements)
+                         if mode else build_points(scenario, params, trials, seed,
+                                                   complements))
     scratch = Path(tempfile.mkdtemp(prefix="incsym-sweep-"))
     try:
         digests, blobs = synthesize(points, scratch, progress, cache)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+    if mode:
+        dsw.check_points(points)
+        digests = {i: d for i, d in digests.items() if points[i].ok}
     for p in points:
         if p.ok:
             p.s = {v: [] for v in SYSTEMS}
             p.chosen = {v: [] for v in SYSTEMS}
-    parts: dict[int, list[ChunkResult]] = {p.index: [] for p in points}
+    parts: dict[int, list[Any]] = {p.index: [] for p in points}
     remaining = Counter[int]()
-    result = SweepResult(base.file, base.name, params, n_trials, n_seed, points,
+    result = SweepResult(base_file, name, params, n_trials, n_seed, points,
                          specs=len(blobs) // 2 if blobs else 0,
-                         complements=list(complements or []))
+                         complements=list(complements or []),
+                         kind="drive" if mode else "compare")
     run = uuid.uuid4().hex
+    line = dsw.point_line if mode else _point_line
+    done = dsw.finish if mode else _finish
+    fn: Callable[[Any, dict[str, Blob]], Any] = dsw.run_drive_chunk if mode else run_chunk
+    split = dsw.chunks if mode else chunks
     if progress is not None:
         for p in points:
             if not p.ok:
-                progress(_point_line(p, len(points)))
+                progress(line(p, len(points)))
 
-    def collect(stream: Iterator[ChunkResult]) -> None:
+    def collect(stream: Iterator[Any]) -> None:
         for part in stream:
             parts[part.point].append(part)
             remaining[part.point] -= 1
             if remaining[part.point] == 0:
-                _finish(points[part.point], parts[part.point])
+                done(points[part.point], parts[part.point])
                 if progress is not None:
-                    progress(_point_line(points[part.point], len(points)))
+                    progress(line(points[part.point], len(points)))
 
     if scheduler is None:
-        tasks = chunks(points, digests, n_seed, jobs, run)
+        tasks = split(points, digests, n_seed, jobs, run)
         remaining.update(t.point for t in tasks)
         result.executor, result.workers = ("this process", 1) if jobs == 1 else \
             ("local processes", jobs)
-        with contextlib.closing(_run_local(tasks, blobs, jobs)) as local:
+        with contextlib.closing(_run_local(tasks, blobs, jobs, fn)) as local:
             collect(local)
     else:
         with _dask_client(scheduler, jobs) as client:
             workers = _workers(client)
-            tasks = chunks(points, digests, n_seed, workers, run)
+            tasks = split(points, digests, n_seed, workers, run)
             remaining.update(t.point for t in tasks)
             result.executor = ("dask LocalCluster" if scheduler == "local"
                                else f"dask {scheduler}")
             result.workers = workers
-            collect(_run_dask(client, tasks, blobs))
+            collect(_run_dask(client, tasks, blobs, fn))
     return result
+
+
+def _base(scenario: Path, trials: int | None, seed: int | None,
+          drive: bool) -> tuple[str, str, int, int]:
+    """The file itself must be good: its (file, name, trials or episodes, seed)."""
+    if drive:
+        from incsym.drive import sumo
+        from incsym.drive.world import load_drive
+
+        sumo.require()
+        dw = load_drive(scenario, trials, seed)
+        return dw.file, dw.name, dw.episodes, dw.seed
+    from incsym.scenario import load_scenario
+
+    base = load_scenario(scenario, trials, seed)
+    return base.file, base.name, base.trials, base.seed
 
 
 def _finish(p: PointResult, parts: list[ChunkResult]) -> None:
