@@ -126,7 +126,9 @@ def test_the_rule_parser_tables_are_cached(private: Path) -> None:
     import subprocess
     import sys
 
-    code = "from incsym.expr.parser import parse; print(repr(parse('X(a) & !b -> c@1..2')))"
+    # lark reads what `parse`'s own reader refuses (syntax errors); its tables are cached
+    code = ("from incsym.expr.parser import parse_with_lark as parse; "
+            "print(repr(parse('X(a) & !b -> c@1..2')))")
     env = dict(os.environ)
     out = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           env=env, check=True).stdout for _ in range(2)]
