@@ -71,6 +71,7 @@ def warm_up(items: list[Item]) -> None:
     import incsym.certify.checked
     import incsym.certify.counter
     import incsym.certify.store
+    import incsym.expr.fastparse
     import incsym.interchange
     import incsym.symbolic.automaton
     import incsym.synth.engines
