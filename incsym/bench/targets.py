@@ -101,6 +101,36 @@ def targets(r: dict[str, Any]) -> list[dict[str, Any]]:
     if big:
         add("7", "peak RSS on P(128,5,4,1) <= 300 MB", f"{big['peak_rss_mb']:.1f} MB",
             big["peak_rss_mb"] <= 300)
+    crowded = [row for fam in r.get("k_series", []) for row in fam["rows"]]
+    timed = [c for c in crowded if c.get("slugs")]
+    if timed:
+        def ratio(c: dict[str, Any], key: str) -> float:
+            return float(c[key]["cpu_s"]) / max(1e-9, float(c["slugs"]["cpu_s"]))
+
+        worst = max(timed, key=lambda c: ratio(c, "cli"))
+        add("22-1a", "crowded series: incsym synth CLI <= 1.5x slugs --symbolicStrategy "
+            "(CPU, process against process, interleaved)",
+            f"worst {worst['name']}: {worst['cli']['cpu_s']:.3f} s vs slugs "
+            f"{worst['slugs']['cpu_s']:.3f} s ({ratio(worst, 'cli'):.2f}x); "
+            f"{sum(ratio(c, 'cli') <= 1.5 for c in timed)} of {len(timed)} within",
+            all(ratio(c, "cli") <= 1.5 for c in timed))
+        worst = max(timed, key=lambda c: ratio(c, "synthesis"))
+        add("22-1b", "crowded series: in-process synthesis <= 1.0x slugs (CPU)",
+            f"worst {worst['name']}: {worst['synthesis']['cpu_s']:.3f} s vs slugs "
+            f"{worst['slugs']['cpu_s']:.3f} s ({ratio(worst, 'synthesis'):.2f}x)",
+            all(ratio(c, "synthesis") <= 1.0 for c in timed))
+    if crowded:
+        fams = [f for f in r["k_series"] if f.get("fastest_stage")]
+        add("22-1c", "crowded series: the stage that grows fastest in K, fitted exponent",
+            "; ".join(f"P({f['family']['H']},{f['family']['L']},{f['family']['b']},K): "
+                      f"{f['fastest_stage']} K^{f['exponents'][f['fastest_stage']]:.2f}"
+                      + (f" (slugs K^{f['exponents']['slugs']:.2f})"
+                         if f["exponents"].get("slugs") is not None else "")
+                      for f in fams), None)
+        worst = max(crowded, key=lambda c: c["peak_rss_mb"])
+        add("22-4", "crowded series: peak RSS of incsym synth <= 300 MB on every case",
+            f"largest {worst['name']}: {worst['peak_rss_mb']:.1f} MB",
+            all(c["peak_rss_mb"] <= 300 for c in crowded))
     finished = [c for c in r.get("tulip", []) if c["finished"]]
     capped = [c for c in r.get("tulip", []) if not c["finished"]]
     if finished or capped:
