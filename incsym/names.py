@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import keyword
 import re
-from collections.abc import Iterable
+from collections.abc import Container, Iterable
 from typing import Literal
 
 Role = Literal["variable", "symbol", "label"]
@@ -185,21 +185,22 @@ def gr1py_names(variables: Iterable[str]) -> dict[str, str]:
     return out
 
 
-def next_clash(name: str, variables: Iterable[str]) -> str | None:
-    """The variable whose gr1py next-value name (``v_next``) `name` is, or None."""
+def next_clash(name: str, variables: Container[str]) -> str | None:
+    """The variable whose gr1py next-value name (``v_next``) `name` is, or None.
+
+    `variables` is a set or a mapping (one lookup per name: a spec of 40,000
+    actions named ``a_next`` made a scan of a list quadratic)."""
     if name.endswith("_next"):
         base = name[: -len("_next")]
-        for v in variables:
-            if v == base:
-                return v
+        if base in variables:
+            return base
     return None
 
 
-def bit_clash(name: str, int_vars: Iterable[str]) -> str | None:
-    """The integer variable of which `name` would be an omega bit (``v_3``), or None."""
+def bit_clash(name: str, int_vars: Container[str]) -> str | None:
+    """The integer variable of which `name` would be an omega bit (``v_3``), or None
+    (`int_vars`: a set or a mapping)."""
     base, sep, digits = name.rpartition("_")
-    if sep and digits and digits.isascii() and digits.isdigit():
-        for v in int_vars:
-            if v == base:
-                return v
+    if sep and digits and digits.isascii() and digits.isdigit() and base in int_vars:
+        return base
     return None

@@ -1,22 +1,19 @@
-"""Parse rule expressions into the `ast` dataclasses.
+"""Parse rule expressions with a lark LALR grammar into the `ast` dataclasses.
 
-The grammar is the lark LALR grammar `grammar.lark`. Well-formed expressions
-are read by `_quick`, a recursive-descent reader of the same grammar and
-tokens (no lark import: lark is about a quarter of a small `incsym synth`
-run's imports, and the reader is faster per rule); an expression it does
-not accept goes to lark, whose answer (the AST or the syntax error) is the
-reference. A property test compares the two on generated expressions.
+Well-formed expressions are read by `expr.fastparse` and never import lark
+(15 to 20 ms of every process that reads a spec); lark is imported on the
+first expression that needs it (a syntax error, deep nesting) or for its
+tables.
 """
 
 from __future__ import annotations
 
 import hashlib
-import re
+import json
 from functools import cache
-from importlib import resources
-from typing import TYPE_CHECKING
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-from incsym.cache import entry, publishing
 from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
 
 if TYPE_CHECKING:
@@ -31,186 +28,94 @@ class ExprSyntaxError(ValueError):
         self.column = column
 
 
-@cache
-def _parser() -> lark.Lark:
-    """The LALR parser, from incsym's cache when built before (see incsym.cache)."""
+OPTIONS: dict[str, Any] = {"parser": "lalr", "propagate_positions": True}
+TABLES = "tables.json"
+TABLES_FORMAT = "incsym-lark-tables/1"
+
+
+_HERE = Path(__file__).parent  # package data beside the module (importlib.resources: +2 ms)
+
+
+def _grammar() -> str:
+    return (_HERE / "grammar.lark").read_text(encoding="utf-8")
+
+
+def _grammar_key(text: str) -> str:
+    """What the shipped tables must have been built from: lark's version, the options and
+    the grammar."""
     import lark
 
-    text = resources.files("incsym.expr").joinpath("grammar.lark").read_text()
-    options = {"parser": "lalr", "propagate_positions": True}
-    key = hashlib.sha256(f"{lark.__version__}\n{sorted(options.items())}\n{text}".encode())
-    where = entry("lark", f"expr-{key.hexdigest()[:24]}")
-    if where is not None:
-        try:
-            with open(where / "parser.pickle", "rb") as f:
-                return lark.Lark.load(f)
-        except Exception:  # absent, damaged or foreign: build it again
-            pass
-    parser = lark.Lark(text, **options)  # type: ignore[arg-type]
-    if where is not None:
-        try:
-            with publishing(where) as tmp, open(tmp / "parser.pickle", "wb") as f:
-                parser.save(f)
-        except OSError:
-            pass
-    return parser
-
-
-# grammar.lark's terminals in the order lark's lexer tries them (priority, then
-# width): NEXT (3); TRUE, FALSE, FUNC (2); NAME and NUMBER; the literals. The
-# whitespace is common.WS. A token the grammar does not expect where it stands
-# sends the expression to lark, so lark's contextual lexer is never second-guessed.
-_TOKEN = re.compile(r"""
-    (?P<ws>[ \t\f\r\n]+)
-  | (?P<NEXT>X(?![A-Za-z0-9_]))
-  | (?P<TRUE>(?:true|TRUE)(?![A-Za-z0-9_]))
-  | (?P<FALSE>(?:false|FALSE)(?![A-Za-z0-9_]))
-  | (?P<FUNC>exactly(?=\s*\())
-  | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
-  | (?P<NUMBER>[0-9]+(?:\.[0-9]+)?)
-  | (?P<op><->|->|\.\.|[|&!()@])
-""", re.VERBOSE)
-_NAMELIKE = ("NEXT", "TRUE", "FALSE", "FUNC")  # tokens that are also NAMEs
-_QUICK_DEPTH = 60  # deeper nesting goes to lark (and its depth checks)
-
-
-class _Unread(Exception):
-    """`_quick` does not accept the expression (lark decides)."""
-
-
-def _tokens(text: str) -> list[tuple[str, str, int]]:
-    """(kind, text, column) of each token, then ("$END", "", 0)."""
-    out: list[tuple[str, str, int]] = []
-    pos, line_start, n = 0, 0, len(text)
-    while pos < n:
-        m = _TOKEN.match(text, pos)
-        if m is None:
-            raise _Unread
-        kind = m.lastgroup
-        assert kind is not None
-        if kind == "ws":
-            nl = m.group().rfind("\n")
-            if nl >= 0:
-                line_start = pos + nl + 1
-        else:
-            out.append((m.group() if kind == "op" else kind, m.group(), pos - line_start + 1))
-        pos = m.end()
-    out.append(("$END", "", 0))
-    return out
-
-
-class _Reader:
-    """Recursive descent over grammar.lark, building what lark's `_Build` builds."""
-
-    def __init__(self, toks: list[tuple[str, str, int]]) -> None:
-        self.toks = toks
-        self.i = 0
-        self.depth = 0
-
-    def peek(self) -> str:
-        return self.toks[self.i][0]
-
-    def take(self, kind: str) -> tuple[str, str, int]:
-        tok = self.toks[self.i]
-        if tok[0] != kind:
-            raise _Unread
-        self.i += 1
-        return tok
-
-    def iff(self) -> Expr:  # imp ("<->" imp)*, folded to the left
-        self.depth += 1
-        if self.depth > _QUICK_DEPTH:
-            raise _Unread
-        out = self.imp()
-        while self.peek() == "<->":
-            self.i += 1
-            out = Iff(out, self.imp())
-        self.depth -= 1
-        return out
-
-    def imp(self) -> Expr:  # or_ ("->" imp)?
-        left = self.or_()
-        if self.peek() != "->":
-            return left
-        self.i += 1
-        self.depth += 1
-        if self.depth > _QUICK_DEPTH:
-            raise _Unread
-        right = self.imp()
-        self.depth -= 1
-        return Implies(left, right)
-
-    def or_(self) -> Expr:
-        kids = [self.and_()]
-        while self.peek() == "|":
-            self.i += 1
-            kids.append(self.and_())
-        return kids[0] if len(kids) == 1 else Or(tuple(kids))
-
-    def and_(self) -> Expr:
-        kids = [self.unary()]
-        while self.peek() == "&":
-            self.i += 1
-            kids.append(self.unary())
-        return kids[0] if len(kids) == 1 else And(tuple(kids))
-
-    def unary(self) -> Expr:
-        kind = self.peek()
-        if kind not in ("!", "NEXT"):
-            return self.primary()
-        self.i += 1
-        self.depth += 1
-        if self.depth > _QUICK_DEPTH:
-            raise _Unread
-        arg = self.unary()
-        self.depth -= 1
-        return Not(arg) if kind == "!" else Next(arg)
-
-    def primary(self) -> Expr:
-        kind, _, _ = self.toks[self.i]
-        if kind == "(":
-            self.i += 1
-            inner = self.iff()
-            self.take(")")
-            return inner
-        if kind in ("TRUE", "FALSE"):
-            self.i += 1
-            return Const(kind == "TRUE")
-        exact = kind == "FUNC"
-        if exact:
-            self.i += 1
-            self.take("(")
-            # only a NAME can follow here, so lark's contextual lexer reads `X`,
-            # `true`, ... as names
-            if self.peek() in _NAMELIKE:
-                self.toks[self.i] = ("NAME", *self.toks[self.i][1:])
-        _, name, column = self.take("NAME")
-        if exact:
-            self.take(")")
-        lo = hi = None
-        if self.peek() == "@":
-            self.i += 1
-            lo = hi = float(self.take("NUMBER")[1])
-            if self.peek() == "..":
-                self.i += 1
-                hi = float(self.take("NUMBER")[1])
-        return Atom(name, lo, hi, exact, column)
-
-
-def _quick(text: str) -> Expr | None:
-    """The AST of a well-formed `text` as lark builds it, or None (then lark decides)."""
-    try:
-        reader = _Reader(_tokens(text))
-        out = reader.iff()
-        reader.take("$END")
-    except _Unread:
-        return None
-    return out
+    return hashlib.sha256(f"{lark.__version__}\n{sorted(OPTIONS.items())}\n{text}".encode()
+                          ).hexdigest()
 
 
 @cache
-def _builder() -> lark.Transformer[lark.Token, Expr]:
-    """lark's tree -> the AST (a `lark.Transformer`, defined on first use)."""
+def _parser() -> lark.Lark:
+    """The LALR parser: its tables shipped with incsym (`tables_json`), or built here.
+
+    The tables are package data (as trusted as the code) in a plain JSON
+    encoding, read with lark's own deserializer, which builds only lark's
+    grammar classes: nothing read can run code, and no cache is involved.
+    Another lark version than the one that built them, or another grammar,
+    builds the parser in this process instead (25 to 60 ms).
+    """
+    import lark
+
+    text = _grammar()
+    try:
+        shipped = json.loads((_HERE / TABLES).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        shipped = None
+    if isinstance(shipped, dict) and shipped.get("format") == TABLES_FORMAT and \
+            shipped.get("key") == _grammar_key(text):
+        loaded: lark.Lark = lark.Lark._load_from_dict(  # type: ignore[no-untyped-call]
+            _decode(shipped["data"]), _decode(shipped["memo"]))
+        return loaded
+    return lark.Lark(text, **OPTIONS)
+
+
+def tables_json() -> str:
+    """The JSON text of the shipped tables for the installed lark and the grammar
+    (written to incsym/expr/tables.json by `INCSYM_UPDATE_GOLDEN=1 pytest
+    tests/test_expr.py`)."""
+    import lark
+    from lark.grammar import Rule
+    from lark.lexer import TerminalDef
+
+    text = _grammar()
+    data, memo = lark.Lark(text, **OPTIONS).memo_serialize([TerminalDef, Rule])
+    doc = {"format": TABLES_FORMAT, "lark": lark.__version__, "key": _grammar_key(text),
+           "data": _encode(data), "memo": _encode(memo)}
+    return json.dumps(doc, sort_keys=True, separators=(",", ":")) + "\n"
+
+
+def _encode(x: Any) -> Any:
+    """`x` (dicts with any keys, tuples, lists, scalars) as JSON that `_decode` restores."""
+    if isinstance(x, dict):
+        return {"d": [[_encode(k), _encode(v)] for k, v in x.items()]}
+    if isinstance(x, tuple):
+        return {"t": [_encode(v) for v in x]}
+    if isinstance(x, list):
+        return [_encode(v) for v in x]
+    if x is None or isinstance(x, bool | int | float | str):
+        return x
+    raise TypeError(f"cannot encode {type(x).__name__} in the parser tables")
+
+
+def _decode(x: Any) -> Any:
+    if isinstance(x, dict):
+        if "d" in x:
+            return {_decode(k): _decode(v) for k, v in x["d"]}
+        return tuple(_decode(v) for v in x["t"])
+    if isinstance(x, list):
+        return [_decode(v) for v in x]
+    return x
+
+
+@cache
+def _build_class() -> Any:
+    """lark's tree to the AST: a `lark.Transformer` subclass, defined on first use (so
+    that importing this module imports no lark)."""
     import lark
 
     def _num(tok: lark.Token) -> float:
@@ -267,25 +172,36 @@ def _builder() -> lark.Transformer[lark.Token, Expr]:
                 lo, hi = kids[2]  # type: ignore[misc]
             return Atom(str(name), lo, hi, True, name.column or 0)
 
-    return _Build()
+    return _Build
+
+
+def __getattr__(name: str) -> Any:
+    """`parser._Build`, the transformer class (tests compare it with `fastparse`)."""
+    if name == "_Build":
+        return _build_class()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def parse(text: str) -> Expr:
     """Return the AST of `text`, or raise `ExprSyntaxError` naming the column."""
     if not isinstance(text, str) or not text.strip():
         raise ExprSyntaxError("empty expression", 1)
-    quick = _quick(text)
-    if quick is not None and _depth(quick) <= MAX_DEPTH:
-        return quick
-    return parse_with_lark(text)
+    from incsym.expr.fastparse import Fallback, parse_fast
+
+    try:  # a well-formed expression, read directly (lark: about 80 us a token)
+        result: Expr = parse_fast(text)
+    except Fallback:  # malformed, or nested deeply: lark decides and words the error
+        result = _parse_lark(text)
+    if _depth(result) > MAX_DEPTH:
+        raise ExprSyntaxError(f"the expression is nested too deeply (more than {MAX_DEPTH} "
+                              "levels)", 1)
+    return result
 
 
-def parse_with_lark(text: str) -> Expr:
-    """`parse` by lark alone (the reference `_quick` is tested against)."""
+def _parse_lark(text: str) -> Expr:
+    """`text` parsed by lark's LALR parser and `_Build` (raises `ExprSyntaxError`)."""
     import lark
 
-    if not isinstance(text, str) or not text.strip():
-        raise ExprSyntaxError("empty expression", 1)
     try:
         tree = _parser().parse(text)
     except lark.exceptions.UnexpectedCharacters as exc:
@@ -305,15 +221,12 @@ def parse_with_lark(text: str) -> Expr:
     except lark.exceptions.UnexpectedEOF:
         raise ExprSyntaxError("the expression ends too early", len(text) + 1) from None
     try:
-        result = _builder().transform(tree)
+        result: Expr | lark.Tree[Any] | tuple[Any, ...] = _build_class()().transform(tree)
     except RecursionError:
         raise ExprSyntaxError(f"the expression is nested too deeply (more than "
                               f"{MAX_DEPTH} levels)", 1) from None
     if isinstance(result, lark.Tree | tuple):  # pragma: no cover - grammar guarantees
         raise ExprSyntaxError("malformed expression", 1)
-    if _depth(result) > MAX_DEPTH:
-        raise ExprSyntaxError(f"the expression is nested too deeply (more than {MAX_DEPTH} "
-                              "levels)", 1)
     return result
 
 

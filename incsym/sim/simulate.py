@@ -23,12 +23,12 @@ from __future__ import annotations
 import bisect
 import random
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any, TypeVar, cast
 
 import networkx as nx
 
-from incsym.errors import AssumptionViolation, ScenarioError, SimulationError
+from incsym.errors import AssumptionViolation, ControllerFileError, ScenarioError, SimulationError
 from incsym.model.spec import Perception, Tree
 from incsym.scenario.loader import ABSENT, Scenario
 from incsym.synth.controller import Controller, State, show_slot
@@ -398,22 +398,22 @@ class Simulator:
         else:
             bad = game.broken("sys_safety", self._state(*before), nxt)
         for origin in bad or ["(the conjunction of the guarantees)"]:
+            if self.ctrl.source is not None:  # read from a file: the file is at fault
+                raise ControllerFileError(
+                    f"{self.ctrl.who()} violated the guarantee {origin} (trial {trial}, step "
+                    f"{step}): the saved controller was forged or damaged; synthesize it "
+                    "again (for a controller from incsym's cache: run with --no-cache, or "
+                    "delete the entry)")
             raise SimulationError(f"internal error: trial {trial}, step {step}: the controller "
                                   f"violated the guarantee {origin}")
 
     # --- a closed loop that moves the objects itself (incsym.drive) -----------------
-    def perceive_at(self, world: World, positions: dict[str, int],
-                    leaves: dict[str, str] | None = None) -> tuple[int, ...]:
-        """The perception when each tree's object is at path position `positions[tree]`
-        (a closed loop that moves the objects itself: `incsym.drive`).
+    def perception(self, world: World, positions: dict[str, int]) -> tuple[int, ...]:
+        """The perception when each tree's object is at path position `positions[tree]`.
 
         Position 0 is the farthest horizon cell, ``len(path) - 1`` the target;
         a position outside (or a tree left out) is an object not in view.
-        `leaves` overrides the world's true leaf of a tree (what an outside
-        simulator shows now, e.g. a light's current colour).
         """
-        if leaves:
-            world = replace(world, truth={**world.truth, **leaves})
         env = [0] * len(self.env_vars)
         n = len(self.path)
         for tree, (ik, ic, cells) in zip(self._trees, self._slot_pos, strict=True):
