@@ -1,4 +1,10 @@
-"""Parse rule expressions with a lark LALR grammar into the `ast` dataclasses."""
+"""Parse rule expressions with a lark LALR grammar into the `ast` dataclasses.
+
+Well-formed expressions are read by `expr.fastparse` and never import lark
+(15 to 20 ms of every process that reads a spec); lark is imported on the
+first expression that needs it (a syntax error, deep nesting) or for its
+tables.
+"""
 
 from __future__ import annotations
 
@@ -6,11 +12,12 @@ import hashlib
 import json
 from functools import cache
 from pathlib import Path
-from typing import Any
-
-import lark
+from typing import TYPE_CHECKING, Any
 
 from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
+
+if TYPE_CHECKING:
+    import lark
 
 
 class ExprSyntaxError(ValueError):
@@ -36,6 +43,8 @@ def _grammar() -> str:
 def _grammar_key(text: str) -> str:
     """What the shipped tables must have been built from: lark's version, the options and
     the grammar."""
+    import lark
+
     return hashlib.sha256(f"{lark.__version__}\n{sorted(OPTIONS.items())}\n{text}".encode()
                           ).hexdigest()
 
@@ -50,6 +59,8 @@ def _parser() -> lark.Lark:
     Another lark version than the one that built them, or another grammar,
     builds the parser in this process instead (25 to 60 ms).
     """
+    import lark
+
     text = _grammar()
     try:
         shipped = json.loads((_HERE / TABLES).read_text(encoding="utf-8"))
@@ -67,6 +78,7 @@ def tables_json() -> str:
     """The JSON text of the shipped tables for the installed lark and the grammar
     (written to incsym/expr/tables.json by `INCSYM_UPDATE_GOLDEN=1 pytest
     tests/test_expr.py`)."""
+    import lark
     from lark.grammar import Rule
     from lark.lexer import TerminalDef
 
@@ -100,60 +112,74 @@ def _decode(x: Any) -> Any:
     return x
 
 
-def _num(tok: lark.Token) -> float:
-    return float(tok)
+@cache
+def _build_class() -> Any:
+    """lark's tree to the AST: a `lark.Transformer` subclass, defined on first use (so
+    that importing this module imports no lark)."""
+    import lark
+
+    def _num(tok: lark.Token) -> float:
+        return float(tok)
+
+    class _Build(lark.Transformer[lark.Token, Expr]):
+        def true(self, _: list[object]) -> Expr:
+            return Const(True)
+
+        def false(self, _: list[object]) -> Expr:
+            return Const(False)
+
+        def not_(self, kids: list[Expr]) -> Expr:
+            return Not(kids[0])
+
+        def next_(self, kids: list[object]) -> Expr:
+            arg = kids[-1]
+            assert not isinstance(arg, lark.Token)
+            return Next(arg)  # type: ignore[arg-type]
+
+        def and_(self, kids: list[Expr]) -> Expr:
+            return And(tuple(kids))
+
+        def or_(self, kids: list[Expr]) -> Expr:
+            return Or(tuple(kids))
+
+        def imp(self, kids: list[Expr]) -> Expr:
+            return Implies(kids[0], kids[1])
+
+        def iff(self, kids: list[Expr]) -> Expr:
+            out = kids[0]
+            for k in kids[1:]:
+                out = Iff(out, k)
+            return out
+
+        def at(self, kids: list[lark.Token]) -> tuple[float, float]:
+            lo = _num(kids[0])
+            hi = _num(kids[1]) if len(kids) > 1 else lo
+            return (lo, hi)
+
+        def atom(self, kids: list[object]) -> Expr:
+            name = kids[0]
+            assert isinstance(name, lark.Token)
+            lo = hi = None
+            if len(kids) > 1:
+                lo, hi = kids[1]  # type: ignore[misc]
+            return Atom(str(name), lo, hi, False, name.column or 0)
+
+        def func(self, kids: list[object]) -> Expr:
+            name = kids[1]
+            assert isinstance(name, lark.Token)
+            lo = hi = None
+            if len(kids) > 2:
+                lo, hi = kids[2]  # type: ignore[misc]
+            return Atom(str(name), lo, hi, True, name.column or 0)
+
+    return _Build
 
 
-class _Build(lark.Transformer[lark.Token, Expr]):
-    def true(self, _: list[object]) -> Expr:
-        return Const(True)
-
-    def false(self, _: list[object]) -> Expr:
-        return Const(False)
-
-    def not_(self, kids: list[Expr]) -> Expr:
-        return Not(kids[0])
-
-    def next_(self, kids: list[object]) -> Expr:
-        arg = kids[-1]
-        assert not isinstance(arg, lark.Token)
-        return Next(arg)  # type: ignore[arg-type]
-
-    def and_(self, kids: list[Expr]) -> Expr:
-        return And(tuple(kids))
-
-    def or_(self, kids: list[Expr]) -> Expr:
-        return Or(tuple(kids))
-
-    def imp(self, kids: list[Expr]) -> Expr:
-        return Implies(kids[0], kids[1])
-
-    def iff(self, kids: list[Expr]) -> Expr:
-        out = kids[0]
-        for k in kids[1:]:
-            out = Iff(out, k)
-        return out
-
-    def at(self, kids: list[lark.Token]) -> tuple[float, float]:
-        lo = _num(kids[0])
-        hi = _num(kids[1]) if len(kids) > 1 else lo
-        return (lo, hi)
-
-    def atom(self, kids: list[object]) -> Expr:
-        name = kids[0]
-        assert isinstance(name, lark.Token)
-        lo = hi = None
-        if len(kids) > 1:
-            lo, hi = kids[1]  # type: ignore[misc]
-        return Atom(str(name), lo, hi, False, name.column or 0)
-
-    def func(self, kids: list[object]) -> Expr:
-        name = kids[1]
-        assert isinstance(name, lark.Token)
-        lo = hi = None
-        if len(kids) > 2:
-            lo, hi = kids[2]  # type: ignore[misc]
-        return Atom(str(name), lo, hi, True, name.column or 0)
+def __getattr__(name: str) -> Any:
+    """`parser._Build`, the transformer class (tests compare it with `fastparse`)."""
+    if name == "_Build":
+        return _build_class()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def parse(text: str) -> Expr:
@@ -163,19 +189,19 @@ def parse(text: str) -> Expr:
     from incsym.expr.fastparse import Fallback, parse_fast
 
     try:  # a well-formed expression, read directly (lark: about 80 us a token)
-        result: Expr | lark.Tree[Any] | tuple[Any, ...] = parse_fast(text)
+        result: Expr = parse_fast(text)
     except Fallback:  # malformed, or nested deeply: lark decides and words the error
         result = _parse_lark(text)
-    if isinstance(result, lark.Tree | tuple):  # pragma: no cover - grammar guarantees
-        raise ExprSyntaxError("malformed expression", 1)
     if _depth(result) > MAX_DEPTH:
         raise ExprSyntaxError(f"the expression is nested too deeply (more than {MAX_DEPTH} "
                               "levels)", 1)
     return result
 
 
-def _parse_lark(text: str) -> Expr | lark.Tree[Any] | tuple[Any, ...]:
+def _parse_lark(text: str) -> Expr:
     """`text` parsed by lark's LALR parser and `_Build` (raises `ExprSyntaxError`)."""
+    import lark
+
     try:
         tree = _parser().parse(text)
     except lark.exceptions.UnexpectedCharacters as exc:
@@ -195,10 +221,12 @@ def _parse_lark(text: str) -> Expr | lark.Tree[Any] | tuple[Any, ...]:
     except lark.exceptions.UnexpectedEOF:
         raise ExprSyntaxError("the expression ends too early", len(text) + 1) from None
     try:
-        result: Expr | lark.Tree[Any] | tuple[Any, ...] = _Build().transform(tree)
+        result: Expr | lark.Tree[Any] | tuple[Any, ...] = _build_class()().transform(tree)
     except RecursionError:
         raise ExprSyntaxError(f"the expression is nested too deeply (more than "
                               f"{MAX_DEPTH} levels)", 1) from None
+    if isinstance(result, lark.Tree | tuple):  # pragma: no cover - grammar guarantees
+        raise ExprSyntaxError("malformed expression", 1)
     return result
 
 
