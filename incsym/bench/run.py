@@ -41,6 +41,7 @@ from incsym.bench.measure import (
     median_of,
     run_process,
 )
+from incsym.bench.targets import targets
 
 Params = tuple[int, int, int, int]
 
@@ -66,6 +67,8 @@ class Plan:
     compare_repeats: int = 3
     plain_trials: int = 10000
     play_steps: int = 9000
+    drive_episodes: int = 100  # incsym drive (issue 20); 0: no drive rows
+    drive_repeats: int = 3
     shipped: bool = True
     name: str = "full"
 
@@ -77,7 +80,8 @@ QUICK = Plan(cases=((32, 4, 3, 1), (8, 3, 2, 2)), h_series=(16, 32, 64), l_serie
              repeats=2, cli_repeats=2, series_repeats=1, tulip_cap=10.0,
              tulip_cases=((16, 3, 2, 1), (32, 4, 3, 1)), step_inputs=300,
              step_cases=((32, 4, 3, 1),), compare_trials=(100, 1000), compare_repeats=1,
-             plain_trials=2000, play_steps=900, name="quick")
+             plain_trials=2000, play_steps=900, drive_episodes=20, drive_repeats=1,
+             name="quick")
 
 
 @dataclass
@@ -147,6 +151,7 @@ def run_bench(plan: Plan = FULL, log: Callable[[str], None] = lambda s: None,
         _trials(b)
         _play(b)
         _compare(b)
+        _drive(b)
         b.out["machine"]["load_average_end"] = list(os.getloadavg())
         b.out["notes"] = b.notes
         b.out["targets"] = targets(b.out)
@@ -432,91 +437,60 @@ def _compare(b: Bench) -> None:
                         else 0}
 
 
-# --- targets -------------------------------------------------------------------
-def targets(r: dict[str, Any]) -> list[dict[str, Any]]:
-    """Each target of issue 9 with what was measured and whether it is met."""
-    out: list[dict[str, Any]] = []
+#: The worlds of `incsym drive` that the bench drives (the shipped scenarios).
+DRIVE_WORLDS = ("traffic_light.yaml", "yield_sign.yaml", "stop_sign.yaml")
 
-    def add(tid: str, what: str, measured: str, met: bool | None) -> None:
-        out.append({"id": tid, "target": what, "measured": measured, "met": met})
 
-    cases = {c["name"]: c for c in r.get("cases", [])}
-    big = cases.get(family_name(128, 5, 4, 1))
-    if big:
-        add("1a", "incsym synth CLI wall on P(128,5,4,1) <= 1.0 s",
-            f"{big['cli']['wall_s']:.3f} s wall, {big['cli']['cpu_s']:.3f} s CPU",
-            big["cli"]["wall_s"] <= 1.0)
-    if r.get("shipped"):
-        worst = max(r["shipped"], key=lambda s: s["cli"]["wall_s"])
-        add("1b", "every shipped spec: incsym synth CLI wall <= 0.35 s",
-            f"slowest {worst['spec']} {worst['cli']['wall_s']:.3f} s wall "
-            f"({worst['cli']['cpu_s']:.3f} s CPU)",
-            all(s["cli"]["wall_s"] <= 0.35 for s in r["shipped"]))
-    h = r["startup"]["help"]
-    add("1c", "incsym --help <= 0.1 s", f"{h['wall_s']:.3f} s wall, {h['cpu_s']:.3f} s CPU",
-        h["wall_s"] <= 0.1)
-    if big:
-        s = big["synthesis"]["wall_s"]
-        sl = big.get("slugs")
-        if sl:
-            add("2", "in-process synthesis on P(128,5,4,1) <= 2x slugs --symbolicStrategy "
-                "(and <= 0.4 s)", f"{s:.3f} s vs slugs {sl['wall_s']:.3f} s "
-                f"(ratio {s / sl['wall_s']:.2f})", s <= 2 * sl["wall_s"] and s <= 0.4)
-        else:
-            add("2", "in-process synthesis on P(128,5,4,1) <= 2x slugs (and <= 0.4 s)",
-                f"{s:.3f} s; slugs not measured (see notes)", None if s <= 0.4 else False)
-    rows = [*r.get("cases", []), *r.get("h_series", {}).get("rows", []),
-            *r.get("l_series", {}).get("rows", [])]
-    if rows:
-        worst = max(rows, key=lambda c: c["checks"]["wall_s"] / max(1e-9,
-                                                                     c["synthesis"]["wall_s"]))
-        add("3a", "vacuity + verify <= synthesis (every family member)",
-            f"worst {worst['name']}: checks {worst['checks']['wall_s']:.3f} s vs synthesis "
-            f"{worst['synthesis']['wall_s']:.3f} s",
-            all(c["checks"]["wall_s"] <= c["synthesis"]["wall_s"] for c in rows))
-    exps = r.get("h_series", {}).get("exponents", {})
-    stage_exps = {k: v for k, v in exps.items() if k in STAGES and v is not None}
-    if stage_exps:
-        top = max(stage_exps, key=lambda k: stage_exps[k])
-        add("3b", "every stage's fitted exponent in H <= 1.1 (H series)",
-            ", ".join(f"{k} {v:.2f}" for k, v in stage_exps.items()) + f" (max: {top})",
-            all(v <= 1.1 for v in stage_exps.values()))
-    if r.get("steps"):
-        worst = max(r["steps"], key=lambda s: s["median_us"])
-        add("4a", "Controller.step <= 10 us median in process (distinct inputs)",
-            f"worst {worst['controller']}: median {worst['median_us']:.1f} us, p99 "
-            f"{worst['p99_us']:.1f} us", all(s["median_us"] <= 10 for s in r["steps"]))
-    if r.get("play"):
-        p = r["play"]
-        add("4b", f"incsym play of a {p['steps']}-step trace <= 1.0 s",
-            f"{p['cli']['wall_s']:.3f} s wall, {p['cli']['cpu_s']:.3f} s CPU",
-            p["cli"]["wall_s"] <= 1.0 if p["steps"] >= 9000 else None)
-    cmp_rows = r.get("compare", {}).get("rows", [])
-    big_cmp = [x for x in cmp_rows if x["trials"] >= 10000 and not x.get("no_cache")]
-    if big_cmp:
-        allc = max(big_cmp, key=lambda x: x["jobs"])
-        add("5a", "incsym compare --trials 10000 <= 10 s wall with --jobs all cores",
-            f"{allc['cli']['wall_s']:.2f} s wall ({allc['cli']['cpu_s']:.2f} s CPU) with "
-            f"--jobs {allc['jobs']}", allc["cli"]["wall_s"] <= 10)
-    if cmp_rows:
-        same = r["compare"]["identical_for_every_jobs"]
-        add("5b", "results.json byte-identical for every --jobs (and with --no-cache)",
-            "identical" if same else "DIFFERENT", same)
-        add("6", "controller cache: compare, play, simulate reuse checked controllers",
-            f"{r['compare']['cached_controllers']} controllers cached",
-            r["compare"]["cached_controllers"] > 0)
-    if big:
-        add("7", "peak RSS on P(128,5,4,1) <= 300 MB", f"{big['peak_rss_mb']:.1f} MB",
-            big["peak_rss_mb"] <= 300)
-    finished = [c for c in r.get("tulip", []) if c["finished"]]
-    capped = [c for c in r.get("tulip", []) if not c["finished"]]
-    if finished or capped:
-        add("8", "where TuLiP's enumerated path finishes under the cap, incsym >= 300x faster",
-            "; ".join(f"{c['name']} {c['wall_s']:.1f} s = {c['ratio']:g}x" for c in finished)
-            + (f"; {len(capped)} over the {capped[0]['cap_s']:g} s cap (ratios above "
-               f"{min(c['ratio_at_least'] for c in capped):g}x)" if capped else ""),
-            all(c["ratio"] >= 300 for c in finished) if finished else None)
-    return out
+def _drive(b: Bench) -> None:
+    """SUMO's throughput with the controller in the loop, and `incsym drive`'s wall time.
+
+    Per world, in this process with one worker: SUMO steps over the CPU time of
+    the episodes (the controller stepped on every cell, the perception drawn,
+    the metrics kept; synthesis and netconvert excluded). Then `incsym drive`
+    on the traffic light in new processes with --jobs 1 and all cores (wall,
+    CPU with the workers), and whether results.json is the same for both.
+    """
+    from incsym.errors import IncsymError
+    from incsym.sim.simulate import available_cores
+
+    n = b.plan.drive_episodes
+    if n <= 0:
+        return
+    try:
+        from incsym.drive import sumo
+        from incsym.drive.run import run_drive
+
+        sumo.require()
+    except IncsymError as exc:
+        _note(b, f"incsym drive not measured: {exc}")
+        return
+    worlds = []
+    for name in DRIVE_WORLDS:
+        b.log(f"incsym drive {name}: {n} paired episodes in process, one worker")
+        res = run_drive(_examples() / "scenarios" / name, episodes=n, jobs=1, cache=False)
+        per_core = res.steps / res.cpu_seconds if res.cpu_seconds > 0 else 0.0
+        worlds.append({"scenario": name, "episodes": n, "steps": res.steps,
+                       "wall_s": round(res.seconds, 4), "cpu_s": round(res.cpu_seconds, 4),
+                       "steps_per_s_per_core": round(per_core),
+                       "ms_per_paired_episode": round(1000 * res.seconds / n, 2)})
+    cores = available_cores()
+    rows: list[dict[str, Any]] = []
+    digests: set[str] = set()
+    sc = str(_examples() / "scenarios" / DRIVE_WORLDS[0])
+    for jobs in sorted({1, cores}):
+        b.log(f"incsym drive {DRIVE_WORLDS[0]} --episodes {n} --jobs {jobs}")
+        out = b.tmp / f"drive_{jobs}"
+        args = ["drive", sc, "--episodes", str(n), "--jobs", str(jobs), "--no-figures",
+                "--out", str(out), "-q"]
+        cli(args, 1, env=b.env)  # warm: the controller cache
+        t, rss = cli(args, b.plan.drive_repeats, env=b.env)
+        sha = hashlib.sha256((out / "results.json").read_bytes()).hexdigest()
+        digests.add(sha)
+        rows.append({"jobs": jobs, "cli": t.to_json(), "peak_rss_mb": round(rss / 1024, 1),
+                     "results_sha256": sha})
+    b.out["drive"] = {"sumo": sumo.version(), "backend": "libsumo", "episodes": n,
+                      "worlds": worlds, "rows": rows, "identical_for_every_jobs":
+                      len(digests) == 1}
 
 
 def write_outputs(results: dict[str, Any], out_dir: Path) -> list[Path]:
@@ -529,5 +503,7 @@ def write_outputs(results: dict[str, Any], out_dir: Path) -> list[Path]:
     with atomic_path(paths[2], suffix=".png") as tmp:
         plot(results, tmp)
     atomic_write_text(paths[1], markdown(results, paths[2].name))
-    atomic_write_text(paths[0], json.dumps(results, indent=1) + "\n")
+    from incsym.jsondoc import dumps
+
+    atomic_write_text(paths[0], dumps("bench", results, indent=1))
     return paths
