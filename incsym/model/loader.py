@@ -234,7 +234,7 @@ def build_spec(root: Node, raw: bytes) -> Spec:
     taken: dict[str, str] = {s: f'symbol of tree "{t.name}"' for s, t in symbols.items()}
     for t in trees:
         for slot in t.slots():
-            for var in (slot, f"{slot}_cell"):
+            for var in _slot_vars(t, slot):
                 if var in taken:
                     raise SpecError(t.loc, f'tree "{t.name}" makes variable "{var}", which is '
                                     f"already a {taken[var]}; rename the tree or the symbol")
@@ -305,6 +305,10 @@ def state_bit_contributors(trees: tuple[Tree, ...], layout: Layout, horizon: flo
         out.append((n * cell_bits, f'layout {n * cell_bits} for tree "{t.name}" ({slots} x '
                     f"{cell_bits} bits for the {cells} cells within the horizon {horizon:g}, "
                     f"line {layout.loc.line})", layout.loc))
+        if t.dynamic is not None and t.dynamic.dwell > 1:
+            db = (t.dynamic.dwell - 1).bit_length()
+            out.append((n * db, f'dwell {n * db} for tree "{t.name}" ({slots} x {db} bits for '
+                        f"dwell {t.dynamic.dwell}, line {t.dynamic.loc.line})", t.dynamic.loc))
     na = len(actions.names)
     out.append((na, f"actions {na} ({na} action{'s' if na > 1 else ''}, line "
                 f"{actions.loc.line})", actions.loc))
@@ -331,6 +335,12 @@ def _check_state_budget(parts: list[tuple[int, str, Location]]) -> None:
                     "budget with `incsym --max-state-bits N ...` (or INCSYM_MAX_STATE_BITS)")
 
 
+def _slot_vars(tree: Tree, slot: str) -> tuple[str, ...]:
+    """The integer variables of one object slot: knowledge, cell and (dynamic) dwell."""
+    dwell = tree.dwell_var(slot)
+    return (slot, f"{slot}_cell") if dwell is None else (slot, f"{slot}_cell", dwell)
+
+
 def _check_bit_names(trees: tuple[Tree, ...], actions: tuple[str, ...], names_node: Node) -> None:
     """No variable may be named like an omega bit (``sign_0``) or a gr1py next value
     (``go_next``) of another variable.
@@ -341,7 +351,8 @@ def _check_bit_names(trees: tuple[Tree, ...], actions: tuple[str, ...], names_no
     owner: dict[str, Tree] = {}
     for t in trees:
         for slot in t.slots():
-            owner[slot] = owner[f"{slot}_cell"] = t
+            for var in _slot_vars(t, slot):
+                owner[var] = t
     variables: list[tuple[str, str, Location]] = [
         (v, f'variable "{v}" of tree "{t.name}"', t.loc) for v, t in owner.items()]
     variables += [(a, f'action "{a}"', n.loc) for a, n in zip(actions, names_node.value,
@@ -362,7 +373,8 @@ def _check_bit_names(trees: tuple[Tree, ...], actions: tuple[str, ...], names_no
 
 
 # --- trees ------------------------------------------------------------------
-TREE_KEYS = ("name", "root", "children", "levels", "max_objects", "resolution", "guaranteed")
+TREE_KEYS = ("name", "root", "children", "levels", "max_objects", "resolution", "guaranteed",
+             "dynamic")
 
 
 def _trees(node: Node) -> tuple[Tree, ...]:
@@ -463,6 +475,11 @@ def _tree(item: Node, tname: str) -> Tree:
         table = item.child_loc("resolution" if res is not None else "guaranteed")
         tree = Tree(tname, tuple(order), parent, children, levels, max_objects, item.loc, r, g,
                     table)
+    dyn = item.get("dynamic")
+    if dyn is not None:
+        from incsym.model.dynamic import parse_dynamic  # only specs that declare one
+
+        tree = replace(tree, dynamic=parse_dynamic(dyn, tree))
     return tree
 
 

@@ -33,6 +33,44 @@ PARTS: tuple[Part, ...] = (
 
 
 @dataclass(frozen=True)
+class Dynamic:
+    """A tree's dynamic group: leaves whose true value the world changes between steps.
+
+    `members` are sibling leaves (or every node of one level, all leaves);
+    `changes` are the allowed changes ``(a, b)``, ``b`` None when the object
+    leaves; `eventually` the fairness set (None standing for ``none``), empty
+    without fairness; `dwell` the least number of steps a state holds between
+    two changes (1: no bound). See docs/semantics.md, section 3.1.
+    """
+
+    members: tuple[Symbol, ...]
+    changes: tuple[tuple[Symbol, Symbol | None], ...]
+    eventually: tuple[Symbol | None, ...]
+    dwell: int
+    loc: Location = field(compare=False)
+    level: str | None = None  # the level's name, when declared by `level:`
+    eventually_loc: Location | None = field(default=None, compare=False)
+    dwell_loc: Location | None = field(default=None, compare=False)
+
+    def next(self, member: Symbol) -> tuple[Symbol, ...]:
+        """The members `member` may change to, in change order."""
+        out: list[Symbol] = []
+        for a, b in self.changes:
+            if a == member and b is not None and b not in out:
+                out.append(b)
+        return tuple(out)
+
+    def gone(self, member: Symbol) -> bool:
+        """Whether the object may leave while at `member` (a change ``member -> none``)."""
+        return any(a == member and b is None for a, b in self.changes)
+
+    def describe(self) -> str:
+        """`level light_color` or `symbols a, b`, for messages."""
+        return (f"level {self.level}" if self.level is not None
+                else f"symbols {', '.join(self.members)}")
+
+
+@dataclass(frozen=True)
 class Tree:
     """A symbolic refinement tree; `nodes` in pre-order, root first.
 
@@ -50,6 +88,7 @@ class Tree:
     resolution: tuple[tuple[float, int], ...] | None = None
     guaranteed: tuple[tuple[float, int], ...] | None = None
     table_loc: Location | None = None  # the tree's own `resolution` (else `guaranteed`) line
+    dynamic: Dynamic | None = None  # the leaves the world changes (docs/semantics.md, 3.1)
 
     @property
     def root(self) -> Symbol:
@@ -104,6 +143,12 @@ class Tree:
         if self.max_objects == 1:
             return (self.name,)
         return tuple(f"{self.name}{i}" for i in range(1, self.max_objects + 1))
+
+    def dwell_var(self, slot: str) -> str | None:
+        """The counter variable of `slot` for a dynamic level with `dwell` >= 2, else None."""
+        if self.dynamic is None or self.dynamic.dwell < 2:
+            return None
+        return f"{slot}_dwell"
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ from incsym.model.yamlsrc import (
 ABSENT = "absent"
 KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth", "resolution",
         "faults", "placement",
-        "bad_actions", "coupling", "expect")
+        "bad_actions", "coupling", "expect", "dynamics")
 #: How a tree's levels become resolvable (`coupling:`): one draw per tree (a finer level
 #: never before a coarser one), or one draw per level (docs/semantics.md, 10.2).
 COUPLINGS = ("nested", "independent")
@@ -90,6 +90,8 @@ class Scenario:
     resolution_line: int = 0
     coupling: dict[str, str] = field(default_factory=dict)  # tree -> independent (else nested)
     expect: tuple[Expectation, ...] = ()
+    # tree -> how its dynamic level changes (incsym.scenario.dynamics: Phases or Markov)
+    dynamics: dict[str, Any] = field(default_factory=dict)
 
     def coupling_of(self, tree: str) -> str:
         """`nested` (one draw per tree, the default) or `independent` (one per level)."""
@@ -212,6 +214,11 @@ def load_scenario(path: str | Path, trials: int | None = None,
     missed = _faults(root.get("faults"), trees)
     placement = _placement(root.get("placement"), trees)
     expect = _expect(root.get("expect"), spec)
+    dynamics: dict[str, Any] = {}
+    if root.get("dynamics") is not None:
+        from incsym.scenario.dynamics import parse_dynamics  # only scenarios that have one
+
+        dynamics = dict(parse_dynamics(root.get("dynamics"), spec, event, gt))
     return Scenario(
         name=name, file=_display(Path(os.path.normpath(p))),
         description=str(desc.value) if desc else "",
@@ -220,6 +227,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
         seed=seed if seed is not None else n_seed,
         ground_truth=gt, resolution=res, bad_actions=bad_actions,
         missed_detection=missed, placement=placement, coupling=coupling, expect=expect,
+        dynamics=dynamics,
         resolution_line=(root.child_loc("resolution").line if root.get("resolution")
                          else spec_node.loc.line),
     )

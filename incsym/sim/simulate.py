@@ -30,6 +30,7 @@ import networkx as nx
 
 from incsym.errors import AssumptionViolation, ScenarioError, SimulationError
 from incsym.model.spec import Perception, Tree
+from incsym.scenario.dynamics import Trajectory
 from incsym.scenario.loader import ABSENT, Scenario
 from incsym.synth.controller import Controller, State, show_slot
 from incsym.synth.game import GOAL
@@ -39,12 +40,24 @@ from incsym.translate.gr1 import GR1Spec, Variant, stationary_formula
 
 @dataclass(frozen=True)
 class World:
-    """One trial's draw: the true leaf per tree and the resolution path."""
+    """One trial's draw: the true leaf per tree and the resolution path.
+
+    `truth` is each object's leaf at the first step; a tree with `dynamic`
+    trajectories (a scenario's ``dynamics:``) changes it step by step:
+    `leaf(tree, t)` is the world's true state at step t, whatever either car
+    does, so both cars of a paired trial see the same world.
+    """
 
     truth: dict[str, str]  # tree -> leaf or "absent"
     u: dict[str, float]  # tree -> one uniform: the resolution path
     missed: dict[str, bool] = field(default_factory=dict)  # tree -> a missed detection
     levels: dict[str, tuple[float, ...]] = field(default_factory=dict)  # independent trees
+    dynamic: dict[str, Trajectory] = field(default_factory=dict)  # tree -> its states
+
+    def leaf(self, tree: str, t: int) -> str:
+        """The true leaf of `tree`'s object at step `t` (or ``absent``)."""
+        traj = self.dynamic.get(tree)
+        return self.truth[tree] if traj is None else traj.at(t)
 
 
 @dataclass
@@ -58,6 +71,7 @@ class TrialResult:
     s: float | None
     chosen: str
     steps: list[dict[str, Any]] = field(default_factory=list)
+    waited: int = 0  # steps the car stood still with the event's object at the target
 
 
 def draw_worlds(sc: Scenario) -> list[World]:
@@ -94,7 +108,14 @@ def draw_world(sc: Scenario, rng: random.Random) -> World:
     for tname, p in sc.missed_detection.items():
         if p > 0:  # drawn only when asked for, so other scenarios keep their stream
             missed[tname] = rng.random() < p
-    return World(truth, u, missed, levels)
+    dynamic: dict[str, Trajectory] = {}
+    for tree in sc.spec.trees:  # drawn only for dynamics, so other scenarios keep their stream
+        model = sc.dynamics.get(tree.name)
+        if model is not None:
+            dynamic[tree.name] = model.trajectory(truth[tree.name], rng.random())
+    if dynamic:
+        truth = {t: (dynamic[t].at(0) if t in dynamic else leaf) for t, leaf in truth.items()}
+    return World(truth, u, missed, levels, dynamic)
 
 
 def approach_path(gr1: GR1Spec) -> list[str]:
@@ -175,14 +196,20 @@ class Simulator:
         # independent trees: each level's own thresholds, for u_j
         self._level_cuts = {t.name: [sorted(set(ps)) for ps in self._thresholds[t.name]]
                             for t in self._trees}
-        self._runs: dict[tuple[Any, ...], tuple[str, float, str, list[dict[str, Any]]]] | None \
-            = {} if memo else None
+        self._runs: dict[tuple[Any, ...], tuple[str, float, str, list[dict[str, Any]], int]] \
+            | None = {} if memo else None
         self._event_slot = next(t for t in sc.spec.trees if t.name == sc.event).slots()[0]
+        # a world that changes: each slot's dwell counter and the extra steps a wait may take
+        self._dwell_pos = [self.env_vars.index(d) if (d := t.dwell_var(t.slots()[0])) else None
+                           for t in self._trees]
+        self._wait_steps = sum(m.steps_allowed() for m in sc.dynamics.values())
 
-    def _knowledge(self, world: World, tree_name: str, distance: float) -> str | None:
-        """What the system perceives of the tree's object at `distance` (None: nothing)."""
+    def _knowledge(self, world: World, tree_name: str, distance: float,
+                   leaf: str | None = None) -> str | None:
+        """What the system perceives of the tree's object at `distance` (None: nothing),
+        when its true leaf is `leaf` (default: the world's first one)."""
         tree = next(t for t in self._trees if t.name == tree_name)
-        leaf = world.truth[tree_name]
+        leaf = world.truth[tree_name] if leaf is None else leaf
         if leaf == ABSENT:
             return None
         if world.missed.get(tree_name) and distance > self._forced(tree, leaf) + 1e-9:
@@ -313,19 +340,51 @@ class Simulator:
                     bisect.bisect_left(self._cuts[t.name], u)]
         return tuple(out)
 
+    def perception(self, world: World, pos: int, t: int,
+                   before: tuple[int, ...] | None) -> tuple[int, ...]:
+        """What the car perceives at step `t` with the objects at path position `pos`
+        (-1: beyond the horizon), after perceiving `before` (None at the first step).
+
+        The world's true state at `t` (`World.leaf`) is resolved as far as the
+        object's distance allows; a dwell counter is computed from the knowledge
+        (`incsym.translate.dynamic.next_dwell`).
+        """
+        from incsym.translate.dynamic import next_dwell
+
+        n = len(self.path)
+        env = [0] * len(self.env_vars)
+        for tree, (ik, ic, cells), dw in zip(self._trees, self._slot_pos, self._dwell_pos,
+                                             strict=True):
+            tpos = pos - self.sc.placement.get(tree.name, 0)
+            if 0 <= tpos < n:
+                node = self._knowledge(world, tree.name, self._dist[tpos],
+                                       world.leaf(tree.name, t))
+                if node is not None:
+                    env[ik] = tree.index[node]
+                    env[ic] = cells[tpos]
+            if dw is not None:
+                assert tree.dynamic is not None
+                env[dw] = next_dwell(tree.dynamic, tree.index, before[ik] if before else 0,
+                                     before[dw] if before else 0, env[ik])
+        return tuple(env)
+
     def run(self, trial: int, world: World, keep_steps: bool = False) -> TrialResult:
         """Run one trial until every object has passed the target."""
         runs = self._runs
-        key = (self.profile(world), keep_steps)
-        if runs is not None and key in runs:
-            cell, s, chosen, rows = runs[key]
+        key: tuple[Any, ...] | None = (self.profile(world), keep_steps)
+        if world.dynamic:  # the run is a function of the trajectories too
+            keys = tuple(world.dynamic[t].key() for t in sorted(world.dynamic))
+            key = None if None in keys else (*cast(tuple[Any, ...], key), keys)
+        if runs is not None and key is not None and key in runs:
+            cell, s, chosen, rows, waited = runs[key]
             return TrialResult(trial, cast(Variant, self.gr1.variant), dict(world.truth), cell,
-                               s, chosen, [dict(r) for r in rows])
-        result = self._run(trial, world, keep_steps)
-        if runs is not None:
+                               s, chosen, [dict(r) for r in rows], waited)
+        result = (self._run_dynamic(trial, world, keep_steps) if world.dynamic else
+                  self._run(trial, world, keep_steps))
+        if runs is not None and key is not None:
             assert result.first_cell is not None and result.s is not None
             runs[key] = (result.first_cell, result.s, result.chosen,
-                         [dict(r) for r in result.steps])
+                         [dict(r) for r in result.steps], result.waited)
         return result
 
     def _run(self, trial: int, world: World, keep_steps: bool) -> TrialResult:
@@ -340,9 +399,13 @@ class Simulator:
         mem = self._first(env, trial, world)
         steps = [(env, mem)] if keep_steps else []
         first: tuple[int, tuple[int, ...]] | None = None
+        at_line = len(self.path) - 1 + self.sc.placement.get(self.sc.event, 0)
+        waited = 0
         for k in range(1, limit + 1):
             if self._moving(mem[:n_sys]):
                 pos += 1
+            elif pos == at_line:
+                waited += 1
             if pos >= end:
                 break
             nenv = envs[pos + 1]
@@ -355,6 +418,11 @@ class Simulator:
         else:
             raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car did "
                                   f"not pass the target within {limit} steps (it stands still)")
+        return self._result(trial, world, first, steps, waited)
+
+    def _result(self, trial: int, world: World, first: tuple[int, tuple[int, ...]] | None,
+                steps: list[tuple[tuple[int, ...], tuple[int, ...]]],
+                waited: int) -> TrialResult:
         if first is None:
             raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car "
                                   "never perceived the event; the spec must guarantee the "
@@ -362,9 +430,48 @@ class Simulator:
         cell = self.gr1.variables[f"{self._event_slot}_cell"].show(first[0])
         chosen = "+".join(a for a, v in zip(self.sys_vars, first[1], strict=True) if v) or "-"
         s = float(self.sc.spec.layout.distance[cell])
-        rows = [self._row(self._state(e, m)) for e, m in steps] if keep_steps else []
+        rows = [self._row(self._state(e, m)) for e, m in steps]
         return TrialResult(trial, cast(Variant, self.gr1.variant), dict(world.truth), cell, s,
-                           chosen, rows)
+                           chosen, rows, waited)
+
+    def _run_dynamic(self, trial: int, world: World, keep_steps: bool) -> TrialResult:
+        """`_run` for a world that changes: the perception depends on the step too."""
+        ev = self.env_vars.index(self._event_slot)
+        evc = self.env_vars.index(f"{self._event_slot}_cell")
+        n_sys = self.n_sys
+        behind = max(self.sc.placement.values(), default=0)
+        end = len(self.path) + behind
+        at_line = len(self.path) - 1 + self.sc.placement.get(self.sc.event, 0)
+        limit = 4 * (len(self.path) + behind + 2) + self._wait_steps
+        pos = -1  # the objects start just beyond the horizon
+        env = self.perception(world, pos, 0, None)
+        mem = self._first(env, trial, world)
+        steps = [(env, mem)] if keep_steps else []
+        first: tuple[int, tuple[int, ...]] | None = None
+        waited = 0
+        for k in range(1, limit + 1):
+            if self._moving(mem[:n_sys]):
+                pos += 1
+            elif pos == at_line:
+                waited += 1
+            if pos >= end:
+                break
+            nenv = self.perception(world, pos, k, env)
+            mem = self._next(env, mem, nenv, trial, k)
+            env = nenv
+            if keep_steps:
+                steps.append((env, mem))
+            if first is None and env[ev]:
+                first = (env[evc], mem[:n_sys])
+        else:
+            still = [t.name for t in self._trees if t.dynamic is not None and
+                     t.name not in self.sc.dynamics]
+            hint = (f"; the scenario gives no dynamics for {', '.join(still)}, so its state "
+                    "never changes" if still else "")
+            raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car did "
+                                  f"not pass the target within {limit} steps (it waited "
+                                  f"{waited} steps at the line){hint}")
+        return self._result(trial, world, first, steps, waited)
 
     def _row(self, state: State) -> dict[str, Any]:
         return {"perception": {sl: show_slot(self.gr1, sl, state) for sl in self.gr1.slots},

@@ -112,7 +112,7 @@ def level_order(gr1: GR1Spec) -> list[str]:
     env = list(gr1.env_vars)
     first: list[str] = []
     for slot in gr1.slots:
-        for v in (f"{slot}_cell", slot):
+        for v in (f"{slot}_cell", slot, f"{slot}_dwell"):
             if v in gr1.variables and v not in first:
                 first.append(v)
     rest = [v for v in env if v not in first]

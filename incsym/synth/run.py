@@ -136,6 +136,14 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
                                 "compares two empty sets)" if gr1.init_rule == "gr1c" else
                                 "no initial state satisfies both initial conditions; the spec "
                                 "is realizable only vacuously"))
+    if gr1.spec is not None and (ctrl is None or any(f.severity == "error" for f in findings)):
+        t0 = time.perf_counter()
+        from incsym.synth.fairness import missing_fairness
+
+        hint = missing_fairness(gr1)
+        if hint is not None:
+            findings.append(hint)
+            timings["fairness"] = time.perf_counter() - t0
     report = SynthReport(str(spec_path), gr1, engine, res.solution.realizable, timings,
                          findings, ctrl, None, ctrl.size() if ctrl else None)
     if cross_check:

@@ -48,7 +48,7 @@ Variant = Literal["incremental", "baseline"]
 class Origin:
     """Where a formula comes from: kind, name and YAML location."""
 
-    # rule | tree | perception | layout | actions | domain | movement (YAML);
+    # rule | tree | perception | layout | actions | domain | movement | dynamic (YAML);
     # source (a formula of an imported file) | monitor (its auxiliary variable)
     kind: str
     name: str
@@ -309,6 +309,11 @@ def translate(spec: Spec, variant: Variant = "incremental") -> GR1Spec:
                                   tree.name)
         variables[f"{slot}_cell"] = VarInfo(f"{slot}_cell", "env", "int", 0,
                                             len(ctx.horizon_cells), cell_names, tree.name)
+        dwell = tree.dwell_var(slot)
+        if dwell is not None:
+            assert tree.dynamic is not None
+            variables[dwell] = VarInfo(dwell, "env", "int", 0, tree.dynamic.dwell - 1, (),
+                                       tree.name)
     for a in spec.actions.names:
         variables[a] = VarInfo(a, "sys", "bool")
     _domains(ctx, variables)
@@ -405,9 +410,18 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
             adm = ctx.admissible_index(tree, ctx.dist[cell])
             ctx.add("env_init", imp(eq(c, ctx.cell_index[cell]), in_set(k, adm)),
                     Origin("perception", slot, table, f"initial knowledge resolvable at {cell}"))
+    dyn = None
+    if tree.dynamic is not None:  # a world that changes (docs/semantics.md, 3.1)
+        from incsym.translate.dynamic import SlotDynamics
+
+        dyn = SlotDynamics(ctx, slot, tree)
     # stationary: nothing changes, no new information
-    ctx.add("env_safety", imp(stationary, conj([_same(c), _same(k)])),
-            Origin("movement", slot, spec.actions.loc, "stationary: no new information"))
+    if dyn is None:
+        ctx.add("env_safety", imp(stationary, conj([_same(c), _same(k)])),
+                Origin("movement", slot, spec.actions.loc, "stationary: no new information"))
+    else:
+        dyn.stationary(stationary, Origin("movement", slot, spec.actions.loc,
+                                          "stationary: no new information (static knowledge)"))
     # appearance only when moving, only where allowed
     appear: list[F] = [conj([eq(c, 0, True), eq(k, 0, True)])]
     for cell in ctx.horizon_cells:
@@ -429,10 +443,14 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
             succ = [ctx.cell_index[s] for s in lay.successors(cell) if s in inside]
             nxt = in_set(c, succ, True)
             detail = f"moving from {cell}: the object gets one transition closer"
+            if dyn is not None:
+                nxt, detail = dyn.motion(nxt, detail)
         ctx.add("env_safety", imp(conj([moving, eq(c, i)]), nxt),
                 Origin("layout", cell, lay.loc, detail))
     # persistence: knowledge stays or refines to a descendant
     for n in tree.nodes:
+        if dyn is not None and dyn.persistence(n, moving):
+            continue
         lo, hi = tree.subtree(n)
         ctx.add("env_safety",
                 imp(conj([moving, eq(k, idx[n]), neg(eq(c, 0, True))]),
@@ -444,6 +462,8 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
         ctx.add("env_safety", imp(eq(c, ctx.cell_index[cell], True), in_set(k, adm, True)),
                 Origin("perception", slot, table,
                        f"resolution at {cell} (distance {ctx.dist[cell]:g})"))
+    if dyn is not None:
+        dyn.extra()
 
 
 def stationary_formula(spec: Spec) -> F:
