@@ -230,6 +230,10 @@ def _scenario(item: Item, t0: float, cache: bool) -> ItemResult:
             stats[v] = {"mean_s": round(statistics.fmean(xs), 6), "ci95_s": [round(lo, 6),
                                                                               round(hi, 6)],
                         "counts": dict(sorted(Counter(t.chosen for t in e.trials[v]).items()))}
+            if sc.dynamics or any(x.kind.endswith("_wait") for x in sc.expect):
+                from incsym.sim.waits import wait_range, wait_summary
+
+                stats[v].update(wait_summary(e.trials[v], wait_range(sc)))
         diff = paired_differences(e)
         lo, hi = ci95(diff, -bounds[1], bounds[1])
         stats["paired_difference"] = {"mean": round(statistics.fmean(diff), 6),
@@ -258,6 +262,9 @@ def _measured(x: Any, stats: dict[str, Any]) -> tuple[float, str]:
         return d["mean"], (f"{d['mean']:.4g} (95% CI [{d['ci95'][0]:.4g}, "
                            f"{d['ci95'][1]:.4g}])")
     sysd = stats[x.system]
+    if x.kind in ("min_mean_wait", "max_mean_wait"):
+        return sysd["mean_wait"], (f"{sysd['mean_wait']:.4g} (95% CI "
+                                   f"[{sysd['ci95_wait'][0]:.4g}, {sysd['ci95_wait'][1]:.4g}])")
     if x.kind in ("min_mean_s", "max_mean_s"):
         return sysd["mean_s"], (f"{sysd['mean_s']:.4g} (95% CI [{sysd['ci95_s'][0]:.4g}, "
                                 f"{sysd['ci95_s'][1]:.4g}])")

@@ -14,6 +14,7 @@ The semantics are in docs/semantics.md, section 3.1.
 
 from __future__ import annotations
 
+import itertools
 from typing import cast
 
 from incsym.errors import Location, SpecError
@@ -125,7 +126,7 @@ def _changes(node: Node, tree: Tree, members: tuple[Symbol, ...]
                          if w in tree.parent else "is not a symbol of the dynamic level")
                 raise SpecError(entry.loc, f'"{w}" {where}; its symbols: '
                                 f"{_valid_targets(members)}")
-        for a, b in zip(names, names[1:], strict=False):
+        for a, b in itertools.pairwise(names):
             if a == NONE:
                 raise SpecError(entry.loc, f'"{NONE} -> {b}": an object that left does not come '
                                 "back by a change (new objects appear only as the car moves "

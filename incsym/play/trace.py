@@ -51,6 +51,10 @@ def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:
     out = []
     for item in cast(list[Node], steps_node.value):
         out.append(_step(item, gr1))
+    if any(t.dynamic is not None for t in gr1.slots.values()):
+        from incsym.translate.dynamic import fill_dwell
+
+        fill_dwell(gr1, out)  # never in a trace: computed from the knowledge
     return out
 
 

@@ -73,7 +73,8 @@ class Phases:
 
     def offsets(self, member: str) -> list[int]:
         """The steps of the cycle at which the program shows `member`."""
-        out, at = [], 0
+        out: list[int] = []
+        at = 0
         for m, n in self.program:
             if m == member:
                 out += range(at, at + n)

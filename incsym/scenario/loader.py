@@ -38,7 +38,8 @@ SYSTEM_NAMES = ("baseline", "incremental")
 #: Keys `incsym sweep` may set although the file leaves them out (their default applies).
 SWEEP_ADDABLE = ("coupling",)
 #: What a scenario may declare it expects of its comparison (`expect:`; `incsym batch`).
-EXPECT_KEYS = ("min_mean_s", "max_mean_s", "min_paired_difference", "max_count", "min_count")
+EXPECT_KEYS = ("min_mean_s", "max_mean_s", "min_paired_difference", "max_count", "min_count",
+               "min_mean_wait", "max_mean_wait")
 
 
 @dataclass(frozen=True)
@@ -63,6 +64,8 @@ class Expectation:
     def describe(self) -> str:
         op = ">=" if self.kind.startswith("min_") else "<="
         what = {"min_mean_s": "mean s", "max_mean_s": "mean s",
+                "min_mean_wait": "mean steps waited at the line",
+                "max_mean_wait": "mean steps waited at the line",
                 "min_paired_difference": "mean paired difference (incremental - baseline)",
                 "max_count": "count", "min_count": "count"}[self.kind]
         who = f"{self.system} " if self.system else ""
@@ -531,7 +534,7 @@ def _expect(node: Node | None, spec: Spec) -> tuple[Expectation, ...]:
                        f"{', '.join(EXPECT_KEYS)}")
         if key == "min_paired_difference":
             out.append(Expectation(key, None, None, _number(val), loc))
-        elif key in ("min_mean_s", "max_mean_s"):
+        elif key in ("min_mean_s", "max_mean_s", "min_mean_wait", "max_mean_wait"):
             out += [Expectation(key, s, None, _number(v, 0.0), sloc)
                     for s, v, sloc in _systems(val, key)]
         else:

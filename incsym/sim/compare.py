@@ -23,6 +23,7 @@ from incsym.figures import save_figure
 from incsym.scenario.loader import Scenario, load_scenario
 from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds, run_trials
 from incsym.sim.stats import ci95, small_sample_warning, spread_note, summary
+from incsym.sim.waits import shows_waits, wait_fields, wait_lines, wait_range
 from incsym.synth.controller import Controller
 from incsym.synth.run import checked_controller
 from incsym.translate.gr1 import Variant, translate
@@ -122,13 +123,17 @@ def system_text(run: SystemRun) -> str:
     lo, hi = ci95(xs, *s_range(run.scenario))
     lines.append(f"  mean s {statistics.fmean(xs):.2f}  median s {statistics.median(xs):g}  "
                  f"95% CI [{lo:.2f}, {hi:.2f}]{spread_note(xs)}")
+    lines += [f"  {line.split(None, 1)[1]}" for line in
+              wait_lines(run.scenario, {run.variant: results})]
     return "\n".join(lines) + "\n"
 
 
 def system_trace_json(run: SystemRun) -> str:
     """Every trial of `run` with its steps (perception, actions), as `simulate -o` writes."""
+    waits = shows_waits(run.scenario)
     payload = [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
-                "s": r.s, "chosen": r.chosen, "steps": r.steps} for r in run.trials]
+                "s": r.s, "chosen": r.chosen, **({"waited": r.waited} if waits else {}),
+                "steps": r.steps} for r in run.trials]
     return json.dumps(payload, indent=1) + "\n"
 
 
@@ -154,7 +159,9 @@ def results_json(events: list[EventResult], seed: int | None, trials: int | None
     for e in events:
         actions = list(e.scenario.spec.actions.names)
         bounds = s_range(e.scenario)
-        systems = {v: system_json(e.trials[v], actions, bounds) for v in SYSTEMS}
+        systems = {v: system_json(e.trials[v], actions, bounds) | wait_fields(e.scenario,
+                                                                              e.trials[v])
+                   for v in SYSTEMS}
         diff = paired_differences(e)
         lo, hi = ci95(diff, -bounds[1], bounds[1])
         bad = list(e.scenario.bad_actions)
@@ -165,6 +172,7 @@ def results_json(events: list[EventResult], seed: int | None, trials: int | None
             "seed": e.scenario.seed,
             "trials": e.scenario.trials,
             "s_range": list(bounds),
+            **({"wait_range": list(wait_range(e.scenario))} if shows_waits(e.scenario) else {}),
             "warnings": event_warnings(e),
             "systems": systems,
             "paired_difference": {"mean": round(statistics.fmean(diff), 6),
@@ -188,13 +196,16 @@ def results_json(events: list[EventResult], seed: int | None, trials: int | None
 def trials_csv(events: list[EventResult]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["event", "trial", "system", "ground_truth", "first_cell", "s", "chosen"])
+    waits = any(shows_waits(e.scenario) for e in events)  # a column only when it says something
+    w.writerow(["event", "trial", "system", "ground_truth", "first_cell", "s", "chosen",
+                *(["waited"] if waits else [])])
     for e in events:
         for i in range(len(e.worlds)):
             for v in SYSTEMS:
                 t = e.trials[v][i]
                 gt = ";".join(f"{k}={val}" for k, val in t.truth.items())
-                w.writerow([e.name, t.trial, v, gt, t.first_cell, f"{t.s:g}", t.chosen])
+                w.writerow([e.name, t.trial, v, gt, t.first_cell, f"{t.s:g}", t.chosen,
+                            *([t.waited] if waits else [])])
     return buf.getvalue()
 
 
@@ -248,6 +259,7 @@ def report_text(events: list[EventResult]) -> str:
                      f"{sum(1 for d in diff if d > 0)}, equal in "
                      f"{sum(1 for d in diff if d == 0)}, behind in "
                      f"{sum(1 for d in diff if d < 0)} trials")
+        lines += wait_lines(sc, {v: e.trials[v] for v in SYSTEMS})
         bad = sc.bad_actions
         if bad:
             nbad = {v: sum(1 for t in e.trials[v] if t.chosen in bad) for v in SYSTEMS}

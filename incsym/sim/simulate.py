@@ -29,7 +29,7 @@ from typing import Any, TypeVar, cast
 import networkx as nx
 
 from incsym.errors import AssumptionViolation, ScenarioError, SimulationError
-from incsym.model.spec import Perception, Tree
+from incsym.model.spec import Perception, Spec, Tree
 from incsym.scenario.dynamics import Trajectory
 from incsym.scenario.loader import ABSENT, Scenario
 from incsym.synth.controller import Controller, State, show_slot
@@ -120,8 +120,20 @@ def draw_world(sc: Scenario, rng: random.Random) -> World:
 
 def approach_path(gr1: GR1Spec) -> list[str]:
     """Cells the object passes through, from the horizon edge to the target."""
-    spec = gr1.spec
-    assert spec is not None, "simulation needs a YAML spec"
+    assert gr1.spec is not None, "simulation needs a YAML spec"
+    return spec_approach(gr1.spec)
+
+
+def step_limit(sc: Scenario) -> int:
+    """The most steps a trial may take: four per cell of the approach (objects placed
+    behind included) and two more, plus the longest wait the world's dynamics allow."""
+    behind = max(sc.placement.values(), default=0)
+    return (4 * (len(spec_approach(sc.spec)) + behind + 2) +
+            sum(m.steps_allowed() for m in sc.dynamics.values()))
+
+
+def spec_approach(spec: Spec) -> list[str]:
+    """`approach_path` of the spec `spec`."""
     lay = spec.layout
     cells = lay.cells_within(spec.perception.horizon)
     start = cells[0]  # the farthest cell within the horizon
@@ -202,7 +214,7 @@ class Simulator:
         # a world that changes: each slot's dwell counter and the extra steps a wait may take
         self._dwell_pos = [self.env_vars.index(d) if (d := t.dwell_var(t.slots()[0])) else None
                            for t in self._trees]
-        self._wait_steps = sum(m.steps_allowed() for m in sc.dynamics.values())
+        self._limit = step_limit(sc)
 
     def _knowledge(self, world: World, tree_name: str, distance: float,
                    leaf: str | None = None) -> str | None:
@@ -393,8 +405,7 @@ class Simulator:
         evc = self.env_vars.index(f"{self._event_slot}_cell")
         n_sys = self.n_sys
         pos = -1  # the objects start just beyond the horizon
-        behind = max(self.sc.placement.values(), default=0)
-        limit = 4 * (len(self.path) + behind + 2)
+        limit = self._limit
         env = envs[0]
         mem = self._first(env, trial, world)
         steps = [(env, mem)] if keep_steps else []
@@ -442,7 +453,7 @@ class Simulator:
         behind = max(self.sc.placement.values(), default=0)
         end = len(self.path) + behind
         at_line = len(self.path) - 1 + self.sc.placement.get(self.sc.event, 0)
-        limit = 4 * (len(self.path) + behind + 2) + self._wait_steps
+        limit = self._limit
         pos = -1  # the objects start just beyond the horizon
         env = self.perception(world, pos, 0, None)
         mem = self._first(env, trial, world)

@@ -26,6 +26,15 @@ CSV_COLUMNS = ("point", "status", "system", "trials", "mean_s", "ci95_low", "ci9
                "actions", "reason")
 
 
+#: The columns on the time waited at the line, for a scenario with a world that changes.
+WAIT_COLUMNS = ("mean_wait", "wait_ci95_low", "wait_ci95_high", "max_wait")
+
+
+def _waits(res: SweepResult) -> bool:
+    """Whether the sweep's files carry the time waited (a scenario with dynamics)."""
+    return any(p.ok and p.scenario is not None and p.scenario.dynamics for p in res.points)
+
+
 def _num(x: float) -> str:
     return f"{x:.6f}".rstrip("0").rstrip(".") if x != int(x) else f"{int(x)}"
 
@@ -35,13 +44,15 @@ def sweep_csv(res: SweepResult) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     keys = [p.key for p in res.params]
-    w.writerow([CSV_COLUMNS[0], *keys, *res.complements, *CSV_COLUMNS[1:]])
+    waits = _waits(res)
+    w.writerow([CSV_COLUMNS[0], *keys, *res.complements, *CSV_COLUMNS[1:-1],
+                *(WAIT_COLUMNS if waits else ()), CSV_COLUMNS[-1]])
     for p in res.points:
         vals = [v if isinstance(v, str) else _num(float(v))
                 for v in (*(p.values[k] for k in keys), *(p.derived[k] for k in res.complements))]
         if not p.ok:
             w.writerow([p.index, *vals, "invalid", "", "", "", "", "", "", "", "", "", "",
-                        p.reason])
+                        *([""] * len(WAIT_COLUMNS) if waits else []), p.reason])
             continue
         st = p.stats()
         d = st["paired_difference"]
@@ -50,7 +61,9 @@ def sweep_csv(res: SweepResult) -> str:
             acts = ";".join(f"{a}={n}" for a, n in sy["actions"].items())
             w.writerow([p.index, *vals, "ok", v, len(p.s[v]), _num(sy["mean_s"]),
                         _num(sy["ci95_s"][0]), _num(sy["ci95_s"][1]), _num(sy["median_s"]),
-                        _num(d["mean"]), _num(d["ci95"][0]), _num(d["ci95"][1]), acts, ""])
+                        _num(d["mean"]), _num(d["ci95"][0]), _num(d["ci95"][1]), acts,
+                        *([_num(sy["mean_wait"]), _num(sy["ci95_wait"][0]),
+                           _num(sy["ci95_wait"][1]), sy["max_wait"]] if waits else []), ""])
     return buf.getvalue()
 
 
@@ -102,8 +115,10 @@ def report_text(res: SweepResult) -> str:
         cells = [f"{v} {st[v]['mean_s']:.2f} [{st[v]['ci95_s'][0]:.2f}, "
                  f"{st[v]['ci95_s'][1]:.2f}]" for v in SYSTEMS]
         d = st["paired_difference"]
+        waited = "".join(f"  {v} waited {st[v]['mean_wait']:.2f}" for v in SYSTEMS
+                         if "mean_wait" in st[v])
         lines.append(f"{head}  {'  '.join(cells)}  difference {d['mean']:.2f} "
-                     f"[{d['ci95'][0]:.2f}, {d['ci95'][1]:.2f}]")
+                     f"[{d['ci95'][0]:.2f}, {d['ci95'][1]:.2f}]{waited}")
     bad = sum(not p.ok for p in res.points)
     if bad:
         lines.append(f"{bad} of {len(res.points)} points invalid (see above)")

@@ -58,6 +58,7 @@ class PointResult:
     reason: str = ""  # invalid: why
     s: dict[str, list[float]] = field(default_factory=dict)
     chosen: dict[str, list[str]] = field(default_factory=dict)
+    waited: dict[str, list[int]] = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
@@ -73,6 +74,7 @@ class PointResult:
     def _compute_stats(self) -> dict[str, Any]:
         from incsym.sim.compare import s_range
         from incsym.sim.stats import ci95
+        from incsym.sim.waits import shows_waits, wait_range, wait_summary
 
         assert self.scenario is not None and self.ok
         bounds = s_range(self.scenario)
@@ -86,6 +88,8 @@ class PointResult:
                                                                  if a not in names)
             out[v] = {"mean_s": _r(statistics.fmean(xs)), "median_s": _r(statistics.median(xs)),
                       "ci95_s": [_r(lo), _r(hi)], "actions": {a: counts[a] for a in order}}
+            if shows_waits(self.scenario):  # a world that changes: the time waited too
+                out[v].update(wait_summary(self.waited[v], wait_range(self.scenario)))
         diff = [a - b for a, b in zip(self.s["incremental"], self.s["baseline"], strict=True)]
         lo, hi = ci95(diff, -bounds[1], bounds[1])
         out["paired_difference"] = {"mean": _r(statistics.fmean(diff)), "ci95": [_r(lo), _r(hi)]}
@@ -354,6 +358,7 @@ def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
         if p.ok:
             p.s = {v: [] for v in SYSTEMS}
             p.chosen = {v: [] for v in SYSTEMS}
+            p.waited = {v: [] for v in SYSTEMS}
     parts: dict[int, list[ChunkResult]] = {p.index: [] for p in points}
     remaining = Counter[int]()
     result = SweepResult(base.file, base.name, params, n_trials, n_seed, points,
@@ -398,12 +403,13 @@ def _finish(p: PointResult, parts: list[ChunkResult]) -> None:
     bad = next((c for c in parts if c.error), None)
     if bad is not None:
         p.reason = bad.error
-        p.s, p.chosen = {}, {}
+        p.s, p.chosen, p.waited = {}, {}, {}
         return
     for c in parts:
         for v in SYSTEMS:
             p.s[v].extend(c.s[v])
             p.chosen[v].extend(c.chosen[v])
+            p.waited[v].extend(c.waited[v])
 
 
 def _point_line(p: PointResult, total: int) -> str:

@@ -59,7 +59,7 @@ class Chunk:
 
 @dataclass
 class ChunkResult:
-    """Each trial's s and chosen action per system, or the first error."""
+    """Each trial's s, chosen action and wait per system, or the first error."""
 
     point: int
     lo: int
@@ -67,6 +67,7 @@ class ChunkResult:
     s: dict[str, list[float]] = field(default_factory=dict)
     chosen: dict[str, list[str]] = field(default_factory=dict)
     error: str = ""
+    waited: dict[str, list[int]] = field(default_factory=dict)  # steps waited at the line
 
 
 def trial_seed(seed: int, trial: int) -> int:
@@ -156,7 +157,7 @@ def _run_chunk(chunk: Chunk, blobs: dict[str, Blob]) -> ChunkResult:
     from incsym.sim.simulate import draw_world
 
     out = ChunkResult(chunk.point, chunk.lo, chunk.hi, {v: [] for v in SYSTEMS},
-                      {v: [] for v in SYSTEMS})
+                      {v: [] for v in SYSTEMS}, waited={v: [] for v in SYSTEMS})
     try:
         sims = {v: _simulator(chunk, v, blobs) for v in SYSTEMS}
         for i in range(chunk.lo, chunk.hi):
@@ -165,6 +166,7 @@ def _run_chunk(chunk: Chunk, blobs: dict[str, Blob]) -> ChunkResult:
                 r = sims[v].run(i, world)
                 out.s[v].append(float(r.s))
                 out.chosen[v].append(r.chosen)
+                out.waited[v].append(r.waited)
     except IncsymError as exc:
         out.error = str(exc)
     return out

@@ -25,7 +25,7 @@ from incsym.translate.formula import (
 )
 
 if TYPE_CHECKING:
-    from incsym.translate.gr1 import Origin, _Ctx
+    from incsym.translate.gr1 import GR1Spec, Origin, _Ctx
 
 
 def _names(items: tuple[str | None, ...] | list[str | None]) -> str:
@@ -157,3 +157,17 @@ def next_dwell(dyn: Dynamic, index: dict[str, int], k: int, h: int, k_next: int)
     if k_next == k:
         return min(h + 1, top)
     return 0
+
+
+def fill_dwell(gr1: GR1Spec, steps: list[dict[str, int]]) -> None:
+    """Set every slot's dwell counter in `steps` (one environment assignment per step,
+    in order) as `next_dwell` computes it, starting from 0."""
+    counters = [(slot, tree, dw) for slot, tree in gr1.slots.items()
+                if (dw := tree.dwell_var(slot)) is not None and dw in gr1.variables]
+    for slot, tree, dw in counters:
+        assert tree.dynamic is not None
+        k, h = 0, 0
+        for env in steps:
+            h = next_dwell(tree.dynamic, tree.index, k, h, env.get(slot, 0))
+            k = env.get(slot, 0)
+            env[dw] = h
