@@ -244,7 +244,7 @@ def test_compare_reports_every_bad_scenario_and_runs_nothing(here: Path) -> None
     assert r.stderr.splitlines() == [
         'Error: bad.yaml:2: foo: unknown key "foo"; valid keys: name, description, spec, '
         "event, trials, seed, ground_truth, resolution, faults, placement, bad_actions, "
-        "coupling, expect",
+        "coupling, expect, dynamics",
         'Error: bad_scenario.yaml:1: spec: missing required key "spec"']
     assert not (here / "res").exists()
 

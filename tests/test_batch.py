@@ -40,11 +40,11 @@ def test_batch_over_the_shipped_examples_in_parallel_writes_junit_and_json(
                                   "--json", "out/batch.json"])
     assert r.exit_code == 0, r.output
     progress = [ln for ln in r.stderr.splitlines() if ln.startswith("[")]
-    assert len(progress) == 11 and all(" ok  " in ln for ln in progress)
-    assert r.stdout.splitlines()[-3] == "25 of 25 testcases as expected (11 of 11 items)"
+    assert len(progress) == 17 and all(" ok  " in ln for ln in progress)
+    assert r.stdout.splitlines()[-3] == "40 of 40 testcases as expected (17 of 17 items)"
     top = ET.parse(tmp_path / "out" / "report.xml").getroot()
     assert top.tag == "testsuites"
-    assert (top.get("tests"), top.get("failures"), top.get("errors")) == ("25", "0", "0")
+    assert (top.get("tests"), top.get("failures"), top.get("errors")) == ("40", "0", "0")
     cases = top.findall("testsuite/testcase")
     names = sorted((Path(c.get("classname", "")).name, c.get("name")) for c in cases)
     assert names.count(("yield_sign.yaml", "compare")) == 1
@@ -52,11 +52,20 @@ def test_batch_over_the_shipped_examples_in_parallel_writes_junit_and_json(
     assert {n for _, n in names} == {"incremental", "baseline", "compare"}
     assert not any(c.find("failure") is not None or c.find("error") is not None for c in cases)
     data = json.loads((tmp_path / "out" / "batch.json").read_text())
-    assert data["ok"] and data["summary"]["testcases"] == 25
+    assert data["ok"] and data["summary"]["testcases"] == 40
     tl = next(i for i in data["items"] if i["path"].endswith("scenarios/traffic_light.yaml"))
     # the scenario's own 100 trials and seed: the default compare numbers
     assert (tl["stats"]["trials"], tl["stats"]["seed"]) == (100, 2023)
     assert tl["stats"]["incremental"]["mean_s"] == pytest.approx(3.79, abs=0.005)
+    assert "mean_wait" not in tl["stats"]["incremental"]  # a world that does not change
+    # the three worlds that change: their waits are checked against their expect:
+    for name in ("pedestrian_crossing", "traffic_light_cycle", "railway_crossing"):
+        item = next(i for i in data["items"] if i["path"].endswith(f"scenarios/{name}.yaml"))
+        compare = next(t for t in item["testcases"] if t["name"] == "compare")
+        assert item["ok"] and "mean steps waited at the line <=" in compare["expected"]
+    cycle = next(i for i in data["items"] if i["path"].endswith("traffic_light_cycle.yaml")
+                 and i["kind"] == "scenario")
+    assert cycle["stats"]["incremental"]["mean_wait"] == pytest.approx(2.74, abs=0.005)
 
 
 def test_a_failing_expectation_fails_the_batch_with_its_reason(tmp_path: Path) -> None:
@@ -151,7 +160,8 @@ def test_bad_invocations_exit_2_with_one_error_line(tmp_path: Path) -> None:
 @pytest.mark.parametrize(("expect", "message"), [
     ("expect: {min_mean: {incremental: 1}}",
      'expect.min_mean: unknown expectation "min_mean" (did you mean "min_mean_s"?); valid: '
-     "min_mean_s, max_mean_s, min_paired_difference, max_count, min_count"),
+     "min_mean_s, max_mean_s, min_paired_difference, max_count, min_count, "
+     "min_mean_wait, max_mean_wait"),
     ("expect: {min_mean_s: {incremntal: 1}}",
      'expect.min_mean_s.incremntal: unknown system "incremntal" (did you mean '
      '"incremental"?); systems: baseline, incremental'),

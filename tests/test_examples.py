@@ -28,7 +28,7 @@ def test_the_examples_live_in_the_package_and_the_checkout_links_to_them() -> No
     assert (ROOT / "scenarios").resolve() == root() / "scenarios"
     assert (ROOT / "schemas").resolve() == root() / "schemas"
     assert [e.rel for e in sorted(list_examples(), key=lambda e: e.rel)] == SHIPPED
-    assert len(SHIPPED) == 17
+    assert len(SHIPPED) == 26
     assert [p.name for p in default_scenarios()] == ["traffic_light.yaml", "yield_sign.yaml"]
 
 
@@ -36,12 +36,13 @@ def test_examples_lists_kind_path_and_what_each_shows() -> None:
     r = CliRunner().invoke(main, ["examples"])
     assert r.exit_code == 0, r.output
     lines = r.stdout.splitlines()
-    assert lines[0].split()[:2] == ["spec", "specs/stop_sign.yaml"]
-    assert lines[0].endswith("Approach a stop sign with incremental perception: attention "
+    stop = next(line for line in lines if "specs/stop_sign.yaml" in line)
+    assert stop.split()[:2] == ["spec", "specs/stop_sign.yaml"]
+    assert stop.endswith("Approach a stop sign with incremental perception: attention "
                              "on presence, slow down for red, prepare to stop for the hexagon, "
                              "stop at the line, go")
     kinds = [line.split("  ")[0].strip() for line in lines[:-1]]
-    assert kinds == (["spec"] * 6 + ["unrealizable spec"] * 2 + ["trace"] * 3 + ["scenario"] * 3
+    assert kinds == (["spec"] * 9 + ["unrealizable spec"] * 2 + ["trace"] * 6 + ["scenario"] * 6
                      + ["schema"] * 3)
     paper = next(line for line in lines if "stop_sign_paper.yaml" in line)
     assert paper.endswith("The stop sign of case study 1 on the paper's five cells, the sign in "
@@ -67,7 +68,7 @@ def test_examples_dir_copies_everything_and_never_clobbers(tmp_path: Path) -> No
     dest = tmp_path / "rb"
     r = CliRunner().invoke(main, ["examples", str(dest)])
     assert r.exit_code == 0, r.output
-    assert r.stdout.splitlines() == [f"copied 17 files into {dest}",
+    assert r.stdout.splitlines() == [f"copied 26 files into {dest}",
                                      f"next: cd {dest} && incsym synth specs/stop_sign.yaml"]
     for rel in SHIPPED:
         assert (dest / rel).read_bytes() == (root() / rel).read_bytes()
@@ -78,7 +79,7 @@ def test_examples_dir_copies_everything_and_never_clobbers(tmp_path: Path) -> No
     for folder in folders:
         assert f"{folder}/" in helped and f"{folder}/" in (copy_examples.__doc__ or "")
     r = CliRunner().invoke(main, ["examples", str(dest)])
-    assert r.stdout.splitlines()[0] == f"copied 0 files into {dest} (17 already there, unchanged)"
+    assert r.stdout.splitlines()[0] == f"copied 0 files into {dest} (26 already there, unchanged)"
     edited = dest / "specs" / "stop_sign.yaml"
     edited.write_text(edited.read_text() + "# my edit\n")
     other = dest / "scenarios" / "yield_sign.yaml"
@@ -124,8 +125,8 @@ def test_compare_and_batch_defaults_run_from_an_empty_folder(tmp_path: Path,
     r = CliRunner().invoke(main, ["batch", "--json", "-"])
     assert r.exit_code == 0, r.output
     items = json.loads(r.stdout)["items"]
-    assert len(items) == 11 and all(item["ok"] for item in items)
-    assert sum(len(item["testcases"]) for item in items) == 25
+    assert len(items) == 17 and all(item["ok"] for item in items)
+    assert sum(len(item["testcases"]) for item in items) == 40
     assert {Path(item["path"]).parent for item in items} == {
         root() / "specs", root() / "specs" / "unrealizable", root() / "scenarios"}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]

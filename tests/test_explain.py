@@ -126,4 +126,4 @@ def test_batch_treats_the_unrealizable_folder_as_expected() -> None:
     r = CliRunner().invoke(main, ["batch", "specs"])
     assert r.exit_code == 0, r.output
     assert "expected unrealizable  got unrealizable" in r.stdout
-    assert r.stdout.strip().splitlines()[-1] == "16 of 16 testcases as expected (8 of 8 items)"
+    assert r.stdout.strip().splitlines()[-1] == "22 of 22 testcases as expected (11 of 11 items)"

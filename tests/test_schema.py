@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 from click.testing import CliRunner
 
 from helpers import ROOT
@@ -273,8 +274,18 @@ def test_the_reference_examples_are_files_both_accept(tmp_path: Path) -> None:
     from incsym.play.trace import load_trace
     from incsym.translate import translate
 
-    modeline, spec, sc, trace, plain, *rest = _yaml_blocks(ROOT / "docs" / "yaml-reference.md")
+    modeline, spec, sc, dyn, trace, plain, *rest = _yaml_blocks(
+        ROOT / "docs" / "yaml-reference.md")
     assert rest == [] and modeline.startswith("# yaml-language-server: $schema=")
+    # the dynamics example: each tree's entry in the shipped scenario of its spec
+    for tree, body in yaml.safe_load(dyn)["dynamics"].items():
+        name = {"light": "traffic_light_cycle", "crossing": "pedestrian_crossing"}[tree]
+        doc = yaml.safe_load((ROOT / "scenarios" / f"{name}.yaml").read_text())
+        doc["dynamics"] = {tree: body}
+        doc["spec"] = str(ROOT / "specs" / f"{name}.yaml")
+        _valid(yaml.safe_dump(doc), "scenario")
+        (tmp_path / f"{name}.yaml").write_text(yaml.safe_dump(doc))
+        assert load_scenario(tmp_path / f"{name}.yaml").dynamics[tree] is not None
     _valid(spec, "spec")
     load_spec_text(spec)
     _valid(sc, "scenario")

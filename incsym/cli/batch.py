@@ -52,7 +52,8 @@ def batch(paths: tuple[str, ...], jobs: int | None, junit_file: str | None,
     says `expect: unrealizable` or lies under a folder named unrealizable. A
     scenario's controllers must be realizable and verified, and its comparison
     (with its own trials and seed) must meet its `expect:` thresholds
-    (min_mean_s, max_mean_s, min_paired_difference, max_count, min_count).
+    (min_mean_s, max_mean_s, min_paired_difference, max_count, min_count,
+    min_mean_wait, max_mean_wait).
 
     Items run in parallel, each in its own process: a crash or --timeout
     fails that item only. A line per finished item goes to stderr, the table

@@ -160,24 +160,29 @@ def _eventually(node: Node, members: tuple[Symbol, ...],
                             f"list of them: {_valid_targets(members)}; got {_got(item)}")
         if sym == NONE:
             if not any(b is None for _, b in changes):
-                raise SpecError(item.loc, f'eventually: {NONE} cannot occur: no change leads '
-                                f'to {NONE} (add one, e.g. "{members[0]} -> {NONE}")')
+                raise SpecError(item.loc, f'{NONE} cannot occur: no change leads to {NONE} '
+                                f'(add one, e.g. "{members[0]} -> {NONE}")')
             value: Symbol | None = None
         elif sym not in members:
-            raise SpecError(item.loc, f'eventually: "{sym}" cannot occur: it is not a symbol '
-                            f"of the dynamic level; its symbols: {_valid_targets(members)}")
+            raise SpecError(item.loc, f'"{sym}" cannot occur: it is not a symbol of the '
+                            f"dynamic level; its symbols: {_valid_targets(members)}")
         else:
             value = sym
         if value not in chosen:
             chosen.append(value)
+    if set(members) <= set(chosen):
+        raise SpecError(node.loc, "eventually names every member of the dynamic level, so it "
+                        "assumes nothing; name the states the world always returns to, or "
+                        "leave it out")
     stuck = unreachable(members, changes, tuple(chosen))
     if stuck:
         shown = ", ".join(NONE if b is None else b for b in chosen)
-        raise SpecError(node.loc, f"eventually: {shown} cannot occur once the state is "
-                        f"{stuck[0]}: no chain of changes leads from {stuck[0]} to "
-                        f"{' or '.join([NONE if b is None else b for b in chosen])}"
-                        f"{'' if None in chosen else f' (or to {NONE})'}; add a change, or "
-                        "name a state every member can reach")
+        goal = " or ".join(NONE if b is None else b for b in chosen)
+        leaves = any(b is None for _, b in changes) and None not in chosen
+        raise SpecError(node.loc, f"{shown} cannot occur once the state is {stuck[0]}: no "
+                        f"chain of changes leads from {stuck[0]} to {goal}"
+                        f"{f' (or to {NONE})' if leaves else ''}; add a change, or name a "
+                        "state every member can reach")
     return tuple(chosen)
 
 

@@ -306,8 +306,8 @@ def _markov(body: Node, loc: Location, tree: Tree, dyn: Dynamic, event: bool) ->
                            f'{p:g}, but the spec allows no change "{member} -> {target}" '
                            f"({_changes(dyn, member)}); give it 0 or allow the change")
             if b is None and p > 0 and event:
-                raise _err(tloc, f'the event\'s object ("{tree.name}") would leave (to {NONE}) '
-                           "before it may be perceived, so s would be undefined; choose "
+                raise _err(tloc, f'the event\'s object ("{tree.name}") may leave (to {NONE}) '
+                           "before it is perceived, so s would be undefined; choose "
                            "another event tree or give it 0")
             if p > 0:
                 entries.append((b, p))

@@ -110,6 +110,7 @@ def _spec() -> dict[str, Any]:
         "guaranteed": _depth_table("this tree's own distance -> level surely resolved by "
                                    "then (overrides perception.guaranteed; default: the "
                                    "tree's resolution)"),
+        "dynamic": _dynamic(),
     }, ("name", "root"), "one refinement tree")
     assert tuple(tree["properties"]) == TREE_KEYS
     cell = _ident("a cell name")
@@ -204,6 +205,33 @@ def _spec() -> dict[str, Any]:
     }
 
 
+def _dynamic() -> dict[str, Any]:
+    name = IDENT[1:-1]
+    word = f"(?:{name}|none)"
+    chain = {"type": "string", "pattern": rf"^\s*{name}\s*(->\s*{word}\s*)+$",
+             "description": "a chain of changes a -> b -> ... (none: the object leaves)"}
+    target = {"type": "string", "pattern": f"^{word}$",
+              "description": "a member of the dynamic level, or none (the object has left)"}
+    return _obj({
+        "level": _ident("a level of the tree, all of whose nodes are leaves"),
+        "symbols": {"type": "array", "minItems": 1, "uniqueItems": True,
+                    "description": "sibling leaves (instead of a level)",
+                    "items": _ident("a leaf")},
+        "changes": {"description": "the changes the world may make between steps, each a "
+                    "chain a -> b -> ...; a change stays under one parent",
+                    "oneOf": [chain, {"type": "array", "minItems": 1, "items": chain}]},
+        "eventually": {"description": "fairness: the object does not stay at the other "
+                       "members for ever (env_prog)",
+                       "oneOf": [target, {"type": "array", "minItems": 1, "uniqueItems": True,
+                                          "items": target}]},
+        "dwell": {"type": "integer", "minimum": 1, "maximum": 64, "default": 1,
+                  "description": "at most one change every this many steps"},
+    }, ("changes",), "leaves whose true value the world changes between steps "
+        "(docs/semantics.md, section 3.1)",
+        **{"if": {"required": ["level"]}, "then": {"not": {"required": ["symbols"]}},
+           "else": {"required": ["symbols"]}})
+
+
 _PART_WHAT = {
     "env_init": "assumptions on the first perception (no actions)",
     "env_safety": "assumptions on each step; X(...) of perception only",
@@ -283,7 +311,31 @@ def _scenario() -> dict[str, Any]:
             "min_count": _per_system("action -> fewest trials that must choose it",
                                      {"type": "object", "minProperties": 1,
                                       "additionalProperties": NUMBER0}),
+            "min_mean_wait": _per_system("lowest acceptable mean of the steps waited at the "
+                                         "line", NUMBER0),
+            "max_mean_wait": _per_system("highest acceptable mean of the steps waited at the "
+                                         "line", NUMBER0),
         }, (), "thresholds `incsym batch` checks on the comparison"),
+        "dynamics": {"type": "object", "description": "tree with a dynamic level -> how the "
+                     "world changes it: a fixed phase program or a Markov chain (simulation "
+                     "only)",
+                     "additionalProperties": {"oneOf": [
+                         _obj({"phases": {"type": "array", "minItems": 1,
+                                          "description": "the program, repeated: {member: "
+                                          "steps} in the order shown",
+                                          "items": {"type": "object", "minProperties": 1,
+                                                    "maxProperties": 1,
+                                                    "additionalProperties": {
+                                                        "type": "integer", "minimum": 1,
+                                                        "description": "steps"}}}},
+                              ("phases",), title="{phases: [...]}"),
+                         _obj({"markov": {"type": "object", "minProperties": 1,
+                                          "description": "member -> {next member or none: "
+                                          "probability}, each row summing to 1",
+                                          "additionalProperties": {
+                                              "type": "object", "minProperties": 1,
+                                              "additionalProperties": PROBABILITY}}},
+                              ("markov",), title="{markov: {...}}")]}},
     }, ("name", "spec", "ground_truth"),
         "an incsym scenario: one event's ground truth and resolution probabilities, for "
         "simulation only")

@@ -88,6 +88,28 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           (r"unknown cell", r"self-loop", r"duplicate edge", r"unknown target cell",
            r"leaves the target", r"has no path to the target", r"all its successors lie",
            r"is shorter than the horizon", r"needs an integer horizon")),
+    Check("spec", "A dynamic level (`dynamic:`) holds leaves: a level whose nodes are all "
+          "leaves, or sibling leaves of the tree; each change joins two of them with one "
+          "parent (or leads to `none`, which ends a chain), and changes something; "
+          "`eventually` names members (or `none` when a change leads there) that a chain of "
+          "changes reaches from every member, leaving some member out.",
+          (r"a dynamic level holds leaves only", r"dynamic symbols are leaves",
+           r"is not a sibling of", r"is listed twice; list each leaf once",
+           r"outside the dynamic level", r"is not a symbol of the dynamic level",
+           r"does not come back by a change", r"changes nothing", r"crosses parents",
+           r"cannot occur", r"assumes nothing", r'give either "level: NAME"', r"a dynamic level needs",
+           r"unknown symbol .* in tree", r"a change is")),
+    Check("scenario", "`dynamics` names trees with a dynamic level in the spec and their "
+          "members; a phase program lasts at least the spec's `dwell` per phase and changes "
+          "only as the spec allows (cyclically, no phase twice in a row), and shows every "
+          "member the ground truth may start with; each Markov row sums to 1, and changes "
+          "with positive probability only as the spec allows, never taking the event's "
+          "object away.",
+          (r"has no dynamic level in the spec", r"has no tree", r"is not a member of the "
+           r"dynamic", r"is shorter than the spec's dwell", r"two phases in a row",
+           r"but the spec allows no change", r"the phase program never shows it",
+           r"each row of a Markov chain must sum to 1", r"may leave \(to none\)",
+           r"a phase lasts a whole number of steps", r"give one of phases")),
     Check("scenario", "`spec` names an existing spec file (relative to the scenario) that "
           "loads, and `event`, the trees of `ground_truth`, `resolution`, `faults` and "
           "`placement`, their leaves and levels, and `bad_actions` exist in that spec; "

@@ -29,6 +29,9 @@ KEY_NAMES = {
     "expect.min_mean_s": "<system>", "expect.max_mean_s": "<system>",
     "expect.max_count": "<system>", "expect.max_count.<system>": "<action>",
     "expect.min_count": "<system>", "expect.min_count.<system>": "<action>",
+    "expect.min_mean_wait": "<system>", "expect.max_mean_wait": "<system>",
+    "dynamics": "<tree>", "dynamics.<tree>.phases[]": "<member>",
+    "dynamics.<tree>.markov": "<member>", "dynamics.<tree>.markov.<member>": "<next>",
 }
 
 

@@ -31,6 +31,8 @@ def candidates(dyn: Dynamic) -> list[tuple[Symbol | None, ...]]:
     out: list[tuple[Symbol | None, ...]] = []
     for size in range(1, len(pool) + 1):
         for combo in itertools.combinations(pool, size):
+            if set(dyn.members) <= set(combo):
+                continue  # names every member: it assumes nothing (the loader refuses it)
             if not unreachable(dyn.members, dyn.changes, combo):
                 out.append(combo)
                 if len(out) >= MAX_CANDIDATES:

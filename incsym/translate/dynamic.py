@@ -130,11 +130,8 @@ class SlotDynamics:
                 self._origin("dwell: no object, the counter rests at 0", loc))
         ctx.add("env_safety", imp(neg(in_set(k, self.members, True)), eq(h, 0, True)),
                 self._origin("dwell: not at the dynamic level, the counter is 0", loc))
-        changes = []
-        for a in dyn.members:
-            targets = [idx[b] for b in dyn.next(a)] + ([0] if dyn.gone(a) else [])
-            if targets:
-                changes.append(conj([eq(k, idx[a]), in_set(k, targets, True)]))
+        changes = [conj([eq(k, idx[a]), in_set(k, [idx[b] for b in dyn.next(a)], True)])
+                   for a in dyn.members if dyn.next(a)]
         ctx.add("env_safety", imp(disj(changes), conj([eq(h, top), eq(h, 0, True)])),
                 self._origin(f"dwell: a change needs the state held {dyn.dwell} steps", loc))
         count = conj([imp(eq(h, v), eq(h, min(v + 1, top), True)) for v in range(top + 1)])

@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=../schemas/scenario.schema.json
-# A world that changes (issue 18): the pedestrian crossing of
-# specs/pedestrian_crossing.yaml. Illustrative numbers, in the spirit of the
-# tutorial's crossing (docs/tutorial.md):
+# A pedestrian crossing whose state changes while the car waits, as a
+# Markov chain (specs/pedestrian_crossing.yaml). Illustrative numbers
+# (docs/tutorial.md builds this crossing step by step):
 # - what the crossing is when it comes into view: a zebra crossing with
 #   someone on it (30%) or clear (30%), a signal crossing showing walk (20%)
 #   or drive (20%);

@@ -1,6 +1,6 @@
 # yaml-language-server: $schema=../schemas/scenario.schema.json
-# A world that changes (issue 18): the level crossing of
-# specs/railway_crossing.yaml. Illustrative numbers:
+# A level crossing whose barriers move and whose trains pass
+# (specs/railway_crossing.yaml). Illustrative numbers:
 # - the barriers follow a fixed program: up 9 steps, down 6 (each at least
 #   the spec's dwell of 3 steps); they are up at the first step in 60% of
 #   trials;

@@ -1,8 +1,8 @@
 # yaml-language-server: $schema=../schemas/scenario.schema.json
-# A world that changes (issue 18): the traffic light of
-# specs/traffic_light_cycle.yaml with a fixed-time signal. The cycle is 18
-# steps: red 9, green 8, yellow 1 (a cycle of about 90 s at 5 s a step; the
-# shares match scenarios/traffic_light.yaml: red 45%, green 40%, amber 5%).
+# A traffic light with a fixed-time cycle (specs/traffic_light_cycle.yaml).
+# The cycle is 18 steps: red 9, green 8, yellow 1 (about 90 s at 5 s a
+# step; the shares match scenarios/traffic_light.yaml: red 45%, green 40%,
+# amber 5%).
 # Each trial starts at a random point of the cycle: the ground truth says
 # what the light shows at the first step, and the phase offset is drawn
 # uniformly among the steps that show it. 10% of intersections are

@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../schemas/spec.schema.json
-# A world that changes (issue 18; docs/semantics.md, section 3.1): the
+# A world that changes (docs/semantics.md, section 3.1): the
 # tutorial's pedestrian crossing (docs/tutorial.md, section 8), where the
 # crossing's state changes while the car waits. Someone steps onto a zebra
 # crossing and leaves it; a signal crossing switches between walk and drive.

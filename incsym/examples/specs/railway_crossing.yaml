@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../schemas/spec.schema.json
-# A world that changes (issue 18; docs/semantics.md, section 3.1): a level
+# A world that changes (docs/semantics.md, section 3.1): a level
 # crossing with barriers, and a train. The barriers are a dynamic level that
 # moves at most every 3 steps (dwell: 3); a train near the crossing is first
 # approaching, then on the crossing, then gone (a change to none). The car

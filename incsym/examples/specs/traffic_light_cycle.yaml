@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../schemas/spec.schema.json
-# A world that changes (issue 18; docs/semantics.md, section 3.1): the
+# A world that changes (docs/semantics.md, section 3.1): the
 # traffic light of case study II (specs/traffic_light.yaml) with a real
 # cycle. The light's colour is a dynamic level (red -> green -> yellow ->
 # red), so it may change while the car waits at the line; the car stands

@@ -1,4 +1,5 @@
 # yaml-language-server: $schema=../../schemas/trace.schema.json
+# spec: ../pedestrian_crossing.yaml
 description: >
   A zebra crossing comes into view 3 cells ahead and is resolved level by
   level; someone is on the crosswalk when the car reaches the line, stays

@@ -1,4 +1,5 @@
 # yaml-language-server: $schema=../../schemas/trace.schema.json
+# spec: ../railway_crossing.yaml
 description: >
   A level crossing comes into view 4 cells ahead, with a train near it, and
   its barriers are down. The car stops at the line while the train

@@ -1,4 +1,5 @@
 # yaml-language-server: $schema=../../schemas/trace.schema.json
+# spec: ../traffic_light_cycle.yaml
 description: >
   An intersection comes into view 4 cells ahead; its light is red from 2
   cells on and stays red for four steps after the car stops at the line,
