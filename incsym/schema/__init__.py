@@ -228,8 +228,13 @@ def _dynamic() -> dict[str, Any]:
                   "description": "at most one change every this many steps"},
     }, ("changes",), "leaves whose true value the world changes between steps "
         "(docs/semantics.md, section 3.1)",
-        **{"if": {"required": ["level"]}, "then": {"not": {"required": ["symbols"]}},
-           "else": {"required": ["symbols"]}})
+        **_LEVEL_OR_SYMBOLS)
+
+
+#: `level` or `symbols`, never both
+_LEVEL_OR_SYMBOLS: dict[str, Any] = {
+    "if": {"required": ["level"]}, "then": {"not": {"required": ["symbols"]}},
+    "else": {"required": ["symbols"]}}
 
 
 _PART_WHAT = {

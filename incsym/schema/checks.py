@@ -97,7 +97,8 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
            r"is not a sibling of", r"is listed twice; list each leaf once",
            r"outside the dynamic level", r"is not a symbol of the dynamic level",
            r"does not come back by a change", r"changes nothing", r"crosses parents",
-           r"cannot occur", r"assumes nothing", r'give either "level: NAME"', r"a dynamic level needs",
+           r"cannot occur", r"assumes nothing", r'give either "level: NAME"',
+           r"a dynamic level needs",
            r"unknown symbol .* in tree", r"a change is")),
     Check("scenario", "`dynamics` names trees with a dynamic level in the spec and their "
           "members; a phase program lasts at least the spec's `dwell` per phase and changes "
