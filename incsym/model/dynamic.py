@@ -19,6 +19,7 @@ from typing import cast
 
 from incsym.errors import Location, SpecError
 from incsym.model.spec import Dynamic, Symbol, Tree
+from incsym.model.validate import check_keys, got, integer, name_of, sequence
 from incsym.model.yamlsrc import Node
 
 KEYS = ("level", "symbols", "changes", "eventually", "dwell")
@@ -28,21 +29,20 @@ MAX_DWELL = 64
 
 def parse_dynamic(node: Node, tree: Tree) -> Dynamic:
     """The validated `Dynamic` of `tree` from its `dynamic:` mapping `node`."""
-    from incsym.model.loader import _int, _keys, _name, _seq
 
-    _keys(node, KEYS)
+    check_keys(node, KEYS)
     level_node, symbols_node = node.get("level"), node.get("symbols")
     if (level_node is None) == (symbols_node is None):
         raise SpecError(node.head(), 'give either "level: NAME" (every node of one level, '
                         'all leaves) or "symbols: [LEAF, ...]" (sibling leaves)')
     level: str | None = None
     if level_node is not None:
-        level = _name(level_node, "level name")
+        level = name_of(level_node, "level name")
         members = _level_members(tree, level, level_node.loc)
     else:
         assert symbols_node is not None
-        items = _seq(symbols_node, "sibling leaves")
-        members = tuple(_name(x, "symbol") for x in items)
+        items = sequence(symbols_node, "sibling leaves")
+        members = tuple(name_of(x, "symbol") for x in items)
         _check_siblings(tree, members, items)
     changes = _changes(node, tree, members)
     eventually: tuple[Symbol | None, ...] = ()
@@ -50,7 +50,7 @@ def parse_dynamic(node: Node, tree: Tree) -> Dynamic:
     if ev_node is not None:
         eventually = _eventually(ev_node, members, changes)
     dwell_node = node.get("dwell")
-    dwell = _int(dwell_node, "dwell (the least number of steps between two changes)", 1,
+    dwell = integer(dwell_node, "dwell (the least number of steps between two changes)", 1,
                  MAX_DWELL) if dwell_node is not None else 1
     return Dynamic(members, changes, eventually, dwell, node.head(), level,
                    node.child_loc("eventually") if ev_node is not None else None,
@@ -99,7 +99,6 @@ def _valid_targets(members: tuple[Symbol, ...]) -> str:
 
 def _changes(node: Node, tree: Tree, members: tuple[Symbol, ...]
              ) -> tuple[tuple[Symbol, Symbol | None], ...]:
-    from incsym.model.loader import _got
 
     cnode = node.get("changes")
     example = f'changes: ["{members[0]} -> {members[-1] if len(members) > 1 else NONE}"]'
@@ -109,13 +108,13 @@ def _changes(node: Node, tree: Tree, members: tuple[Symbol, ...]
     entries = [cnode] if cnode.kind == "scalar" else cnode.value if cnode.is_seq() else None
     if entries is None or not entries:
         raise SpecError(cnode.loc, f"a dynamic level needs at least one change (a chain "
-                        f'"a -> b -> ..."), e.g. {example}; got {_got(cnode)}')
+                        f'"a -> b -> ..."), e.g. {example}; got {got(cnode)}')
     out: list[tuple[Symbol, Symbol | None]] = []
     for entry in cast(list[Node], entries):
         text = entry.value
         if entry.kind != "scalar" or not isinstance(text, str):
             raise SpecError(entry.loc, f'a change is a string "a -> b" (a chain "a -> b -> c" '
-                            f"for several); got {_got(entry)}")
+                            f"for several); got {got(entry)}")
         names = [w.strip() for w in text.split("->")]
         if len(names) < 2 or any(not w for w in names):
             raise SpecError(entry.loc, f'a change is "a -> b" (a chain "a -> b -> c" for '
@@ -146,7 +145,6 @@ def _changes(node: Node, tree: Tree, members: tuple[Symbol, ...]
 
 def _eventually(node: Node, members: tuple[Symbol, ...],
                 changes: tuple[tuple[Symbol, Symbol | None], ...]) -> tuple[Symbol | None, ...]:
-    from incsym.model.loader import _got
 
     items = node.value if node.is_seq() else [node]
     if not items:
@@ -157,7 +155,7 @@ def _eventually(node: Node, members: tuple[Symbol, ...],
         sym = item.value
         if item.kind != "scalar" or not isinstance(sym, str):
             raise SpecError(item.loc, f"eventually takes a member of the dynamic level or a "
-                            f"list of them: {_valid_targets(members)}; got {_got(item)}")
+                            f"list of them: {_valid_targets(members)}; got {got(item)}")
         if sym == NONE:
             if not any(b is None for _, b in changes):
                 raise SpecError(item.loc, f'{NONE} cannot occur: no change leads to {NONE} '
