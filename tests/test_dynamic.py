@@ -413,3 +413,160 @@ def test_results_carry_the_wait_only_for_a_world_that_changes(tmp_path: Path) ->
     sdata = json.loads(results_json([static], None, None))["events"][0]
     assert "wait_range" not in sdata and "wait" not in sdata["systems"]["incremental"]
     assert trials_csv([static]).splitlines()[0].endswith(",chosen")
+
+
+# --- D1-D6 on concrete traces: `play` refuses what section 3.1 forbids ---------------------------
+_LIGHT_TO_C0 = ["{}", "{light: intersection@c4}", "{light: traffic_light@c3}",
+                "{light: red_light@c2}", "{light: red_light@c1}", "{light: red_light@c0}"]
+_BARRIERS_TO_C0 = ["{}", "{crossing: level_crossing@c4}",
+                   "{crossing: level_crossing@c3, train: train_near@c3}",
+                   "{crossing: barriers_down@c2, train: train_near@c2}",
+                   "{crossing: barriers_down@c1, train: train_approaching@c1}",
+                   "{crossing: barriers_down@c0, train: train_approaching@c0}"]
+REFUSED = [
+    ("traffic_light_cycle", [*_LIGHT_TO_C0, "{light: yellow_light@c0}"],
+     "step 6: perception {light=yellow_light@c0} after {light=red_light@c0, do=stop} violates "
+     "the environment assumption dynamic light: standing still: red_light stays or changes to "
+     "green_light (specs/traffic_light_cycle.yaml:18)"),
+    ("railway_crossing", [*_BARRIERS_TO_C0,
+                          "{crossing: barriers_up@c0, train: train_on_crossing@c0}",
+                          "{crossing: barriers_down@c0, train: train_on_crossing@c0}"],
+     "step 7: perception {crossing=barriers_down@c0, train=train_on_crossing@c0} after "
+     "{crossing=barriers_up@c0, train=train_on_crossing@c0, do=stop} violates the environment "
+     "assumption dynamic crossing: dwell: a change needs the state held 3 steps "
+     "(specs/railway_crossing.yaml:24)"),
+    ("railway_crossing", [*_BARRIERS_TO_C0[:2], "{crossing: level_crossing@c3}",
+                          "{crossing: barriers_down@c2}", "{crossing: barriers_down@c1}",
+                          "{crossing: barriers_down@c0}",
+                          "{crossing: barriers_down@c0, train: train_on_crossing@c0}"],
+     "step 6: perception {crossing=barriers_down@c0, train=train_on_crossing@c0} after "
+     "{crossing=barriers_down@c0, train=none, do=stop} violates the environment assumption "
+     "movement train: stationary: no new information (static knowledge) "
+     "(specs/railway_crossing.yaml:41)"),
+    ("pedestrian_crossing", ["{}", "{crossing: crossing_ahead@c3}",
+                             "{crossing: zebra_crossing@c2}", "{crossing: zebra_clear@c1}",
+                             "{crossing: person_on_crosswalk@c0}", "{}"],
+     "step 5: perception {crossing=none} after {crossing=person_on_crosswalk@c0, do=stop} "
+     "violates the environment assumption dynamic crossing: standing still: "
+     "person_on_crosswalk stays or changes to zebra_clear (specs/pedestrian_crossing.yaml:19)"),
+]
+
+
+@pytest.mark.parametrize(("name", "steps", "error"), REFUSED,
+                         ids=["D1_no_such_change", "D5_dwell", "P4_no_appearing_when_still",
+                              "D1_a_person_does_not_vanish"])
+def test_play_refuses_a_world_the_assumptions_forbid(name: str, steps: list[str], error: str,
+                                                     tmp_path: Path) -> None:
+    """Each trace is admissible up to its last step, which breaks exactly the named formula."""
+    trace = tmp_path / "t.yaml"
+    trace.write_text("steps:\n" + "".join(f"  - {s}\n" for s in steps))
+    r = CliRunner().invoke(main, ["play", f"specs/{name}.yaml", "--trace", str(trace)])
+    assert r.exit_code == 1 and r.stderr.splitlines() == [f"Error: {error}"], r.output
+    # one step less is admissible, and the car is standing still at the line
+    trace.write_text("steps:\n" + "".join(f"  - {s}\n" for s in steps[:-1]))
+    r = CliRunner().invoke(main, ["play", f"specs/{name}.yaml", "--trace", str(trace)])
+    assert r.exit_code == 0 and r.stdout.splitlines()[-1].endswith("stop"), r.output
+
+
+def test_a_change_while_moving_shows_on_arrival(tmp_path: Path) -> None:
+    """P6 with changes: a clear crosswalk may be taken by someone as the car comes closer."""
+    trace = tmp_path / "t.yaml"
+    trace.write_text("steps:\n  - {}\n  - {crossing: crossing_ahead@c3}\n"
+                     "  - {crossing: zebra_crossing@c2}\n  - {crossing: zebra_clear@c1}\n"
+                     "  - {crossing: person_on_crosswalk@c0}\n"
+                     "  - {crossing: zebra_clear@c0}\n  - {}\n")
+    r = CliRunner().invoke(main, ["play", "specs/pedestrian_crossing.yaml", "--trace",
+                                  str(trace)])
+    assert r.exit_code == 0, r.output
+    acts = [line.split()[-1] for line in r.stdout.splitlines()[1:]]
+    assert acts == ["proceed", "slow_gently", "slow_gently", "proceed", "stop", "proceed",
+                    "proceed"]
+
+
+# --- the independent re-solve: three solvers on the new assumptions -------------------------
+def _three_way(text: str, variant: str) -> None:
+    from incsym.synth import tulip_engine
+    from incsym.synth.omega_engine import is_realizable
+
+    gr1 = translate(load_spec_text(text, "<dyn>"), variant)  # type: ignore[arg-type]
+    omega = is_realizable(gr1)
+    tulip = tulip_engine.is_realizable(gr1, "omega")[0]
+    gr1py = tulip_engine.is_realizable(gr1, "gr1py")[0]
+    assert omega == tulip == gr1py, (omega, tulip, gr1py, text)
+
+
+@pytest.mark.slow  # gr1py is explicit-state: about 3 s a spec here
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(dynamic_specs(tiny=True), st.sampled_from(["incremental", "baseline"]))
+def test_omega_tulip_and_gr1py_agree_on_dynamic_specs_many(text: str, variant: str) -> None:
+    _three_way(text, variant)
+
+
+def test_the_examples_export_and_solve_again(tmp_path: Path) -> None:
+    """gr1c and slugsin exports of the new examples give the same verdict when read back."""
+    from incsym.interchange import export, load_gr1
+
+    for name in EXAMPLES:
+        gr1 = translate(load_spec(f"specs/{name}.yaml"))
+        for fmt, ext in (("gr1c", "spc"), ("slugsin", "slugsin")):
+            path = tmp_path / f"{name}.{ext}"
+            path.write_text(export(gr1, fmt))  # type: ignore[arg-type]
+            back = synthesize(load_gr1(path))
+            assert back.controller is not None, (name, fmt)
+
+
+# --- the issue's bad inputs: one Error line, exit 2 --------------------------------------------
+ISSUE_BAD = {  # case: (fixture, what the line says would be valid)
+    "a change that names a symbol outside its level": (
+        "bad/dynamic_change_to_unsignalized.yaml", "its symbols: red_light, yellow_light"),
+    "a change that names no symbol of the tree": (
+        "bad/dynamic_change_outside_level.yaml", "its symbols: red_light, yellow_light"),
+    "a dynamic level with no changes": (
+        "bad/dynamic_no_changes.yaml", 'e.g. changes: ["red_light -> green_light"]'),
+    "fairness on a symbol that cannot occur": (
+        "bad/dynamic_eventually_unknown.yaml", "its symbols: red_light, yellow_light"),
+    "fairness on a state no change leads to": (
+        "bad/dynamic_eventually_unreachable.yaml", "add a change, or name a state every member"),
+    "a phase duration that is not an integer": (
+        "bad_scenarios/phase_duration_fraction.yaml", "a whole number of steps >= 1; got 2.5"),
+    "a phase duration that is not positive": (
+        "bad_scenarios/phase_duration_zero.yaml", "a whole number of steps >= 1; got 0"),
+    "a Markov row that does not sum to 1": (
+        "bad_scenarios/markov_row_sum.yaml", "sums to 0.9; each row of a Markov chain must sum"),
+}
+
+
+@pytest.mark.parametrize(("fixture", "valid"), list(ISSUE_BAD.values()), ids=list(ISSUE_BAD))
+def test_the_issues_bad_inputs_get_one_error_line(fixture: str, valid: str,
+                                                  tmp_path: Path) -> None:
+    path = Path("tests/fixtures") / fixture
+    expect = path.read_text().splitlines()[0].removeprefix("# expect: ")
+    out = tmp_path / "out"
+    cmd = ["synth", str(path), "--out", str(out)] if fixture.startswith("bad/") else [
+        "compare", str(path), "--trials", "2", "--out", str(out)]
+    r = CliRunner().invoke(main, cmd)
+    assert (r.exit_code, r.stdout, r.stderr.splitlines()) == (2, "", [expect])
+    assert expect.startswith(f"Error: {path}:") and valid in expect
+    assert not out.exists()
+
+
+# --- Markov chains: frequencies as the rows say ------------------------------------------------
+def test_markov_frequencies_follow_the_rows() -> None:
+    sc = load_scenario("scenarios/pedestrian_crossing.yaml")
+    chain = sc.dynamics["crossing"]
+    traj = chain.trajectory("person_on_crosswalk", 0.25)
+    path = [traj.at(t) for t in range(40_000)]
+    moves: dict[str, dict[str, int]] = {}
+    for a, b in itertools.pairwise(path):
+        moves.setdefault(a, {}).setdefault(b, 0)
+        moves[a][b] += 1
+    assert set(moves) == {"person_on_crosswalk", "zebra_clear"}  # a zebra stays a zebra
+    for a, row in chain.rows.items():
+        if a not in moves:
+            continue
+        n = sum(moves[a].values())
+        for b, p in row:
+            got = moves[a].get(b or "absent", 0) / n
+            assert abs(got - p) < 4 * (p * (1 - p) / n) ** 0.5 + 1e-9, (a, b, got, p)
+    # the stationary share of someone on the crosswalk: 0.1 / (0.3 + 0.1)
+    assert abs(path.count("person_on_crosswalk") / len(path) - 0.25) < 0.02
