@@ -52,10 +52,24 @@ def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:
     for item in cast(list[Node], steps_node.value):
         out.append(_step(item, gr1))
     if any(t.dynamic is not None for t in gr1.slots.values()):
-        from incsym.translate.dynamic import fill_dwell
-
-        fill_dwell(gr1, out)  # never in a trace: computed from the knowledge
+        _fill_dwell(gr1, out)  # never in a trace: computed from the knowledge
     return out
+
+
+def _fill_dwell(gr1: GR1Spec, steps: list[dict[str, int]]) -> None:
+    """Set every slot's dwell counter in `steps` (one environment assignment per step,
+    in order) as `next_dwell` computes it, starting from 0."""
+    from incsym.translate.dynamic import next_dwell
+
+    counters = [(slot, tree, dw) for slot, tree in gr1.slots.items()
+                if (dw := tree.dwell_var(slot)) is not None and dw in gr1.variables]
+    for slot, tree, dw in counters:
+        assert tree.dynamic is not None
+        k, h = 0, 0
+        for env in steps:
+            h = next_dwell(tree.dynamic, tree.index, k, h, env.get(slot, 0))
+            k = env.get(slot, 0)
+            env[dw] = h
 
 
 def _step(item: Node, gr1: GR1Spec) -> dict[str, int]:

@@ -11,8 +11,8 @@ level (docs/semantics.md, 3.1), how the true member changes step by step::
           - yellow_light: 1
       crossing:
         markov:                  # per step: P(next | now); each row sums to 1
-          pedestrian_waiting: {pedestrian_waiting: 0.6, zebra_clear: 0.4}
-          zebra_clear: {zebra_clear: 0.9, pedestrian_waiting: 0.1}
+          person_on_crosswalk: {person_on_crosswalk: 0.7, zebra_clear: 0.3}
+          zebra_clear: {zebra_clear: 0.9, person_on_crosswalk: 0.1}
 
 Both are simulation only, like every probability of a scenario; the
 loader checks them against the spec (every change they make is one the spec
@@ -189,6 +189,15 @@ def _err(loc: Location, msg: str) -> ScenarioError:
     return ScenarioError(loc, msg)
 
 
+def probability(node: Node) -> float:
+    """A probability in [0, 1] (every probability of a scenario is read by this)."""
+    v = node.value if node.kind == "scalar" else None
+    if isinstance(v, bool) or not isinstance(v, int | float) or not (0.0 <= v <= 1.0) or \
+            math.isnan(v):
+        raise _err(node.loc, f"expected a probability in [0, 1]; got {node.plain()!r}")
+    return float(v)
+
+
 def parse_dynamics(node: Node | None, spec: Spec, event: str,
                    ground_truth: dict[str, dict[str, float]]) -> dict[str, Model]:
     """The `dynamics:` of a scenario, checked against `spec`'s dynamic levels."""
@@ -276,8 +285,6 @@ def _changes(dyn: Dynamic, a: str) -> str:
 
 
 def _markov(body: Node, loc: Location, tree: Tree, dyn: Dynamic, event: bool) -> Markov:
-    from incsym.scenario.loader import _prob
-
     if not body.is_map() or not body.value:
         first = dyn.members[0]
         other = (dyn.next(first) or (NONE,))[0]
@@ -298,7 +305,7 @@ def _markov(body: Node, loc: Location, tree: Tree, dyn: Dynamic, event: bool) ->
             if target != NONE and target not in dyn.members:
                 raise _err(tloc, f'"{target}" is not a member of the dynamic {dyn.describe()}; '
                            f"next states: {_members(dyn)} (or {NONE})")
-            p = _prob(pnode)
+            p = probability(pnode)
             b = None if target == NONE else target
             if p > 0 and target != member and not (b is None and dyn.gone(member)) and \
                     not (b is not None and b in dyn.next(member)):

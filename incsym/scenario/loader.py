@@ -27,6 +27,8 @@ from incsym.model.yamlsrc import (
     read_input,
     refuse_other_kind,
 )
+from incsym.scenario.dynamics import parse_dynamics
+from incsym.scenario.dynamics import probability as _prob
 
 ABSENT = "absent"
 KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth", "resolution",
@@ -121,14 +123,6 @@ def _err(loc: Location, msg: str) -> ScenarioError:
     return ScenarioError(loc, msg)
 
 
-def _prob(node: Node) -> float:
-    v = node.value if node.kind == "scalar" else None
-    if isinstance(v, bool) or not isinstance(v, int | float) or not (0.0 <= v <= 1.0) or \
-            math.isnan(v):
-        raise _err(node.loc, f"expected a probability in [0, 1]; got {node.plain()!r}")
-    return float(v)
-
-
 def load_scenario(path: str | Path, trials: int | None = None,
                   seed: int | None = None, overrides: dict[str, Any] | None = None) -> Scenario:
     """Load `path`, its spec, and validate the probabilities against the trees.
@@ -220,8 +214,6 @@ def load_scenario(path: str | Path, trials: int | None = None,
     expect = _expect(root.get("expect"), spec)
     dynamics: dict[str, Any] = {}
     if root.get("dynamics") is not None:
-        from incsym.scenario.dynamics import parse_dynamics  # only scenarios that have one
-
         dynamics = dict(parse_dynamics(root.get("dynamics"), spec, event, gt))
     return Scenario(
         name=name, file=_display(Path(os.path.normpath(p))),

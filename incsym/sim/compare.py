@@ -25,7 +25,6 @@ from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds, run_
 from incsym.sim.stats import ci95, small_sample_warning, spread_note, summary
 from incsym.sim.waits import shows_waits, wait_fields, wait_lines, wait_range
 from incsym.synth.controller import Controller
-from incsym.synth.run import checked_controller
 from incsym.translate.gr1 import Variant, translate
 
 SYSTEMS: tuple[Variant, ...] = ("baseline", "incremental")
@@ -47,7 +46,9 @@ class EventResult:
 def controller_for(sc: Scenario, variant: Variant, cache: bool = True) -> Controller:
     """Synthesize (and vacuity-check) the controller of one system, or load it
     from the controller cache (`cache`)."""
-    return checked_controller(translate(sc.spec, variant), sc.spec.file, cache)
+    from incsym.assess import controller_of
+
+    return controller_of(translate(sc.spec, variant), sc.spec.file, cache)
 
 
 def run_event(sc: Scenario, progress: Callable[[int], None] | None = None,

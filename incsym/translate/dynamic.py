@@ -10,9 +10,10 @@ simulator, which never give it.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
-from incsym.model.spec import Dynamic, Tree
+from incsym.errors import Location
+from incsym.model.spec import Dynamic, Part, Tree
 from incsym.translate.formula import (
     F,
     Same,
@@ -23,9 +24,13 @@ from incsym.translate.formula import (
     in_set,
     neg,
 )
+from incsym.translate.origin import Origin
 
-if TYPE_CHECKING:
-    from incsym.translate.gr1 import GR1Spec, Origin, _Ctx
+
+class Emitter(Protocol):
+    """What `SlotDynamics` writes to: the translation's context (`translate.gr1`)."""
+
+    def add(self, part: Part, f: F, origin: Origin) -> None: ...
 
 
 def _names(items: tuple[str | None, ...] | list[str | None]) -> str:
@@ -36,7 +41,7 @@ def _names(items: tuple[str | None, ...] | list[str | None]) -> str:
 class SlotDynamics:
     """The dynamic-level formulas of one slot `slot` of `tree` (which has `dynamic`)."""
 
-    def __init__(self, ctx: _Ctx, slot: str, tree: Tree) -> None:
+    def __init__(self, ctx: Emitter, slot: str, tree: Tree) -> None:
         assert tree.dynamic is not None
         self.ctx = ctx
         self.slot = slot
@@ -58,11 +63,9 @@ class SlotDynamics:
         self.changing = [n for n in tree.nodes
                          if n in self.leave_nodes or (n in dyn.members and dyn.next(n))]
 
-    def _origin(self, detail: str, loc: object = None) -> Origin:
-        from incsym.translate.gr1 import Origin
-
-        where = loc if loc is not None else self.dyn.loc
-        return Origin("dynamic", self.tree.name, where, detail)  # type: ignore[arg-type]
+    def _origin(self, detail: str, loc: Location | None = None) -> Origin:
+        return Origin("dynamic", self.tree.name, loc if loc is not None else self.dyn.loc,
+                      detail)
 
     def stationary(self, stationary: F, movement: Origin) -> None:
         """P3 for static knowledge and D1 for each node of X."""
@@ -154,17 +157,3 @@ def next_dwell(dyn: Dynamic, index: dict[str, int], k: int, h: int, k_next: int)
     if k_next == k:
         return min(h + 1, top)
     return 0
-
-
-def fill_dwell(gr1: GR1Spec, steps: list[dict[str, int]]) -> None:
-    """Set every slot's dwell counter in `steps` (one environment assignment per step,
-    in order) as `next_dwell` computes it, starting from 0."""
-    counters = [(slot, tree, dw) for slot, tree in gr1.slots.items()
-                if (dw := tree.dwell_var(slot)) is not None and dw in gr1.variables]
-    for slot, tree, dw in counters:
-        assert tree.dynamic is not None
-        k, h = 0, 0
-        for env in steps:
-            h = next_dwell(tree.dynamic, tree.index, k, h, env.get(slot, 0))
-            k = env.get(slot, 0)
-            env[dw] = h

@@ -21,7 +21,6 @@ import json
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from incsym.errors import Location
 from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
 from incsym.model.spec import Part, Perception, Settings, Spec, Tree
 from incsym.translate.formula import (
@@ -40,35 +39,9 @@ from incsym.translate.formula import (
     prime,
     to_text,
 )
+from incsym.translate.origin import Origin as Origin  # re-exported: modules name it here
 
 Variant = Literal["incremental", "baseline"]
-
-
-@dataclass(frozen=True)
-class Origin:
-    """Where a formula comes from: kind, name and YAML location."""
-
-    # rule | tree | perception | layout | actions | domain | movement | dynamic (YAML);
-    # source (a formula of an imported file) | monitor (its auxiliary variable)
-    kind: str
-    name: str
-    loc: Location | None = None
-    detail: str = ""
-
-    def __str__(self) -> str:
-        where = f" ({self.loc.file}:{self.loc.line})" if self.loc is not None else ""
-        detail = f": {self.detail}" if self.detail else ""
-        kind = "" if self.kind == "source" else f"{self.kind} "
-        return f"{kind}{self.name}{detail}{where}"
-
-    def to_json(self) -> dict[str, object]:
-        return {
-            "kind": self.kind,
-            "name": self.name,
-            "detail": self.detail,
-            "file": self.loc.file if self.loc else None,
-            "line": self.loc.line if self.loc else None,
-        }
 
 
 @dataclass(frozen=True)
