@@ -570,3 +570,19 @@ def test_markov_frequencies_follow_the_rows() -> None:
             assert abs(got - p) < 4 * (p * (1 - p) / n) ** 0.5 + 1e-9, (a, b, got, p)
     # the stationary share of someone on the crosswalk: 0.1 / (0.3 + 0.1)
     assert abs(path.count("person_on_crosswalk") / len(path) - 0.25) < 0.02
+
+
+def test_sweep_carries_the_wait_only_for_a_world_that_changes(tmp_path: Path) -> None:
+    import csv
+
+    for name, param, waits in (
+            ("traffic_light_cycle", "resolution.light.light_color.2=0.2,0.5", True),
+            ("yield_sign", "resolution.sign.sign_present.4=0.4,0.6", False)):
+        r = CliRunner().invoke(main, ["sweep", f"scenarios/{name}.yaml", "--param", param,
+                                      "--trials", "20", "--jobs", "1", "--out",
+                                      str(tmp_path / name), "-q"])
+        assert r.exit_code == 0, r.output
+        rows = list(csv.DictReader((tmp_path / name / "sweep.csv").read_text().splitlines()))
+        assert ("mean_wait" in rows[0]) == waits
+        if waits:  # the light's cycle is the same at every point (common random numbers)
+            assert len({x["mean_wait"] for x in rows}) == 1 and float(rows[0]["mean_wait"]) > 0

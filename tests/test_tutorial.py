@@ -31,7 +31,10 @@ def test_the_tutorial_runs_as_written(tmp_path: Path, monkeypatch: pytest.Monkey
     # the files it wrote are the ones the tutorial says it writes
     for name in ("crosswalk.yaml", "crosswalk_scenario.yaml", "approach.yaml",
                  "spec.schema.json", "results/results.json", "results/crosswalk.png",
-                 "crosswalk_tree.png", "incsym-out/crosswalk.incremental.controller.json"):
+                 "crosswalk_tree.png", "incsym-out/crosswalk.incremental.controller.json",
+                 "crossing.yaml", "wait.yaml", "crossing_scenario.yaml",
+                 "crossing_results/results.json",
+                 "incsym-out/crossing.incremental.controller.json"):
         assert (tmp_path / name).is_file(), name
 
 
