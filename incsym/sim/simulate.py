@@ -352,22 +352,32 @@ class Simulator:
                     bisect.bisect_left(self._cuts[t.name], u)]
         return tuple(out)
 
-    def perception(self, world: World, pos: int, t: int,
-                   before: tuple[int, ...] | None) -> tuple[int, ...]:
-        """What the car perceives at step `t` with the objects at path position `pos`
-        (-1: beyond the horizon), after perceiving `before` (None at the first step).
+    def _perception_at_step(self, world: World, pos: int, t: int,
+                            before: tuple[int, ...] | None) -> tuple[int, ...]:
+        """`perception` with the objects placed along the path: the first one at path
+        position `pos` (-1: beyond the horizon), the others `placement` cells behind."""
+        placement = self.sc.placement
+        return self.perception(world, {tr.name: pos - placement.get(tr.name, 0)
+                                       for tr in self._trees}, t, before)
 
-        The world's true state at `t` (`World.leaf`) is resolved as far as the
-        object's distance allows; a dwell counter is computed from the knowledge
-        (`incsym.translate.dynamic.next_dwell`).
+    def perception(self, world: World, positions: dict[str, int], t: int = 0,
+                   before: tuple[int, ...] | None = None) -> tuple[int, ...]:
+        """What the car perceives at step `t` when each tree's object is at path position
+        `positions[tree]`, after perceiving `before` (None at the first step).
+
+        Position 0 is the farthest horizon cell, ``len(path) - 1`` the target; a
+        position outside (or a tree left out) is an object not in view. The
+        world's true state at `t` (`World.leaf`; the first one for a world that
+        does not change) is resolved as far as the object's distance allows; a
+        dwell counter is computed from the knowledge
+        (`incsym.translate.dynamic.next_dwell`). `incsym.drive` places the
+        objects itself.
         """
-        from incsym.translate.dynamic import next_dwell
-
         n = len(self.path)
         env = [0] * len(self.env_vars)
         for tree, (ik, ic, cells), dw in zip(self._trees, self._slot_pos, self._dwell_pos,
                                              strict=True):
-            tpos = pos - self.sc.placement.get(tree.name, 0)
+            tpos = positions.get(tree.name, -1)
             if 0 <= tpos < n:
                 node = self._knowledge(world, tree.name, self._dist[tpos],
                                        world.leaf(tree.name, t))
@@ -375,6 +385,8 @@ class Simulator:
                     env[ik] = tree.index[node]
                     env[ic] = cells[tpos]
             if dw is not None:
+                from incsym.translate.dynamic import next_dwell
+
                 assert tree.dynamic is not None
                 env[dw] = next_dwell(tree.dynamic, tree.index, before[ik] if before else 0,
                                      before[dw] if before else 0, env[ik])
@@ -455,7 +467,7 @@ class Simulator:
         at_line = len(self.path) - 1 + self.sc.placement.get(self.sc.event, 0)
         limit = self._limit
         pos = -1  # the objects start just beyond the horizon
-        env = self.perception(world, pos, 0, None)
+        env = self._perception_at_step(world, pos, 0, None)
         mem = self._first(env, trial, world)
         steps = [(env, mem)] if keep_steps else []
         first: tuple[int, tuple[int, ...]] | None = None
@@ -467,7 +479,7 @@ class Simulator:
                 waited += 1
             if pos >= end:
                 break
-            nenv = self.perception(world, pos, k, env)
+            nenv = self._perception_at_step(world, pos, k, env)
             mem = self._next(env, mem, nenv, trial, k)
             env = nenv
             if keep_steps:
@@ -518,6 +530,37 @@ class Simulator:
         for origin in bad or ["(the conjunction of the guarantees)"]:
             raise SimulationError(f"internal error: trial {trial}, step {step}: the controller "
                                   f"violated the guarantee {origin}")
+
+    # --- a closed loop that moves the objects itself (incsym.drive) -----------------
+    def react(self, before: tuple[tuple[int, ...], tuple[int, ...]] | None,
+              env: tuple[int, ...], trial: int, step: int, world: World) -> tuple[int, ...]:
+        """The controller's answer (actions, then the goal counter) to the perception `env`.
+
+        `before` is the previous (perception, answer), or None for the initial
+        answer. The answer is checked against the guarantees; a perception the
+        assumptions forbid raises a `ScenarioError`.
+        """
+        if before is None:
+            return self._first(env, trial, world)
+        return self._next(before[0], before[1], env, trial, step)
+
+    def moving(self, mem: tuple[int, ...]) -> bool:
+        """Whether the actions of the answer `mem` move the car (`actions.stationary` false)."""
+        return self._moving(mem[:self.n_sys])
+
+    def actions_of(self, mem: tuple[int, ...]) -> list[str]:
+        """The names of the actions true in the answer `mem`."""
+        return [a for a, v in zip(self.sys_vars, mem[:self.n_sys], strict=True) if v]
+
+    def event_knowledge(self, env: tuple[int, ...]) -> str | None:
+        """The event tree's perceived node in `env` (None: nothing perceived)."""
+        v = env[self.env_vars.index(self._event_slot)]
+        return None if not v else self.gr1.variables[self._event_slot].show(v)
+
+    @property
+    def distances(self) -> list[float]:
+        """The layout distance of each path position (farthest first; the target is 0)."""
+        return list(self._dist)
 
 
 # --- many trials, on several processes -------------------------------------------
