@@ -77,14 +77,14 @@ def _level_members(tree: Tree, level: str, loc: Location) -> tuple[Symbol, ...]:
 def _check_siblings(tree: Tree, members: tuple[Symbol, ...], items: list[Node]) -> None:
     if not members:
         raise SpecError(items[0].loc if items else tree.loc, "list at least one leaf")
-    for sym, item in zip(members, items, strict=True):
+    for i, (sym, item) in enumerate(zip(members, items, strict=True)):
         if sym not in tree.parent:
             raise SpecError(item.loc, f'unknown symbol "{sym}" in tree "{tree.name}"; its '
                             f"leaves: {', '.join(tree.leaves)}")
         if not tree.is_leaf(sym):
             raise SpecError(item.loc, f'"{sym}" has refinements ({", ".join(tree.children[sym])})'
                             "; dynamic symbols are leaves (ground symbols the world changes)")
-        if members.count(sym) > 1:
+        if sym in members[:i]:
             raise SpecError(item.loc, f'"{sym}" is listed twice; list each leaf once')
         first = members[0]
         if tree.parent[sym] != tree.parent[first]:
@@ -169,9 +169,9 @@ def _eventually(node: Node, members: tuple[Symbol, ...],
         if value not in chosen:
             chosen.append(value)
     if set(members) <= set(chosen):
-        raise SpecError(node.loc, "eventually names every member of the dynamic level, so it "
-                        "assumes nothing; name the states the world always returns to, or "
-                        "leave it out")
+        raise SpecError(node.loc, f"names every member of the dynamic level ({', '.join(members)}"
+                        "), so it assumes nothing; name the states the world always returns "
+                        "to, or leave it out")
     stuck = unreachable(members, changes, tuple(chosen))
     if stuck:
         shown = ", ".join(NONE if b is None else b for b in chosen)

@@ -213,9 +213,10 @@ def parse_dynamics(node: Node | None, spec: Spec, event: str,
         loc = node.child_loc(tname)
         tree = trees.get(tname)
         if tree is None or tree.dynamic is None:
-            what = "no tree" if tree is None else "no dynamic level in the spec"
-            raise _err(loc, f'tree "{tname}" has {what} ({spec.file}); trees with a dynamic '
-                       f"level: {_or_none(dynamic)}")
+            what = (f'the spec has no tree "{tname}"' if tree is None else
+                    f'tree "{tname}" has no dynamic level in the spec')
+            raise _err(loc, f"{what} ({spec.file}); trees with a dynamic level: "
+                       f"{_or_none(dynamic)}")
         if not val.is_map() or len(val.value) != 1 or next(iter(val.value)) not in MODELS:
             raise _err(val.loc if not val.is_map() else loc, "give one of phases: [{member: "
                        "steps}, ...] (a fixed program, repeated) or markov: {member: {next: "

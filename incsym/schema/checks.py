@@ -106,7 +106,7 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           "member the ground truth may start with; each Markov row sums to 1, and changes "
           "with positive probability only as the spec allows, never taking the event's "
           "object away.",
-          (r"has no dynamic level in the spec", r"has no tree", r"is not a member of the "
+          (r"has no dynamic level in the spec", r"the spec has no tree", r"is not a member of the "
            r"dynamic", r"is shorter than the spec's dwell", r"two phases in a row",
            r"but the spec allows no change", r"the phase program never shows it",
            r"each row of a Markov chain must sum to 1", r"may leave \(to none\)",
