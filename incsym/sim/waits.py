@@ -55,8 +55,11 @@ def wait_lines(sc: Scenario, systems: dict[str, list[TrialResult]]) -> list[str]
     return out
 
 
-def wait_fields(sc: Scenario, trials: list[TrialResult]) -> dict[str, Any]:
-    """results.json's fields on the time waited of one system (none for a static world)."""
+def wait_fields(sc: Scenario, trials: list[TrialResult], per_trial: bool = True
+                ) -> dict[str, Any]:
+    """results.json's fields on the time waited of one system (none for a static world);
+    without `per_trial` (``compare --summary-only``), no array ``wait``."""
     if not shows_waits(sc):
         return {}
-    return {"wait": [t.waited for t in trials], **wait_summary(trials, wait_range(sc))}
+    return {**({"wait": [t.waited for t in trials]} if per_trial else {}),
+            **wait_summary(trials, wait_range(sc))}
