@@ -21,91 +21,26 @@ sensed to the target cell.
 from __future__ import annotations
 
 import bisect
-import random
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from typing import Any, TypeVar, cast
-
-import networkx as nx
 
 from incsym.errors import AssumptionViolation, ControllerFileError, ScenarioError, SimulationError
 from incsym.model.spec import Perception, Tree
 from incsym.scenario.loader import ABSENT, Scenario
+
+# the worlds live in `incsym.sim.worlds`; modules name them from here too
+from incsym.sim.worlds import TrialResult as TrialResult
+from incsym.sim.worlds import World as World
+from incsym.sim.worlds import approach_path as approach_path
+from incsym.sim.worlds import draw_world as draw_world
+from incsym.sim.worlds import draw_worlds as draw_worlds
+from incsym.sim.worlds import spec_approach as spec_approach
+from incsym.sim.worlds import step_limit as step_limit
 from incsym.synth.controller import Controller, State, show_slot
 from incsym.synth.game import GOAL
 from incsym.translate.formula import to_bdd
-from incsym.translate.gr1 import GR1Spec, Variant, stationary_formula
-
-
-@dataclass(frozen=True)
-class World:
-    """One trial's draw: the true leaf per tree and the resolution path."""
-
-    truth: dict[str, str]  # tree -> leaf or "absent"
-    u: dict[str, float]  # tree -> one uniform: the resolution path
-    missed: dict[str, bool] = field(default_factory=dict)  # tree -> a missed detection
-    levels: dict[str, tuple[float, ...]] = field(default_factory=dict)  # independent trees
-
-
-@dataclass
-class TrialResult:
-    """What one system did in one trial."""
-
-    trial: int
-    system: Variant
-    truth: dict[str, str]
-    first_cell: str | None
-    s: float | None
-    chosen: str
-    steps: list[dict[str, Any]] = field(default_factory=list)
-
-
-def draw_worlds(sc: Scenario) -> list[World]:
-    """All trials' draws, from `sc.seed`, in trial order."""
-    rng = random.Random(sc.seed)
-    return [draw_world(sc, rng) for _ in range(sc.trials)]
-
-
-def draw_world(sc: Scenario, rng: random.Random) -> World:
-    """One trial's draw from `rng` (`draw_worlds` calls it once per trial, in order)."""
-    truth: dict[str, str] = {}
-    u: dict[str, float] = {}
-    levels: dict[str, tuple[float, ...]] = {}
-    for tree in sc.spec.trees:
-        r = rng.random()
-        acc = 0.0
-        choice = ABSENT
-        dist = sc.ground_truth[tree.name]
-        for leaf in (*tree.leaves, ABSENT):
-            p = dist.get(leaf, 0.0)
-            if p <= 0:
-                continue
-            acc += p
-            choice = leaf
-            if r < acc:
-                break
-        truth[tree.name] = choice
-        u[tree.name] = rng.random()
-        if sc.coupling_of(tree.name) == "independent":
-            # u above stays the draw of level 0, so nested trees keep their stream
-            levels[tree.name] = (u[tree.name],
-                                 *(rng.random() for _ in range(tree.height)))
-    missed: dict[str, bool] = {}
-    for tname, p in sc.missed_detection.items():
-        if p > 0:  # drawn only when asked for, so other scenarios keep their stream
-            missed[tname] = rng.random() < p
-    return World(truth, u, missed, levels)
-
-
-def approach_path(gr1: GR1Spec) -> list[str]:
-    """Cells the object passes through, from the horizon edge to the target."""
-    spec = gr1.spec
-    assert spec is not None, "simulation needs a YAML spec"
-    lay = spec.layout
-    cells = lay.cells_within(spec.perception.horizon)
-    start = cells[0]  # the farthest cell within the horizon
-    path: list[str] = nx.shortest_path(lay.graph.to_networkx(), start, lay.target, weight="weight")
-    return path
+from incsym.translate.gr1 import Variant, stationary_formula
 
 
 class Simulator:
@@ -175,14 +110,20 @@ class Simulator:
         # independent trees: each level's own thresholds, for u_j
         self._level_cuts = {t.name: [sorted(set(ps)) for ps in self._thresholds[t.name]]
                             for t in self._trees}
-        self._runs: dict[tuple[Any, ...], tuple[str, float, str, list[dict[str, Any]]]] | None \
-            = {} if memo else None
+        self._runs: dict[tuple[Any, ...], tuple[str, float, str, list[dict[str, Any]], int]] \
+            | None = {} if memo else None
         self._event_slot = next(t for t in sc.spec.trees if t.name == sc.event).slots()[0]
+        # a world that changes: each slot's dwell counter and the extra steps a wait may take
+        self._dwell_pos = [self.env_vars.index(d) if (d := t.dwell_var(t.slots()[0])) else None
+                           for t in self._trees]
+        self._limit = step_limit(sc)
 
-    def _knowledge(self, world: World, tree_name: str, distance: float) -> str | None:
-        """What the system perceives of the tree's object at `distance` (None: nothing)."""
+    def _knowledge(self, world: World, tree_name: str, distance: float,
+                   leaf: str | None = None) -> str | None:
+        """What the system perceives of the tree's object at `distance` (None: nothing),
+        when its true leaf is `leaf` (default: the world's first one)."""
         tree = next(t for t in self._trees if t.name == tree_name)
-        leaf = world.truth[tree_name]
+        leaf = world.truth[tree_name] if leaf is None else leaf
         if leaf == ABSENT:
             return None
         if world.missed.get(tree_name) and distance > self._forced(tree, leaf) + 1e-9:
@@ -313,19 +254,63 @@ class Simulator:
                     bisect.bisect_left(self._cuts[t.name], u)]
         return tuple(out)
 
+    def _perception_at_step(self, world: World, pos: int, t: int,
+                            before: tuple[int, ...] | None) -> tuple[int, ...]:
+        """`perception` with the objects placed along the path: the first one at path
+        position `pos` (-1: beyond the horizon), the others `placement` cells behind."""
+        placement = self.sc.placement
+        return self.perception(world, {tr.name: pos - placement.get(tr.name, 0)
+                                       for tr in self._trees}, t, before)
+
+    def perception(self, world: World, positions: dict[str, int], t: int = 0,
+                   before: tuple[int, ...] | None = None) -> tuple[int, ...]:
+        """What the car perceives at step `t` when each tree's object is at path position
+        `positions[tree]`, after perceiving `before` (None at the first step).
+
+        Position 0 is the farthest horizon cell, ``len(path) - 1`` the target; a
+        position outside (or a tree left out) is an object not in view. The
+        world's true state at `t` (`World.leaf`; the first one for a world that
+        does not change) is resolved as far as the object's distance allows; a
+        dwell counter is computed from the knowledge
+        (`incsym.translate.dynamic.next_dwell`). `incsym.drive` places the
+        objects itself.
+        """
+        n = len(self.path)
+        env = [0] * len(self.env_vars)
+        for tree, (ik, ic, cells), dw in zip(self._trees, self._slot_pos, self._dwell_pos,
+                                             strict=True):
+            tpos = positions.get(tree.name, -1)
+            if 0 <= tpos < n:
+                node = self._knowledge(world, tree.name, self._dist[tpos],
+                                       world.leaf(tree.name, t))
+                if node is not None:
+                    env[ik] = tree.index[node]
+                    env[ic] = cells[tpos]
+            if dw is not None:
+                from incsym.translate.dynamic import next_dwell
+
+                assert tree.dynamic is not None
+                env[dw] = next_dwell(tree.dynamic, tree.index, before[ik] if before else 0,
+                                     before[dw] if before else 0, env[ik])
+        return tuple(env)
+
     def run(self, trial: int, world: World, keep_steps: bool = False) -> TrialResult:
         """Run one trial until every object has passed the target."""
         runs = self._runs
-        key = (self.profile(world), keep_steps)
-        if runs is not None and key in runs:
-            cell, s, chosen, rows = runs[key]
+        key: tuple[Any, ...] | None = (self.profile(world), keep_steps)
+        if world.dynamic:  # the run is a function of the trajectories too
+            keys = tuple(world.dynamic[t].key() for t in sorted(world.dynamic))
+            key = None if None in keys else (*cast(tuple[Any, ...], key), keys)
+        if runs is not None and key is not None and key in runs:
+            cell, s, chosen, rows, waited = runs[key]
             return TrialResult(trial, cast(Variant, self.gr1.variant), dict(world.truth), cell,
-                               s, chosen, [dict(r) for r in rows])
-        result = self._run(trial, world, keep_steps)
-        if runs is not None:
+                               s, chosen, [dict(r) for r in rows], waited)
+        result = (self._run_dynamic(trial, world, keep_steps) if world.dynamic else
+                  self._run(trial, world, keep_steps))
+        if runs is not None and key is not None:
             assert result.first_cell is not None and result.s is not None
             runs[key] = (result.first_cell, result.s, result.chosen,
-                         [dict(r) for r in result.steps])
+                         [dict(r) for r in result.steps], result.waited)
         return result
 
     def _run(self, trial: int, world: World, keep_steps: bool) -> TrialResult:
@@ -334,15 +319,18 @@ class Simulator:
         evc = self.env_vars.index(f"{self._event_slot}_cell")
         n_sys = self.n_sys
         pos = -1  # the objects start just beyond the horizon
-        behind = max(self.sc.placement.values(), default=0)
-        limit = 4 * (len(self.path) + behind + 2)
+        limit = self._limit
         env = envs[0]
         mem = self._first(env, trial, world)
         steps = [(env, mem)] if keep_steps else []
         first: tuple[int, tuple[int, ...]] | None = None
+        at_line = len(self.path) - 1 + self.sc.placement.get(self.sc.event, 0)
+        waited = 0
         for k in range(1, limit + 1):
             if self._moving(mem[:n_sys]):
                 pos += 1
+            elif pos == at_line:
+                waited += 1
             if pos >= end:
                 break
             nenv = envs[pos + 1]
@@ -355,6 +343,11 @@ class Simulator:
         else:
             raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car did "
                                   f"not pass the target within {limit} steps (it stands still)")
+        return self._result(trial, world, first, steps, waited)
+
+    def _result(self, trial: int, world: World, first: tuple[int, tuple[int, ...]] | None,
+                steps: list[tuple[tuple[int, ...], tuple[int, ...]]],
+                waited: int) -> TrialResult:
         if first is None:
             raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car "
                                   "never perceived the event; the spec must guarantee the "
@@ -362,9 +355,48 @@ class Simulator:
         cell = self.gr1.variables[f"{self._event_slot}_cell"].show(first[0])
         chosen = "+".join(a for a, v in zip(self.sys_vars, first[1], strict=True) if v) or "-"
         s = float(self.sc.spec.layout.distance[cell])
-        rows = [self._row(self._state(e, m)) for e, m in steps] if keep_steps else []
+        rows = [self._row(self._state(e, m)) for e, m in steps]
         return TrialResult(trial, cast(Variant, self.gr1.variant), dict(world.truth), cell, s,
-                           chosen, rows)
+                           chosen, rows, waited)
+
+    def _run_dynamic(self, trial: int, world: World, keep_steps: bool) -> TrialResult:
+        """`_run` for a world that changes: the perception depends on the step too."""
+        ev = self.env_vars.index(self._event_slot)
+        evc = self.env_vars.index(f"{self._event_slot}_cell")
+        n_sys = self.n_sys
+        behind = max(self.sc.placement.values(), default=0)
+        end = len(self.path) + behind
+        at_line = len(self.path) - 1 + self.sc.placement.get(self.sc.event, 0)
+        limit = self._limit
+        pos = -1  # the objects start just beyond the horizon
+        env = self._perception_at_step(world, pos, 0, None)
+        mem = self._first(env, trial, world)
+        steps = [(env, mem)] if keep_steps else []
+        first: tuple[int, tuple[int, ...]] | None = None
+        waited = 0
+        for k in range(1, limit + 1):
+            if self._moving(mem[:n_sys]):
+                pos += 1
+            elif pos == at_line:
+                waited += 1
+            if pos >= end:
+                break
+            nenv = self._perception_at_step(world, pos, k, env)
+            mem = self._next(env, mem, nenv, trial, k)
+            env = nenv
+            if keep_steps:
+                steps.append((env, mem))
+            if first is None and env[ev]:
+                first = (env[evc], mem[:n_sys])
+        else:
+            still = [t.name for t in self._trees if t.dynamic is not None and
+                     t.name not in self.sc.dynamics]
+            hint = (f"; the scenario gives no dynamics for {', '.join(still)}, so its state "
+                    "never changes" if still else "")
+            raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car did "
+                                  f"not pass the target within {limit} steps (it waited "
+                                  f"{waited} steps at the line){hint}")
+        return self._result(trial, world, first, steps, waited)
 
     def _row(self, state: State) -> dict[str, Any]:
         return {"perception": {sl: show_slot(self.gr1, sl, state) for sl in self.gr1.slots},
@@ -409,27 +441,20 @@ class Simulator:
 
     # --- a closed loop that moves the objects itself (incsym.drive) -----------------
     def perceive_at(self, world: World, positions: dict[str, int],
-                    leaves: dict[str, str] | None = None) -> tuple[int, ...]:
+                    leaves: dict[str, str] | None = None, t: int = 0,
+                    before: tuple[int, ...] | None = None) -> tuple[int, ...]:
         """The perception when each tree's object is at path position `positions[tree]`
-        (a closed loop that moves the objects itself: `incsym.drive`).
+        (a closed loop that moves the objects itself: `incsym.drive`), at step `t`
+        after perceiving `before` (`perception`).
 
-        Position 0 is the farthest horizon cell, ``len(path) - 1`` the target;
-        a position outside (or a tree left out) is an object not in view.
         `leaves` overrides the world's true leaf of a tree (what an outside
-        simulator shows now, e.g. a light's current colour).
+        simulator shows now, e.g. a light's current colour), in place of the
+        scenario's `dynamics` for that tree.
         """
         if leaves:
-            world = replace(world, truth={**world.truth, **leaves})
-        env = [0] * len(self.env_vars)
-        n = len(self.path)
-        for tree, (ik, ic, cells) in zip(self._trees, self._slot_pos, strict=True):
-            pos = positions.get(tree.name, -1)
-            if 0 <= pos < n:
-                node = self._knowledge(world, tree.name, self._dist[pos])
-                if node is not None:
-                    env[ik] = tree.index[node]
-                    env[ic] = cells[pos]
-        return tuple(env)
+            world = replace(world, truth={**world.truth, **leaves},
+                            dynamic={k: v for k, v in world.dynamic.items() if k not in leaves})
+        return self.perception(world, positions, t, before)
 
     def react(self, before: tuple[tuple[int, ...], tuple[int, ...]] | None,
               env: tuple[int, ...], trial: int, step: int, world: World) -> tuple[int, ...]:

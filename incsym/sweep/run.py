@@ -435,6 +435,7 @@ def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
         if p.ok:
             p.s = {v: [] for v in SYSTEMS}
             p.chosen = {v: [] for v in SYSTEMS}
+            p.waited = {v: [] for v in SYSTEMS}
     parts: dict[int, list[Any]] = {p.index: [] for p in points}
     remaining = Counter[int]()
     result = SweepResult(base_file, name, params, n_trials, n_seed, points,
@@ -500,12 +501,13 @@ def _finish(p: PointResult, parts: list[ChunkResult]) -> None:
     bad = next((c for c in parts if c.error), None)
     if bad is not None:
         p.reason = bad.error
-        p.s, p.chosen = {}, {}
+        p.s, p.chosen, p.waited = {}, {}, {}
         return
     for c in parts:
         for v in SYSTEMS:
             p.s[v].extend(c.s[v])
             p.chosen[v].extend(c.chosen[v])
+            p.waited[v].extend(c.waited[v])
 
 
 def _point_line(p: PointResult, total: int) -> str:

@@ -21,7 +21,6 @@ import json
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from incsym.errors import Location
 from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
 from incsym.model.spec import Part, Perception, Settings, Spec, Tree
 from incsym.translate.formula import (
@@ -40,35 +39,9 @@ from incsym.translate.formula import (
     prime,
     to_text,
 )
+from incsym.translate.origin import Origin as Origin  # re-exported: modules name it here
 
 Variant = Literal["incremental", "baseline"]
-
-
-@dataclass(frozen=True)
-class Origin:
-    """Where a formula comes from: kind, name and YAML location."""
-
-    # rule | tree | perception | layout | actions | domain | movement (YAML);
-    # source (a formula of an imported file) | monitor (its auxiliary variable)
-    kind: str
-    name: str
-    loc: Location | None = None
-    detail: str = ""
-
-    def __str__(self) -> str:
-        where = f" ({self.loc.file}:{self.loc.line})" if self.loc is not None else ""
-        detail = f": {self.detail}" if self.detail else ""
-        kind = "" if self.kind == "source" else f"{self.kind} "
-        return f"{kind}{self.name}{detail}{where}"
-
-    def to_json(self) -> dict[str, object]:
-        return {
-            "kind": self.kind,
-            "name": self.name,
-            "detail": self.detail,
-            "file": self.loc.file if self.loc else None,
-            "line": self.loc.line if self.loc else None,
-        }
 
 
 @dataclass(frozen=True)
@@ -309,6 +282,11 @@ def translate(spec: Spec, variant: Variant = "incremental") -> GR1Spec:
                                   tree.name)
         variables[f"{slot}_cell"] = VarInfo(f"{slot}_cell", "env", "int", 0,
                                             len(ctx.horizon_cells), cell_names, tree.name)
+        dwell = tree.dwell_var(slot)
+        if dwell is not None:
+            assert tree.dynamic is not None
+            variables[dwell] = VarInfo(dwell, "env", "int", 0, tree.dynamic.dwell - 1, (),
+                                       tree.name)
     for a in spec.actions.names:
         variables[a] = VarInfo(a, "sys", "bool")
     _domains(ctx, variables)
@@ -405,9 +383,18 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
             adm = ctx.admissible_index(tree, ctx.dist[cell])
             ctx.add("env_init", imp(eq(c, ctx.cell_index[cell]), in_set(k, adm)),
                     Origin("perception", slot, table, f"initial knowledge resolvable at {cell}"))
+    dyn = None
+    if tree.dynamic is not None:  # a world that changes (docs/semantics.md, 3.1)
+        from incsym.translate.dynamic import SlotDynamics
+
+        dyn = SlotDynamics(ctx, slot, tree)
     # stationary: nothing changes, no new information
-    ctx.add("env_safety", imp(stationary, conj([_same(c), _same(k)])),
-            Origin("movement", slot, spec.actions.loc, "stationary: no new information"))
+    if dyn is None:
+        ctx.add("env_safety", imp(stationary, conj([_same(c), _same(k)])),
+                Origin("movement", slot, spec.actions.loc, "stationary: no new information"))
+    else:
+        dyn.stationary(stationary, Origin("movement", slot, spec.actions.loc,
+                                          "stationary: no new information (static knowledge)"))
     # appearance only when moving, only where allowed
     appear: list[F] = [conj([eq(c, 0, True), eq(k, 0, True)])]
     for cell in ctx.horizon_cells:
@@ -429,10 +416,14 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
             succ = [ctx.cell_index[s] for s in lay.successors(cell) if s in inside]
             nxt = in_set(c, succ, True)
             detail = f"moving from {cell}: the object gets one transition closer"
+            if dyn is not None:
+                nxt, detail = dyn.motion(nxt, detail)
         ctx.add("env_safety", imp(conj([moving, eq(c, i)]), nxt),
                 Origin("layout", cell, lay.loc, detail))
     # persistence: knowledge stays or refines to a descendant
     for n in tree.nodes:
+        if dyn is not None and dyn.persistence(n, moving):
+            continue
         lo, hi = tree.subtree(n)
         ctx.add("env_safety",
                 imp(conj([moving, eq(k, idx[n]), neg(eq(c, 0, True))]),
@@ -444,6 +435,8 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
         ctx.add("env_safety", imp(eq(c, ctx.cell_index[cell], True), in_set(k, adm, True)),
                 Origin("perception", slot, table,
                        f"resolution at {cell} (distance {ctx.dist[cell]:g})"))
+    if dyn is not None:
+        dyn.extra()
 
 
 def stationary_formula(spec: Spec) -> F:
