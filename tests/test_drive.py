@@ -23,10 +23,10 @@ from incsym.cli import main
 from incsym.drive import network
 from incsym.drive.metrics import Run, system_summary
 from incsym.drive.network import build_network
-from incsym.drive.report import report_text
 from incsym.drive.run import DriveResult, run_drive, run_episodes, simulators
 from incsym.drive.world import DriveWorld, load_drive
 from incsym.errors import ScenarioError
+from incsym.present.drive import report_text
 from incsym.sim.simulate import Simulator
 
 BAD_DRIVES = sorted((ROOT / "tests" / "fixtures" / "bad_drive").glob("*.yaml"))

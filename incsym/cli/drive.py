@@ -72,8 +72,8 @@ def drive(scenario: str, episodes: int | None, seed: int | None, jobs: int | Non
 
     from incsym.atomic import check_writable
     from incsym.drive import sumo
-    from incsym.drive.report import report_text, results_json, write_outputs
     from incsym.drive.run import run_drive
+    from incsym.present.drive import report_text, results_json, write_outputs
 
     t0 = time.perf_counter()
     sumo.require()

@@ -16,6 +16,9 @@ The data path (docs/drive.md has the semantics, docs/architecture.md the layout)
       -> run.py      run_drive           -> DriveResult (episodes on forked workers, in
                                             episode order), statistics
 
+The files and the report (results.json, episodes.csv, the figures) are
+`incsym.present.drive`.
+
 Eclipse SUMO is an optional extra (``pip install "incsym[sumo]"``); `sumo.py`
 finds it and says how to install it when it is missing.
 """

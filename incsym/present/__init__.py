@@ -10,5 +10,6 @@ the command line imports this package.
 * `batch.py`: what `incsym batch` prints and writes (progress lines, the table,
   JUnit XML, JSON).
 * `sweep.py`: sweep.csv, sweep.json, the figures and the report of `incsym sweep`.
+* `drive.py`: results.json, episodes.csv, the figures and the report of `incsym drive`.
 * `tree.py`: the drawings of refinement trees (`incsym tree`).
 """
