@@ -11,9 +11,10 @@ import pytest
 from click.testing import CliRunner
 
 from incsym.bench.family import family_name, family_spec, nodes
-from incsym.bench.run import Plan, run_bench, targets, write_outputs
+from incsym.bench.run import Plan, run_bench, targets
 from incsym.cli import main
 from incsym.model import load_spec_text
+from incsym.present.bench import write_outputs
 from incsym.synth.controller import synthesize
 from incsym.synth.vacuity import check_controller, check_game
 from incsym.translate import translate

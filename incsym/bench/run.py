@@ -491,19 +491,3 @@ def _drive(b: Bench) -> None:
     b.out["drive"] = {"sumo": sumo.version(), "backend": "libsumo", "episodes": n,
                       "worlds": worlds, "rows": rows, "identical_for_every_jobs":
                       len(digests) == 1}
-
-
-def write_outputs(results: dict[str, Any], out_dir: Path) -> list[Path]:
-    """results.json, RESULTS.md and the plot in `out_dir`, each written atomically."""
-    from incsym.atomic import atomic_path, atomic_write_text
-    from incsym.bench.report import markdown, plot
-
-    out_dir.mkdir(parents=True, exist_ok=True)
-    paths = [out_dir / "results.json", out_dir / "RESULTS.md", out_dir / "time_vs_states.png"]
-    with atomic_path(paths[2], suffix=".png") as tmp:
-        plot(results, tmp)
-    atomic_write_text(paths[1], markdown(results, paths[2].name))
-    from incsym.jsondoc import dumps
-
-    atomic_write_text(paths[0], dumps("bench", results, indent=1))
-    return paths

@@ -52,8 +52,9 @@ def bench(ctx: click.Context, quick: bool, out_dir: str, as_json: bool, quiet: b
     if ctx.invoked_subcommand is not None:
         return
     from incsym.bench.measure import BenchError
-    from incsym.bench.run import FULL, QUICK, run_bench, write_outputs
+    from incsym.bench.run import FULL, QUICK, run_bench
     from incsym.errors import IncsymError
+    from incsym.present.bench import write_outputs
 
     def log(msg: str) -> None:
         if not quiet and not as_json:

@@ -1,4 +1,5 @@
-"""The bench's table (RESULTS.md) and plot (time against reachable states, log-log)."""
+"""What `incsym bench` writes: results.json, the table (RESULTS.md) and the plot (time
+against reachable states, log-log), from the measurements of `incsym.bench.run`."""
 
 from __future__ import annotations
 
@@ -218,3 +219,18 @@ def _code_cells(code: dict[str, Any]) -> list[str]:
     c = [f"{code['c_median_ns']:.1f}", f"{code['c_p99_ns']:.1f}"] if "c_median_ns" in code \
         else ["no cc", ""]
     return [*c, f"{code['python_median_us']:.2f}", f"{code['python_p99_us']:.2f}"]
+
+
+def write_outputs(results: dict[str, Any], out_dir: Path) -> list[Path]:
+    """results.json, RESULTS.md and the plot in `out_dir`, each written atomically."""
+    from incsym.atomic import atomic_path, atomic_write_text
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [out_dir / "results.json", out_dir / "RESULTS.md", out_dir / "time_vs_states.png"]
+    with atomic_path(paths[2], suffix=".png") as tmp:
+        plot(results, tmp)
+    atomic_write_text(paths[1], markdown(results, paths[2].name))
+    from incsym.jsondoc import dumps
+
+    atomic_write_text(paths[0], dumps("bench", results, indent=1))
+    return paths
