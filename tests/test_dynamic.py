@@ -586,3 +586,22 @@ def test_sweep_carries_the_wait_only_for_a_world_that_changes(tmp_path: Path) ->
         assert ("mean_wait" in rows[0]) == waits
         if waits:  # the light's cycle is the same at every point (common random numbers)
             assert len({x["mean_wait"] for x in rows}) == 1 and float(rows[0]["mean_wait"]) > 0
+
+
+def test_serve_computes_the_dwell_counter_and_refuses_a_change_too_soon() -> None:
+    """`incsym serve` on the railway crossing (dwell 3): clients never send the counter."""
+    import json
+
+    from incsym.play.serve import Session
+
+    gr1 = translate(load_spec("specs/railway_crossing.yaml"))
+    ctrl = synthesize(gr1).controller
+    assert ctrl is not None
+    session = Session(ctrl)
+    steps = [yaml.safe_load(s) for s in REFUSED[1][1]]
+    answers = [json.loads(session.answer_line(json.dumps(s)) or "") for s in steps]
+    assert [a["status"] for a in answers] == ["ok"] * 7 + ["violation"]
+    assert [a["actions"] for a in answers[5:7]] == [["stop"], ["stop"]]
+    assert [b["text"] for b in answers[-1]["monitor"]["broken"]] == [
+        "dynamic crossing: dwell: a change needs the state held 3 steps "
+        "(specs/railway_crossing.yaml:24)"]

@@ -33,7 +33,7 @@ from collections.abc import Callable, Iterable
 from typing import IO, Any
 
 from incsym.errors import AssumptionViolation, ControllerFault
-from incsym.play.trace import PerceptionError, read_perception
+from incsym.play.trace import PerceptionError, fill_dwell, read_perception
 from incsym.synth.controller import Controller, State
 from incsym.synth.game import GOAL
 
@@ -73,6 +73,7 @@ class Session:
             env = read_perception(self.gr1, req)
         except PerceptionError as exc:
             return error(f"{exc.key}: {exc.message}")
+        fill_dwell(self.gr1, env, self.state)  # a dynamic level's counter, never sent
         with self.lock:
             try:
                 new = self.ctrl.initial(env) if self.state is None else \

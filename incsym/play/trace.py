@@ -9,6 +9,7 @@ A trace file::
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
@@ -58,18 +59,27 @@ def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:
 
 def _fill_dwell(gr1: GR1Spec, steps: list[dict[str, int]]) -> None:
     """Set every slot's dwell counter in `steps` (one environment assignment per step,
-    in order) as `next_dwell` computes it, starting from 0."""
+    in order), each step after the one before it (`fill_dwell`)."""
+    before: dict[str, Any] | None = None
+    for env in steps:
+        fill_dwell(gr1, env, before)
+        before = env
+
+
+def fill_dwell(gr1: GR1Spec, env: dict[str, int], before: Mapping[str, Any] | None) -> None:
+    """Set the dwell counter of every slot with one in the perception `env`, after the
+    accepted state (or perception) `before` (None: the first step), as
+    `incsym.translate.dynamic.next_dwell` computes it. Traces, `incsym serve` and the
+    simulator never give the counter: it follows from the knowledge."""
     from incsym.translate.dynamic import next_dwell
 
-    counters = [(slot, tree, dw) for slot, tree in gr1.slots.items()
-                if (dw := tree.dwell_var(slot)) is not None and dw in gr1.variables]
-    for slot, tree, dw in counters:
+    for slot, tree in gr1.slots.items():
+        dw = tree.dwell_var(slot)
+        if dw is None or dw not in gr1.variables:
+            continue
         assert tree.dynamic is not None
-        k, h = 0, 0
-        for env in steps:
-            h = next_dwell(tree.dynamic, tree.index, k, h, env.get(slot, 0))
-            k = env.get(slot, 0)
-            env[dw] = h
+        k, h = (int(before.get(slot, 0)), int(before.get(dw, 0))) if before else (0, 0)
+        env[dw] = next_dwell(tree.dynamic, tree.index, k, h, env.get(slot, 0))
 
 
 def _step(item: Node, gr1: GR1Spec) -> dict[str, int]:
