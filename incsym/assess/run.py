@@ -94,8 +94,8 @@ def assess(source: str | Path | GR1Spec, variant: Variant = "incremental",
     if not eng.controllers:
         out.realizable = stage(engine, lambda: eng.realizable(gr1))
         return out
-    if cache and _from_cache(out, engine):
-        return _verified(out, stage, verify, out_dir)
+    if cache and _from_cache(out, engine, stage):
+        return _verified(out, stage, False, out_dir)  # verified as it left the cache
     res = synthesize(gr1, engine, stage)
     ctrl = res.controller
     out.realizable, out.controller = res.solution.realizable, ctrl
@@ -189,18 +189,40 @@ def _verified(out: Outcome, stage: Stage, verify: bool, out_dir: Path | None) ->
     return out
 
 
-def _from_cache(out: Outcome, engine: str) -> bool:
-    """Load the cached controller of `out.gr1` into `out`; False when there is none."""
-    from incsym.cache import entry
+def _from_cache(out: Outcome, engine: str, stage: Stage) -> bool:
+    """Load the cached controller of `out.gr1` into `out`, verified; False when there is
+    none.
+
+    An entry that cannot be loaded (damaged, foreign, not a folder) is removed, so
+    the controller synthesized next replaces it (it used to stay, and every later
+    run synthesized again). One that loads but fails the independent verification
+    (forged, or damaged consistently with its hashes) is refused with a
+    `ControllerFileError` naming the entry and ``--no-cache`` (it used to reach
+    the simulator as "internal error: the controller violated ...").
+    """
+    import os
+    import shlex
+
+    from incsym.cache import discard, entry
+    from incsym.errors import ControllerFileError
+    from incsym.verify.check import verify as verify_controller
 
     where = entry("controllers", cache_key(out.gr1, engine))
-    if where is None or not (where / "controller.json").is_file():
+    if where is None or not os.path.lexists(where):
         return False
     try:
         ctrl = Controller.load(where / "controller.json", out.gr1)
-    except IncsymError:  # damaged or foreign: synthesize again
+    except IncsymError:  # damaged or foreign: replaced by the next synthesis
+        discard(where)
         return False
+    vrep = stage("verify", lambda: verify_controller(ctrl))
+    if not vrep.ok:
+        why = vrep.counterexample.message if vrep.counterexample is not None else "unknown"
+        raise ControllerFileError(
+            f"the controller cache entry {where} fails verification ({why}): it was forged "
+            f"or damaged; delete it (rm -r {shlex.quote(str(where))}) or run with --no-cache")
     out.realizable, out.controller, out.cached = True, ctrl, True
+    out.verify_report, out.verified = vrep, True
     out.strategy_nodes = ctrl.size()
     return True
 
@@ -214,8 +236,8 @@ def _store(out: Outcome, engine: str) -> None:
     try:
         with publishing(where) as tmp:
             out.controller.save(tmp / "controller.json")
-    except OSError:  # an unwritable cache is no error: the controller is still used
-        pass
+    except (OSError, IncsymError):  # an unwritable cache is no error: the controller is
+        pass                        # still used
 
 
 def _cross_check(out: Outcome, realizable: bool) -> None:
