@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import bisect
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any, TypeVar, cast
 
 from incsym.errors import AssumptionViolation, ControllerFileError, ScenarioError, SimulationError
@@ -438,7 +439,23 @@ class Simulator:
             raise SimulationError(f"internal error: trial {trial}, step {step}: the controller "
                                   f"violated the guarantee {origin}")
 
-    # --- a closed loop that moves the objects itself (incsym.drive, with `perception`) ---
+    # --- a closed loop that moves the objects itself (incsym.drive) -----------------
+    def perceive_at(self, world: World, positions: dict[str, int],
+                    leaves: dict[str, str] | None = None, t: int = 0,
+                    before: tuple[int, ...] | None = None) -> tuple[int, ...]:
+        """The perception when each tree's object is at path position `positions[tree]`
+        (a closed loop that moves the objects itself: `incsym.drive`), at step `t`
+        after perceiving `before` (`perception`).
+
+        `leaves` overrides the world's true leaf of a tree (what an outside
+        simulator shows now, e.g. a light's current colour), in place of the
+        scenario's `dynamics` for that tree.
+        """
+        if leaves:
+            world = replace(world, truth={**world.truth, **leaves},
+                            dynamic={k: v for k, v in world.dynamic.items() if k not in leaves})
+        return self.perception(world, positions, t, before)
+
     def react(self, before: tuple[tuple[int, ...], tuple[int, ...]] | None,
               env: tuple[int, ...], trial: int, step: int, world: World) -> tuple[int, ...]:
         """The controller's answer (actions, then the goal counter) to the perception `env`.
