@@ -311,6 +311,39 @@ def test_a_stop_swallowed_in_a_finalizer_still_stops(raised: str, code: int, lin
     assert (p.returncode, p.stderr) == (code, line + "\n")
 
 
+@pytest.mark.parametrize(("raised", "code"), [("KeyboardInterrupt", 130),
+                                              ("incsym.cli.Terminated", 143)])
+def test_a_stop_sent_again_while_the_hook_still_runs_still_stops(raised: str, code: int
+                                                                 ) -> None:
+    """The swallowed stop was sent again once, 10 ms later; under load the main thread was
+    still in the unraisable hook then, where the handler's exception was dropped too
+    (about 1 run in 18, then exit 3 after the sleep). Here the hook is made slow on
+    purpose: the stop must be sent until it is raised outside the hook."""
+    prog = ("import sys, time\n"
+            "import incsym.cli, incsym.translate\n"
+            "m = sys.modules['incsym.cli.main']\n"
+            "real = m._on_unraisable\n"
+            "def slow(info):\n"
+            "    real(info)\n"
+            "    end = time.monotonic() + 0.3\n"
+            "    while time.monotonic() < end:\n"
+            "        pass\n"
+            "m._on_unraisable = slow\n"
+            "class Finalized:\n"
+            "    def __del__(self):\n"
+            f"        raise {raised}\n"
+            "def translate(*a, **k):\n"
+            "    Finalized()\n"
+            "    time.sleep(30)\n"
+            "    raise AssertionError('the stop was lost')\n"
+            "incsym.translate.translate = translate\n"
+            "incsym.cli.entry()\n")
+    p = subprocess.run([sys.executable, "-c", prog, "spec", STOP], cwd=ROOT, text=True,
+                       capture_output=True, timeout=60, check=False)
+    assert p.returncode == code, p.stderr
+    assert len(p.stderr.splitlines()) == 1, p.stderr
+
+
 def test_a_stop_while_publishing_leaves_a_complete_set(tmp_path: Path,
                                                         monkeypatch: pytest.MonkeyPatch) -> None:
     # a signal just after `current` moved to the new run folder: the caller used to

@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import threading
 from types import FrameType
 from typing import Any, NoReturn
 
@@ -133,8 +134,58 @@ def main(ctx: click.Context, max_input: int | None, max_bits: int | None) -> Non
         max_state_bits=max_bits if max_bits is not None else d.max_state_bits)))
 
 
-def _on_sigterm(_sig: int, _frame: FrameType | None) -> None:
-    raise Terminated
+class _Stop:
+    """A stop (SIGINT, SIGTERM) that is still to be raised in the main thread."""
+
+    pending: int | None = None  # the signal to deliver again
+    sender: Any = None  # the thread that sends `pending` again
+    lock = threading.RLock()  # `_resend` reads and sends under it, a raise clears under it
+
+
+def _raise_stop(sig: int, frame: FrameType | None) -> None:
+    """Raise the stop of `sig`, unless the main thread is inside `_on_unraisable` (some
+    frame of the interrupted stack is the hook's): raised there it would be dropped
+    with the hook's own exception, so it is left pending and sent again (`_resend`)."""
+    while frame is not None:
+        if frame.f_code is _on_unraisable.__code__:
+            _pend(sig)
+            return
+        frame = frame.f_back
+    with _Stop.lock:  # no copy sent after this one is raised
+        _Stop.pending = None
+    raise Terminated if sig == signal.SIGTERM else KeyboardInterrupt
+
+
+def _on_sigterm(sig: int, frame: FrameType | None) -> None:
+    _raise_stop(sig, frame)
+
+
+def _on_sigint(sig: int, frame: FrameType | None) -> None:
+    _raise_stop(sig, frame)
+
+
+def _pend(sig: int) -> None:
+    """Make `sig` pending and make sure a thread sends it again."""
+    _Stop.pending = sig
+    if _Stop.sender is None or not _Stop.sender.is_alive():
+        _Stop.sender = threading.Thread(target=_resend, daemon=True)
+        _Stop.sender.start()
+
+
+def _resend() -> None:
+    """Send the pending stop to the main thread every 20 ms until its handler raised it
+    (at most 30 s: a stop raised and swallowed again calls the hook, which sets it
+    pending again)."""
+    import time
+
+    time.sleep(0.01)
+    for _ in range(1500):
+        with _Stop.lock:
+            sig = _Stop.pending
+            if sig is None:
+                return
+            signal.pthread_kill(threading.main_thread().ident, sig)  # type: ignore[arg-type]
+        time.sleep(0.02)
 
 
 def _on_unraisable(info: Any) -> None:
@@ -143,24 +194,19 @@ def _on_unraisable(info: Any) -> None:
     A signal handler may run inside a finalizer, a weakref or gc callback,
     where Python prints "Exception ignored" and drops what it raised: a Ctrl-C
     or SIGTERM (seen once in 30 signalled `compare` runs) was lost there and
-    the run went on to exit 0. The signal is sent to the main thread again
-    10 ms later, from a timer thread (sent here, it would raise inside this
-    hook), so its handler raises at the next place that can; a swallowed
-    time limit is left to `limits.time_limit`'s
-    repeating alarm. Nothing is printed for them; other exceptions go to the
-    default hook.
+    the run went on to exit 0. The stop is set pending and a thread sends the
+    signal to the main thread again until the handler has raised it outside
+    this hook (`_resend`, `_raise_stop`). Sent once after 10 ms, it was lost
+    about 1 run in 18 under load: the main thread was still in this hook,
+    where the handler's exception is dropped too. A swallowed time limit is
+    left to `limits.time_limit`'s repeating alarm. Nothing is printed for them;
+    other exceptions go to the default hook.
     """
-    import threading
-
     from incsym.errors import TimeLimitReached
 
     kind = info.exc_type
     if kind is not None and issubclass(kind, (Terminated, KeyboardInterrupt)):
-        sig = signal.SIGTERM if issubclass(kind, Terminated) else signal.SIGINT
-        again = threading.Timer(0.01, signal.pthread_kill,
-                                (threading.main_thread().ident, sig))
-        again.daemon = True
-        again.start()
+        _pend(signal.SIGTERM if issubclass(kind, Terminated) else signal.SIGINT)
     elif kind is None or not issubclass(kind, TimeLimitReached):
         sys.__unraisablehook__(info)
 
@@ -169,6 +215,7 @@ def entry() -> NoReturn:
     """The `incsym` console script: run `main`, then end the process with its exit code."""
     enable_hard_timeout()
     signal.signal(signal.SIGTERM, _on_sigterm)
+    signal.signal(signal.SIGINT, _on_sigint)
     sys.unraisablehook = _on_unraisable
     code: int
     try:
