@@ -42,6 +42,16 @@ def _drive_cells(sy: dict[str, Any]) -> list[str]:
             "" if ttp is None else _num(ttp)]
 
 
+#: The columns on the time waited at the line, for a scenario with a world that changes.
+WAIT_COLUMNS = ("mean_wait", "wait_ci95_low", "wait_ci95_high", "max_wait")
+
+
+def _waits(res: SweepResult) -> bool:
+    """Whether the sweep's files carry the time waited (a scenario with dynamics)."""
+    return res.kind != "drive" and any(p.ok and p.scenario is not None and p.scenario.dynamics
+                                       for p in res.points)
+
+
 def _num(x: float) -> str:
     return f"{x:.6f}".rstrip("0").rstrip(".") if x != int(x) else f"{int(x)}"
 
@@ -52,7 +62,8 @@ def sweep_csv(res: SweepResult) -> str:
     w = csv.writer(buf, lineterminator="\n")
     keys = [p.key for p in res.params]
     drive = res.kind == "drive"
-    extra = DRIVE_COLUMNS if drive else ()
+    waits = _waits(res)
+    extra = (*(DRIVE_COLUMNS if drive else ()), *(WAIT_COLUMNS if waits else ()))
     w.writerow([CSV_COLUMNS[0], *keys, *res.complements, *CSV_COLUMNS[1:-1], *extra,
                 CSV_COLUMNS[-1]])
     for p in res.points:
@@ -70,7 +81,9 @@ def sweep_csv(res: SweepResult) -> str:
             w.writerow([p.index, *vals, "ok", v, n, _num(sy["mean_s"]),
                         _num(sy["ci95_s"][0]), _num(sy["ci95_s"][1]), _num(sy["median_s"]),
                         _num(d["mean"]), _num(d["ci95"][0]), _num(d["ci95"][1]), acts,
-                        *(_drive_cells(sy) if drive else ()), ""])
+                        *(_drive_cells(sy) if drive else ()),
+                        *([_num(sy["mean_wait"]), _num(sy["ci95_wait"][0]),
+                           _num(sy["ci95_wait"][1]), sy["max_wait"]] if waits else []), ""])
     return buf.getvalue()
 
 
@@ -141,8 +154,10 @@ def report_text(res: SweepResult) -> str:
             unsafe = [_drive_cells(st[v])[:3] for v in SYSTEMS]
             tail = "  collisions/red/stop " + "  ".join(
                 f"{v} {'/'.join(u)}" for v, u in zip(SYSTEMS, unsafe, strict=True))
+        waited = "".join(f"  {v} waited {st[v]['mean_wait']:.2f}" for v in SYSTEMS
+                         if "mean_wait" in st[v])
         lines.append(f"{head}  {'  '.join(cells)}  difference {d['mean']:.2f} "
-                     f"[{d['ci95'][0]:.2f}, {d['ci95'][1]:.2f}]{tail}")
+                     f"[{d['ci95'][0]:.2f}, {d['ci95'][1]:.2f}]{waited}{tail}")
     bad = sum(not p.ok for p in res.points)
     if bad:
         lines.append(f"{bad} of {len(res.points)} points invalid (see above)")
