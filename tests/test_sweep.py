@@ -213,6 +213,9 @@ def test_a_timeout_stops_a_dask_sweep_promptly_and_leaves_nothing(tmp_path: Path
     import sys
     import time
 
+    # Dask's default HTTP port held, as by another cluster on the machine: the sweep must
+    # not fall back to it with a warning on stderr (it did while dashboard_address=None)
+    held = _hold_port(8787)
     tmp = tmp_path / "tmp"
     tmp.mkdir()
     t0 = time.monotonic()
@@ -229,6 +232,22 @@ def test_a_timeout_stops_a_dask_sweep_promptly_and_leaves_nothing(tmp_path: Path
                         "completed were discarded, finished and earlier outputs are "
                         "intact\n")
     assert not (tmp_path / "out").exists() and list(tmp.iterdir()) == []
+    if held is not None:
+        held.close()
+
+
+def _hold_port(port: int) -> Any:
+    """A listening socket on `port` (None when something else already holds it)."""
+    import socket
+
+    s = socket.socket()
+    try:
+        s.bind(("0.0.0.0", port))
+        s.listen()
+    except OSError:
+        s.close()
+        return None
+    return s
 
 
 def _dask_cli(*args: str, cwd: Path, env: dict[str, str]) -> Any:

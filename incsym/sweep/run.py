@@ -226,7 +226,11 @@ def _dask_client(scheduler: str, jobs: int) -> Iterator[Any]:
                 with _alarm_for_main_thread():
                     cluster = dist.LocalCluster(n_workers=jobs, threads_per_worker=1,
                                                 processes=True, host="127.0.0.1",
-                                                dashboard_address=None,
+                                                # None still serves Dask's HTTP routes on
+                                                # :8787 (a warning on stderr, and a leaked
+                                                # socket, when another cluster holds it):
+                                                # a free loopback port instead
+                                                dashboard_address="127.0.0.1:0",
                                                 local_directory=scratch,
                                                 silence_logs=logging.ERROR)
                 finished = False
