@@ -260,3 +260,32 @@ def test_a_drive_sweep_gives_the_same_bytes_for_every_jobs_and_on_dask(tmp_path:
     for f in ("sweep.json", "sweep.csv"):
         assert (tmp_path / "j1" / f).read_bytes() == (tmp_path / "j2" / f).read_bytes() == \
             (tmp_path / "dask" / f).read_bytes()
+
+
+# --- a light that changes while the car waits (the dynamic levels of issue 18) ------------
+def test_a_car_stopped_at_red_waits_and_its_controller_goes_on_green(tmp_path: Path) -> None:
+    from incsym.drive.episode import draw_episode, drive_episode
+
+    dw = load_drive("scenarios/traffic_light_cycle.yaml", episodes=6)
+    sims = simulators(dw)
+    net = build_network(dw, tmp_path)
+    waited = 0
+    for i in range(dw.episodes):
+        draw = draw_episode(dw, net, i)
+        for sim in sims.values():
+            r = drive_episode(dw, net, sim, draw, keep_trace=True)
+            assert r.outcome == "passed" and not r.red_violation and not r.collisions, r.row()
+            still = [row for row in r.trace if row[2] < 0.1 and row[1] < 5.0]
+            go = next((k for k, row in enumerate(still) if row[5] == "proceed"), 0)
+            if go == 0:
+                continue  # it never stood, or the light turned green as it came to a halt
+            waited += 1
+            # it stood at the line on red or yellow, was asked again as SUMO's light changed
+            # (knowledge that changes while the car stands), and its own answer to green
+            # made it go: the low-level controller does not release it
+            assert {row[5] for row in still[:go]} == {"stop"}
+            assert "green_light" not in {row[4] for row in still[:go]}
+            assert still[go][4] == "green_light"
+            assert r.crossed_on == "green" and r.decisions > len(dw.cells) + 1
+            assert r.wait >= 10.0
+    assert waited >= 2  # the seed stops some cars at red

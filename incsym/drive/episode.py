@@ -16,11 +16,13 @@ perception of that cell (`incsym.sim.simulate.Simulator`: the same
 perception model and guarantee checks as `compare`); between answers the
 last action's command holds (`incsym.drive.lowlevel`).
 
-Static world (until the dynamic levels of issue 18 drive the perception):
-knowledge only refines, so the light's colour the car learns is its colour
-at the car's arrival; when that is green the light holds green until the car
-has passed (a changing colour would need a dynamic level), and a car that
-stopped at red goes when its low-level controller sees green.
+A static event tree: knowledge only refines, so the light's colour the car
+learns is its colour at the car's arrival; when that is green the light
+holds green until the car has passed, and a car that stopped at red goes
+when its low-level controller sees green. A dynamic colour level (issue 18):
+SUMO's colour is the level's state at every step (`_Loop._leaves`), the
+controller is stepped whenever it changes while the car stands at the line,
+and only the controller's answer lets the car go.
 """
 
 from __future__ import annotations
@@ -249,6 +251,11 @@ class _Loop:
         self.last_a: float | None = None
         self.colliders: set[str] = set()
         self.held = False
+        # a dynamic event tree (issue 18) at a light: SUMO's colour is its state at every
+        # step, and the controller says when to go; otherwise the static world above
+        tree = next(tr for tr in dw.scenario.spec.trees if tr.name == dw.event)
+        self.dynamic = tree.dynamic is not None and net.tls is not None
+        self.shown = ""  # the event's leaf at the last answer (a dynamic tree)
 
     # --- the loop ---------------------------------------------------------------------
     def drive(self) -> None:
@@ -370,10 +377,24 @@ class _Loop:
                 return
             t -= p.duration
 
+    def _lamp(self) -> str:
+        """The colour the light shows the approach now (red, yellow, green)."""
+        assert self.net.tls is not None
+        state = self.api.trafficlight.getRedYellowGreenState(self.net.tls)
+        lamp = state[self.net.approach_links[0]].lower()
+        return {"g": "green", "y": "yellow", "r": "red"}.get(lamp, "red")
+
+    def _leaves(self) -> dict[str, str] | None:
+        """A dynamic event tree's state now: the leaf of the light's current colour."""
+        if not self.dynamic:
+            return None
+        event = self.dw.event
+        return {event: self.dw.junction.colours.get(self._lamp(), self.draw.world.truth[event])}
+
     def _hold_light(self, t: float) -> None:
         """Static world: a light green at the car's arrival stays green until it passed."""
         tls, start = self.net.tls, self.draw.hold_from
-        if tls is None or start is None or self.crossed or t < start - 1e-9:
+        if self.dynamic or tls is None or start is None or self.crossed or t < start - 1e-9:
             return
         api = self.api
         if api.trafficlight.getNextSwitch(tls) - t < 1.5 * self.dt:
@@ -394,6 +415,16 @@ class _Loop:
         while self.pos < min(new, n - 1):
             self.pos += 1
             self._answer(x, (self.env, self.mem))
+        if self.dynamic:  # standing at the line: a step when the light changes, or each full_stop
+            if new >= n or sim.moving(self.mem) or self.still_since is None:
+                return
+            leaves = self._leaves()
+            assert leaves is not None
+            if leaves[dw.event] == self.shown and t < self.next_stationary:
+                return
+            self._answer(x, (self.env, self.mem))
+            self.next_stationary = t + max(dw.junction.full_stop, self.dt)
+            return
         if new >= n or sim.moving(self.mem) or not self.released or \
                 t < self.next_stationary:
             return
@@ -404,9 +435,13 @@ class _Loop:
     def _answer(self, x: float, before: tuple[tuple[int, ...], tuple[int, ...]] | None) -> None:
         sim, run = self.sim, self.run
         positions = {tree: self.pos - self.placement.get(tree, 0) for tree in self.trees}
-        # the world's state at this decision (a scenario's dynamics; else its first state)
-        # and the dwell counters from the previous perception
-        env = sim.perceive_at(self.draw.world, positions, None, run.decisions,
+        # the world's state at this decision: a dynamic light's colour in SUMO now, else a
+        # scenario's dynamics (one state per decision) or its first state; the dwell
+        # counters from the previous perception
+        leaves = self._leaves()
+        if leaves is not None:
+            self.shown = leaves[self.dw.event]
+        env = sim.perceive_at(self.draw.world, positions, leaves, run.decisions,
                               before[0] if before is not None else None)
         # the run-time monitor's place (issue 19): the perception is checked against the
         # assumptions before the controller steps; policy `error` ends the run
@@ -467,6 +502,8 @@ class _Loop:
     def _release(self, t: float, x: float, v: float) -> bool:
         """Whether a car stopped at the line may go on (the junction's rule and the gap)."""
         j = self.dw.junction
+        if self.dynamic:  # the controller says when to go (its answer to the new colour)
+            return False
         if self.still_since is None or x > STOP_ZONE or v >= lowlevel.HALTING:
             return False
         if j.type in STOP_JUNCTIONS and t - self.still_since < j.full_stop - 1e-9:

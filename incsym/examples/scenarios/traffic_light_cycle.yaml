@@ -32,3 +32,28 @@ expect:
   min_paired_difference: 2.0
   min_mean_wait: {incremental: 1.0}
   max_mean_wait: {incremental: 5.0}
+# SUMO (`incsym drive`): the crossroads of scenarios/traffic_light.yaml; the light's
+# colour in SUMO is the dynamic level, step by step: the car that stopped on red
+# waits and proceeds when the controller sees green.
+drive:
+  cell_length: 25
+  road: {approach: 200, exit: 80, cross: 150, speed_limit: 13.89}
+  junction:
+    type: traffic_light
+    colours: {red: red_light, yellow: yellow_light, green: green_light}
+    program:
+      - {approach: green, duration: 30}
+      - {approach: yellow, duration: 3}
+      - {approach: red, duration: 2}
+      - {approach: red, cross: green, duration: 27}
+      - {approach: red, cross: yellow, duration: 3}
+      - {approach: red, duration: 2}
+    gap: 3.0
+  traffic:
+    - {from: south, vehs_per_hour: 300}
+    - {from: north, vehs_per_hour: 300}
+  vehicle: {length: 4.5, accel: 2.6, max_decel: 7.5, comfort_decel: 2.0}
+  actions:
+    proceed: {speed: 13.89}
+    slow_down: {speed: 8.0, decel: 1.5}
+    stop: {stop: line, decel: 2.5}
