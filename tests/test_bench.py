@@ -191,7 +191,7 @@ def test_a_tiny_plan_runs_and_reports_what_it_measured(tmp_path: Path) -> None:
     assert "Exported code (`incsym export`)" in text
     d = data["drive"]
     assert [w["scenario"] for w in d["worlds"]] == ["traffic_light.yaml", "yield_sign.yaml",
-                                                     "stop_sign.yaml"]
+                                                     "stop_sign.yaml", "traffic_light_cycle.yaml"]
     assert all(w["steps"] > 0 and w["steps_per_s_per_core"] > 0 for w in d["worlds"])
     assert d["identical_for_every_jobs"] is True
     assert "## incsym drive in Eclipse SUMO" in text

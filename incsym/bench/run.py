@@ -495,7 +495,8 @@ def _compare(b: Bench) -> None:
 
 
 #: The worlds of `incsym drive` that the bench drives (the shipped scenarios).
-DRIVE_WORLDS = ("traffic_light.yaml", "yield_sign.yaml", "stop_sign.yaml")
+DRIVE_WORLDS = ("traffic_light.yaml", "yield_sign.yaml", "stop_sign.yaml",
+                "traffic_light_cycle.yaml")
 
 
 def _drive(b: Bench) -> None:
