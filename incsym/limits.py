@@ -5,6 +5,7 @@
 * `Limits.max_state_bits`: the game's state bits (one per action, and per
   object slot the bits of its knowledge and cell variables); a spec above the
   budget is refused before translation, naming the biggest contributors.
+* `MAX_RESILIENCE`: the largest glitch budget of K-resilient synthesis.
 * `time_limit(seconds)`: raises `TimeLimitReached` in the main thread when the
   time is up. Code stuck in C (a long CUDD call holds the GIL) cannot be
   interrupted from Python, so the command line also runs the command in a
@@ -37,6 +38,10 @@ if TYPE_CHECKING:
     from incsym.translate.gr1 import GR1Spec
 
 MiB = 1024 * 1024
+MAX_RESILIENCE = 255
+"""The largest glitch budget K incsym takes (``synthesis.resilience``, ``synth
+--resilience``): the glitch counter then has at most 8 state bits, which count
+against `Limits.max_state_bits` (docs/semantics.md, section 14)."""
 TIME_LIMIT_EXIT = 124
 GRACE_SECONDS = 2.0
 _SI_KERNEL = 0x80  # siginfo si_code of a signal the kernel raised (a Ctrl-C at the terminal)
@@ -88,6 +93,11 @@ def check_state_bits(gr1: GR1Spec) -> GR1Spec:
                     f"the budget of {budget}, over {len(widths)} variables (widest: {top}); "
                     "raise the budget with `incsym --max-state-bits N ...` (or "
                     "INCSYM_MAX_STATE_BITS)")
+
+
+def counter_bits(k: int) -> int:
+    """State bits of a glitch counter in 0..k (none for k = 0)."""
+    return k.bit_length() if k > 0 else 0
 
 
 _SIZE_RE = re.compile(r"([0-9]+)\s*([kKmMgG]i?[bB]?|[bB])?")

@@ -367,6 +367,8 @@ MEANINGS = {
     "--engine": "the solver: `native` (default), `omega` or `tulip` (realizability only)",
     "--verify/--no-verify": "check the controller (or counter-strategy) independently after "
                             "synthesis (default: on)",
+    "--resilience": "the glitch budget K: up to K steps may break the environment's safety "
+                    "assumptions (synth: synthesize for it; verify: check against it)",
 }
 
 

@@ -60,7 +60,7 @@ def _literals(values: dict[str, Any]) -> str:
 def _label(gr1: GR1Spec, assignment: dict[str, Any]) -> str:
     if not gr1.slots:  # an imported spec: the system variables' values
         return _literals(_values(gr1, assignment, "sys"))
-    acts = [a for a in gr1.sys_vars if assignment.get(a)]
+    acts = [a for a in gr1.actions if assignment.get(a)]
     return "+".join(acts) or "(no action)"
 
 

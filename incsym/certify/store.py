@@ -91,6 +91,16 @@ def save(cs: CounterStrategy, path: Path) -> None:
         out.publish()
 
 
+def _with_resilience(path: Path, header: dict[str, Any], gr1: GR1Spec) -> GR1Spec:
+    from incsym.synth.controller import _with_resilience as with_k
+
+    try:
+        return with_k(path, header, gr1)
+    except ControllerFileError as exc:
+        raise CertificateFileError(str(exc).replace("controller header", "certificate header")
+                                   ) from None
+
+
 def load(path: Path, gr1: GR1Spec) -> LoadedCertificate:
     """Read a certificate for `gr1` into a fresh game (no solving)."""
     try:
@@ -121,6 +131,7 @@ def _load(path: Path, gr1: GR1Spec) -> LoadedCertificate:
         got = header.get("format") if isinstance(header, dict) else None
         raise CertificateFileError(f"{path}: not an incsym counter-strategy (format {got!r}, "
                                    f"expected {FORMAT!r})")
+    gr1 = _with_resilience(path, header, gr1)
     if header.get("gr1_sha256") != gr1.digest():
         raise bad(f"was computed for a different spec or variant ({header.get('spec')}, "
                   f"{header.get('variant')})")

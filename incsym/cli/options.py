@@ -62,6 +62,14 @@ def seed_option(text: str = "Override the seed.") -> Callable[[F], F]:
     return click.option("--seed", type=click.IntRange(0), help=text)
 
 
+def resilience_option(text: str) -> Callable[[F], F]:
+    """--resilience K: the glitch budget (0..MAX_RESILIENCE; docs/semantics.md, section 14)."""
+    from incsym.limits import MAX_RESILIENCE
+
+    return click.option("--resilience", type=click.IntRange(0, MAX_RESILIENCE), metavar="K",
+                        help=text)
+
+
 QUIET = quiet_option()
 VERBOSE = verbose_option()
 GR1C_INIT = click.option("--gr1c-init", type=click.Choice(GR1C_INITS, case_sensitive=False),

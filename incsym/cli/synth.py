@@ -26,6 +26,7 @@ from incsym.cli.options import (
     VERBOSE,
     json_option,
     out_option,
+    resilience_option,
 )
 from incsym.synth.engines import DEFAULT as DEFAULT_ENGINE
 from incsym.synth.engines import ENGINES
@@ -53,13 +54,19 @@ from incsym.synth.engines import help_text as engine_help
 @click.option("--cross-check", is_flag=True,
               help="Also decide realizability with tulip and with gr1py (explicit-state: "
               "small specs only) and fail on any disagreement.")
+@resilience_option("Synthesize a controller that keeps every guarantee while up to K steps "
+                   "break the environment's safety assumptions (each followed by the "
+                   "assumptions again); unrealizable, report the largest K that is "
+                   "(default: the spec's synthesis.resilience, else 0; docs/semantics.md, "
+                   "section 14).")
 @QUIET
 @VERBOSE
 @TIMEOUT
 @command_errors
 def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
           gr1c_init: str | None, engine: str, out_dir: str, as_json: bool,
-          mealy_file: str | None, max_states: int, do_verify: bool, cross_check: bool) -> None:
+          mealy_file: str | None, max_states: int, do_verify: bool, cross_check: bool,
+          resilience: int | None) -> None:
     """Synthesize a controller for each SPEC and save it.
 
     SPEC is an incsym YAML spec, a gr1c file (.spc) or a slugs file (.slugsin,
@@ -80,6 +87,7 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
       incsym synth arbiter4.spc                       # gr1c's semantics
       incsym synth trivial_partwin.spc --gr1c-init ALL_INIT
       incsym synth water_reservoir.structuredslugs --mealy water.dot
+      incsym synth specs/traffic_light.yaml --resilience 2
       incsym synth spec.txt --from gr1c                # another extension
     """
     if mealy_file and len(spec_files) != 1:
@@ -97,7 +105,7 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
             before = len(reports)
             per_input(failures, functools.partial(
                 _synth_one, spec_file, baseline, fmt, gr1c_init, engine, Path(out_dir),
-                as_json, mealy_file, max_states, do_verify, cross_check,
+                as_json, mealy_file, max_states, do_verify, cross_check, resilience,
                 len(spec_files) > 1 and any(not isinstance(r, dict) for r in reports), reports,
                 failures))
             if len(reports) == before:  # refused before a report: its error, in its place
@@ -121,7 +129,8 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
 
 def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
                engine: str, out_dir: Path, as_json: bool, mealy_file: str | None,
-               max_states: int, do_verify: bool, cross_check: bool, blank_line: bool,
+               max_states: int, do_verify: bool, cross_check: bool, resilience: int | None,
+               blank_line: bool,
                reports: list[Any], failures: list[tuple[int, str]]) -> None:
     """Synthesize one spec of `incsym synth`; record its failure instead of printing it."""
     from incsym.errors import IncsymError
@@ -134,7 +143,7 @@ def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str |
             click.echo(f"Warning: {spec_file}: {bits} state bits; gr1py is explicit-state "
                        "and may take minutes (11 bits took about 260 s here)", err=True)
     rep = run_synth(spec_file, variant, engine, out_dir, do_verify, cross_check, fmt=fmt,
-                    gr1c_init=gr1c_init)
+                    gr1c_init=gr1c_init, resilience=resilience)
     reports.append(rep)
     if not as_json:
         if blank_line:
@@ -169,8 +178,14 @@ def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str |
                 click.echo(table, nl=not table.endswith("\n"))
             failures.append((1, f"{spec_file}: the environment's counter-strategy fails its "
                                 f"independent check: {head}"))
-        failures.append((1, f"{spec_file}: unrealizable ({rep.gr1.variant}): no controller "
-                            "meets the guarantees against every admissible environment"))
+        k = rep.gr1.resilience
+        if k:
+            failures.append((1, f"{spec_file}: unrealizable ({rep.gr1.variant}) with {k} "
+                                f"glitch{'es' if k > 1 else ''}: "
+                                f"{_largest(rep.resilience_search)}"))
+        else:
+            failures.append((1, f"{spec_file}: unrealizable ({rep.gr1.variant}): no controller "
+                                "meets the guarantees against every admissible environment"))
     elif rep.vacuous:
         first = next(f for f in rep.findings if f.severity == "error")
         failures.append((1, f"{spec_file}: realizable only vacuously: {first.message}"))
@@ -213,13 +228,15 @@ def _summary(spec_file: str, rep: Any, verify_counter: str) -> str:
         semantics = f"slugs ({semantics})"
     envs = [g.label(v) for v in g.env_vars]
     syss = [g.label(v) for v in g.sys_vars if not g.variables[v].aux]
-    aux = len(g.sys_vars) - len(syss)
+    aux = len(g.sys_vars) - len(syss) - (1 if g.resilience else 0)
+    if g.resilience:
+        semantics += f", at most {g.resilience} glitch{'es' if g.resilience > 1 else ''}"
     lines = [
         f"spec        {g.name} ({g.variant})  {spec_file}",
         f"variables   env {len(envs)}: {', '.join(envs)}",
         f"            sys {len(syss)}: {', '.join(syss)}"
         + (f"  (+{aux} monitor{'s' if aux > 1 else ''} of liveness over next values)"
-           if aux else ""),
+           if aux else "") + ("  (+ the glitch counter)" if g.resilience else ""),
         f"bits        {g.bits()}   formulas {len(g.formulas)}",
         f"semantics   {semantics}",
         f"engine      {rep.engine}",
@@ -246,6 +263,8 @@ def _summary(spec_file: str, rep: Any, verify_counter: str) -> str:
                      "saved counter-strategy)")
     elif rep.certificate_note:
         lines.append(f"certified   no certificate: {rep.certificate_note}")
+    if rep.resilience_search is not None:
+        lines.append(f"resilience  {_largest(rep.resilience_search)}")
     lines += [f"vacuity     {f}" for f in rep.findings]
     if ENGINES[rep.engine].controllers and not rep.findings:
         lines.append("vacuity     no findings")
@@ -255,3 +274,11 @@ def _summary(spec_file: str, rep: Any, verify_counter: str) -> str:
     if rep.certificate_saved:
         lines.append(f"saved       {rep.certificate_saved}")
     return "\n".join(lines) + "\n"
+
+
+def _largest(search: Any) -> str:
+    """What `synth --resilience K` found when K is unrealizable."""
+    if search.largest is None:
+        return "not even without glitches (K=0)"
+    return (f"the largest realizable glitch budget is K={search.largest} "
+            f"(`--resilience {search.largest}`)")

@@ -25,6 +25,7 @@ from incsym.cli.options import (
     VERBOSE,
     json_option,
     out_option,
+    resilience_option,
 )
 
 
@@ -41,12 +42,15 @@ from incsym.cli.options import (
               help="The saved file to check (default: the one in --out; one SPEC only).")
 @out_option("Where `incsym synth` saved controllers.")
 @json_option("Print the checks as JSON (a list for several SPECs).")
+@resilience_option("Let the environment break its safety assumptions up to K times (default: "
+                   "the glitch budget the controller was synthesized for; docs/semantics.md, "
+                   "section 14).")
 @QUIET
 @VERBOSE
 @command_errors
 def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
            gr1c_init: str | None, counter: bool, ctrl_file: str | None, out_dir: str,
-           as_json: bool) -> None:
+           as_json: bool, resilience: int | None) -> None:
     """Check a saved controller against each SPEC, independently of the solver.
 
     Checks the initial answers, every reachable step against the safety
@@ -64,6 +68,7 @@ def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
       incsym verify specs/traffic_light.yaml specs/yield_sign.yaml --out ctl
       incsym verify specs/unrealizable/stop_sign_contradiction.yaml --counter
       incsym verify trivial_un.spc --counter --out results --json
+      incsym verify specs/traffic_light.yaml --resilience 2
     """
     if ctrl_file and len(spec_files) != 1:
         raise click.UsageError("--controller names the file of one SPEC; give one SPEC")
@@ -75,7 +80,7 @@ def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
         before = len(failures)
         per_input(failures, functools.partial(
             _verify_one, spec_file, baseline, fmt, gr1c_init, counter, ctrl_file, out_dir,
-            failures, out))
+            resilience, failures, out))
         if out.json is not None:
             results.append(out.json)
         elif len(failures) > before:
@@ -104,7 +109,7 @@ class _Captured:
 
 
 def _verify_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
-                counter: bool, ctrl_file: str | None, out_dir: str,
+                counter: bool, ctrl_file: str | None, out_dir: str, resilience: int | None,
                 failures: list[tuple[int, str]], echo: _Captured) -> None:
     from incsym.errors import ControllerFileError
     from incsym.synth.controller import Controller
@@ -116,6 +121,9 @@ def _verify_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str 
     synth = command_line("synth", spec_file, baseline=baseline, fmt=fmt, gr1c_init=gr1c_init,
                          out_dir=str(Path(ctrl_file).parent) if ctrl_file else out_dir)
     if counter:
+        if resilience is not None:
+            raise click.UsageError("--resilience checks a controller; a counter-strategy is "
+                                   "checked for the glitch budget it was computed for")
         _verify_counter(gr1, spec_file, ctrl_file, out_dir, synth, failures, echo)
         return
     path = Path(ctrl_file) if ctrl_file else controller_path(Path(out_dir), gr1)
@@ -133,15 +141,19 @@ def _verify_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str 
         raise ControllerFileError(f"{path}: no such controller; run `{synth}` first")
     with advise_synth(synth):
         ctrl = Controller.load(path, gr1)
-    rep = verify_controller(ctrl)
+    rep = verify_controller(ctrl, resilience)
     cex = rep.counterexample
     echo.json = {"file": spec_file, "variant": gr1.variant, "controller": str(path),
+                 "resilience": ctrl.resilience, "glitches_checked": rep.resilience,
                  "checks": rep.checks, "reachable_states": rep.reachable_states,
                  "seconds": round(rep.seconds, 6), "verified": cex is None,
                  "counterexample": None if cex is None else {"kind": cex.kind,
                                                               "message": cex.message}}
     for name, ok in rep.checks.items():
         echo(f"{name:<16}{'ok' if ok else 'FAILED'}")
+    if rep.resilience or ctrl.resilience:
+        echo(f"glitches        up to {rep.resilience} steps breaking env_safety, counted by the "
+             f"checker (the controller was synthesized for {ctrl.resilience})")
     echo(f"reachable       {rep.reachable_states} closed-loop states")
     echo(f"time            {rep.seconds:.3f}s")
     if rep.counterexample is not None:
@@ -155,7 +167,8 @@ def _verify_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str 
 def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: str,
                     synth: str, failures: list[tuple[int, str]], echo: _Captured) -> None:
     from incsym.certify.store import CertificateFileError, counter_path, load
-    from incsym.verify.counter import check_counter, format_failure
+    from incsym.verify.counter import format_failure
+    from incsym.verify.resilience import check_certificate
 
     path = Path(ctrl_file) if ctrl_file else counter_path(Path(out_dir), gr1)
     if not path.exists():
@@ -163,8 +176,8 @@ def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: st
                                    "(it saves one for an unrealizable spec)")
     with advise_synth(synth):
         cert = load(path, gr1)
-    rep = check_counter(cert.game, cert.init, cert.move, cert.update, list(cert.memory),
-                        cert.empty_init)
+    rep = check_certificate(cert.game, cert.init, cert.move, cert.update, cert.memory,
+                            cert.empty_init)
     echo.json = {"file": spec_file, "variant": gr1.variant, "counterstrategy": str(path),
                  "checks": rep.checks, "note": rep.note or None,
                  "reachable_states": rep.reachable_states, "seconds": round(rep.seconds, 6),

@@ -92,12 +92,13 @@ class Explanation:
 def fixed(gr1: GR1Spec, t: Tagged) -> bool:
     """Whether a guarantee conjunct is never deleted.
 
-    Domain bounds and the monitors of an imported file's liveness formulas
-    over next values define the game. Under gr1c's ALL_INIT, SYSINIT restricts
+    Domain bounds, the monitors of an imported file's liveness formulas over
+    next values and a K-resilient game's glitch counter (origin kind
+    ``resilience``) define the game. Under gr1c's ALL_INIT, SYSINIT restricts
     the initial states the environment may pick, so deleting it would only make
     the spec harder: it is kept like an assumption.
     """
-    return t.origin.kind in ("domain", "monitor") or (
+    return t.origin.kind in ("domain", "monitor", "resilience") or (
         gr1.init_rule == "gr1c_all_init" and t.part == "sys_init")
 
 

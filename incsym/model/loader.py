@@ -19,6 +19,7 @@ from typing import Any, cast
 from incsym.errors import Location, SpecError
 from incsym.expr import ExprSyntaxError, parse
 from incsym.expr.ast import Atom, Expr, atoms, has_next
+from incsym.limits import MAX_RESILIENCE, counter_bits
 from incsym.model.spec import (
     PARTS,
     Actions,
@@ -245,13 +246,14 @@ def build_spec(root: Node, raw: bytes) -> Spec:
             raise SpecError(a_node.loc, f'action "{a}" is already a {taken[a]}; actions, tree '
                             "symbols and tree variables need distinct names")
     _check_bit_names(trees, actions.names, cast(Node, actions_node.get("names")))
-    _check_state_budget(state_bit_contributors(trees, layout, perception.horizon, actions))
+    contributors = state_bit_contributors(trees, layout, perception.horizon, actions)
+    _check_state_budget(contributors)
     defines = _defines(root.get("define"), taken, set(actions.names))
     rules = _rules(root.get("rules"), root.child_loc("rules"))
     rules = tuple(_expand_rule(r, defines) for r in rules)
     actions = replace(actions, constraints=tuple(_expand_rule(r, defines)
                                                  for r in actions.constraints))
-    settings = _settings(root.get("synthesis"))
+    settings = _settings(root.get("synthesis"), sum(b for b, _, _ in contributors))
     expect_node = root.get("expect")
     expect = None
     if expect_node is not None:
@@ -831,10 +833,11 @@ def _expand_rule(rule: Rule, defs: dict[str, tuple[Expr, Location]]) -> Rule:
     return replace(rule, expr=_substitute(rule.expr, defs, _rule_where(rule)))
 
 
-def _settings(node: Node | None) -> Settings:
+def _settings(node: Node | None, bits: int) -> Settings:
+    """The ``synthesis:`` block; `bits`: the game's state bits without a glitch counter."""
     if node is None:
         return Settings()
-    _keys(node, ("moore", "plus_one", "qinit"))
+    _keys(node, ("moore", "plus_one", "qinit", "resilience"))
     d = Settings()
     moore = _bool(n) if (n := node.get("moore")) is not None else d.moore
     plus_one = _bool(n) if (n := node.get("plus_one")) is not None else d.plus_one
@@ -844,7 +847,32 @@ def _settings(node: Node | None) -> Settings:
         if qinit not in QINITS:
             valid = ", ".join(f'"{q}"' for q in QINITS)
             raise SpecError(n.loc, f"qinit must be one of {valid}; got {_show(qinit)}")
-    return Settings(moore, plus_one, qinit)
+    resilience = d.resilience
+    if (n := node.get("resilience")) is not None:
+        resilience = _resilience(n, moore, bits)
+    return Settings(moore, plus_one, qinit, resilience)
+
+
+def _resilience(node: Node, moore: bool, bits: int) -> int:
+    """``synthesis.resilience``: 0..MAX_RESILIENCE, a Mealy game, the counter within budget."""
+    from incsym import limits
+
+    k = _int(node, "the glitch budget (steps that may break env_safety)", 0)
+    if k > MAX_RESILIENCE:
+        raise SpecError(node.loc, f"the glitch budget {k} is beyond incsym's bound of "
+                        f"{MAX_RESILIENCE} (a glitch counter of at most "
+                        f"{counter_bits(MAX_RESILIENCE)} state bits); use 0..{MAX_RESILIENCE}")
+    if k and moore:
+        raise SpecError(node.loc, "resilience needs a Mealy game (the controller sees each "
+                        "perception before it answers and counts the glitch); this spec "
+                        "has moore: true")
+    budget = limits.current().max_state_bits
+    if bits + counter_bits(k) > budget:
+        raise SpecError(node.loc, f"a counter of {k} glitches needs {counter_bits(k)} state "
+                        f"bits; with the game's {bits} that exceeds the state-bit budget of "
+                        f"{budget}; lower the glitch budget or raise the state-bit budget "
+                        "with `incsym --max-state-bits N ...`")
+    return k
 
 
 def _check_rule(spec: Spec, rule: Rule) -> None:

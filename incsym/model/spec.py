@@ -255,6 +255,7 @@ class Settings:
     moore: bool = False
     plus_one: bool = False
     qinit: str = "\\A \\E"
+    resilience: int = 0  # the glitch budget K (docs/semantics.md, section 14)
 
 
 @dataclass(frozen=True)

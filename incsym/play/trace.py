@@ -33,7 +33,7 @@ class Step:
 
 def _actions(gr1: GR1Spec, state: State) -> list[str]:
     """The actions that `state` turns on, in the spec's order."""
-    return [a for a in gr1.sys_vars if state.get(a)]
+    return [a for a in gr1.actions if state.get(a)]
 
 
 def load_trace(path: Path, gr1: GR1Spec) -> list[dict[str, int]]:

@@ -20,6 +20,7 @@ import json
 from pathlib import Path
 from typing import Any, Literal
 
+from incsym.limits import MAX_RESILIENCE
 from incsym.model.loader import (
     EXCLUSIVE,
     NAME_RE,
@@ -184,7 +185,12 @@ def _spec() -> dict[str, Any]:
                          "(Bloem et al. 2012)"},
             "qinit": {"enum": list(QINITS), "default": QINITS[0],
                       "description": "initial-state quantification"},
-        }, (), "game semantics (docs/semantics.md, section 7)"),
+            "resilience": {"type": "integer", "minimum": 0, "maximum": MAX_RESILIENCE,
+                           "default": 0,
+                           "description": "glitch budget K: the controller keeps every "
+                           "guarantee while up to K steps break the environment's safety "
+                           "assumptions (docs/semantics.md, section 14); needs moore: false"},
+        }, (), "game semantics (docs/semantics.md, sections 7 and 14)"),
         "expect": {"enum": list(SPEC_EXPECT),
                    "description": "what `incsym batch` expects of both variants (default: "
                    "realizable, verified and non-vacuous; unrealizable under a folder named "

@@ -47,6 +47,10 @@ SEMANTIC_CHECKS: tuple[Check, ...] = (
           "knowledge and its cell) are within the budget of `--max-state-bits` (default "
           "256).",
           (r"state bits, more than the budget",)),
+    Check("spec", "A glitch budget `synthesis.resilience` above 0 needs a Mealy game "
+          "(`moore: false`), and its counter's bits fit the state-bit budget with the "
+          "game's.",
+          (r"resilience needs a Mealy game", r"glitches needs [0-9]+ state bits")),
     Check("spec", "Every formula parses in the rule language (operators, parentheses, "
           "`sym@d`, `sym@lo..hi`, `exactly(sym)`, at most 100 levels of nesting).",
           (r"malformed expression",)),

@@ -143,6 +143,9 @@ class Simulator:
         self.sys_vars = list(self.gr1.sys_vars)
         self.mem_vars = [*self.sys_vars, GOAL]
         self.n_sys = len(self.sys_vars)
+        self._actions = set(self.gr1.actions)
+        self._sys_bool = [self.gr1.variables[v].kind == "bool" for v in self.sys_vars]
+        self._mem_bool = [*self._sys_bool, False]
         env_p = [f"{v}'" for v in self.env_vars]
         sys_p = [f"{v}'" for v in self.sys_vars]
         self._stationary = to_bdd(stationary_formula(sc.spec), sp)
@@ -245,15 +248,16 @@ class Simulator:
     def _moving(self, sys_vals: tuple[int, ...]) -> bool:
         if sys_vals not in self._moving_cache:
             sp = self.ctrl.game.space
-            r = sp.let({a: bool(v) for a, v in zip(self.sys_vars, sys_vals, strict=True)},
+            r = sp.let({a: (bool(v) if b else v) for a, v, b in
+                        zip(self.sys_vars, sys_vals, self._sys_bool, strict=True)},
                        self._stationary)
             self._moving_cache[sys_vals] = r == sp.false
         return self._moving_cache[sys_vals]
 
     def _state(self, env: tuple[int, ...], mem: tuple[int, ...]) -> State:
         st: State = dict(zip(self.env_vars, env, strict=True))
-        for k, v in zip(self.mem_vars, mem, strict=True):
-            st[k] = bool(v) if k != GOAL else v
+        for k, v, b in zip(self.mem_vars, mem, self._mem_bool, strict=True):
+            st[k] = bool(v) if b else v
         return st
 
     def _first(self, env: tuple[int, ...], trial: int, world: World) -> tuple[int, ...]:
@@ -360,7 +364,8 @@ class Simulator:
                                   "never perceived the event; the spec must guarantee the "
                                   "exact symbol at the target")
         cell = self.gr1.variables[f"{self._event_slot}_cell"].show(first[0])
-        chosen = "+".join(a for a, v in zip(self.sys_vars, first[1], strict=True) if v) or "-"
+        chosen = "+".join(a for a, v in zip(self.sys_vars, first[1], strict=True)
+                          if v and a in self._actions) or "-"
         s = float(self.sc.spec.layout.distance[cell])
         rows = [self._row(self._state(e, m)) for e, m in steps] if keep_steps else []
         return TrialResult(trial, cast(Variant, self.gr1.variant), dict(world.truth), cell, s,
@@ -368,7 +373,7 @@ class Simulator:
 
     def _row(self, state: State) -> dict[str, Any]:
         return {"perception": {sl: show_slot(self.gr1, sl, state) for sl in self.gr1.slots},
-                "actions": [a for a in self.gr1.sys_vars if state.get(a)]}
+                "actions": [a for a in self.gr1.actions if state.get(a)]}
 
     def _scenario_error(self, trial: int, step: int, exc: Exception) -> ScenarioError:
         from incsym.errors import Location

@@ -31,7 +31,7 @@ from incsym.errors import AssumptionViolation, ControllerFault, ControllerFileEr
 from incsym.quiet import silenced
 from incsym.synth import bddio
 from incsym.synth.game import GOAL, Game, Solution, build_game
-from incsym.translate.gr1 import GR1Spec
+from incsym.translate.gr1 import GR1Spec, Tagged
 
 State = dict[str, Any]
 FORMAT = "incsym-controller/2"
@@ -52,6 +52,7 @@ class Controller:
 
     def __post_init__(self) -> None:
         self._stepper: Stepper | None = None
+        self._soft: list[tuple[Tagged, Any]] | None = None  # for `glitch`
 
     @property
     def stepper(self) -> Stepper:
@@ -80,6 +81,37 @@ class Controller:
         """Number of BDD nodes of the strategy relation."""
         return int(self.impl.dag_size)
 
+    # --- glitches (the K-resilient game, incsym.translate.resilience) ----
+    @property
+    def resilience(self) -> int:
+        """How many glitches (perceptions that break env_safety) it answers: its K."""
+        return self.gr1.resilience
+
+    def glitches(self, state: State) -> int:
+        """The glitches counted up to `state` (a state `initial` or `step` returned)."""
+        from incsym.translate.resilience import GLITCH
+
+        return int(state.get(GLITCH, 0))
+
+    def glitch(self, state: State, env_next: dict[str, int]) -> tuple[Tagged, ...]:
+        """The breakable env_safety assumptions (`translate.resilience.breakable`)
+        that perception `env_next` after `state` breaks; empty if it breaks none.
+
+        Whether it is a glitch the controller answers is `glitches` and its budget
+        (`resilience`); an essential assumption broken (a value out of range) is
+        never answered.
+        """
+        from incsym.translate.formula import to_bdd
+        from incsym.translate.resilience import breakable
+
+        sp = self.game.space
+        if self._soft is None:
+            cache: dict[Any, Any] = {}
+            self._soft = [(t, to_bdd(t.formula, sp, cache)) for t in breakable(self.gr1)]
+        vals = {k: v for k, v in state.items() if k in self.gr1.variables}
+        vals.update({f"{k}'": v for k, v in env_next.items() if k in self.gr1.variables})
+        return tuple(t for t, u in self._soft if sp.let(vals, u) == sp.false)
+
     # --- checks --------------------------------------------------------
     def check_initial(self, env: dict[str, int]) -> None:
         sp = self.game.space
@@ -99,9 +131,14 @@ class Controller:
             return
         bad = self.game.broken_conjuncts("env_safety", state, env_next)
         if bad:
+            spent = ""
+            if self.resilience and all(t.origin.kind != "domain" for t in bad) and \
+                    self.glitches(state) >= self.resilience:
+                spent = (f" (a glitch beyond the budget: {self.who()} answers at most "
+                         f"{self.resilience}, and {self.glitches(state)} came before)")
             raise AssumptionViolation(
                 f"perception {self.show(env_next)} after {self.show(state)} violates the "
-                f"environment {_assumptions([str(t.origin) for t in bad])}", tuple(bad))
+                f"environment {_assumptions([str(t.origin) for t in bad])}{spent}", tuple(bad))
 
     # --- stepping ------------------------------------------------------
     def initial(self, env: dict[str, int]) -> State:
@@ -208,6 +245,7 @@ class Controller:
         """
         header_raw, bdd_raw, bdd_path = _read_pair(path)
         header = _header(path, header_raw)
+        gr1 = _with_resilience(path, header, gr1)
         if header.get("gr1_sha256") != gr1.digest():
             raise ControllerFileError(
                 f"{path}: was synthesized for a different spec or variant "
@@ -299,6 +337,19 @@ def _header(path: Path, raw: bytes) -> dict[str, Any]:
     return header
 
 
+def _with_resilience(path: Path, header: dict[str, Any], gr1: GR1Spec) -> GR1Spec:
+    """`gr1`'s game with the glitch budget the saved header names (none: the spec's own)."""
+    from incsym.translate.resilience import MAX_RESILIENCE, resilient
+
+    k = header.get("resilience", 0)
+    if not isinstance(k, int) or isinstance(k, bool) or not 0 <= k <= MAX_RESILIENCE:
+        raise ControllerFileError(f"{path}: damaged controller header (resilience {k!r}); run "
+                                  "`incsym synth` again")
+    if k == gr1.resilience or gr1.settings.moore:
+        return gr1
+    return resilient(gr1, k)
+
+
 def _assumptions(bad: list[str]) -> str:
     """`assumption X` or `assumptions X; Y` (at most three named)."""
     if len(bad) == 1:
@@ -336,10 +387,23 @@ class SynthResult:
     timings: dict[str, float]
 
 
-def synthesize(gr1: GR1Spec, engine: str = "native") -> SynthResult:
-    """Build, solve and (if realizable) extract the symbolic controller."""
+def synthesize(gr1: GR1Spec, engine: str = "native", *,
+               resilience: int | None = None) -> SynthResult:
+    """Build, solve and (if realizable) extract the symbolic controller.
+
+    With `resilience` K the game is `gr1`'s K-resilient game
+    (`incsym.translate.resilience`): the controller keeps every guarantee
+    while the environment breaks its safety assumption at most K times, and
+    carries its glitch counter (`Controller.glitches`). None keeps `gr1` as it
+    is (a spec's own ``synthesis: resilience`` is applied by the translator);
+    0 is the game without a counter.
+    """
     from incsym.synth.engines import engine as get_engine
 
+    if resilience is not None:
+        from incsym.translate.resilience import check_resilience, resilient
+
+        gr1 = resilient(gr1, check_resilience(gr1, resilience))
     eng = get_engine(engine)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()

@@ -26,6 +26,7 @@ Reactive(1) Designs", JCSS 78(3), 2012, Sec. 4-5; omega.games.gr1.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from typing import Any
 
 from incsym.synth.game import GOAL, Game, Solution
@@ -116,7 +117,13 @@ def _attractor(ops: _Ops, goal: Any, holds: list[Any]) -> tuple[Any, list[Any], 
 def solve(game: Game) -> Solution:
     """The winning set and realizability (initial condition included)."""
     t0 = time.perf_counter()
-    ops = _Ops(game)
+    z, iterates = _solve(game, _Ops(game))
+    ok = realizable_from(game, z)
+    return Solution(ok, z, iterates, time.perf_counter() - t0)
+
+
+def _solve(game: Game, ops: _Ops) -> tuple[Any, tuple[Any, Any]]:
+    """The GR(1) fixpoint: the winning set and the iterates (`strategy` reads them)."""
     aut = game.aut
     sp = game.space
     goals = list(aut.win["[]<>"])
@@ -135,8 +142,7 @@ def solve(game: Game) -> Solution:
             xijk.append(xjk)
         if z == zold:
             break
-    ok = realizable_from(game, z)
-    return Solution(ok, z, (yij, xijk), time.perf_counter() - t0)
+    return z, (yij, xijk)
 
 
 def _init_form(game: Game, win: Any) -> Any:
@@ -241,3 +247,65 @@ def strategy(game: Game, sol: Solution) -> tuple[Any, Any]:
     aut.varlist["impl"] = [*game.gr1.sys_vars, GOAL]
     aut.prime_varlists()
     return u, init
+
+
+# --- the K-resilient game, layer by layer (docs/semantics.md, section 14) ---------
+class _LayerOps(_Ops):
+    """`_Ops` of one layer: every next state must also lie in `safe`."""
+
+    def __init__(self, game: Game, safe: Any) -> None:
+        super().__init__(game)
+        sp = self.sp
+        self.sys_action = self.sys_action & sp.prime(safe, self.names)
+        self.some_sys = sp.exist(self.sys_p, self.sys_action)
+
+
+@dataclass
+class GlitchLayer:
+    """The winning set of the spec's states with `left` glitches still to come."""
+
+    left: int
+    win: Any
+    realizable: bool
+    seconds: float
+
+
+def glitch_layers(game: Game, most: int) -> list[GlitchLayer]:
+    """The winning sets V_0 ⊇ V_1 ⊇ ... of the resilient game, by glitches left.
+
+    `game` is the spec without a glitch counter. V_0 is its GR(1) winning set;
+    V_r is that of the same game in which every state the play visits must
+    also answer each glitch (a perception keeping the essential env_safety
+    conjuncts and breaking another) legally into V_(r-1):
+
+        Safe_r = ∀x'. ∃y'. (ρess ∧ ¬ρsoft) → (ρs ∧ V_(r-1)'),
+        V_r = Safe_r ∧ (the GR(1) fixpoint with ρs ∧ Safe_r' for ρs).
+
+    The spec is K-resilient iff its initial condition holds for V_K. The list
+    stops at `most`, at the first unrealizable layer, or at the first layer
+    equal to the one before (then every later one equals it too: the spec is
+    K-resilient for every K).
+    """
+    from incsym.translate.resilience import essential
+
+    assert not game.aut.moore, "the resilient game is a Mealy game"
+    sp = game.space
+    ops = _Ops(game)
+    soft = sp.conj([u for t, u in game.of_part("env_safety") if not essential(t)])
+    ess = sp.conj([u for t, u in game.of_part("env_safety") if essential(t)])
+    glitch = ess & ~soft
+    t0 = time.perf_counter()
+    win, _ = _solve(game, ops)
+    out = [GlitchLayer(0, win, realizable_from(game, win), time.perf_counter() - t0)]
+    while out[-1].realizable and out[-1].left < most:
+        t0 = time.perf_counter()
+        prev = out[-1].win
+        answer = ops.sys_action & sp.prime(prev, ops.names)
+        safe = sp.forall(ops.env_p, sp.exist(ops.sys_p, ~glitch | answer))
+        z, _ = _solve(game, _LayerOps(game, safe))
+        win = z & safe
+        out.append(GlitchLayer(out[-1].left + 1, win, realizable_from(game, win),
+                               time.perf_counter() - t0))
+        if win == prev:
+            break
+    return out

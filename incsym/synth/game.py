@@ -75,16 +75,19 @@ class Game:
                nxt: dict[str, Any] | None = None) -> list[str]:
         """Origins of the `part` conjuncts that `now` (and primed `nxt`) falsify.
 
-        Controller memory (names starting with "_") is ignored.
+        Controller memory (names starting with "_" that are not the spec's own
+        variables, such as the goal counter) is ignored.
         """
         return [str(t.origin) for t in self.broken_conjuncts(part, now, nxt)]
 
     def broken_conjuncts(self, part: str, now: dict[str, Any],
                          nxt: dict[str, Any] | None = None) -> list[Tagged]:
         """The `part` conjuncts that `now` (and primed `nxt`) falsify (`broken`'s)."""
-        vals = {k: v for k, v in now.items() if not k.startswith("_")}
+        own = self.gr1.variables  # a glitch counter is a variable of its spec
+        vals = {k: v for k, v in now.items() if not k.startswith("_") or k in own}
         if nxt is not None:
-            vals.update({f"{k}'": v for k, v in nxt.items() if not k.startswith("_")})
+            vals.update({f"{k}'": v for k, v in nxt.items()
+                         if not k.startswith("_") or k in own})
         sp = self.space
         whole = self._parts.get(part)
         if whole is None:  # one test of the whole part first: most assignments break nothing

@@ -40,6 +40,8 @@ class SynthReport:
     certificate_checks: dict[str, bool] = field(default_factory=dict)  # the checks that ran
     certificate_check_note: str = ""
     certificate_saved: Path | None = None
+    # `synth --resilience K` unrealizable: the largest realizable K (`incsym.synth.resilience`)
+    resilience_search: Any = None
 
     @property
     def disagreement(self) -> bool:
@@ -73,6 +75,9 @@ class SynthReport:
             "certified": self.certified,
             "counterstrategy": str(self.certificate_saved) if self.certificate_saved else None,
             "cross_check": self.cross_check,
+            "resilience": g.resilience,
+            "largest_resilience": None if self.resilience_search is None else
+            self.resilience_search.to_json(),
             "explanation": None if self.explanation is None else explanation_json(
                 self.explanation),
             "seconds": {k: round(v, 6) for k, v in self.timings.items()},
@@ -86,11 +91,14 @@ def controller_path(out_dir: Path, gr1: GR1Spec) -> Path:
 def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: str = "native",
               out_dir: Path | None = None, verify: bool = True,
               cross_check: bool = False, *, fmt: str | None = None,
-              gr1c_init: str | None = None) -> SynthReport:
+              gr1c_init: str | None = None, resilience: int | None = None) -> SynthReport:
     """Load, translate, solve and check a spec; verify and save the controller.
 
     `fmt` and `gr1c_init` choose how a gr1c or slugs file is read
     (`incsym.interchange.load_gr1`); a YAML spec is translated for `variant`.
+    `resilience` K solves the K-resilient game instead (None: the spec's own
+    ``synthesis.resilience``); unrealizable, the report also holds the
+    largest realizable K (`incsym.synth.resilience.search`).
     """
     from incsym.interchange import detect_format, load_gr1
 
@@ -105,6 +113,10 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
     else:
         gr1 = load_gr1(spec_path, variant, fmt, gr1c_init)
         timings["load"] = time.perf_counter() - t0
+    if resilience is not None:
+        from incsym.translate.resilience import check_resilience, resilient
+
+        gr1 = resilient(gr1, check_resilience(gr1, resilience))
     eng = get_engine(engine)
     if not eng.controllers or cross_check:
         from incsym.synth.tulip_engine import refusal
@@ -174,6 +186,12 @@ def run_synth(spec_path: str | Path, variant: Variant = "incremental", engine: s
         timings["save"] = time.perf_counter() - t0
     if ctrl is None:
         certify(report, out_dir, check=verify)
+        if gr1.resilience:
+            from incsym.synth.resilience import search
+
+            t0 = time.perf_counter()
+            report.resilience_search = search(gr1, gr1.resilience - 1)
+            timings["resilience_search"] = time.perf_counter() - t0
     return report
 
 
@@ -189,7 +207,7 @@ def certified(gr1: GR1Spec, check: bool = True) -> tuple[Any, Any, str]:
     """
     from incsym.certify import store
     from incsym.certify.counter import CertificateUnavailable, counter_strategy
-    from incsym.verify.counter import check_counter
+    from incsym.verify.resilience import check_certificate
 
     try:
         cs = counter_strategy(gr1)
@@ -198,8 +216,8 @@ def certified(gr1: GR1Spec, check: bool = True) -> tuple[Any, Any, str]:
     if not check:
         return cs, None, ""
     back = store.reload(cs)
-    crep = check_counter(back.game, back.init, back.move, back.update, list(back.memory),
-                         back.empty_init)
+    crep = check_certificate(back.game, back.init, back.move, back.update, back.memory,
+                             back.empty_init)
     return cs, crep, ""
 
 

@@ -70,7 +70,7 @@ def describe(game: Game, u: Any, extra: list[str] | None = None) -> str:
         else:
             parts.append(f"{slot}={gr1.variables[slot].show(k)}@"
                          f"{gr1.variables[f'{slot}_cell'].show(c)}")
-    acts = [a for a in gr1.sys_vars if d.get(a)]
+    acts = [a for a in gr1.actions if d.get(a)]
     parts.append("do=" + ("+".join(acts) if acts else "-"))
     return "{" + ", ".join(parts) + "}"
 

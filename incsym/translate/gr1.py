@@ -43,6 +43,9 @@ from incsym.translate.formula import (
 
 Variant = Literal["incremental", "baseline"]
 
+SLOT_ENCODING = "no object perceived iff nothing known"
+"""The detail of the env_safety conjunct that ties a slot's cell to its knowledge."""
+
 
 @dataclass(frozen=True)
 class Origin:
@@ -140,6 +143,10 @@ class GR1Spec:
     source_sha256: str = ""
     source_format: str = "yaml"  # yaml | gr1c | slugsin | structuredslugs
     init_rule: InitRule = "qinit"
+    # the K-resilient game (`incsym.translate.resilience`): its budget K and the
+    # spec without the glitch counter (0 and None for every other spec)
+    resilience: int = 0
+    base: GR1Spec | None = field(default=None, repr=False, compare=False)
 
     def part(self, part: Part) -> list[Tagged]:
         return [t for t in self.formulas if t.part == part]
@@ -151,6 +158,12 @@ class GR1Spec:
     @property
     def sys_vars(self) -> list[str]:
         return [v for v, i in self.variables.items() if i.owner == "sys"]
+
+    @property
+    def actions(self) -> list[str]:
+        """The system variables shown to users: all but auxiliary ones (monitors,
+        the glitch counter)."""
+        return [v for v, i in self.variables.items() if i.owner == "sys" and not i.aux]
 
     def bits(self) -> int:
         """Number of BDD bits per (unprimed) state."""
@@ -195,7 +208,7 @@ class GR1Spec:
         if not self.slots:
             return [self.assignment(values, "env"), self.assignment(values, "sys")]
         return [*(self.show_slot(s, values) for s in self.slots),
-                "+".join(a for a in self.sys_vars if values.get(a)) or "-"]
+                "+".join(a for a in self.actions if values.get(a)) or "-"]
 
     def trace_step(self, values: dict[str, Any]) -> dict[str, Any]:
         """One step of an `incsym play` trace: each slot's `node@cell`, or each env value."""
@@ -217,18 +230,22 @@ class GR1Spec:
         for slot in self.slots:
             if slot in values:
                 parts.append(f"{slot}={self.show_slot(slot, values)}")
-        acts = [a for a in self.sys_vars if values.get(a)]
-        if any(a in values for a in self.sys_vars):
+        acts = [a for a in self.actions if values.get(a)]
+        if any(a in values for a in self.actions):
             parts.append("do=" + ("+".join(acts) if acts else "-"))
         return "{" + ", ".join(parts) + "}"
 
     def file_identity(self) -> dict[str, Any]:
         """What a saved controller or certificate header records of its game: the
         spec, its source's and the emitted game's SHA-256, the variant, the settings."""
-        return {"spec": self.name, "spec_file": self.file, "spec_sha256": self.source_sha256,
-                "gr1_sha256": self.digest(), "variant": self.variant,
-                "settings": {"moore": self.settings.moore, "plus_one": self.settings.plus_one,
-                             "qinit": self.settings.qinit}}
+        out: dict[str, Any] = {
+            "spec": self.name, "spec_file": self.file, "spec_sha256": self.source_sha256,
+            "gr1_sha256": self.digest(), "variant": self.variant,
+            "settings": {"moore": self.settings.moore, "plus_one": self.settings.plus_one,
+                         "qinit": self.settings.qinit}}
+        if self.resilience:
+            out["resilience"] = self.resilience
+        return out
 
     def digest(self) -> str:
         """SHA-256 of the emitted formulas, variables and settings."""
@@ -318,8 +335,13 @@ def translate(spec: Spec, variant: Variant = "incremental") -> GR1Spec:
     for rule in spec.rules:
         f = lower(ctx, rule.expr)
         ctx.add(rule.part, f, Origin("rule", rule.name, rule.loc, rule.text))
-    return GR1Spec(spec.name, variant, variables, ctx.out, spec.settings, spec, ctx.slots,
-                   spec.file, spec.source_sha256)
+    gr1 = GR1Spec(spec.name, variant, variables, ctx.out, spec.settings, spec, ctx.slots,
+                  spec.file, spec.source_sha256)
+    if spec.settings.resilience:
+        from incsym.translate.resilience import resilient
+
+        return resilient(gr1, spec.settings.resilience)
+    return gr1
 
 
 def _domains(ctx: _Ctx, variables: dict[str, VarInfo]) -> None:
@@ -391,7 +413,7 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
     table = spec.table_loc(tree)  # the resolution table that holds for this tree
     # no object <-> no knowledge
     ctx.add("env_safety", FIff(eq(c, 0, True), eq(k, 0, True)),
-            Origin("perception", slot, tloc, "no object perceived iff nothing known"))
+            Origin("perception", slot, tloc, SLOT_ENCODING))
     # initial
     if spec.perception.initial == "empty":
         ctx.add("env_init", conj([eq(c, 0), eq(k, 0)]),

@@ -46,6 +46,7 @@ class Counterexample:
     cycle_start: int | None = None
     violated: list[str] = field(default_factory=list)
     next_env: dict[str, int] | None = None  # the perception that is not answered / violates
+    glitch_steps: list[int] = field(default_factory=list)  # steps whose perception broke ρe
 
 
 @dataclass
@@ -57,6 +58,7 @@ class VerifyReport:
     counterexample: Counterexample | None
     reachable_states: int
     seconds: float
+    resilience: int = 0  # the glitches the environment had (`verify.resilience`)
 
 
 class _Loop:
@@ -140,8 +142,17 @@ class _Loop:
         return out
 
 
-def verify(ctrl: Controller) -> VerifyReport:
-    """Verify `ctrl` (its strategy relation and initial relation) against its spec."""
+def verify(ctrl: Controller, resilience: int | None = None) -> VerifyReport:
+    """Verify `ctrl` (its strategy relation and initial relation) against its spec.
+
+    With `resilience` K (default: the controller's own), the environment may
+    break its safety assumption K times (`incsym.verify.resilience`).
+    """
+    k = ctrl.gr1.resilience if resilience is None else resilience
+    if k or ctrl.gr1.resilience:
+        from incsym.verify.resilience import verify_glitches
+
+        return verify_glitches(ctrl, k)
     t0 = time.perf_counter()
     lp = _Loop(ctrl, ctrl.impl, ctrl.init)
     sp = lp.sp
@@ -237,8 +248,9 @@ def _unanswered(lp: _Loop) -> Any:
     θe ∧ θs must be a start (the environment picks it whole).
     """
     gr1, sp = lp.ctrl.gr1, lp.sp
-    if gr1.init_rule == "gr1c_all_init":
-        extra = [v for v in lp.mem if v not in lp.sys]
+    if gr1.init_rule == "gr1c_all_init":  # auxiliary variables are memory, not state
+        state = [v for v in lp.sys if not gr1.variables[v].aux]
+        extra = [v for v in lp.mem if v not in state]
         return lp.env_init & lp.sys_init & ~sp.exist(extra, lp.init_c)
     must = lp.env_init
     if gr1.init_rule == "gr1c":
@@ -324,6 +336,7 @@ def format_counterexample(ctrl: Controller, cex: Counterexample) -> str:
     rows = [step_header(gr1)]
     for i, st in enumerate(cex.trace):
         mark = "*" if cex.cycle_start is not None and i == cex.cycle_start else ""
+        mark += "!" if i in cex.glitch_steps else ""
         rows.append(step_row(gr1, f"{i}{mark}", st))
     if cex.next_env is not None:
         rows.append([*step_row(gr1, "next", cex.next_env)[:-1], "(no answer)"])
@@ -331,6 +344,9 @@ def format_counterexample(ctrl: Controller, cex: Counterexample) -> str:
     if cex.cycle_start is not None:
         lines.append(f"(steps {cex.cycle_start}* .. {len(cex.trace) - 1} repeat forever: "
                      f"back to step {cex.cycle_start})")
+    if cex.glitch_steps:
+        lines.append("(! marks a glitch: a perception that breaks env_safety, "
+                     f"{len(cex.glitch_steps)} in this trace)")
     for v in cex.violated:
         lines.append(f"violated: {v}")
     return "\n".join(lines) + "\n"
