@@ -101,7 +101,8 @@ TINY = Plan(cases=((4, 1, 2, 1),), h_series=(2, 4), l_series=(1, 2), l_family=(4
             repeats=1, cli_repeats=1, series_repeats=1, tulip_cap=20.0,
             tulip_cases=((2, 0, 1, 1),), step_inputs=40, step_specs=("work_zone.yaml",),
             step_cases=((4, 1, 2, 1),), compare_trials=(12,), compare_repeats=1,
-            plain_trials=600, play_steps=20, shipped=False, name="tiny")
+            plain_trials=600, play_steps=20, shipped=False, resilience_cases=((4, 1, 2, 1),),
+            resilience_specs=("work_zone.yaml",), resilience_k=1, name="tiny")
 
 
 @pytest.mark.slow
@@ -122,8 +123,15 @@ def test_a_tiny_plan_runs_and_reports_what_it_measured(tmp_path: Path) -> None:
                                                         "p_h4_l1_b2_k1"}
     assert data["trials"]["same_results"] is True
     assert data["compare"]["identical_for_every_jobs"] is True
+    res = {s["spec"]: s for s in data["resilience"]}
+    assert [r["k"] for r in res["work_zone (shipped)"]["rows"]] == [0, 1]
+    assert all(r["realizable"] and r["strategy_nodes"] > 0
+               for r in res["work_zone (shipped)"]["rows"])
+    assert res["work_zone (shipped)"]["search"]["every"] is True
+    assert res["p_h4_l1_b2_k1"]["rows"][0]["realizable"] is True
     text = paths[1].read_text()
     assert "## Targets (issue 9)" in text and "p_h4_l1_b2_k1" in text
+    assert "## The cost of resilience" in text
     assert paths[2].read_bytes().startswith(b"\x89PNG")
     ids = {t["id"] for t in data["targets"]}
     assert {"1c", "3a", "3b", "4a", "5b", "6"} <= ids

@@ -10,6 +10,7 @@ the game that carries the counter, and bad budgets are refused.
 from __future__ import annotations
 
 import itertools
+import json
 from pathlib import Path
 
 import pytest
@@ -211,3 +212,35 @@ def test_an_imported_slugs_file_takes_a_budget(tmp_path: Path) -> None:
     r = CliRunner().invoke(main, ["verify", str(path), "--out", str(tmp_path / "o"),
                                   "--resilience", "2"])
     assert r.exit_code == 1 and "!" in r.stdout  # the glitch it cannot answer, marked
+
+
+PEER_VERDICTS = json.loads((Path(__file__).parent / "fixtures" / "resilience" /
+                            "peer_verdicts.json").read_text())
+# the peer specs whose verdict depends on K (fast); the rest run in the slow suite
+K_DEPENDENT = ("slugs/examples/firefighting.slugsin",
+               "slugs/examples/optimisticRecoveryTest.slugsin",
+               "gr1c/tests/specs/trivial_partwin.spc")
+
+
+@pytest.mark.parametrize("file", [
+    f if f in K_DEPENDENT else pytest.param(f, marks=pytest.mark.slow)
+    for f in PEER_VERDICTS["slugs"]])
+def test_verdicts_match_slugs_k_resilience_checker_on_the_peer_specs(file: str) -> None:
+    """incsym's largest-K search against verdicts measured with slugs' own tool.
+
+    The expected verdicts were measured outside the repository (how: the
+    file's "how"); the specs are read in place from ../shared/peer-specs.
+    """
+    from helpers import PEER_SPECS
+    from incsym.interchange import load_gr1
+
+    if not PEER_SPECS.is_dir():
+        pytest.skip(f"the peer test specifications are not at {PEER_SPECS} (set "
+                    "INCSYM_PEER_SPECS to their folder)")
+    assert len(PEER_VERDICTS["slugs"]) == 21
+    kmax = max(PEER_VERDICTS["k"])
+    found = search(load_gr1(PEER_SPECS / file), kmax)
+    layers = {layer.left: layer.realizable for layer in found.layers}
+    got = [layers.get(k, layers[max(layers)] if found.every else False)
+           for k in PEER_VERDICTS["k"]]
+    assert got == PEER_VERDICTS["slugs"][file]

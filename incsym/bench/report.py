@@ -146,6 +146,24 @@ def markdown(r: dict[str, Any], plot_name: str) -> str:
                           _s(s["cli"]["cpu_s"]), f"{s['peak_rss_mb']:.0f}"]
                          for s in r["shipped"]])
         lines.append("")
+    if r.get("resilience"):
+        lines += ["## The cost of resilience (K-resilient synthesis, issue 19)", "",
+                  "In a fresh process after a warm-up: `synthesize(gr1, resilience=K)` (build, "
+                  "solve, strategy of the game with the glitch counter), median of the repeats; "
+                  "`search` is the layered search for the largest K up to the last K "
+                  "(docs/semantics.md, section 14).", ""]
+        body = []
+        for s in r["resilience"]:
+            for row in s["rows"]:
+                body.append([s["spec"], str(row["k"]), str(row["bits"]),
+                             "yes" if row["realizable"] else "no",
+                             f"{_ms(row['wall_s'])} ({_ms(row['cpu_s'])})",
+                             "-" if row["strategy_nodes"] is None else str(row["strategy_nodes"])])
+        lines += [*_table(["spec", "K", "state bits", "realizable", "synthesis ms (CPU)",
+                           "strategy nodes"], body), ""]
+        lines += [f"- {s['spec']}: {s['search']['verdict']} (search {_ms(s['search']['wall_s'])} "
+                  "ms)" for s in r["resilience"]]
+        lines.append("")
     if r.get("notes"):
         lines += ["## Notes", "", *(f"- {n}" for n in r["notes"]), ""]
     lines += [f"![time against reachable states]({plot_name})", ""]

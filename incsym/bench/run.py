@@ -67,6 +67,10 @@ class Plan:
     plain_trials: int = 10000
     play_steps: int = 9000
     shipped: bool = True
+    # the cost of resilience (issue 19): K-resilient synthesis for K = 0..resilience_k
+    resilience_cases: tuple[Params, ...] = ((32, 4, 3, 1), (8, 3, 2, 2))
+    resilience_specs: tuple[str, ...] = ("traffic_light.yaml", "yield_sign.yaml")
+    resilience_k: int = 3
     name: str = "full"
 
 
@@ -147,6 +151,7 @@ def run_bench(plan: Plan = FULL, log: Callable[[str], None] = lambda s: None,
         _trials(b)
         _play(b)
         _compare(b)
+        _resilience(b)
         b.out["machine"]["load_average_end"] = list(os.getloadavg())
         b.out["notes"] = b.notes
         b.out["targets"] = targets(b.out)
@@ -399,6 +404,19 @@ def _play(b: Bench) -> None:
     cli(args, 1, env=b.env)
     t, _ = cli(args, b.plan.cli_repeats, env=b.env)
     b.out["play"] = {"steps": b.plan.play_steps, "cli": t.to_json()}
+
+
+def _resilience(b: Bench) -> None:
+    """Synthesis time and strategy size of the K-resilient game, K = 0..resilience_k."""
+    rows: list[dict[str, Any]] = []
+    targets = [(family_name(*p), b.spec_file(p)) for p in b.plan.resilience_cases]
+    targets += [(f"{Path(s).stem} (shipped)", _examples() / "specs" / s)
+                for s in b.plan.resilience_specs]
+    for name, path in targets:
+        b.log(f"{name}: K-resilient synthesis, K = 0..{b.plan.resilience_k}")
+        r = b.worker("resilience", str(path), str(b.plan.resilience_k), str(b.plan.repeats))
+        rows.append({"spec": name, **r})
+    b.out["resilience"] = rows
 
 
 def _compare(b: Bench) -> None:
