@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from incsym.assess import assess as run_synth
 from incsym.cli import main
 from incsym.errors import AssumptionViolation, IncsymError
 from incsym.examples import root
@@ -23,7 +24,6 @@ from incsym.model import load_spec
 from incsym.play.trace import load_trace
 from incsym.synth.controller import Controller, synthesize
 from incsym.synth.resilience import search
-from incsym.synth.run import run_synth
 from incsym.translate.gr1 import GR1Spec, translate
 from incsym.translate.resilience import GLITCH, essential, resilient
 from incsym.verify.check import verify

@@ -123,9 +123,9 @@ def level_order(gr1: GR1Spec) -> list[str | tuple[str, ...]]:
     env = list(gr1.env_vars)
     first: list[str] = []
     for slot in gr1.slots:
-        for v in (f"{slot}_cell", slot):
-            if v in gr1.variables and v not in first:
-                first.append(v)
+        for name in (f"{slot}_cell", slot):
+            if name in gr1.variables and name not in first:
+                first.append(name)
     rest = [v for v in env if v not in first]
     plain: list[str | tuple[str, ...]] = [*first, *rest, *gr1.sys_vars, GOAL]
     groups = bit_groups(gr1)
@@ -133,8 +133,9 @@ def level_order(gr1: GR1Spec) -> list[str | tuple[str, ...]]:
         return plain
     at = {v: k for k, group in enumerate(groups) for v in group}
     out: list[str | tuple[str, ...]] = []
-    for v in plain:
-        assert isinstance(v, str)
+    for item in plain:
+        assert isinstance(item, str)
+        v = item
         if v not in at:
             out.append(v)
         elif groups[at[v]]:  # the group's first member places the whole group

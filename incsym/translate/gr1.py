@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 from incsym.errors import Location
@@ -40,6 +40,8 @@ from incsym.translate.formula import (
     prime,
     to_text,
 )
+from incsym.translate.formula import Cmp as _Cmp
+from incsym.translate.formula import variables as formula_variables
 
 Variant = Literal["incremental", "baseline"]
 
@@ -337,11 +339,7 @@ def translate(spec: Spec, variant: Variant = "incremental") -> GR1Spec:
         ctx.add(rule.part, f, Origin("rule", rule.name, rule.loc, rule.text))
     gr1 = GR1Spec(spec.name, variant, variables, ctx.out, spec.settings, spec, ctx.slots,
                   spec.file, spec.source_sha256)
-    if spec.settings.resilience:
-        from incsym.translate.resilience import resilient
-
-        return resilient(gr1, spec.settings.resilience)
-    return gr1
+    return resilient(gr1, spec.settings.resilience) if spec.settings.resilience else gr1
 
 
 def _domains(ctx: _Ctx, variables: dict[str, VarInfo]) -> None:
@@ -540,3 +538,72 @@ def _symbol(ctx: _Ctx, a: Atom, primed: bool) -> F:
             f = conj([f, in_set(f"{slot}_cell", ctx.cells_at(a.lo, a.hi), primed)])
         parts.append(f)
     return disj(parts)
+
+
+# --- the K-resilient game (`incsym.translate.resilience`; docs/semantics.md, section 14) ---
+GLITCH = "_glitch"
+"""The controller's glitch counter (names starting with _ belong to the solvers)."""
+
+
+def essential(t: Tagged) -> bool:
+    """Whether env_safety conjunct `t` holds on glitch steps too.
+
+    A glitch is still a perception the spec could show: every variable stays
+    in its declared range (origin kind ``domain``), a YAML slot is either
+    nothing or an object with a cell (``no object perceived iff nothing
+    known``), and every conjunct over next values only holds (a property of
+    one perception, such as the resolution tables, not of a change). The
+    rest (persistence, motion along the layout, appearance, "stationary: no
+    new information", a rule, an imported transition line) may break
+    (docs/semantics.md, section 14.1).
+    """
+    o = t.origin
+    if o.kind == "domain" or (o.kind == "perception" and o.detail == SLOT_ENCODING):
+        return True
+    return all(primed for _, primed in formula_variables(t.formula))
+
+
+def breakable(gr1: GR1Spec) -> list[Tagged]:
+    """The env_safety conjuncts a glitch may break (of the spec without a counter)."""
+    return [t for t in base_of(gr1).part("env_safety") if not essential(t)]
+
+
+def base_of(gr1: GR1Spec) -> GR1Spec:
+    """The spec without a glitch counter."""
+    return gr1.base if gr1.base is not None else gr1
+
+
+def resilient(gr1: GR1Spec, k: int) -> GR1Spec:
+    """The K-resilient game of `gr1` (see the module docstring); `gr1` itself for K = 0."""
+    if k < 0:
+        raise ValueError(f"resilience must be at least 0; got {k}")
+    base = base_of(gr1)
+    if k == 0:
+        return base
+    if gr1.resilience == k:
+        return gr1
+    g = GLITCH
+    soft = breakable(base)
+    variables = dict(base.variables)
+    variables[g] = VarInfo(g, "sys", "int", 0, k, label="glitches", aux=True)
+    formulas: list[Tagged] = []
+    for t in base.formulas:
+        if t.part == "env_safety" and not essential(t):
+            t = Tagged("env_safety", disj([t.formula, _Cmp(g, "<=", k - 1)]), t.origin)
+        formulas.append(t)
+    what = Origin("resilience", "glitches", None, f"at most {k} steps break env_safety")
+    rng = conj([_Cmp(g, ">=", 0), _Cmp(g, "<=", k)])
+    dom = Origin("domain", g, None, f"0..{k}")
+    formulas.append(Tagged("sys_init", rng, dom))
+    formulas.append(Tagged("sys_init", eq(g, 0), what))
+    formulas.append(Tagged("sys_safety", conj([_Cmp(g, ">=", 0, True),
+                                               _Cmp(g, "<=", k, True)]), dom))
+    formulas.append(Tagged("sys_safety", monitor(conj([t.formula for t in soft]), k), what))
+    return replace(base, variables=variables, formulas=formulas, resilience=k, base=base)
+
+
+def monitor(soft: F, k: int) -> F:
+    """``_glitch' = _glitch + (0 if soft else 1)`` for a counter in 0..k."""
+    g = GLITCH
+    up = disj([conj([eq(g, v), eq(g, v + 1, True)]) for v in range(k)])
+    return conj([imp(soft, Same(g)), imp(neg(soft), up)])

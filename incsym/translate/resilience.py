@@ -35,43 +35,19 @@ game differs); Bloem et al., JCSS 78(3), 2012.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from incsym.limits import MAX_RESILIENCE, counter_bits
-from incsym.translate.formula import Cmp as _Cmp
-from incsym.translate.formula import F, Same, conj, disj, eq, imp, neg, variables
-from incsym.translate.gr1 import SLOT_ENCODING, GR1Spec, Origin, Tagged, VarInfo
-
-GLITCH = "_glitch"
-"""The controller's glitch counter (names starting with _ belong to the solvers)."""
+from incsym.translate.gr1 import (
+    GLITCH,
+    GR1Spec,
+    base_of,
+    breakable,
+    essential,
+    monitor,
+    resilient,
+)
 
 __all__ = ["GLITCH", "MAX_RESILIENCE", "base_of", "bound", "breakable", "check_resilience",
            "counter_bits", "essential", "monitor", "problem", "resilient"]
-
-
-def essential(t: Tagged) -> bool:
-    """Whether env_safety conjunct `t` holds on glitch steps too.
-
-    A glitch is still a perception: every variable stays in its declared range
-    (origin kind ``domain``), and a YAML slot is either nothing or an object
-    with a cell (``no object perceived iff nothing known``). Everything else
-    (motion along the layout, appearance, persistence, resolution, a rule,
-    an imported file's line) may break.
-    """
-    o = t.origin
-    if o.kind == "domain" or (o.kind == "perception" and o.detail == SLOT_ENCODING):
-        return True
-    return all(primed for _, primed in variables(t.formula))
-
-
-def breakable(gr1: GR1Spec) -> list[Tagged]:
-    """The env_safety conjuncts a glitch may break (of the spec without a counter)."""
-    return [t for t in base_of(gr1).part("env_safety") if not essential(t)]
-
-
-def base_of(gr1: GR1Spec) -> GR1Spec:
-    """The spec without a glitch counter."""
-    return gr1.base if gr1.base is not None else gr1
 
 
 def bound(gr1: GR1Spec, budget: int) -> int:
@@ -117,37 +93,3 @@ def check_resilience(gr1: GR1Spec, k: int) -> int:
     return k
 
 
-def resilient(gr1: GR1Spec, k: int) -> GR1Spec:
-    """The K-resilient game of `gr1` (see the module docstring); `gr1` itself for K = 0."""
-    if k < 0:
-        raise ValueError(f"resilience must be at least 0; got {k}")
-    base = base_of(gr1)
-    if k == 0:
-        return base
-    if gr1.resilience == k:
-        return gr1
-    g = GLITCH
-    soft = breakable(base)
-    variables = dict(base.variables)
-    variables[g] = VarInfo(g, "sys", "int", 0, k, label="glitches", aux=True)
-    formulas: list[Tagged] = []
-    for t in base.formulas:
-        if t.part == "env_safety" and not essential(t):
-            t = Tagged("env_safety", disj([t.formula, _Cmp(g, "<=", k - 1)]), t.origin)
-        formulas.append(t)
-    what = Origin("resilience", "glitches", None, f"at most {k} steps break env_safety")
-    rng = conj([_Cmp(g, ">=", 0), _Cmp(g, "<=", k)])
-    dom = Origin("domain", g, None, f"0..{k}")
-    formulas.append(Tagged("sys_init", rng, dom))
-    formulas.append(Tagged("sys_init", eq(g, 0), what))
-    formulas.append(Tagged("sys_safety", conj([_Cmp(g, ">=", 0, True),
-                                               _Cmp(g, "<=", k, True)]), dom))
-    formulas.append(Tagged("sys_safety", monitor(conj([t.formula for t in soft]), k), what))
-    return replace(base, variables=variables, formulas=formulas, resilience=k, base=base)
-
-
-def monitor(soft: F, k: int) -> F:
-    """``_glitch' = _glitch + (0 if soft else 1)`` for a counter in 0..k."""
-    g = GLITCH
-    up = disj([conj([eq(g, v), eq(g, v + 1, True)]) for v in range(k)])
-    return conj([imp(soft, Same(g)), imp(neg(soft), up)])

@@ -150,8 +150,6 @@ def verify(ctrl: Controller, resilience: int | None = None) -> VerifyReport:
     """
     k = ctrl.gr1.resilience if resilience is None else resilience
     if k or ctrl.gr1.resilience:
-        from incsym.verify.resilience import verify_glitches
-
         return verify_glitches(ctrl, k)
     t0 = time.perf_counter()
     lp = _Loop(ctrl, ctrl.impl, ctrl.init)
@@ -236,6 +234,38 @@ def verify(ctrl: Controller, resilience: int | None = None) -> VerifyReport:
                 f"but never again meets the guarantee {tagged.origin}", trace, start,
                 [str(tagged.origin)]), reach)
     return done(None, reach)
+
+
+def verify_glitches(ctrl: Controller, k: int) -> VerifyReport:
+    """Verify `ctrl` against its spec when the environment may glitch `k` times:
+    its relations copied into the checker game of `incsym.verify.resilience`
+    (the checker's own glitch counter), then `verify` there."""
+    from incsym.synth import bddio
+    from incsym.synth.game import build_game
+    from incsym.translate.resilience import GLITCH
+    from incsym.verify.resilience import COUNTER, checker_spec
+
+    mem = {GLITCH: (0, ctrl.resilience)} if ctrl.resilience else {}
+    game = build_game(checker_spec(ctrl.gr1, k, mem))
+    lo, hi = ctrl.aut.vars[GOAL]["dom"]
+    if tuple(game.aut.vars[GOAL]["dom"]) != (lo, hi):
+        raise AssertionError("the controller's goal counter differs from its spec's")
+    table = bddio.dump({"impl": ctrl.impl, "init": ctrl.init})
+    roots = bddio.load(table, game.aut.bdd)
+    game.aut.varlist["impl"] = [*game.gr1.sys_vars, GOAL]
+    game.aut.prime_varlists()
+    copy = Controller(game, roots["impl"], roots["init"], ctrl.source)
+    report = verify(copy, resilience=0)
+    cex = report.counterexample
+    if cex is not None:
+        cex.glitch_steps = [i for i in range(1, len(cex.trace))
+                            if cex.trace[i].get(COUNTER, 0) > cex.trace[i - 1].get(COUNTER, 0)]
+        for st in cex.trace:
+            st.pop(COUNTER, None)
+        if cex.next_env is not None:
+            cex.next_env.pop(COUNTER, None)
+    report.resilience = k
+    return report
 
 
 def _unanswered(lp: _Loop) -> Any:

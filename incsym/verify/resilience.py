@@ -19,6 +19,7 @@ checker does not trust) and a certificate's (whose reads of ``_glitch`` are
 reads of the glitches so far, so they become reads of ``_vglitch``) are
 copied into this checker game through their node tables, and the usual
 independent checks run on it: `incsym.verify.check.verify` for a controller
+(`check.verify_glitches` builds the game with `checker_spec`)
 (so a step answering a glitch must keep ρs, every perception within the
 budget needs an answer, and liveness is checked on the cycles, which keep
 ρe because the counter only grows), `incsym.verify.counter.check_counter`
@@ -34,13 +35,11 @@ from dataclasses import replace
 from typing import Any
 
 from incsym.synth import bddio
-from incsym.synth.controller import Controller
-from incsym.synth.game import GOAL, Game, build_game
+from incsym.synth.game import Game, build_game
 from incsym.translate.formula import Cmp as _Cmp
 from incsym.translate.formula import Same, conj, disj, eq, neg, to_bdd
 from incsym.translate.gr1 import GR1Spec, Origin, Tagged, VarInfo
 from incsym.translate.resilience import GLITCH, base_of, essential
-from incsym.verify.check import VerifyReport
 
 COUNTER = "_vglitch"
 """The checker's own glitch counter (an environment variable of the checker game)."""
@@ -85,45 +84,19 @@ def _soft(game: Game, gr1: GR1Spec) -> Any:
                     if not essential(t)])
 
 
-def verify_glitches(ctrl: Controller, k: int) -> VerifyReport:
-    """Verify `ctrl` against its spec when the environment may glitch `k` times."""
-    mem = {GLITCH: (0, ctrl.resilience)} if ctrl.resilience else {}
-    game = build_game(checker_spec(ctrl.gr1, k, mem))
-    lo, hi = ctrl.aut.vars[GOAL]["dom"]
-    if tuple(game.aut.vars[GOAL]["dom"]) != (lo, hi):
-        raise AssertionError("the controller's goal counter differs from its spec's")
-    table = bddio.dump({"impl": ctrl.impl, "init": ctrl.init})
-    roots = bddio.load(table, game.aut.bdd)
-    game.aut.varlist["impl"] = [*game.gr1.sys_vars, GOAL]
-    game.aut.prime_varlists()
-    copy = Controller(game, roots["impl"], roots["init"], ctrl.source)
-    from incsym.verify.check import verify
-
-    report = verify(copy, resilience=0)
-    cex = report.counterexample
-    if cex is not None:
-        cex.glitch_steps = [i for i in range(1, len(cex.trace))
-                            if cex.trace[i].get(COUNTER, 0) > cex.trace[i - 1].get(COUNTER, 0)]
-        for st in cex.trace:
-            st.pop(COUNTER, None)
-        if cex.next_env is not None:
-            cex.next_env.pop(COUNTER, None)
-    report.resilience = k
-    return report
-
-
 def check_glitch_certificate(gr1: GR1Spec, init: Any, move: Any, update: Any,
                              memory: dict[str, tuple[int, int]], empty_init: bool = False,
                              k: int | None = None) -> Any:
     """`check_counter` of a certificate of `gr1`'s K-resilient game (its BDDs in any
     manager), in the checker game: reads of ``_glitch`` become reads of the
     checker's count, whose step the checker adds to every move."""
-    from incsym.certify.counter import declare_memory
     from incsym.verify.counter import check_counter
 
     k = gr1.resilience if k is None else k
     game = build_game(checker_spec(gr1, k))
-    declare_memory(game.aut, memory)
+    missing = {v: r for v, r in memory.items() if v not in game.aut.vars}
+    if missing:  # the certificate's memory (its mode), as `certify` declares it
+        game.aut.declare_variables(**missing)
     table = bddio.dump({"init": init, "move": move, "update": update})
     rename = {b: b.replace(GLITCH, COUNTER, 1) for b in table["vars"]
               if b.startswith(f"{GLITCH}_")}
