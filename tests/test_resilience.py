@@ -244,3 +244,23 @@ def test_verdicts_match_slugs_k_resilience_checker_on_the_peer_specs(file: str) 
     got = [layers.get(k, layers[max(layers)] if found.every else False)
            for k in PEER_VERDICTS["k"]]
     assert got == PEER_VERDICTS["slugs"][file]
+
+
+def test_play_marks_the_glitches_it_answers(tmp_path: Path) -> None:
+    rep = run_synth(SPECS / "traffic_light.yaml", out_dir=tmp_path, resilience=2)
+    assert rep.saved is not None
+    trace = tmp_path / "trace.yaml"
+    trace.write_text(GLITCHY + "  - {light: red_light@c0}\n")  # and a third glitch
+    r = CliRunner().invoke(main, ["play", str(SPECS / "traffic_light.yaml"), "--trace",
+                                  str(trace), "--controller", str(rep.saved)])
+    assert r.exit_code == 1
+    assert "\n4!" in r.stdout and "\n5!" in r.stdout and "\n3 " in r.stdout
+    assert "glitch at step 4 (1 of 2): the perception breaks tree light: persistence: " \
+        "red_light stays or refines" in r.stdout
+    assert "glitch at step 5 (2 of 2)" in r.stdout
+    assert "step 6:" in r.stderr and "a glitch beyond the budget" in r.stderr
+    r = CliRunner().invoke(main, ["synth", str(SPECS / "stop_sign.yaml"), "--resilience", "1",
+                                  "--out", str(tmp_path)])
+    assert r.exit_code == 1 and "\n  1!" in r.stdout  # the counter-play's phantom at the line
+    assert "unrealizable (incremental) with 1 glitch: the largest realizable glitch budget " \
+        "is K=0" in r.stderr

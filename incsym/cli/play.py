@@ -79,10 +79,10 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
                                 "why") from None
     steps, failure = play_steps(ctrl, trace)
     if as_json:  # the steps played, also those before a violation, and the violation
-        click.echo(json.dumps(play_json(gr1, steps, failure, file=spec_file,
+        click.echo(json.dumps(play_json(ctrl.gr1, steps, failure, file=spec_file,
                                         variant=gr1.variant, trace=inputs,
                                         controller=ctrl_file), indent=2))
     elif steps:
-        click.echo(format_steps(gr1, steps), nl=False)
+        click.echo(format_steps(ctrl.gr1, steps), nl=False)  # its glitch budget, if any
     if failure is not None:
         raise failure.error

@@ -26,6 +26,9 @@ class Step:
 
     index: int
     state: State
+    # a K-resilient controller's glitch: the breakable assumptions this
+    # perception broke (docs/semantics.md, section 14), in words
+    glitch: tuple[str, ...] = ()
 
     def actions(self, gr1: GR1Spec) -> list[str]:
         return _actions(gr1, self.state)
@@ -182,21 +185,34 @@ def play_steps(ctrl: Controller, inputs: list[dict[str, int]]
                 f"guarantee {'; '.join(origins[:3])}: the controller is at fault, not the "
                 "trace (`incsym verify` checks a saved controller)"), dict(env),
                 tuple(broken), state)
-        steps.append(Step(i, state))
+        glitch = (tuple(str(t.origin) for t in ctrl.glitch(prev, env))
+                   if prev is not None and ctrl.resilience else ())
+        steps.append(Step(i, state, glitch))
         prev = state
     return steps, None
 
 
 def format_steps(gr1: GR1Spec, steps: list[Step]) -> str:
-    """A fixed-width table: step, each slot's knowledge, the actions."""
-    rows = [step_header(gr1), *(step_row(gr1, str(s.index), s.state) for s in steps)]
-    return "\n".join(columns(rows)) + "\n"
+    """A fixed-width table: step, each slot's knowledge, the actions; then, for a
+    K-resilient controller, each glitch step (marked ``!``) with what it broke."""
+    rows = [step_header(gr1), *(step_row(gr1, f"{s.index}{'!' if s.glitch else ''}", s.state)
+                                for s in steps)]
+    lines = columns(rows)
+    spent = 0
+    for s in steps:
+        if s.glitch:
+            spent += 1
+            more = f"; and {len(s.glitch) - 2} more" if len(s.glitch) > 2 else ""
+            lines.append(f"glitch at step {s.index} ({spent} of {gr1.resilience}): the "
+                         f"perception breaks {'; '.join(s.glitch[:2])}{more}")
+    return "\n".join(lines) + "\n"
 
 
 def steps_json(gr1: GR1Spec, steps: list[Step]) -> list[dict[str, Any]]:
     """One object per step: ``step``, then ``perception`` and ``actions`` (YAML
     specs) or ``env`` and ``sys`` (an imported spec, under the file's own names)."""
-    return [{"step": s.index, **_row_json(gr1, s.state, s.state)} for s in steps]
+    return [{"step": s.index, **_row_json(gr1, s.state, s.state),
+             **({"glitch": list(s.glitch)} if gr1.resilience else {})} for s in steps]
 
 
 def _row_json(gr1: GR1Spec, env: dict[str, Any], answer: State | None) -> dict[str, Any]:

@@ -25,7 +25,9 @@ def format_explanation(gr1: GR1Spec, ex: Explanation) -> str:
         lines.append(f"counter-play: {ex.note}")
         return "\n".join(lines) + "\n"
     lines.append(f"counter-play: {strategy_words(ex.checked)}, answering {cp.opponent}:")
-    rows = [step_header(gr1), *(step_row(gr1, str(i), st) for i, st in enumerate(cp.steps))]
+    glitches = _glitch_steps(gr1, cp.steps)
+    rows = [step_header(gr1), *(step_row(gr1, f"{i}{'!' if i in glitches else ''}", st)
+                                for i, st in enumerate(cp.steps))]
     if not cp.answered and any(v not in cp.steps[-1] for v in gr1.sys_vars):
         rows[-1][-1] = "(no answer)"  # the last perception got none
     lines += columns(rows, indent="  ")
@@ -35,7 +37,20 @@ def format_explanation(gr1: GR1Spec, ex: Explanation) -> str:
         lines.append(f"  steps {cp.loop_start} .. {len(cp.steps) - 1} repeat for ever: every "
                      "environment liveness assumption holds, yet never again:")
         lines += [f"    {v}" for v in cp.violated]
+    if glitches:
+        lines.append(f"  (! marks a glitch: a perception that breaks the environment's safety "
+                     f"assumptions; {len(glitches)} of the {gr1.resilience} allowed)")
     return "\n".join(lines) + "\n"
+
+
+def _glitch_steps(gr1: GR1Spec, steps: list[Any]) -> set[int]:
+    """The steps of a K-resilient game's play whose glitch counter went up."""
+    if not gr1.resilience:
+        return set()
+    from incsym.translate.resilience import GLITCH
+
+    return {i for i in range(1, len(steps))
+            if steps[i].get(GLITCH, 0) > steps[i - 1].get(GLITCH, 0)}
 
 
 def explanation_json(ex: Explanation) -> dict[str, Any]:

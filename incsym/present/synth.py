@@ -120,12 +120,12 @@ def problems(out: Outcome) -> list[tuple[int, str]]:
     if verdict in ("unrealizable", "uncertified"):
         head = out.certificate_message.partition("\n")[0]
         k = out.gr1.resilience
-        why = (f"with {k} glitch{'es' if k > 1 else ''}: "
+        why = (f" with {k} glitch{'es' if k > 1 else ''}: "
                f"{largest_resilience(out.resilience_search)}" if k else
-               "no controller meets the guarantees against every admissible environment")
+               ": no controller meets the guarantees against every admissible environment")
         return ([(1, f"{f}: the environment's counter-strategy fails its independent check: "
                      f"{head}")] if verdict == "uncertified" else []) + [
-            (1, f"{f}: unrealizable ({v}): {why}")]
+            (1, f"{f}: unrealizable ({v}){why}")]
     if verdict == "vacuous":
         assert out.blocking is not None
         return [(1, f"{f}: realizable only vacuously: {out.blocking.message}")]
