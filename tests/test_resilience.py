@@ -83,6 +83,10 @@ def test_a_2_resilient_controller_answers_two_injected_glitches(tmp_path: Path) 
     third = _trace(tmp_path, THIRD, base)[0]
     with pytest.raises(AssumptionViolation, match=r"beyond the budget: .* at most 2, and 2 came"):
         ctrl.step(states[-1], third)
+    # the colour at c4, where only "intersection" is resolvable, is no perception at all
+    early = _trace(tmp_path, "steps:\n  - {light: red_light@c4}\n", base)[0]
+    with pytest.raises(AssumptionViolation, match=r"resolution at c4 .*\(not a glitch"):
+        ctrl.step(states[1], early)
 
 
 def test_the_checker_accepts_k_and_rejects_one_more_glitch() -> None:

@@ -133,10 +133,15 @@ class Controller:
         bad = self.game.broken_conjuncts("env_safety", state, env_next)
         if bad:
             spent = ""
-            if self.resilience and all(t.origin.kind != "domain" for t in bad) and \
-                    self.glitches(state) >= self.resilience:
-                spent = (f" (a glitch beyond the budget: {self.who()} answers at most "
-                         f"{self.resilience}, and {self.glitches(state)} came before)")
+            if self.resilience:
+                from incsym.translate.resilience import essential
+
+                if any(essential(t) for t in bad):  # in the K-resilient game, weakened: kept
+                    spent = (" (not a glitch: every perception keeps the ranges, the slot "
+                             "encoding and the assumptions over one perception)")
+                else:
+                    spent = (f" (a glitch beyond the budget: {self.who()} answers at most "
+                             f"{self.resilience}, and {self.glitches(state)} came before)")
             raise AssumptionViolation(
                 f"perception {self.show(env_next)} after {self.show(state)} violates the "
                 f"environment {_assumptions([str(t.origin) for t in bad])}{spent}", tuple(bad))
