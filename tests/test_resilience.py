@@ -268,3 +268,21 @@ def test_play_marks_the_glitches_it_answers(tmp_path: Path) -> None:
     assert r.exit_code == 1 and "\n  1!" in r.stdout  # the counter-play's phantom at the line
     assert "unrealizable (incremental) with 1 glitch: the largest realizable glitch budget " \
         "is K=0" in r.stderr
+
+
+def test_the_certificate_checker_counts_the_glitches_itself() -> None:
+    """stop_sign's 1-glitch certificate passes with the budget it was computed for and
+    fails when the checker allows none: its winning move is the glitch."""
+    from incsym.certify.counter import counter_strategy
+    from incsym.certify.store import reload
+    from incsym.verify.resilience import check_glitch_certificate
+
+    gr1 = resilient(_gr1("stop_sign"), 1)
+    back = reload(counter_strategy(gr1))
+    ok = check_glitch_certificate(back.game.gr1, back.init, back.move, back.update, back.memory,
+                                  back.empty_init)
+    assert ok.ok
+    none = check_glitch_certificate(back.game.gr1, back.init, back.move, back.update,
+                                    back.memory, back.empty_init, k=0)
+    # its one move from the start is the glitch, which a budget of 0 does not allow
+    assert not none.ok and none.failure is not None and none.failure.check == "env_moves"

@@ -192,4 +192,6 @@ def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: st
         failures.append((1, f"{path}: the counter-strategy does not defeat every controller "
                             f"of {spec_file}"))
         return
-    echo(f"certified       {path}: {spec_file} is unrealizable ({gr1.variant})")
+    k = cert.game.gr1.resilience
+    glitches = f" with up to {k} glitch{'es' if k > 1 else ''}" if k else ""
+    echo(f"certified       {path}: {spec_file} is unrealizable ({gr1.variant}){glitches}")
