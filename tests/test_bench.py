@@ -102,7 +102,8 @@ TINY = Plan(cases=((4, 1, 2, 1),), h_series=(2, 4), l_series=(1, 2), l_family=(4
             tulip_cases=((2, 0, 1, 1),), step_inputs=40, step_specs=("work_zone.yaml",),
             step_cases=((4, 1, 2, 1),), compare_trials=(12,), compare_repeats=1,
             plain_trials=600, play_steps=20, shipped=False, resilience_cases=((4, 1, 2, 1),),
-            resilience_specs=("work_zone.yaml",), resilience_k=1, name="tiny")
+            resilience_specs=("work_zone.yaml",), resilience_k=1,
+            resilience_glitches=("", "persistence"), name="tiny")
 
 
 @pytest.mark.slow
@@ -123,7 +124,8 @@ def test_a_tiny_plan_runs_and_reports_what_it_measured(tmp_path: Path) -> None:
                                                         "p_h4_l1_b2_k1"}
     assert data["trials"]["same_results"] is True
     assert data["compare"]["identical_for_every_jobs"] is True
-    res = {s["spec"]: s for s in data["resilience"]}
+    res = {s["spec"]: s for s in data["resilience"] if s["glitches"] == "all"}
+    assert {s["glitches"] for s in data["resilience"]} == {"all", "persistence"}
     assert [r["k"] for r in res["work_zone (shipped)"]["rows"]] == [0, 1]
     assert all(r["realizable"] and r["strategy_nodes"] > 0
                for r in res["work_zone (shipped)"]["rows"])

@@ -25,7 +25,7 @@ from incsym.play.trace import load_trace
 from incsym.synth.controller import Controller, synthesize
 from incsym.synth.resilience import search
 from incsym.translate.gr1 import GR1Spec, translate
-from incsym.translate.resilience import GLITCH, essential, resilient
+from incsym.translate.resilience import GLITCH, breakable, essential, resilient
 from incsym.verify.check import verify
 
 SPECS = Path(str(root())) / "specs"
@@ -286,3 +286,40 @@ def test_the_certificate_checker_counts_the_glitches_itself() -> None:
                                     back.memory, back.empty_init, k=0)
     # its one move from the start is the glitch, which a budget of 0 does not allow
     assert not none.ok and none.failure is not None and none.failure.check == "env_moves"
+
+
+def _family(tmp_path: Path) -> Path:
+    from incsym.bench.family import family_spec
+
+    path = tmp_path / "p8.yaml"
+    path.write_text(family_spec(8, 3, 2, 1))
+    return path
+
+
+def test_glitches_of_one_kind(tmp_path: Path) -> None:
+    """P(8, 3, 2, 1) survives no glitch of every kind (a sign that appears at the target
+    cannot be stopped for), but any number of persistence glitches (knowledge misread
+    or dropped to an ancestor): the controller is saved with its kinds, and refuses an
+    object that jumps along the road (a motion glitch) as no glitch it answers."""
+    path = _family(tmp_path)
+    every = run_synth(path, resilience=1)
+    assert not every.realizable and every.resilience_search.largest == 0
+    assert not run_synth(path, resilience=1, glitches=("appearance",)).realizable
+    rep = run_synth(path, out_dir=tmp_path / "o", resilience=2, glitches=("persistence",))
+    assert rep.realizable and rep.verified is True and rep.saved is not None
+    assert not rep.vacuous
+    back = Controller.load(rep.saved, translate(load_spec(path)))
+    assert back.resilience == 2 and back.gr1.glitches == ("persistence",)
+    assert verify(back).ok
+    assert {t.origin.kind for t in breakable(back.gr1)} == {"tree"}
+    gr1 = back.gr1
+    steps = _trace(tmp_path, "steps:\n  - {obj: none}\n  - {obj: n@c8}\n  - {obj: n_1@c7}\n"
+                   "  - {obj: n_0@c6}\n  - {obj: n@c5}\n", gr1)
+    states = _run(back, steps)  # n_1 misread for n_0, then dropped to n: two glitches
+    assert [back.glitches(s) for s in states] == [0, 0, 0, 1, 2]
+    jump = _trace(tmp_path, "steps:\n  - {obj: n@c2}\n", gr1)[0]
+    with pytest.raises(AssumptionViolation, match="not a glitch this controller answers"):
+        back.step(states[1], jump)
+    r = CliRunner().invoke(main, ["synth", str(path), "--glitches", "persistence", "--out",
+                                  str(tmp_path / "x")])
+    assert r.exit_code == 2 and "give --resilience K too" in r.stderr

@@ -57,7 +57,7 @@ def assess(source: str | Path | GR1Spec, variant: Variant = "incremental",
            cross_check: bool = False, *, fmt: str | None = None,
            gr1c_init: str | None = None, file: str | None = None, cache: bool = False,
            certify: bool = True, explain: bool = False,
-           resilience: int | None = None) -> Outcome:
+           resilience: int | None = None, glitches: tuple[str, ...] | None = None) -> Outcome:
     """Load (unless given a `GR1Spec`), solve, vacuity-check, verify or certify one spec.
 
     `fmt` and `gr1c_init` choose how a gr1c or slugs file is read
@@ -73,7 +73,9 @@ def assess(source: str | Path | GR1Spec, variant: Variant = "incremental",
     ``NAME.VARIANT.counterplay.yaml``). `resilience` K solves the K-resilient
     game instead (None: the spec's own ``synthesis.resilience``); unrealizable,
     `Outcome.resilience_search` holds the largest K that is
-    (`incsym.synth.resilience.search`; docs/semantics.md, section 14).
+    (`incsym.synth.resilience.search`; docs/semantics.md, section 14);
+    `glitches` the kinds of assumptions its glitches may break (None: the
+    spec's own, else every kind).
     """
     timings: dict[str, float] = {}
     cpu: dict[str, float] = {}
@@ -82,7 +84,7 @@ def assess(source: str | Path | GR1Spec, variant: Variant = "incremental",
     if resilience is not None:
         from incsym.translate.resilience import check_resilience, resilient
 
-        gr1 = resilient(gr1, check_resilience(gr1, resilience))
+        gr1 = resilient(gr1, check_resilience(gr1, resilience), glitches)
     if file is None:
         file = str(source) if not isinstance(source, GR1Spec) else gr1.file or gr1.name
     out = Outcome(file, gr1, engine, False, timings, cpu)

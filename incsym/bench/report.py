@@ -155,14 +155,15 @@ def markdown(r: dict[str, Any], plot_name: str) -> str:
         body = []
         for s in r["resilience"]:
             for row in s["rows"]:
-                body.append([s["spec"], str(row["k"]), str(row["bits"]),
+                body.append([s["spec"], s.get("glitches", "all"), str(row["k"]), str(row["bits"]),
                              "yes" if row["realizable"] else "no",
                              f"{_ms(row['wall_s'])} ({_ms(row['cpu_s'])})",
                              "-" if row["strategy_nodes"] is None else str(row["strategy_nodes"])])
-        lines += [*_table(["spec", "K", "state bits", "realizable", "synthesis ms (CPU)",
-                           "strategy nodes"], body), ""]
-        lines += [f"- {s['spec']}: {s['search']['verdict']} (search {_ms(s['search']['wall_s'])} "
-                  "ms)" for s in r["resilience"]]
+        lines += [*_table(["spec", "glitches of", "K", "state bits", "realizable",
+                           "synthesis ms (CPU)", "strategy nodes"], body), ""]
+        lines += [f"- {s['spec']} (glitches of {s.get('glitches', 'all')}): "
+                  f"{s['search']['verdict']} (search {_ms(s['search']['wall_s'])} ms)"
+                  for s in r["resilience"]]
         lines.append("")
     if r.get("notes"):
         lines += ["## Notes", "", *(f"- {n}" for n in r["notes"]), ""]

@@ -71,6 +71,7 @@ class Plan:
     resilience_cases: tuple[Params, ...] = ((32, 4, 3, 1), (8, 3, 2, 2))
     resilience_specs: tuple[str, ...] = ("traffic_light.yaml", "yield_sign.yaml")
     resilience_k: int = 3
+    resilience_glitches: tuple[str, ...] = ("", "persistence")  # "": every kind may break
     name: str = "full"
 
 
@@ -413,9 +414,12 @@ def _resilience(b: Bench) -> None:
     targets += [(f"{Path(s).stem} (shipped)", _examples() / "specs" / s)
                 for s in b.plan.resilience_specs]
     for name, path in targets:
-        b.log(f"{name}: K-resilient synthesis, K = 0..{b.plan.resilience_k}")
-        r = b.worker("resilience", str(path), str(b.plan.resilience_k), str(b.plan.repeats))
-        rows.append({"spec": name, **r})
+        for kinds in b.plan.resilience_glitches:
+            b.log(f"{name}: K-resilient synthesis, K = 0..{b.plan.resilience_k}"
+                  + (f", glitches of {kinds}" if kinds else ""))
+            r = b.worker("resilience", str(path), str(b.plan.resilience_k), str(b.plan.repeats),
+                         kinds)
+            rows.append({"spec": name, "glitches": kinds or "all", **r})
     b.out["resilience"] = rows
 
 

@@ -5,9 +5,10 @@ warm-up run of the pipeline, then REPEATS timed runs (`measure.run_stages`).
 ``... steps FILE COUNT [SCENARIO]``: `Controller.step` times on COUNT distinct
 inputs of the controller of FILE. ``... trials SCENARIO TRIALS JOBS``: plain
 stepping (no memo) of TRIALS paired trials on 1 and on JOBS processes, and the
-memoised simulator's time per trial. ``... resilience FILE KMAX REPEATS``: for
+memoised simulator's time per trial. ``... resilience FILE KMAX REPEATS [KINDS]``: for
 each glitch budget K = 0..KMAX, the synthesis of the K-resilient game (build,
-solve, strategy; `synthesize(gr1, resilience=K)`), its verdict and strategy
+solve, strategy; `synthesize(gr1, resilience=K)`; KINDS: the comma-separated
+kinds a glitch may break, default all), its verdict and strategy
 size, and the layered search for the largest K (docs/semantics.md, section
 14). ``... tulip FILE``: TuLiP's enumerated
 path, ``tulip.synth.synthesize`` to a ``MealyMachine``, after one warm-up on a
@@ -82,22 +83,24 @@ def trials(scenario: str, n: int, jobs: int) -> dict[str, Any]:
     return out
 
 
-def resilience(path: str, kmax: int, repeats: int) -> dict[str, Any]:
+def resilience(path: str, kmax: int, repeats: int, kinds: str = "") -> dict[str, Any]:
     import statistics
 
     from incsym.model import load_spec
     from incsym.synth.controller import synthesize
     from incsym.synth.resilience import search
     from incsym.translate import translate
+    from incsym.translate.resilience import resilient
 
     gr1 = translate(load_spec(path))
+    glitches = tuple(k for k in kinds.split(",") if k)
     synthesize(gr1)  # warm-up
     rows = []
     for k in range(kmax + 1):
         wall, cpu = [], []
         for _ in range(repeats):
             t0, c0 = time.perf_counter(), time.process_time()
-            res = synthesize(gr1, resilience=k)
+            res = synthesize(resilient(gr1, k, glitches))
             wall.append(time.perf_counter() - t0)
             cpu.append(time.process_time() - c0)
         ctrl = res.controller
@@ -105,7 +108,7 @@ def resilience(path: str, kmax: int, repeats: int) -> dict[str, Any]:
                      "wall_s": statistics.median(wall), "cpu_s": statistics.median(cpu),
                      "strategy_nodes": ctrl.size() if ctrl is not None else None})
     t0 = time.perf_counter()
-    found = search(gr1, kmax)
+    found = search(resilient(gr1, 1, glitches), kmax)
     return {"rows": rows, "search": {"largest": found.largest, "every": found.every,
                                      "wall_s": time.perf_counter() - t0,
                                      "verdict": found.describe()}}
@@ -160,7 +163,7 @@ def main(argv: list[str]) -> None:
     elif kind == "tulip":
         out = tulip(args[0])
     elif kind == "resilience":
-        out = resilience(args[0], int(args[1]), int(args[2]))
+        out = resilience(args[0], int(args[1]), int(args[2]), *args[3:])
     else:
         raise SystemExit(f"unknown measurement {kind!r}")
     json.dump(out, sys.stdout)

@@ -70,6 +70,25 @@ def resilience_option(text: str) -> Callable[[F], F]:
                         help=text)
 
 
+def _glitch_kinds(ctx: click.Context, param: click.Parameter, value: str | None
+                  ) -> tuple[str, ...] | None:
+    from incsym.model.spec import GLITCH_KINDS
+
+    if value is None:
+        return None
+    kinds = [k.strip() for k in value.split(",") if k.strip()]
+    bad = [k for k in kinds if k not in GLITCH_KINDS]
+    if bad or not kinds:
+        raise click.BadParameter(f"{value!r}: give a comma-separated list of "
+                                 f"{', '.join(GLITCH_KINDS)}")
+    return tuple(sorted(set(kinds), key=GLITCH_KINDS.index))
+
+
+GLITCHES = click.option("--glitches", metavar="KIND,...", callback=_glitch_kinds,
+                        help="With --resilience: the kinds of assumptions a glitch may break "
+                        "(persistence, motion, appearance, stationary, rules, lines; default: "
+                        "the spec's synthesis.glitches, else all).")
+
 QUIET = quiet_option()
 VERBOSE = verbose_option()
 GR1C_INIT = click.option("--gr1c-init", type=click.Choice(GR1C_INITS, case_sensitive=False),

@@ -19,6 +19,7 @@ from incsym.cli.failures import command_errors, one_line, per_input, worst
 from incsym.cli.options import (
     BASELINE,
     FORMAT,
+    GLITCHES,
     GR1C_INIT,
     QUIET,
     TIMEOUT,
@@ -58,6 +59,7 @@ from incsym.synth.engines import help_text as engine_help
                    "assumptions again); unrealizable, report the largest K that is "
                    "(default: the spec's synthesis.resilience, else 0; docs/semantics.md, "
                    "section 14).")
+@GLITCHES
 @QUIET
 @VERBOSE
 @TIMEOUT
@@ -65,7 +67,7 @@ from incsym.synth.engines import help_text as engine_help
 def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
           gr1c_init: str | None, engine: str, out_dir: str, as_json: bool,
           mealy_file: str | None, max_states: int, do_verify: bool, cross_check: bool,
-          resilience: int | None) -> None:
+          resilience: int | None, glitches: tuple[str, ...] | None) -> None:
     """Synthesize a controller for each SPEC and save it.
 
     SPEC is an incsym YAML spec, a gr1c file (.spc) or a slugs file (.slugsin,
@@ -87,6 +89,7 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
       incsym synth trivial_partwin.spc --gr1c-init ALL_INIT
       incsym synth water_reservoir.structuredslugs --mealy water.dot
       incsym synth specs/traffic_light.yaml --resilience 2
+      incsym synth specs/stop_sign.yaml --resilience 1 --glitches persistence
       incsym synth spec.txt --from gr1c                # another extension
     """
     if mealy_file and len(spec_files) != 1:
@@ -94,6 +97,9 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
     if mealy_file and not mealy_file.endswith(".dot"):
         raise click.UsageError("--mealy writes DOT: give a FILE.dot (render it with "
                                "graphviz, e.g. dot -Tsvg FILE.dot -o FILE.svg)")
+    if glitches is not None and resilience is None:
+        raise click.UsageError("--glitches chooses what the glitches of --resilience K break; "
+                               "give --resilience K too")
     if cross_check and not ENGINES[engine].controllers:
         raise click.UsageError(f"--cross-check compares the other solvers against a "
                                f"controller engine; drop --engine {engine}")
@@ -107,7 +113,8 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
             before = len(results)
             shown = per_input(failures, functools.partial(
                 _synth_one, spec_file, baseline, fmt, gr1c_init, engine, Path(out_dir),
-                as_json, mealy_file, max_states, do_verify, cross_check, resilience, printed,
+                as_json, mealy_file, max_states, do_verify, cross_check, resilience, glitches,
+                printed,
                 results, failures))
             printed = printed or bool(shown)
             if len(results) == before:  # refused before a report: its error, in its place
@@ -128,7 +135,7 @@ def synth(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
 def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
                engine: str, out_dir: Path, as_json: bool, mealy_file: str | None,
                max_states: int, do_verify: bool, cross_check: bool, resilience: int | None,
-               blank_line: bool, results: list[dict[str, Any]],
+               glitches: tuple[str, ...] | None, blank_line: bool, results: list[dict[str, Any]],
                failures: list[tuple[int, str]]) -> bool:
     """Synthesize one spec of `incsym synth`; record its failure instead of printing it.
 
@@ -143,7 +150,8 @@ def _synth_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str |
             click.echo(f"Warning: {spec_file}: {bits} state bits; gr1py is explicit-state "
                        "and may take minutes (11 bits took about 260 s here)", err=True)
     out = assess(spec_file, variant_of(baseline), engine, out_dir, do_verify, cross_check,
-                 fmt=fmt, gr1c_init=gr1c_init, explain=True, resilience=resilience)
+                 fmt=fmt, gr1c_init=gr1c_init, explain=True, resilience=resilience,
+                 glitches=glitches)
     results.append(outcome_json(out))
     failures += problems(out)
     if not as_json:

@@ -25,6 +25,7 @@ from incsym.model.rules import (
     read_rules,
 )
 from incsym.model.spec import (
+    GLITCH_KINDS,
     Actions,
     Layout,
     Settings,
@@ -38,8 +39,10 @@ from incsym.model.validate import (
     got,
     integer,
     name_of,
+    sequence,
     show,
     string,
+    suggest,
 )
 from incsym.model.yamlsrc import (
     Node,
@@ -251,7 +254,7 @@ def _settings(node: Node | None, bits: int) -> Settings:
     """The ``synthesis:`` block; `bits`: the game's state bits without a glitch counter."""
     if node is None:
         return Settings()
-    check_keys(node, ("moore", "plus_one", "qinit", "resilience"))
+    check_keys(node, ("moore", "plus_one", "qinit", "resilience", "glitches"))
     d = Settings()
     moore = boolean(n) if (n := node.get("moore")) is not None else d.moore
     plus_one = boolean(n) if (n := node.get("plus_one")) is not None else d.plus_one
@@ -264,7 +267,27 @@ def _settings(node: Node | None, bits: int) -> Settings:
     resilience = d.resilience
     if (n := node.get("resilience")) is not None:
         resilience = _resilience(n, moore, bits)
-    return Settings(moore, plus_one, qinit, resilience)
+    glitches = d.glitches
+    if (n := node.get("glitches")) is not None:
+        glitches = _glitch_kinds(n)
+    return Settings(moore, plus_one, qinit, resilience, glitches)
+
+
+def _glitch_kinds(node: Node) -> tuple[str, ...]:
+    """``synthesis.glitches``: the kinds of assumptions a glitch may break, each once."""
+    out: list[str] = []
+    for item in sequence(node, "glitch kinds"):
+        kind = string(item, "a glitch kind")
+        if kind not in GLITCH_KINDS:
+            raise SpecError(item.loc, f"unknown glitch kind {show(kind)}"
+                            f"{suggest(kind, GLITCH_KINDS)}; kinds: {', '.join(GLITCH_KINDS)}")
+        if kind in out:
+            raise SpecError(item.loc, f"glitch kind {show(kind)} is listed twice")
+        out.append(kind)
+    if not out:
+        raise SpecError(node.loc, f"expected at least one glitch kind of {', '.join(GLITCH_KINDS)} "
+                        "(leave the key out to let a glitch break any kind)")
+    return tuple(sorted(out, key=GLITCH_KINDS.index))
 
 
 def _resilience(node: Node, moore: bool, bits: int) -> int:

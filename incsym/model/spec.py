@@ -248,6 +248,14 @@ class Actions:
         return self.exclusive_loc or self.loc
 
 
+GLITCH_KINDS = ("persistence", "motion", "appearance", "stationary", "rules", "lines")
+"""The kinds of env_safety conjuncts a glitch may break (``synthesis.glitches``,
+``synth --glitches``): knowledge persists and refines (`tree`), objects move
+along the layout (`layout`), appear only where they may (`perception`), stay
+put while the car stands (`movement`), env_safety rules (`rule`), and an
+imported file's transition lines."""
+
+
 @dataclass(frozen=True)
 class Settings:
     """GR(1) game semantics (see docs/semantics.md)."""
@@ -256,6 +264,7 @@ class Settings:
     plus_one: bool = False
     qinit: str = "\\A \\E"
     resilience: int = 0  # the glitch budget K (docs/semantics.md, section 14)
+    glitches: tuple[str, ...] = ()  # the kinds of assumptions a glitch may break; () = all
 
 
 @dataclass(frozen=True)

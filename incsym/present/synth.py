@@ -34,6 +34,7 @@ def outcome_json(out: Outcome) -> dict[str, Any]:
         "counterplay": str(out.counterplay_saved) if out.counterplay_saved else None,
         "cross_check": out.cross_check,
         "resilience": g.resilience,
+        "glitches": list(g.glitches) or None,
         "largest_resilience": None if out.resilience_search is None else
         out.resilience_search.to_json(),
         "explanation": None if out.explanation is None else explanation_json(
@@ -57,6 +58,8 @@ def summary_text(spec_file: str, rep: Outcome, verify_counter: str) -> str:
         semantics = f"slugs ({semantics})"
     if g.resilience:
         semantics += f", at most {g.resilience} glitch{'es' if g.resilience > 1 else ''}"
+        if g.glitches:
+            semantics += f" of {', '.join(g.glitches)}"
     envs = [g.label(v) for v in g.env_vars]
     syss = [g.label(v) for v in g.sys_vars if not g.variables[v].aux]
     aux = len(g.sys_vars) - len(syss) - (1 if g.resilience else 0)

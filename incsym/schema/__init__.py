@@ -24,7 +24,7 @@ from incsym.drive import world as drive_world
 from incsym.limits import MAX_RESILIENCE
 from incsym.model.loader import NAME_RE, QINITS, RESERVED, SPEC_EXPECT, TOP_KEYS
 from incsym.model.rules import EXCLUSIVE
-from incsym.model.spec import PARTS
+from incsym.model.spec import GLITCH_KINDS, PARTS
 from incsym.model.trees import TREE_KEYS
 from incsym.scenario.loader import COUPLINGS, SYSTEM_NAMES
 from incsym.schema.checks import READINGS, SEMANTIC_CHECKS, STRICTER, Check
@@ -185,6 +185,11 @@ def _spec() -> dict[str, Any]:
                            "description": "glitch budget K: the controller keeps every "
                            "guarantee while up to K steps break the environment's safety "
                            "assumptions (docs/semantics.md, section 14); needs moore: false"},
+            "glitches": {"type": "array", "minItems": 1, "uniqueItems": True,
+                         "items": {"enum": list(GLITCH_KINDS)},
+                         "description": "the kinds of assumptions a glitch may break "
+                         "(default: all): persistence, motion, appearance, stationary, rules, "
+                         "lines (docs/semantics.md, section 14.1)"},
         }, (), "game semantics (docs/semantics.md, sections 7 and 14)"),
         "expect": {"enum": list(SPEC_EXPECT),
                    "description": "what `incsym batch` expects of both variants (default: "

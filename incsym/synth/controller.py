@@ -136,9 +136,12 @@ class Controller:
             if self.resilience:
                 from incsym.translate.resilience import essential
 
-                if any(essential(t) for t in bad):  # in the K-resilient game, weakened: kept
-                    spent = (" (not a glitch: every perception keeps the ranges, the slot "
-                             "encoding and the assumptions over one perception)")
+                # the breakable ones are weakened in the K-resilient game: kept ones broke
+                if any(essential(t, self.gr1.glitches) for t in bad):
+                    spent = (" (not a glitch this controller answers: it keeps the ranges, the "
+                             "slot encoding, the assumptions over one perception"
+                             + (f" and all but {', '.join(self.gr1.glitches)}"
+                                if self.gr1.glitches else "") + ")")
                 else:
                     spent = (f" (a glitch beyond the budget: {self.who()} answers at most "
                              f"{self.resilience}, and {self.glitches(state)} came before)")
@@ -345,15 +348,17 @@ def _header(path: Path, raw: bytes) -> dict[str, Any]:
 
 def _with_resilience(path: Path, header: dict[str, Any], gr1: GR1Spec) -> GR1Spec:
     """`gr1`'s game with the glitch budget the saved header names (none: the spec's own)."""
-    from incsym.translate.resilience import MAX_RESILIENCE, resilient
+    from incsym.translate.resilience import GLITCH_KINDS, MAX_RESILIENCE, resilient
 
     k = header.get("resilience", 0)
-    if not isinstance(k, int) or isinstance(k, bool) or not 0 <= k <= MAX_RESILIENCE:
-        raise ControllerFileError(f"{path}: damaged controller header (resilience {k!r}); run "
-                                  "`incsym synth` again")
-    if k == gr1.resilience or gr1.settings.moore:
+    kinds = header.get("glitches", [])
+    if not isinstance(k, int) or isinstance(k, bool) or not 0 <= k <= MAX_RESILIENCE or \
+            not isinstance(kinds, list) or not set(kinds) <= set(GLITCH_KINDS):
+        raise ControllerFileError(f"{path}: damaged controller header (resilience {k!r}, "
+                                  f"glitches {kinds!r}); run `incsym synth` again")
+    if gr1.settings.moore or (k == gr1.resilience and tuple(kinds) == gr1.glitches):
         return gr1
-    return resilient(gr1, k)
+    return resilient(gr1, k, tuple(kinds))
 
 
 def _assumptions(bad: list[str]) -> str:

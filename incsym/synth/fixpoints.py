@@ -270,10 +270,11 @@ class GlitchLayer:
     seconds: float
 
 
-def glitch_layers(game: Game, most: int) -> list[GlitchLayer]:
+def glitch_layers(game: Game, most: int, kinds: tuple[str, ...] = ()) -> list[GlitchLayer]:
     """The winning sets V_0 ⊇ V_1 ⊇ ... of the resilient game, by glitches left.
 
-    `game` is the spec without a glitch counter. V_0 is its GR(1) winning set;
+    `game` is the spec without a glitch counter, `kinds` the `GLITCH_KINDS` a
+    glitch may break (empty: every kind). V_0 is its GR(1) winning set;
     V_r is that of the same game in which every state the play visits must
     also answer each glitch (a perception keeping the essential env_safety
     conjuncts and breaking another) legally into V_(r-1):
@@ -291,8 +292,8 @@ def glitch_layers(game: Game, most: int) -> list[GlitchLayer]:
     assert not game.aut.moore, "the resilient game is a Mealy game"
     sp = game.space
     ops = _Ops(game)
-    soft = sp.conj([u for t, u in game.of_part("env_safety") if not essential(t)])
-    ess = sp.conj([u for t, u in game.of_part("env_safety") if essential(t)])
+    soft = sp.conj([u for t, u in game.of_part("env_safety") if not essential(t, kinds)])
+    ess = sp.conj([u for t, u in game.of_part("env_safety") if essential(t, kinds)])
     glitch = ess & ~soft
     t0 = time.perf_counter()
     win, _ = _solve(game, ops)

@@ -59,7 +59,7 @@ def search(gr1: GR1Spec, most: int | None = None) -> Search:
     top = bound(base, limits.current().max_state_bits) if most is None else most
     check_resilience(base, top)
     t0 = time.perf_counter()
-    layers = glitch_layers(build_game(base), top)
+    layers = glitch_layers(build_game(base), top, gr1.glitches)
     ok = [layer for layer in layers if layer.realizable]
     largest = ok[-1].left if ok else None
     every = len(layers) >= 2 and layers[-1].realizable and layers[-1].win == layers[-2].win

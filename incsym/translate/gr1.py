@@ -23,7 +23,7 @@ from typing import Any, Literal
 
 from incsym.errors import Location
 from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
-from incsym.model.spec import Part, Perception, Settings, Spec, Tree
+from incsym.model.spec import GLITCH_KINDS, Part, Perception, Settings, Spec, Tree
 from incsym.translate.formula import (
     FALSE,
     TRUE,
@@ -148,6 +148,7 @@ class GR1Spec:
     # the K-resilient game (`incsym.translate.resilience`): its budget K and the
     # spec without the glitch counter (0 and None for every other spec)
     resilience: int = 0
+    glitches: tuple[str, ...] = ()  # the kinds of assumptions a glitch may break; () = all
     base: GR1Spec | None = field(default=None, repr=False, compare=False)
 
     def part(self, part: Part) -> list[Tagged]:
@@ -247,6 +248,8 @@ class GR1Spec:
                          "qinit": self.settings.qinit}}
         if self.resilience:
             out["resilience"] = self.resilience
+        if self.glitches:
+            out["glitches"] = list(self.glitches)
         return out
 
     def digest(self) -> str:
@@ -339,7 +342,8 @@ def translate(spec: Spec, variant: Variant = "incremental") -> GR1Spec:
         ctx.add(rule.part, f, Origin("rule", rule.name, rule.loc, rule.text))
     gr1 = GR1Spec(spec.name, variant, variables, ctx.out, spec.settings, spec, ctx.slots,
                   spec.file, spec.source_sha256)
-    return resilient(gr1, spec.settings.resilience) if spec.settings.resilience else gr1
+    st = spec.settings
+    return resilient(gr1, st.resilience, st.glitches) if st.resilience else gr1
 
 
 def _domains(ctx: _Ctx, variables: dict[str, VarInfo]) -> None:
@@ -545,8 +549,20 @@ GLITCH = "_glitch"
 """The controller's glitch counter (names starting with _ belong to the solvers)."""
 
 
-def essential(t: Tagged) -> bool:
-    """Whether env_safety conjunct `t` holds on glitch steps too.
+def glitch_kind(t: Tagged) -> str | None:
+    """The `GLITCH_KINDS` entry of env_safety conjunct `t`, or None if no glitch breaks it."""
+    o = t.origin
+    if o.kind == "domain" or (o.kind == "perception" and o.detail == SLOT_ENCODING):
+        return None
+    if all(primed for _, primed in formula_variables(t.formula)):
+        return None
+    return {"tree": "persistence", "layout": "motion", "perception": "appearance",
+            "movement": "stationary", "rule": "rules"}.get(o.kind, "lines")
+
+
+def essential(t: Tagged, kinds: tuple[str, ...] = ()) -> bool:
+    """Whether env_safety conjunct `t` holds on glitch steps too (`kinds`: the
+    `GLITCH_KINDS` a glitch may break; empty: every kind).
 
     A glitch is still a perception the spec could show: every variable stays
     in its declared range (origin kind ``domain``), a YAML slot is either
@@ -557,15 +573,14 @@ def essential(t: Tagged) -> bool:
     new information", a rule, an imported transition line) may break
     (docs/semantics.md, section 14.1).
     """
-    o = t.origin
-    if o.kind == "domain" or (o.kind == "perception" and o.detail == SLOT_ENCODING):
-        return True
-    return all(primed for _, primed in formula_variables(t.formula))
+    kind = glitch_kind(t)
+    return kind is None or (bool(kinds) and kind not in kinds)
 
 
 def breakable(gr1: GR1Spec) -> list[Tagged]:
-    """The env_safety conjuncts a glitch may break (of the spec without a counter)."""
-    return [t for t in base_of(gr1).part("env_safety") if not essential(t)]
+    """The env_safety conjuncts a glitch of `gr1`'s game may break (of the spec
+    without a counter; `gr1.glitches` chooses their kinds)."""
+    return [t for t in base_of(gr1).part("env_safety") if not essential(t, gr1.glitches)]
 
 
 def base_of(gr1: GR1Spec) -> GR1Spec:
@@ -573,22 +588,26 @@ def base_of(gr1: GR1Spec) -> GR1Spec:
     return gr1.base if gr1.base is not None else gr1
 
 
-def resilient(gr1: GR1Spec, k: int) -> GR1Spec:
-    """The K-resilient game of `gr1` (see the module docstring); `gr1` itself for K = 0."""
+def resilient(gr1: GR1Spec, k: int, glitches: tuple[str, ...] | None = None) -> GR1Spec:
+    """The K-resilient game of `gr1` (see `incsym.translate.resilience`); the spec
+    without a counter for K = 0. `glitches`: the `GLITCH_KINDS` a glitch may
+    break (None: those of `gr1`, or every kind)."""
     if k < 0:
         raise ValueError(f"resilience must be at least 0; got {k}")
     base = base_of(gr1)
     if k == 0:
         return base
-    if gr1.resilience == k:
+    kinds = tuple(sorted(set(gr1.glitches if glitches is None else glitches),
+                         key=GLITCH_KINDS.index))
+    if gr1.resilience == k and gr1.glitches == kinds:
         return gr1
     g = GLITCH
-    soft = breakable(base)
+    soft = [t for t in base.part("env_safety") if not essential(t, kinds)]
     variables = dict(base.variables)
     variables[g] = VarInfo(g, "sys", "int", 0, k, label="glitches", aux=True)
     formulas: list[Tagged] = []
     for t in base.formulas:
-        if t.part == "env_safety" and not essential(t):
+        if t.part == "env_safety" and not essential(t, kinds):
             t = Tagged("env_safety", disj([t.formula, _Cmp(g, "<=", k - 1)]), t.origin)
         formulas.append(t)
     what = Origin("resilience", "glitches", None, f"at most {k} steps break env_safety")
@@ -599,7 +618,8 @@ def resilient(gr1: GR1Spec, k: int) -> GR1Spec:
     formulas.append(Tagged("sys_safety", conj([_Cmp(g, ">=", 0, True),
                                                _Cmp(g, "<=", k, True)]), dom))
     formulas.append(Tagged("sys_safety", monitor(conj([t.formula for t in soft]), k), what))
-    return replace(base, variables=variables, formulas=formulas, resilience=k, base=base)
+    return replace(base, variables=variables, formulas=formulas, resilience=k, glitches=kinds,
+                   base=base)
 
 
 def monitor(soft: F, k: int) -> F:

@@ -36,18 +36,21 @@ game differs); Bloem et al., JCSS 78(3), 2012.
 from __future__ import annotations
 
 from incsym.limits import MAX_RESILIENCE, counter_bits
+from incsym.model.spec import GLITCH_KINDS
 from incsym.translate.gr1 import (
     GLITCH,
     GR1Spec,
     base_of,
     breakable,
     essential,
+    glitch_kind,
     monitor,
     resilient,
 )
 
-__all__ = ["GLITCH", "MAX_RESILIENCE", "base_of", "bound", "breakable", "check_resilience",
-           "counter_bits", "essential", "monitor", "problem", "resilient"]
+__all__ = ["GLITCH", "GLITCH_KINDS", "MAX_RESILIENCE", "base_of", "bound", "breakable",
+           "check_resilience", "counter_bits", "essential", "glitch_kind", "monitor", "problem",
+           "resilient"]
 
 
 def bound(gr1: GR1Spec, budget: int) -> int:

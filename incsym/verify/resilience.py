@@ -62,7 +62,7 @@ def checker_spec(gr1: GR1Spec, k: int, memory: dict[str, tuple[int, int]] | None
     formulas: list[Tagged] = []
     soft = []
     for t in base.formulas:
-        if t.part == "env_safety" and not essential(t):
+        if t.part == "env_safety" and not essential(t, gr1.glitches):
             soft.append(t.formula)
             t = Tagged("env_safety", disj([t.formula, up]), t.origin)
         formulas.append(t)
@@ -73,7 +73,8 @@ def checker_spec(gr1: GR1Spec, k: int, memory: dict[str, tuple[int, int]] | None
                Origin("domain", c, None, f"0..{k}")),
         Tagged("env_safety", disj([Same(c), conj([neg(conj(soft)), up])]), seen),
     ]
-    return replace(base, variables=variables, formulas=formulas, resilience=0, base=None)
+    return replace(base, variables=variables, formulas=formulas, resilience=0, glitches=(),
+                   base=None)
 
 
 def _soft(game: Game, gr1: GR1Spec) -> Any:
@@ -81,7 +82,7 @@ def _soft(game: Game, gr1: GR1Spec) -> Any:
     sp = game.space
     cache: dict[Any, Any] = {}
     return sp.conj([to_bdd(t.formula, sp, cache) for t in base_of(gr1).part("env_safety")
-                    if not essential(t)])
+                    if not essential(t, gr1.glitches)])
 
 
 def check_glitch_certificate(gr1: GR1Spec, init: Any, move: Any, update: Any,
