@@ -255,6 +255,10 @@ along the layout (`layout`), appear only where they may (`perception`), stay
 put while the car stands (`movement`), env_safety rules (`rule`), and an
 imported file's transition lines."""
 
+GLITCH_KIND_OF = {"tree": "persistence", "layout": "motion", "perception": "appearance",
+                  "movement": "stationary", "rule": "rules"}
+"""The glitch kind of a breakable conjunct by its origin's kind (others: ``lines``)."""
+
 
 @dataclass(frozen=True)
 class Settings:

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import statistics
 from collections import Counter
 from collections.abc import Callable
@@ -19,7 +18,7 @@ from typing import Any
 from incsym import __version__
 from incsym.atomic import OutputSet
 from incsym.errors import Location, ScenarioError
-from incsym.figures import save_figure
+from incsym.figures import S_MEANING, save_figure
 from incsym.scenario.loader import Scenario, load_scenario
 from incsym.sim.simulate import Simulator, TrialResult, World, draw_worlds, run_trials
 from incsym.sim.stats import ci95, small_sample_warning, spread_note, summary
@@ -128,13 +127,20 @@ def system_text(run: SystemRun) -> str:
 
 def system_trace_json(run: SystemRun) -> str:
     """Every trial of `run` with its steps (perception, actions), as `simulate -o` writes."""
-    payload = [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
-                "s": r.s, "chosen": r.chosen, "steps": r.steps} for r in run.trials]
-    return json.dumps(payload, indent=1) + "\n"
+    from incsym.jsondoc import dumps
+
+    sc = run.scenario
+    return dumps("simulate", {
+        "name": sc.name, "scenario": sc.file, "spec": str(sc.spec_path), "variant": run.variant,
+        "seed": sc.seed,
+        "trials": [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
+                    "s": r.s, "chosen": r.chosen, "steps": r.steps} for r in run.trials]},
+        indent=1)
 
 
 def system_json(trials: list[TrialResult], actions: list[str],
-                bounds: tuple[float, float]) -> dict[str, Any]:
+                bounds: tuple[float, float], per_trial: bool = True) -> dict[str, Any]:
+    """One system's entry of results.json; without `per_trial`, no arrays ``s``, ``chosen``."""
     s = [t.s for t in trials]
     assert all(x is not None for x in s)
     xs = [float(x) for x in s if x is not None]
@@ -142,20 +148,22 @@ def system_json(trials: list[TrialResult], actions: list[str],
     out: dict[str, Any] = {
         "actions": {a: counts.get(a, 0) for a in actions if counts.get(a, 0)} |
         {a: c for a, c in sorted(counts.items()) if a not in actions},
-        "s": xs,
-        "chosen": [t.chosen for t in trials],
     }
+    if per_trial:
+        out.update(s=xs, chosen=[t.chosen for t in trials])
     out.update(summary(xs, bounds))
     return out
 
 
-def results_json(events: list[EventResult], seed: int | None, trials: int | None) -> str:
-    """The results.json contract (see docs)."""
+def results_json(events: list[EventResult], seed: int | None, trials: int | None,
+                 per_trial: bool = True) -> str:
+    """The results.json contract (see docs); without `per_trial` (``compare
+    --summary-only``) the systems carry no per-trial arrays."""
     evs = []
     for e in events:
         actions = list(e.scenario.spec.actions.names)
         bounds = s_range(e.scenario)
-        systems = {v: system_json(e.trials[v], actions, bounds) for v in SYSTEMS}
+        systems = {v: system_json(e.trials[v], actions, bounds, per_trial) for v in SYSTEMS}
         diff = paired_differences(e)
         lo, hi = ci95(diff, -bounds[1], bounds[1])
         bad = list(e.scenario.bad_actions)
@@ -183,7 +191,9 @@ def results_json(events: list[EventResult], seed: int | None, trials: int | None
                                                      else None),
         "events": evs,
     }
-    return json.dumps(payload, indent=2) + "\n"
+    from incsym.jsondoc import dumps
+
+    return dumps("compare", payload)
 
 
 def trials_csv(events: list[EventResult]) -> str:
@@ -263,7 +273,8 @@ BAR_STYLE: dict[Variant, dict[str, Any]] = {
     "incremental": {"color": "#1f77b4"},
     "baseline": {"color": "white", "edgecolor": "0.45", "hatch": "///"},
 }
-LEGEND: dict[Variant, str] = {"incremental": "incremental (ours)", "baseline": "baseline"}
+LEGEND: dict[Variant, str] = {"incremental": "incremental",
+                              "baseline": "baseline (exact symbols only)"}
 
 
 def counts(e: EventResult, system: Variant) -> list[tuple[str, int]]:
@@ -301,8 +312,9 @@ def event_figure(e: EventResult) -> Any:
                 ax.text(x + side, v, f"{v}\ns={_num(m)}", ha="center", va="bottom",
                         fontsize=7, gid=f"label-{system}-{a}")
     ax.set_xticks(xs, labels, fontsize=8)
-    ax.set_ylabel("frequency")
-    ax.set_xlabel("chosen action (performance s increases to the right)")
+    ax.set_ylabel("trials (count)")
+    ax.set_xlabel(f"chosen action at first sensing, by mean s (labels: count, mean s)\n"
+                  f"{S_MEANING}", fontsize=8)
     ax.set_title(f"{e.name}: {e.scenario.trials} trials", fontsize=10)
     ax.legend(fontsize=8, frameon=False)
     ax.set_ylim(0, tallest * 1.2)
@@ -333,8 +345,12 @@ def _num(x: float) -> str:
 def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
                 seed: int | None = None, out_dir: Path | None = None, figures: bool = True,
                 progress: Callable[[int], None] | None = None, jobs: int = 1,
-                cache: bool = True) -> tuple[list[EventResult], list[Path]]:
+                cache: bool = True,
+                per_trial: bool = True) -> tuple[list[EventResult], list[Path]]:
     """Run every scenario; write results.json, trials.csv and figures to `out_dir`.
+
+    Without `per_trial`, results.json has no per-trial arrays and there is no
+    trials.csv.
 
     The files are one output set (`incsym.atomic.OutputSet` named "compare"):
     they are published together after the last trial, so a reader of
@@ -357,8 +373,9 @@ def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
     try:
         events = [run_event(sc, progress, jobs=jobs, cache=cache) for sc in scenarios]
         if out is not None:
-            out.write_text("results.json", results_json(events, seed, trials))
-            out.write_text("trials.csv", trials_csv(events))
+            out.write_text("results.json", results_json(events, seed, trials, per_trial))
+            if per_trial:
+                out.write_text("trials.csv", trials_csv(events))
             if figures:
                 for e in events:
                     for p in write_figure(e, out.run):

@@ -23,7 +23,7 @@ from typing import Any, Literal
 
 from incsym.errors import Location
 from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
-from incsym.model.spec import GLITCH_KINDS, Part, Perception, Settings, Spec, Tree
+from incsym.model.spec import GLITCH_KIND_OF, GLITCH_KINDS, Part, Perception, Settings, Spec, Tree
 from incsym.translate.formula import (
     FALSE,
     TRUE,
@@ -550,51 +550,28 @@ GLITCH = "_glitch"
 
 
 def glitch_kind(t: Tagged) -> str | None:
-    """The `GLITCH_KINDS` entry of env_safety conjunct `t`, or None if no glitch breaks it."""
+    """The `GLITCH_KINDS` entry of env_safety conjunct `t`; None: no glitch breaks it (a
+    range, the slot encoding, a conjunct over next values only: one perception's)."""
     o = t.origin
-    if o.kind == "domain" or (o.kind == "perception" and o.detail == SLOT_ENCODING):
+    if o.kind == "domain" or (o.kind == "perception" and o.detail == SLOT_ENCODING) or \
+            all(primed for _, primed in formula_variables(t.formula)):
         return None
-    if all(primed for _, primed in formula_variables(t.formula)):
-        return None
-    return {"tree": "persistence", "layout": "motion", "perception": "appearance",
-            "movement": "stationary", "rule": "rules"}.get(o.kind, "lines")
+    return GLITCH_KIND_OF.get(o.kind, "lines")
 
 
 def essential(t: Tagged, kinds: tuple[str, ...] = ()) -> bool:
     """Whether env_safety conjunct `t` holds on glitch steps too (`kinds`: the
-    `GLITCH_KINDS` a glitch may break; empty: every kind).
-
-    A glitch is still a perception the spec could show: every variable stays
-    in its declared range (origin kind ``domain``), a YAML slot is either
-    nothing or an object with a cell (``no object perceived iff nothing
-    known``), and every conjunct over next values only holds (a property of
-    one perception, such as the resolution tables, not of a change). The
-    rest (persistence, motion along the layout, appearance, "stationary: no
-    new information", a rule, an imported transition line) may break
-    (docs/semantics.md, section 14.1).
-    """
+    `GLITCH_KINDS` a glitch may break; empty: every kind; section 14.1)."""
     kind = glitch_kind(t)
     return kind is None or (bool(kinds) and kind not in kinds)
 
 
-def breakable(gr1: GR1Spec) -> list[Tagged]:
-    """The env_safety conjuncts a glitch of `gr1`'s game may break (of the spec
-    without a counter; `gr1.glitches` chooses their kinds)."""
-    return [t for t in base_of(gr1).part("env_safety") if not essential(t, gr1.glitches)]
-
-
-def base_of(gr1: GR1Spec) -> GR1Spec:
-    """The spec without a glitch counter."""
-    return gr1.base if gr1.base is not None else gr1
-
-
 def resilient(gr1: GR1Spec, k: int, glitches: tuple[str, ...] | None = None) -> GR1Spec:
-    """The K-resilient game of `gr1` (see `incsym.translate.resilience`); the spec
-    without a counter for K = 0. `glitches`: the `GLITCH_KINDS` a glitch may
-    break (None: those of `gr1`, or every kind)."""
+    """The K-resilient game of `gr1` (`incsym.translate.resilience`); the spec without a
+    counter for K = 0. `glitches`: the kinds a glitch may break (None: `gr1`'s)."""
     if k < 0:
         raise ValueError(f"resilience must be at least 0; got {k}")
-    base = base_of(gr1)
+    base = gr1.base if gr1.base is not None else gr1
     if k == 0:
         return base
     kinds = tuple(sorted(set(gr1.glitches if glitches is None else glitches),
@@ -602,28 +579,20 @@ def resilient(gr1: GR1Spec, k: int, glitches: tuple[str, ...] | None = None) -> 
     if gr1.resilience == k and gr1.glitches == kinds:
         return gr1
     g = GLITCH
-    soft = [t for t in base.part("env_safety") if not essential(t, kinds)]
-    variables = dict(base.variables)
-    variables[g] = VarInfo(g, "sys", "int", 0, k, label="glitches", aux=True)
-    formulas: list[Tagged] = []
+    variables = {**base.variables, g: VarInfo(g, "sys", "int", 0, k, label="glitches", aux=True)}
+    formulas, soft = [], []
     for t in base.formulas:
         if t.part == "env_safety" and not essential(t, kinds):
+            soft.append(t.formula)
             t = Tagged("env_safety", disj([t.formula, _Cmp(g, "<=", k - 1)]), t.origin)
         formulas.append(t)
     what = Origin("resilience", "glitches", None, f"at most {k} steps break env_safety")
-    rng = conj([_Cmp(g, ">=", 0), _Cmp(g, "<=", k)])
     dom = Origin("domain", g, None, f"0..{k}")
-    formulas.append(Tagged("sys_init", rng, dom))
-    formulas.append(Tagged("sys_init", eq(g, 0), what))
-    formulas.append(Tagged("sys_safety", conj([_Cmp(g, ">=", 0, True),
-                                               _Cmp(g, "<=", k, True)]), dom))
-    formulas.append(Tagged("sys_safety", monitor(conj([t.formula for t in soft]), k), what))
+    up = disj([conj([eq(g, v), eq(g, v + 1, True)]) for v in range(k)])  # _glitch' = _glitch + 1
+    formulas += [Tagged("sys_init", conj([_Cmp(g, ">=", 0), _Cmp(g, "<=", k)]), dom),
+                 Tagged("sys_init", eq(g, 0), what),
+                 Tagged("sys_safety", conj([_Cmp(g, ">=", 0, True), _Cmp(g, "<=", k, True)]), dom),
+                 Tagged("sys_safety", conj([imp(conj(soft), Same(g)), imp(neg(conj(soft)), up)]),
+                        what)]
     return replace(base, variables=variables, formulas=formulas, resilience=k, glitches=kinds,
                    base=base)
-
-
-def monitor(soft: F, k: int) -> F:
-    """``_glitch' = _glitch + (0 if soft else 1)`` for a counter in 0..k."""
-    g = GLITCH
-    up = disj([conj([eq(g, v), eq(g, v + 1, True)]) for v in range(k)])
-    return conj([imp(soft, Same(g)), imp(neg(soft), up)])

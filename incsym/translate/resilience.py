@@ -37,14 +37,13 @@ from __future__ import annotations
 
 from incsym.limits import MAX_RESILIENCE, counter_bits
 from incsym.model.spec import GLITCH_KINDS
+from incsym.translate.formula import F, Same, conj, disj, eq, imp, neg
 from incsym.translate.gr1 import (
     GLITCH,
     GR1Spec,
-    base_of,
-    breakable,
+    Tagged,
     essential,
     glitch_kind,
-    monitor,
     resilient,
 )
 
@@ -96,3 +95,20 @@ def check_resilience(gr1: GR1Spec, k: int) -> int:
     return k
 
 
+def breakable(gr1: GR1Spec) -> list[Tagged]:
+    """The env_safety conjuncts a glitch of `gr1`'s game may break (of the spec
+    without a counter; `gr1.glitches` chooses their kinds)."""
+    return [t for t in base_of(gr1).part("env_safety") if not essential(t, gr1.glitches)]
+
+
+def monitor(soft: F, k: int) -> F:
+    """``_glitch' = _glitch + (0 if soft else 1)`` for a counter in 0..k (`resilient`
+    writes the same conjunct)."""
+    g = GLITCH
+    up = disj([conj([eq(g, v), eq(g, v + 1, True)]) for v in range(k)])
+    return conj([imp(soft, Same(g)), imp(neg(soft), up)])
+
+
+def base_of(gr1: GR1Spec) -> GR1Spec:
+    """The spec without a glitch counter."""
+    return gr1.base if gr1.base is not None else gr1
