@@ -36,8 +36,10 @@ from incsym.bench.measure import (
     STAGES,
     SYNTHESIS,
     BenchError,
+    Timed,
     cli,
     fit_exponent,
+    incsym_command,
     median_of,
     run_process,
 )
@@ -55,6 +57,8 @@ class Plan:
     h_family: tuple[int, int, int] = (5, 3, 1)  # depth, branching, objects
     l_series: tuple[int, ...] = (3, 4, 5, 6, 7)
     l_family: tuple[int, int, int] = (32, 3, 1)  # horizon, branching, objects
+    # the crowded series: (horizon, depth, branching) and the numbers of objects K
+    k_series: tuple[tuple[tuple[int, int, int], tuple[int, ...]], ...] = ()
     repeats: int = 5  # in-process runs per case
     cli_repeats: int = 5  # new processes per command
     series_repeats: int = 3
@@ -79,14 +83,16 @@ class Plan:
 
 
 MAIN = ((32, 4, 3, 1), (64, 5, 3, 1), (128, 5, 4, 1), (8, 3, 2, 2), (16, 3, 3, 2))
+CROWDED = (((32, 4, 3), (1, 2, 3, 4, 5, 6)), ((16, 3, 3), (1, 2, 3, 4, 5, 6)),
+           ((64, 5, 3), (1, 2, 3, 4)))
 FULL = Plan(cases=MAIN, h_series=(16, 32, 64, 128, 256, 512),
-            tulip_cases=((16, 3, 2, 1), (16, 3, 3, 1), *MAIN))
+            tulip_cases=((16, 3, 2, 1), (16, 3, 3, 1), *MAIN), k_series=CROWDED)
 QUICK = Plan(cases=((32, 4, 3, 1), (8, 3, 2, 2)), h_series=(16, 32, 64), l_series=(3, 4),
              repeats=2, cli_repeats=2, series_repeats=1, tulip_cap=10.0,
              tulip_cases=((16, 3, 2, 1), (32, 4, 3, 1)), step_inputs=300,
              step_cases=((32, 4, 3, 1),), compare_trials=(100, 1000), compare_repeats=1,
              plain_trials=2000, play_steps=900, drive_episodes=20, drive_repeats=1,
-             name="quick")
+             k_series=(((16, 3, 3), (1, 2, 3)),), name="quick")
 
 
 @dataclass
@@ -223,7 +229,7 @@ def _shipped(b: Bench) -> None:
         rel = path.relative_to(specs.parent)
         args = ["synth", str(path), "--out", str(b.tmp / "out")]
         expect = (1,) if "unrealizable" in path.parts else (0,)
-        cli(args, 1, env=b.env, ok=expect)  # warm-up: the parser tables
+        cli(args, 1, env=b.env, ok=expect)  # warm-up: the page cache
         t, rss = cli(args, b.plan.cli_repeats, env=b.env, ok=expect)
         rows.append({"spec": str(rel), "exit": expect[0], "cli": t.to_json(),
                      "peak_rss_mb": round(rss / 1024, 1)})
@@ -243,7 +249,7 @@ def _case(b: Bench, p: Params, repeats: int, cli_repeats: int) -> dict[str, Any]
               _med([r["vacuity"] + r["verify"] for r in data["cpu"]]))
     args = ["synth", str(path), "--out", str(b.tmp / "out")]
     cli(args, 1, env=b.env)
-    t, rss = cli(args, cli_repeats, env=b.env)
+    t, rss, slugs = _interleaved(b, path, args, cli_repeats)
     row: dict[str, Any] = {
         "name": name, "params": dict(zip(("H", "L", "b", "K"), p, strict=True)),
         **data["facts"],
@@ -251,9 +257,37 @@ def _case(b: Bench, p: Params, repeats: int, cli_repeats: int) -> dict[str, Any]
         "synthesis": {"wall_s": round(synth[0], 6), "cpu_s": round(synth[1], 6)},
         "checks": {"wall_s": round(checks[0], 6), "cpu_s": round(checks[1], 6)},
         "cli": t.to_json(), "peak_rss_mb": round(rss / 1024, 1),
-        "slugs": _slugs(b, path),
+        "slugs": slugs,
     }
     return row
+
+
+def _interleaved(b: Bench, path: Path, args: list[str],
+                 repeats: int) -> tuple[Timed, int, dict[str, Any] | None]:
+    """`incsym args` and slugs on the same game, run by turns (process against process,
+    so a change of the machine's load falls on both): incsym's median and peak RSS,
+    and slugs' row (None without slugs)."""
+    exe, src = _slugs_input(b, path)
+    mine: list[tuple[float, float]] = []
+    theirs: list[tuple[float, float]] = []
+    rss = slugs_rss = 0
+    answer = ""
+    for _ in range(repeats):
+        p = run_process([*incsym_command(), *args], env=b.env)
+        if p.returncode != 0:
+            raise BenchError(f"incsym {' '.join(args)}: exit {p.returncode}")
+        mine.append((p.wall, p.cpu))
+        rss = max(rss, p.max_rss_kb)
+        if exe is not None and src is not None:
+            q = run_process([exe, "--symbolicStrategy", str(src), str(b.tmp / "slugs.bdd")])
+            theirs.append((q.wall, q.cpu))
+            slugs_rss = max(slugs_rss, q.max_rss_kb)
+            answer = "realizable" if "is realizable" in q.stdout else q.stdout.strip()[-80:]
+    slugs = None
+    if theirs:
+        slugs = {**median_of(theirs).to_json(), "result": answer,
+                 "peak_rss_mb": round(slugs_rss / 1024, 1)}
+    return median_of(mine), rss, slugs
 
 
 def _med(xs: list[float]) -> float:
@@ -262,11 +296,12 @@ def _med(xs: list[float]) -> float:
     return float(statistics.median(xs))
 
 
-def _slugs(b: Bench, path: Path) -> dict[str, Any] | None:
+def _slugs_input(b: Bench, path: Path) -> tuple[str | None, Path | None]:
+    """slugs' binary and the slugsin file of `path` (None, None when slugs is absent)."""
     exe = shutil.which("slugs")
     if exe is None:
         _note(b, "slugs: no `slugs` binary on PATH; the slugs column is left out")
-        return None
+        return None, None
     from incsym.model import load_spec
     from incsym.translate import translate
 
@@ -279,7 +314,7 @@ def _slugs(b: Bench, path: Path) -> dict[str, Any] | None:
         if given is None or not given.is_file():
             _note(b, "slugs: incsym.interchange.slugsin (issue 11) is not in this incsym and "
                   "no --slugsin file was given; the slugs column is left out")
-            return None
+            return None, None
         text = given.read_text()
         _note(b, "slugs: slugsin files read from the --slugsin folder (this incsym cannot "
               "export slugsin itself); each is checked to declare the spec's bits")
@@ -289,14 +324,7 @@ def _slugs(b: Bench, path: Path) -> dict[str, Any] | None:
     else:
         text = to_slugsin(gr1)
     src.write_text(text)
-    samples = []
-    answer = ""
-    for _ in range(b.plan.cli_repeats):
-        p = run_process([exe, "--symbolicStrategy", str(src), str(b.tmp / "slugs.bdd")])
-        samples.append((p.wall, p.cpu))
-        answer = "realizable" if "is realizable" in p.stdout else p.stdout.strip()[-80:]
-    t = median_of(samples)
-    return {**t.to_json(), "result": answer}
+    return exe, src
 
 
 def _slugs_bits(text: str) -> int:
@@ -363,7 +391,36 @@ def _series(b: Bench) -> None:
     h, br, k = pl.l_family
     lrows = [_case(b, (h, d2, br, k), pl.series_repeats, pl.series_repeats)
              for d2 in pl.l_series]
-    b.out["l_series"] = {"family": {"H": h, "b": br, "K": k}, "rows": lrows}
+    b.out["l_series"] = {"family": {"H": h, "b": br, "K": k}, "rows": lrows,
+                         "exponents_in_tree_nodes": _exponents(lrows, "tree_nodes")}
+    crowded = []
+    for (h, d, br), ks in pl.k_series:
+        krows = [_case(b, (h, d, br, k2), pl.series_repeats, pl.series_repeats) for k2 in ks]
+        exps = _exponents(krows, "K")
+        stage_exps = {s: v for s, v in exps.items() if s in STAGES and v is not None}
+        crowded.append({"family": {"H": h, "L": d, "b": br}, "rows": krows, "exponents": exps,
+                        "fastest_stage": max(stage_exps, key=lambda s: stage_exps[s])
+                        if stage_exps else None})
+    b.out["k_series"] = crowded
+
+
+def _exponents(rows: list[dict[str, Any]], x: str) -> dict[str, float | None]:
+    """Fitted exponent of each stage's (and synthesis', checks', the CLI's and slugs')
+    CPU time in `x` (a parameter, or ``tree_nodes``)."""
+    xs = [r["params"][x] if x in r["params"] else r[x] for r in rows]
+    out: dict[str, float | None] = {}
+    for key in [*STAGES, "synthesis", "checks", "cli", "slugs"]:
+        if key == "slugs" and not all(r.get("slugs") for r in rows):
+            continue
+        v = fit_exponent(xs, [_cpu(r, key) for r in rows])
+        out[key] = round(v, 3) if v is not None else None
+    return out
+
+
+def _cpu(row: dict[str, Any], key: str) -> float:
+    if key in ("synthesis", "checks", "cli", "slugs"):
+        return float(row[key]["cpu_s"])
+    return float(row["stages"][key]["cpu_s"])
 
 
 def _t(row: dict[str, Any], key: str) -> float:
@@ -439,7 +496,7 @@ def _compare(b: Bench) -> None:
             b.log(f"incsym compare --trials {n} --jobs {jobs}")
             out = b.tmp / f"compare_{n}_{jobs}"
             args = ["compare", "--trials", str(n), "--jobs", str(jobs), "--out", str(out), "-q"]
-            cli(args, 1, env=b.env)  # warm: parser tables and the controller cache
+            cli(args, 1, env=b.env)  # warm: the controller cache
             t, rss = cli(args, b.plan.compare_repeats, env=b.env)
             sha = hashlib.sha256((out / "results.json").read_bytes()).hexdigest()
             digests.setdefault(n, set()).add(sha)

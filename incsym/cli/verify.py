@@ -21,6 +21,7 @@ from incsym.cli.options import (
     FORMAT,
     GR1C_INIT,
     QUIET,
+    TIMEOUT,
     VERBOSE,
     json_option,
     out_option,
@@ -56,6 +57,7 @@ from incsym.cli.options import (
                    "section 14).")
 @QUIET
 @VERBOSE
+@TIMEOUT
 @command_errors
 def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
            gr1c_init: str | None, counter: bool, ctrl_file: str | None, code_file: str | None,
