@@ -76,8 +76,10 @@ def warm_up(items: list[Item]) -> None:
     import incsym.symbolic.automaton
     import incsym.synth.engines
     import incsym.synth.initial
+    import incsym.translate.resilience  # a saved header's glitch budget (Controller.load)
     import incsym.verify.check
     import incsym.verify.counter
+    import incsym.verify.resilience  # every certificate's check (certify.checked)
     if any(it.kind != "spec" for it in items):
         import incsym.scenario
         import incsym.sim.compare
