@@ -54,6 +54,8 @@ class Outcome:
     certificate_checks: dict[str, bool] = field(default_factory=dict)  # the checks that ran
     certificate_check_note: str = ""
     certificate_saved: Path | None = None
+    # an unrealizable glitch budget K: the largest that is (`incsym.synth.resilience.Search`)
+    resilience_search: Any = None
 
     @property
     def disagreement(self) -> bool:

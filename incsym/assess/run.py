@@ -56,7 +56,8 @@ def assess(source: str | Path | GR1Spec, variant: Variant = "incremental",
            engine: str = "native", out_dir: Path | None = None, verify: bool = True,
            cross_check: bool = False, *, fmt: str | None = None,
            gr1c_init: str | None = None, file: str | None = None, cache: bool = False,
-           certify: bool = True, explain: bool = False) -> Outcome:
+           certify: bool = True, explain: bool = False,
+           resilience: int | None = None, glitches: tuple[str, ...] | None = None) -> Outcome:
     """Load (unless given a `GR1Spec`), solve, vacuity-check, verify or certify one spec.
 
     `fmt` and `gr1c_init` choose how a gr1c or slugs file is read
@@ -69,12 +70,21 @@ def assess(source: str | Path | GR1Spec, variant: Variant = "incremental",
     one is stored there. `certify` computes an unrealizable spec's
     counter-strategy (checked when `verify`), `explain` its minimal core and
     counter-play (saved beside the controller's place as
-    ``NAME.VARIANT.counterplay.yaml``).
+    ``NAME.VARIANT.counterplay.yaml``). `resilience` K solves the K-resilient
+    game instead (None: the spec's own ``synthesis.resilience``); unrealizable,
+    `Outcome.resilience_search` holds the largest K that is
+    (`incsym.synth.resilience.search`; docs/semantics.md, section 14);
+    `glitches` the kinds of assumptions its glitches may break (None: the
+    spec's own, else every kind).
     """
     timings: dict[str, float] = {}
     cpu: dict[str, float] = {}
     stage = timed_cpu(timings, cpu)
     gr1 = _load(source, variant, fmt, gr1c_init, stage)
+    if resilience is not None:
+        from incsym.translate.resilience import check_resilience, resilient
+
+        gr1 = resilient(gr1, check_resilience(gr1, resilience), glitches)
     if file is None:
         file = str(source) if not isinstance(source, GR1Spec) else gr1.file or gr1.name
     out = Outcome(file, gr1, engine, False, timings, cpu)
@@ -106,6 +116,11 @@ def assess(source: str | Path | GR1Spec, variant: Variant = "incremental",
     if cross_check:
         stage("cross_check", lambda: _cross_check(out, res.solution.realizable))
     if ctrl is None:
+        if gr1.resilience:
+            from incsym.synth.resilience import search
+
+            out.resilience_search = stage("resilience_search",
+                                          lambda: search(gr1, gr1.resilience - 1))
         if certify:
             add_certificate(out, out_dir, verify)
         if explain:

@@ -74,6 +74,11 @@ class Plan:
     drive_episodes: int = 100  # incsym drive (issue 20); 0: no drive rows
     drive_repeats: int = 3
     shipped: bool = True
+    # the cost of resilience (issue 19): K-resilient synthesis for K = 0..resilience_k
+    resilience_cases: tuple[Params, ...] = ((32, 4, 3, 1), (8, 3, 2, 2))
+    resilience_specs: tuple[str, ...] = ("traffic_light.yaml", "yield_sign.yaml")
+    resilience_k: int = 3
+    resilience_glitches: tuple[str, ...] = ("", "persistence")  # "": every kind may break
     name: str = "full"
 
 
@@ -158,6 +163,7 @@ def run_bench(plan: Plan = FULL, log: Callable[[str], None] = lambda s: None,
         _play(b)
         _compare(b)
         _drive(b)
+        _resilience(b)
         b.out["machine"]["load_average_end"] = list(os.getloadavg())
         b.out["notes"] = b.notes
         b.out["targets"] = targets(b.out)
@@ -461,6 +467,22 @@ def _play(b: Bench) -> None:
     cli(args, 1, env=b.env)
     t, _ = cli(args, b.plan.cli_repeats, env=b.env)
     b.out["play"] = {"steps": b.plan.play_steps, "cli": t.to_json()}
+
+
+def _resilience(b: Bench) -> None:
+    """Synthesis time and strategy size of the K-resilient game, K = 0..resilience_k."""
+    rows: list[dict[str, Any]] = []
+    targets = [(family_name(*p), b.spec_file(p)) for p in b.plan.resilience_cases]
+    targets += [(f"{Path(s).stem} (shipped)", _examples() / "specs" / s)
+                for s in b.plan.resilience_specs]
+    for name, path in targets:
+        for kinds in b.plan.resilience_glitches:
+            b.log(f"{name}: K-resilient synthesis, K = 0..{b.plan.resilience_k}"
+                  + (f", glitches of {kinds}" if kinds else ""))
+            r = b.worker("resilience", str(path), str(b.plan.resilience_k), str(b.plan.repeats),
+                         kinds)
+            rows.append({"spec": name, "glitches": kinds or "all", **r})
+    b.out["resilience"] = rows
 
 
 def _compare(b: Bench) -> None:

@@ -6,7 +6,12 @@ warm-up run of the pipeline, then REPEATS timed runs (`measure.run_stages`).
 inputs of the controller of FILE, and the exported C and Python steps on the
 same inputs (`incsym.export.timing`). ``... trials SCENARIO TRIALS JOBS``: plain
 stepping (no memo) of TRIALS paired trials on 1 and on JOBS processes, and the
-memoised simulator's time per trial. ``... tulip FILE``: TuLiP's enumerated
+memoised simulator's time per trial. ``... resilience FILE KMAX REPEATS [KINDS]``: for
+each glitch budget K = 0..KMAX, the synthesis of the K-resilient game (build,
+solve, strategy; `synthesize(gr1, resilience=K)`; KINDS: the comma-separated
+kinds a glitch may break, default all), its verdict and strategy
+size, and the layered search for the largest K (docs/semantics.md, section
+14). ``... tulip FILE``: TuLiP's enumerated
 path, ``tulip.synth.synthesize`` to a ``MealyMachine``, after one warm-up on a
 one-cell spec (so TuLiP's parser tables are built before the clock starts).
 
@@ -86,6 +91,37 @@ def trials(scenario: str, n: int, jobs: int) -> dict[str, Any]:
     return out
 
 
+def resilience(path: str, kmax: int, repeats: int, kinds: str = "") -> dict[str, Any]:
+    import statistics
+
+    from incsym.model import load_spec
+    from incsym.synth.controller import synthesize
+    from incsym.synth.resilience import search
+    from incsym.translate import translate
+    from incsym.translate.resilience import resilient
+
+    gr1 = translate(load_spec(path))
+    glitches = tuple(k for k in kinds.split(",") if k)
+    synthesize(gr1)  # warm-up
+    rows = []
+    for k in range(kmax + 1):
+        wall, cpu = [], []
+        for _ in range(repeats):
+            t0, c0 = time.perf_counter(), time.process_time()
+            res = synthesize(resilient(gr1, k, glitches))
+            wall.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
+        ctrl = res.controller
+        rows.append({"k": k, "bits": res.game.gr1.bits(), "realizable": res.solution.realizable,
+                     "wall_s": statistics.median(wall), "cpu_s": statistics.median(cpu),
+                     "strategy_nodes": ctrl.size() if ctrl is not None else None})
+    t0 = time.perf_counter()
+    found = search(resilient(gr1, 1, glitches), kmax)
+    return {"rows": rows, "search": {"largest": found.largest, "every": found.every,
+                                     "wall_s": time.perf_counter() - t0,
+                                     "verdict": found.describe()}}
+
+
 def tulip(path: str) -> dict[str, Any]:
     import threading
 
@@ -134,6 +170,8 @@ def main(argv: list[str]) -> None:
         out = trials(args[0], int(args[1]), int(args[2]))
     elif kind == "tulip":
         out = tulip(args[0])
+    elif kind == "resilience":
+        out = resilience(args[0], int(args[1]), int(args[2]), *args[3:])
     else:
         raise SystemExit(f"unknown measurement {kind!r}")
     json.dump(out, sys.stdout)

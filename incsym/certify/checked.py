@@ -15,11 +15,12 @@ def certified(gr1: GR1Spec, check: bool = True) -> tuple[Any, Any, str]:
     the report is None without `check`. The check runs on the certificate as
     saved: its node table is read back into a fresh game
     (`incsym.certify.store.reload`) before `incsym.verify.counter.check_counter`
-    runs.
+    runs (in the checker game of `incsym.verify.resilience` for a K-resilient
+    game).
     """
     from incsym.certify import store
     from incsym.certify.counter import CertificateUnavailable, counter_strategy
-    from incsym.verify.counter import check_counter
+    from incsym.verify.resilience import check_certificate
 
     try:
         cs = counter_strategy(gr1)
@@ -28,6 +29,6 @@ def certified(gr1: GR1Spec, check: bool = True) -> tuple[Any, Any, str]:
     if not check:
         return cs, None, ""
     back = store.reload(cs)
-    crep = check_counter(back.game, back.init, back.move, back.update, list(back.memory),
-                         back.empty_init)
+    crep = check_certificate(back.game, back.init, back.move, back.update, back.memory,
+                             back.empty_init)
     return cs, crep, ""

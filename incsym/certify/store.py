@@ -99,6 +99,16 @@ def save(cs: CounterStrategy, path: Path) -> None:
         out.publish()
 
 
+def _with_resilience(path: Path, header: dict[str, Any], gr1: GR1Spec) -> GR1Spec:
+    from incsym.synth.controller import _with_resilience as with_k
+
+    try:
+        return with_k(path, header, gr1)
+    except ControllerFileError as exc:
+        raise CertificateFileError(str(exc).replace("controller header", "certificate header")
+                                   ) from None
+
+
 def load(path: Path, gr1: GR1Spec) -> LoadedCertificate:
     """Read a certificate for `gr1` into a fresh game (no solving)."""
     try:
@@ -135,6 +145,7 @@ def _load(path: Path, gr1: GR1Spec) -> LoadedCertificate:
     if not sealed(header):
         raise bad("damaged header (its fields do not match its header_sha256: edited or "
                   "damaged)")
+    gr1 = _with_resilience(path, header, gr1)
     ident = gr1.file_identity()
     if header.get("gr1_sha256") != gr1.digest() or header.get("variant") != ident["variant"] \
             or header.get("settings") != ident["settings"] or \

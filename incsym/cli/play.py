@@ -82,10 +82,10 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
     if as_json:  # the steps played, also those before a violation, and the violation
         from incsym.jsondoc import dumps
 
-        click.echo(dumps("play", play_json(gr1, steps, failure, file=spec_file,
+        click.echo(dumps("play", play_json(ctrl.gr1, steps, failure, file=spec_file,
                                            variant=gr1.variant, trace=inputs,
                                            controller=ctrl_file)), nl=False)
     elif steps:
-        click.echo(format_steps(gr1, steps), nl=False)
+        click.echo(format_steps(ctrl.gr1, steps), nl=False)  # its glitch budget, if any
     if failure is not None:
         raise failure.error

@@ -48,6 +48,10 @@ MEANINGS = {
     "--engine": "the solver: `native` (default), `omega` or `tulip` (realizability only)",
     "--verify/--no-verify": "check the controller (or counter-strategy) independently after "
                             "synthesis (default: on)",
+    "--resilience": "the glitch budget K: up to K steps may break the environment's safety "
+                    "assumptions (synth: synthesize for it; verify: check against it)",
+    "--glitches": "with --resilience: the kinds of assumptions a glitch may break "
+                  "(docs/semantics.md, section 14.1)",
 }
 
 

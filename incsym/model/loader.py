@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any, cast
 
 from incsym.errors import Location, SpecError
+from incsym.limits import MAX_RESILIENCE, counter_bits
 from incsym.model.layout import read_layout
 from incsym.model.perception import read_perception
 from incsym.model.rules import (
@@ -24,6 +25,7 @@ from incsym.model.rules import (
     read_rules,
 )
 from incsym.model.spec import (
+    GLITCH_KINDS,
     Actions,
     Layout,
     Settings,
@@ -35,9 +37,12 @@ from incsym.model.validate import (
     boolean,
     check_keys,
     got,
+    integer,
     name_of,
+    sequence,
     show,
     string,
+    suggest,
 )
 from incsym.model.yamlsrc import (
     Node,
@@ -125,13 +130,14 @@ def build_spec(root: Node, raw: bytes) -> Spec:
             raise SpecError(a_node.loc, f'action "{a}" is already a {taken[a]}; actions, tree '
                             "symbols and tree variables need distinct names")
     _check_bit_names(trees, actions.names, cast(Node, actions_node.get("names")))
-    _check_state_budget(state_bit_contributors(trees, layout, perception.horizon, actions))
+    contributors = state_bit_contributors(trees, layout, perception.horizon, actions)
+    _check_state_budget(contributors)
     defines = read_defines(root.get("define"), taken, set(actions.names))
     rules = read_rules(root.get("rules"), root.child_loc("rules"))
     rules = tuple(expand_rule(r, defines) for r in rules)
     actions = replace(actions, constraints=tuple(expand_rule(r, defines)
                                                  for r in actions.constraints))
-    settings = _settings(root.get("synthesis"))
+    settings = _settings(root.get("synthesis"), sum(b for b, _, _ in contributors))
     expect_node = root.get("expect")
     expect = None
     if expect_node is not None:
@@ -253,10 +259,11 @@ def _check_bit_names(trees: tuple[Tree, ...], actions: tuple[str, ...], names_no
 
 
 
-def _settings(node: Node | None) -> Settings:
+def _settings(node: Node | None, bits: int) -> Settings:
+    """The ``synthesis:`` block; `bits`: the game's state bits without a glitch counter."""
     if node is None:
         return Settings()
-    check_keys(node, ("moore", "plus_one", "qinit"))
+    check_keys(node, ("moore", "plus_one", "qinit", "resilience", "glitches"))
     d = Settings()
     moore = boolean(n) if (n := node.get("moore")) is not None else d.moore
     plus_one = boolean(n) if (n := node.get("plus_one")) is not None else d.plus_one
@@ -266,4 +273,49 @@ def _settings(node: Node | None) -> Settings:
         if qinit not in QINITS:
             valid = ", ".join(f'"{q}"' for q in QINITS)
             raise SpecError(n.loc, f"qinit must be one of {valid}; got {show(qinit)}")
-    return Settings(moore, plus_one, qinit)
+    resilience = d.resilience
+    if (n := node.get("resilience")) is not None:
+        resilience = _resilience(n, moore, bits)
+    glitches = d.glitches
+    if (n := node.get("glitches")) is not None:
+        glitches = _glitch_kinds(n)
+    return Settings(moore, plus_one, qinit, resilience, glitches)
+
+
+def _glitch_kinds(node: Node) -> tuple[str, ...]:
+    """``synthesis.glitches``: the kinds of assumptions a glitch may break, each once."""
+    out: list[str] = []
+    for item in sequence(node, "glitch kinds"):
+        kind = string(item, "a glitch kind")
+        if kind not in GLITCH_KINDS:
+            raise SpecError(item.loc, f"unknown glitch kind {show(kind)}"
+                            f"{suggest(kind, GLITCH_KINDS)}; kinds: {', '.join(GLITCH_KINDS)}")
+        if kind in out:
+            raise SpecError(item.loc, f"glitch kind {show(kind)} is listed twice")
+        out.append(kind)
+    if not out:
+        raise SpecError(node.loc, f"expected at least one glitch kind of {', '.join(GLITCH_KINDS)} "
+                        "(leave the key out to let a glitch break any kind)")
+    return tuple(sorted(out, key=GLITCH_KINDS.index))
+
+
+def _resilience(node: Node, moore: bool, bits: int) -> int:
+    """``synthesis.resilience``: 0..MAX_RESILIENCE, a Mealy game, the counter within budget."""
+    from incsym import limits
+
+    k = integer(node, "the glitch budget (steps that may break env_safety)", 0)
+    if k > MAX_RESILIENCE:
+        raise SpecError(node.loc, f"the glitch budget {k} is beyond incsym's bound of "
+                        f"{MAX_RESILIENCE} (a glitch counter of at most "
+                        f"{counter_bits(MAX_RESILIENCE)} state bits); use 0..{MAX_RESILIENCE}")
+    if k and moore:
+        raise SpecError(node.loc, "resilience needs a Mealy game (the controller sees each "
+                        "perception before it answers and counts the glitch); this spec "
+                        "has moore: true")
+    budget = limits.current().max_state_bits
+    if bits + counter_bits(k) > budget:
+        raise SpecError(node.loc, f"a counter of {k} glitches needs {counter_bits(k)} state "
+                        f"bits; with the game's {bits} that exceeds the state-bit budget of "
+                        f"{budget}; lower the glitch budget or raise the state-bit budget "
+                        "with `incsym --max-state-bits N ...`")
+    return k

@@ -33,6 +33,10 @@ def outcome_json(out: Outcome) -> dict[str, Any]:
         "counterstrategy": str(out.certificate_saved) if out.certificate_saved else None,
         "counterplay": str(out.counterplay_saved) if out.counterplay_saved else None,
         "cross_check": out.cross_check,
+        "resilience": g.resilience,
+        "glitches": list(g.glitches) or None,
+        "largest_resilience": None if out.resilience_search is None else
+        out.resilience_search.to_json(),
         "explanation": None if out.explanation is None else explanation_json(
             out.explanation),
         "seconds": {k: round(v, 6) for k, v in out.timings.items()},
@@ -52,15 +56,19 @@ def summary_text(spec_file: str, rep: Outcome, verify_counter: str) -> str:
                      f"moore={s.moore} plus_one={s.plus_one})")
     elif g.source_format != "yaml":
         semantics = f"slugs ({semantics})"
+    if g.resilience:
+        semantics += f", at most {g.resilience} glitch{'es' if g.resilience > 1 else ''}"
+        if g.glitches:
+            semantics += f" of {', '.join(g.glitches)}"
     envs = [g.label(v) for v in g.env_vars]
     syss = [g.label(v) for v in g.sys_vars if not g.variables[v].aux]
-    aux = len(g.sys_vars) - len(syss)
+    aux = len(g.sys_vars) - len(syss) - (1 if g.resilience else 0)
     lines = [
         f"spec        {g.name} ({g.variant})  {spec_file}",
         f"variables   env {len(envs)}: {', '.join(envs)}",
         f"            sys {len(syss)}: {', '.join(syss)}"
         + (f"  (+{aux} monitor{'s' if aux > 1 else ''} of liveness over next values)"
-           if aux else ""),
+           if aux else "") + ("  (+ the glitch counter)" if g.resilience else ""),
         f"bits        {g.bits()}   formulas {len(g.formulas)}",
         f"semantics   {semantics}",
         f"engine      {rep.engine}",
@@ -87,6 +95,8 @@ def summary_text(spec_file: str, rep: Outcome, verify_counter: str) -> str:
                      "saved counter-strategy)")
     elif rep.certificate_note:
         lines.append(f"certified   no certificate: {rep.certificate_note}")
+    if rep.resilience_search is not None:
+        lines.append(f"resilience  {largest_resilience(rep.resilience_search)}")
     lines += [f"vacuity     {f}" for f in rep.findings]
     if rep.blocking is not None and rep.blocking.hint:
         lines.append(f"hint        {rep.blocking.hint}")
@@ -112,10 +122,13 @@ def problems(out: Outcome) -> list[tuple[int, str]]:
                     "this spec")]
     if verdict in ("unrealizable", "uncertified"):
         head = out.certificate_message.partition("\n")[0]
+        k = out.gr1.resilience
+        why = (f" with {k} glitch{'es' if k > 1 else ''}: "
+               f"{largest_resilience(out.resilience_search)}" if k else
+               ": no controller meets the guarantees against every admissible environment")
         return ([(1, f"{f}: the environment's counter-strategy fails its independent check: "
                      f"{head}")] if verdict == "uncertified" else []) + [
-            (1, f"{f}: unrealizable ({v}): no controller meets the guarantees against every "
-                "admissible environment")]
+            (1, f"{f}: unrealizable ({v}){why}")]
     if verdict == "vacuous":
         assert out.blocking is not None
         return [(1, f"{f}: realizable only vacuously: {out.blocking.message}")]
@@ -123,3 +136,13 @@ def problems(out: Outcome) -> list[tuple[int, str]]:
         head = out.verify_message.partition("\n")[0]
         return [(1, f"{f}: the synthesized controller fails verification: {head}")]
     return []
+
+
+def largest_resilience(search: Any) -> str:
+    """What `synth --resilience K` found when K is unrealizable (`synth.resilience.Search`)."""
+    if search is None:
+        return "the largest realizable glitch budget was not searched"
+    if search.largest is None:
+        return "not even without glitches (K=0)"
+    return (f"the largest realizable glitch budget is K={search.largest} "
+            f"(`--resilience {search.largest}`)")

@@ -21,9 +21,10 @@ from pathlib import Path
 from typing import Any, Literal
 
 from incsym.drive import world as drive_world
+from incsym.limits import MAX_RESILIENCE
 from incsym.model.loader import NAME_RE, QINITS, SPEC_EXPECT, TOP_KEYS
 from incsym.model.rules import EXCLUSIVE
-from incsym.model.spec import PARTS
+from incsym.model.spec import GLITCH_KINDS, PARTS
 from incsym.model.trees import TREE_KEYS
 from incsym.names import Role, reserved_words
 from incsym.scenario.loader import COUPLINGS, SYSTEM_NAMES
@@ -186,7 +187,17 @@ def _spec() -> dict[str, Any]:
                          "(Bloem et al. 2012)"},
             "qinit": {"enum": list(QINITS), "default": QINITS[0],
                       "description": "initial-state quantification"},
-        }, (), "game semantics (docs/semantics.md, section 7)"),
+            "resilience": {"type": "integer", "minimum": 0, "maximum": MAX_RESILIENCE,
+                           "default": 0,
+                           "description": "glitch budget K: the controller keeps every "
+                           "guarantee while up to K steps break the environment's safety "
+                           "assumptions (docs/semantics.md, section 14); needs moore: false"},
+            "glitches": {"type": "array", "minItems": 1, "uniqueItems": True,
+                         "items": {"enum": list(GLITCH_KINDS)},
+                         "description": "the kinds of assumptions a glitch may break "
+                         "(default: all): persistence, motion, appearance, stationary, rules, "
+                         "lines (docs/semantics.md, section 14.1)"},
+        }, (), "game semantics (docs/semantics.md, sections 7 and 14)"),
         "expect": {"enum": list(SPEC_EXPECT),
                    "description": "what `incsym batch` expects of both variants (default: "
                    "realizable, verified and non-vacuous; unrealizable under a folder named "

@@ -18,11 +18,11 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 from incsym.expr.ast import And, Atom, Const, Expr, Iff, Implies, Next, Not, Or
-from incsym.model.spec import Part, Perception, Settings, Spec, Tree
+from incsym.model.spec import GLITCH_KIND_OF, GLITCH_KINDS, Part, Perception, Settings, Spec, Tree
 from incsym.translate.formula import (
     FALSE,
     TRUE,
@@ -40,8 +40,13 @@ from incsym.translate.formula import (
     to_text,
 )
 from incsym.translate.origin import Origin as Origin  # re-exported: modules name it here
+from incsym.translate.formula import Cmp as _Cmp
+from incsym.translate.formula import variables as formula_variables
 
 Variant = Literal["incremental", "baseline"]
+
+SLOT_ENCODING = "no object perceived iff nothing known"
+"""The detail of the env_safety conjunct that ties a slot's cell to its knowledge."""
 
 
 @dataclass(frozen=True)
@@ -113,6 +118,11 @@ class GR1Spec:
     source_sha256: str = ""
     source_format: str = "yaml"  # yaml | gr1c | slugsin | structuredslugs
     init_rule: InitRule = "qinit"
+    # the K-resilient game (`incsym.translate.resilience`): its budget K and the
+    # spec without the glitch counter (0 and None for every other spec)
+    resilience: int = 0
+    glitches: tuple[str, ...] = ()  # the kinds of assumptions a glitch may break; () = all
+    base: GR1Spec | None = field(default=None, repr=False, compare=False)
 
     def part(self, part: Part) -> list[Tagged]:
         return [t for t in self.formulas if t.part == part]
@@ -124,6 +134,12 @@ class GR1Spec:
     @property
     def sys_vars(self) -> list[str]:
         return [v for v, i in self.variables.items() if i.owner == "sys"]
+
+    @property
+    def actions(self) -> list[str]:
+        """The system variables shown to users: all but auxiliary ones (monitors,
+        the glitch counter)."""
+        return [v for v, i in self.variables.items() if i.owner == "sys" and not i.aux]
 
     def bits(self) -> int:
         """Number of BDD bits per (unprimed) state."""
@@ -168,7 +184,7 @@ class GR1Spec:
         if not self.slots:
             return [self.assignment(values, "env"), self.assignment(values, "sys")]
         return [*(self.show_slot(s, values) for s in self.slots),
-                "+".join(a for a in self.sys_vars if values.get(a)) or "-"]
+                "+".join(a for a in self.actions if values.get(a)) or "-"]
 
     def trace_step(self, values: dict[str, Any]) -> dict[str, Any]:
         """One step of an `incsym play` trace: each slot's `node@cell`, or each env value."""
@@ -190,18 +206,24 @@ class GR1Spec:
         for slot in self.slots:
             if slot in values:
                 parts.append(f"{slot}={self.show_slot(slot, values)}")
-        acts = [a for a in self.sys_vars if values.get(a)]
-        if any(a in values for a in self.sys_vars):
+        acts = [a for a in self.actions if values.get(a)]
+        if any(a in values for a in self.actions):
             parts.append("do=" + ("+".join(acts) if acts else "-"))
         return "{" + ", ".join(parts) + "}"
 
     def file_identity(self) -> dict[str, Any]:
         """What a saved controller or certificate header records of its game: the
         spec, its source's and the emitted game's SHA-256, the variant, the settings."""
-        return {"spec": self.name, "spec_file": self.file, "spec_sha256": self.source_sha256,
-                "gr1_sha256": self.digest(), "variant": self.variant,
-                "settings": {"moore": self.settings.moore, "plus_one": self.settings.plus_one,
-                             "qinit": self.settings.qinit}}
+        out: dict[str, Any] = {
+            "spec": self.name, "spec_file": self.file, "spec_sha256": self.source_sha256,
+            "gr1_sha256": self.digest(), "variant": self.variant,
+            "settings": {"moore": self.settings.moore, "plus_one": self.settings.plus_one,
+                         "qinit": self.settings.qinit}}
+        if self.resilience:
+            out["resilience"] = self.resilience
+        if self.glitches:
+            out["glitches"] = list(self.glitches)
+        return out
 
     def digest(self) -> str:
         """SHA-256 of the emitted formulas, variables and settings."""
@@ -296,8 +318,10 @@ def translate(spec: Spec, variant: Variant = "incremental") -> GR1Spec:
     for rule in spec.rules:
         f = lower(ctx, rule.expr)
         ctx.add(rule.part, f, Origin("rule", rule.name, rule.loc, rule.text))
-    return GR1Spec(spec.name, variant, variables, ctx.out, spec.settings, spec, ctx.slots,
-                   spec.file, spec.source_sha256)
+    gr1 = GR1Spec(spec.name, variant, variables, ctx.out, spec.settings, spec, ctx.slots,
+                  spec.file, spec.source_sha256)
+    st = spec.settings
+    return resilient(gr1, st.resilience, st.glitches) if st.resilience else gr1
 
 
 def _domains(ctx: _Ctx, variables: dict[str, VarInfo]) -> None:
@@ -369,7 +393,7 @@ def _perception(ctx: _Ctx, slot: str, tree: Tree) -> None:
     table = spec.table_loc(tree)  # the resolution table that holds for this tree
     # no object <-> no knowledge
     ctx.add("env_safety", FIff(eq(c, 0, True), eq(k, 0, True)),
-            Origin("perception", slot, tloc, "no object perceived iff nothing known"))
+            Origin("perception", slot, tloc, SLOT_ENCODING))
     # initial
     if spec.perception.initial == "empty":
         ctx.add("env_init", conj([eq(c, 0), eq(k, 0)]),
@@ -511,3 +535,57 @@ def _symbol(ctx: _Ctx, a: Atom, primed: bool) -> F:
             f = conj([f, in_set(f"{slot}_cell", ctx.cells_at(a.lo, a.hi), primed)])
         parts.append(f)
     return disj(parts)
+
+
+# --- the K-resilient game (`incsym.translate.resilience`; docs/semantics.md, section 14) ---
+GLITCH = "_glitch"
+"""The controller's glitch counter (names starting with _ belong to the solvers)."""
+
+
+def glitch_kind(t: Tagged) -> str | None:
+    """The `GLITCH_KINDS` entry of env_safety conjunct `t`; None: no glitch breaks it (a
+    range, the slot encoding, a conjunct over next values only: one perception's)."""
+    o = t.origin
+    if o.kind == "domain" or (o.kind == "perception" and o.detail == SLOT_ENCODING) or \
+            all(primed for _, primed in formula_variables(t.formula)):
+        return None
+    return GLITCH_KIND_OF.get(o.kind, "lines")
+
+
+def essential(t: Tagged, kinds: tuple[str, ...] = ()) -> bool:
+    """Whether env_safety conjunct `t` holds on glitch steps too (`kinds`: the
+    `GLITCH_KINDS` a glitch may break; empty: every kind; section 14.1)."""
+    kind = glitch_kind(t)
+    return kind is None or (bool(kinds) and kind not in kinds)
+
+
+def resilient(gr1: GR1Spec, k: int, glitches: tuple[str, ...] | None = None) -> GR1Spec:
+    """The K-resilient game of `gr1` (`incsym.translate.resilience`); the spec without a
+    counter for K = 0. `glitches`: the kinds a glitch may break (None: `gr1`'s)."""
+    if k < 0:
+        raise ValueError(f"resilience must be at least 0; got {k}")
+    base = gr1.base if gr1.base is not None else gr1
+    if k == 0:
+        return base
+    kinds = tuple(sorted(set(gr1.glitches if glitches is None else glitches),
+                         key=GLITCH_KINDS.index))
+    if gr1.resilience == k and gr1.glitches == kinds:
+        return gr1
+    g = GLITCH
+    variables = {**base.variables, g: VarInfo(g, "sys", "int", 0, k, label="glitches", aux=True)}
+    formulas, soft = [], []
+    for t in base.formulas:
+        if t.part == "env_safety" and not essential(t, kinds):
+            soft.append(t.formula)
+            t = Tagged("env_safety", disj([t.formula, _Cmp(g, "<=", k - 1)]), t.origin)
+        formulas.append(t)
+    what = Origin("resilience", "glitches", None, f"at most {k} steps break env_safety")
+    dom = Origin("domain", g, None, f"0..{k}")
+    up = disj([conj([eq(g, v), eq(g, v + 1, True)]) for v in range(k)])  # _glitch' = _glitch + 1
+    formulas += [Tagged("sys_init", conj([_Cmp(g, ">=", 0), _Cmp(g, "<=", k)]), dom),
+                 Tagged("sys_init", eq(g, 0), what),
+                 Tagged("sys_safety", conj([_Cmp(g, ">=", 0, True), _Cmp(g, "<=", k, True)]), dom),
+                 Tagged("sys_safety", conj([imp(conj(soft), Same(g)), imp(neg(conj(soft)), up)]),
+                        what)]
+    return replace(base, variables=variables, formulas=formulas, resilience=k, glitches=kinds,
+                   base=base)
