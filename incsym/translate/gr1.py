@@ -39,9 +39,9 @@ from incsym.translate.formula import (
     prime,
     to_text,
 )
-from incsym.translate.origin import Origin as Origin  # re-exported: modules name it here
 from incsym.translate.formula import Cmp as _Cmp
 from incsym.translate.formula import variables as formula_variables
+from incsym.translate.origin import Origin as Origin  # re-exported: modules name it here
 
 Variant = Literal["incremental", "baseline"]
 
