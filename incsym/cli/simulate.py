@@ -15,6 +15,7 @@ from incsym.cli.options import (
     BASELINE,
     JOBS,
     NO_CACHE,
+    ON_VIOLATION,
     QUIET,
     VERBOSE,
     json_option,
@@ -34,6 +35,7 @@ from incsym.cli.options import (
                dest="trace_file", metavar="FILE.json")
 @json_option("Print the counts and statistics as JSON (the fields of one system in compare's "
              "results.json).")
+@ON_VIOLATION
 @JOBS
 @NO_CACHE
 @QUIET
@@ -41,7 +43,7 @@ from incsym.cli.options import (
 @command_errors
 def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trials: int | None,
              seed: int | None, trace_file: str | None, as_json: bool, jobs: int | None,
-             no_cache: bool) -> None:
+             on_violation: str, no_cache: bool) -> None:
     """Simulate one system on the worlds of SC.yaml (its spec: the scenario's).
 
     The same worlds `incsym compare` draws, for the incremental car or, with
@@ -54,6 +56,7 @@ def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trial
       incsym simulate scenarios/yield_sign.yaml
       incsym simulate scenarios/traffic_light.yaml --baseline --trials 1000 --seed 7
       incsym simulate scenarios/yield_sign.yaml -o trials.json --json
+      incsym simulate faulty.yaml --on-violation hold
     """
     from incsym.scenario import load_scenario
     from incsym.sim.compare import (
@@ -73,7 +76,7 @@ def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trial
         spec_file = str(load_scenario(scenario_file, trials, seed).spec_path)
     run = run_system(spec_file, scenario_file, variant_of(baseline), trials, seed,
                      keep_steps=trace_file is not None, jobs=jobs_or_cores(jobs),
-                     cache=not no_cache)
+                     cache=not no_cache, on_violation=on_violation)
     if as_json:
         sc = run.scenario
         from incsym.jsondoc import dumps

@@ -27,6 +27,7 @@ from incsym.model.yamlsrc import (
     read_input,
     refuse_other_kind,
 )
+from incsym.scenario.faults import FaultModel, parse_faults
 
 ABSENT = "absent"
 KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth", "resolution",
@@ -87,6 +88,8 @@ class Scenario:
     resolution: dict[str, dict[int, tuple[tuple[float, float], ...]]]  # tree->depth->(d, p)
     bad_actions: tuple[str, ...]
     missed_detection: dict[str, float] = field(default_factory=dict)  # tree -> P(missed)
+    #: the step-by-step sensor faults (`faults:` other than missed_detection)
+    fault_models: tuple[FaultModel, ...] = ()
     placement: dict[str, int] = field(default_factory=dict)  # tree -> cells behind the first
     resolution_line: int = 0
     coupling: dict[str, str] = field(default_factory=dict)  # tree -> independent (else nested)
@@ -212,7 +215,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
     if desc is not None and not isinstance(desc.value, str):
         raise _err(desc.loc, "description must be a string")
     _check_against_spec(res, trees, spec, root.get("resolution"))
-    missed = _faults(root.get("faults"), trees)
+    missed, fault_models = parse_faults(root.get("faults"), trees, spec.perception.horizon)
     placement = _placement(root.get("placement"), trees)
     expect = _expect(root.get("expect"), spec)
     return Scenario(
@@ -222,7 +225,8 @@ def load_scenario(path: str | Path, trials: int | None = None,
         trials=trials if trials is not None else n_trials,
         seed=seed if seed is not None else n_seed,
         ground_truth=gt, resolution=res, bad_actions=bad_actions,
-        missed_detection=missed, placement=placement, coupling=coupling, expect=expect,
+        missed_detection=missed, fault_models=fault_models, placement=placement,
+        coupling=coupling, expect=expect,
         drive=root.get("drive"),
         resolution_line=(root.child_loc("resolution").line if root.get("resolution")
                          else spec_node.loc.line),
@@ -424,27 +428,6 @@ def _level_loc(node: Node | None, tname: str, lvl: str, depth: int) -> Location:
         if tnode.is_map() and tnode.get(key) is not None:
             return tnode.child_loc(key)
     return Location(tnode.loc.file, tnode.loc.line, f"resolution.{tname}")
-
-
-def _faults(node: Node | None, trees: dict[str, Tree]) -> dict[str, float]:
-    """`faults: {missed_detection: {tree: p}}`: per trial, with probability p the tree's
-    object goes unseen until the spec forces its perception."""
-    if node is None:
-        return {}
-    if not node.is_map():
-        raise _err(node.loc, "faults must be a mapping, e.g. {missed_detection: {light: 0.05}}")
-    out: dict[str, float] = {}
-    for key, val in node.items():
-        if key != "missed_detection":
-            raise _err(node.child_loc(key), f'unknown fault "{key}"; known: missed_detection')
-        if not val.is_map():
-            raise _err(val.loc, "missed_detection maps tree names to probabilities")
-        for tname, pnode in val.items():
-            if tname not in trees:
-                raise _err(val.child_loc(tname), f'unknown tree "{tname}"; trees: '
-                           f"{', '.join(trees)}")
-            out[tname] = _prob(pnode)
-    return out
 
 
 def _placement(node: Node | None, trees: dict[str, Tree]) -> dict[str, int]:

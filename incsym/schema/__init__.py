@@ -54,6 +54,36 @@ def _formula(what: str) -> dict[str, Any]:
     return {"title": "formula", "type": "string", "minLength": 1, "description": what}
 
 
+def _fault_models() -> dict[str, Any]:
+    """The step-by-step fault models of a scenario's `faults:` (incsym.scenario.faults)."""
+    p_at = {"description": "a probability per step, or {distance: probability} (the entry "
+            "of the nearest listed distance at or beyond the object's applies; 0 farther)",
+            "oneOf": [PROBABILITY, {"type": "object", "propertyNames": {"pattern": DISTANCE},
+                                    "additionalProperties": PROBABILITY}]}
+    level = {"description": "a level name or depth of the tree",
+             "oneOf": [{"type": "string"}, {"type": "integer", "minimum": 0}]}
+    steps = {"type": "integer", "minimum": 1, "maximum": 1000, "default": 1,
+             "description": "steps the fault lasts"}
+    models: dict[str, tuple[dict[str, Any], str]] = {
+        "misclassification": ({"probability": p_at, "level": {
+            **level, "description": "the level whose branch is wrong (default: the "
+            "perceived node's own, a wrong sibling)"}}, "a wrong node as deep as the knowledge"),
+        "dropout": ({"probability": p_at, "steps": steps, "to": {
+            "description": "the level the knowledge falls back to, or nothing (default)",
+            "oneOf": [{"type": "string"}, {"type": "integer", "minimum": 0}]}},
+            "the knowledge falls back to an ancestor or to nothing"),
+        "phantom": ({"probability": p_at, "steps": steps, "level": {
+            **level, "description": "the level of the phantom's node (default 0)"}},
+            "an object perceived that is not there, while nothing of the tree is"),
+        "latency": ({"probability": {**p_at, "default": 1}, "steps": {
+            **steps, "minimum": 0, "description": "how many steps old the perception is"}},
+            "the tree's perception is some steps old"),
+    }
+    return {k: {"type": "object", "description": f"tree -> {what}",
+                "additionalProperties": _obj(props, ("probability",) if k != "latency" else ())}
+            for k, (props, what) in models.items()}
+
+
 def _obj(props: dict[str, Any], required: tuple[str, ...] = (), what: str = "",
          title: str = "", **extra: Any) -> dict[str, Any]:
     out: dict[str, Any] = {"title": title} if title else {}
@@ -365,8 +395,9 @@ def _scenario() -> dict[str, Any]:
         "faults": _obj({"missed_detection": {"type": "object", "description": "tree -> share "
                                              "of trials in which its object goes unseen until "
                                              "the spec forces it",
-                                             "additionalProperties": PROBABILITY}},
-                       (), "sensor faults"),
+                                             "additionalProperties": PROBABILITY},
+                        **_fault_models()},
+                       (), "sensor faults (docs/faults.md)"),
         "placement": {"type": "object", "description": "tree -> cells behind the first object",
                       "additionalProperties": {"type": "integer", "minimum": 0,
                                                "maximum": 1000, "default": 0,

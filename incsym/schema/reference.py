@@ -25,7 +25,9 @@ BLOCK = re.compile(r"(<!-- generated: ([a-z-]+) -->\n)(.*?)(<!-- end generated -
 KEY_NAMES = {
     "trees[].children": "<symbol>", "define": "<name>", "ground_truth": "<tree>",
     "ground_truth.<tree>": "<leaf>", "resolution": "<tree>", "resolution.<tree>": "<level>",
-    "faults.missed_detection": "<tree>", "placement": "<tree>", "coupling": "<tree>",
+    "faults.missed_detection": "<tree>", "faults.misclassification": "<tree>",
+    "faults.dropout": "<tree>", "faults.phantom": "<tree>", "faults.latency": "<tree>",
+    "placement": "<tree>", "coupling": "<tree>",
     "expect.min_mean_s": "<system>", "expect.max_mean_s": "<system>",
     "expect.max_count": "<system>", "expect.max_count.<system>": "<action>",
     "expect.min_count": "<system>", "expect.min_count.<system>": "<action>",

@@ -93,7 +93,8 @@ class SystemRun:
 
 def run_system(spec_file: str | Path, scenario_file: str | Path, variant: Variant,
                trials: int | None = None, seed: int | None = None,
-               keep_steps: bool = False, jobs: int = 1, cache: bool = True) -> SystemRun:
+               keep_steps: bool = False, jobs: int = 1, cache: bool = True,
+               on_violation: str = "error") -> SystemRun:
     """Simulate `variant` of the spec on the worlds of the scenario, which must name that spec.
 
     Trials may run on up to `jobs` processes (`run_trials`); the result does not
@@ -103,7 +104,7 @@ def run_system(spec_file: str | Path, scenario_file: str | Path, variant: Varian
     if Path(spec_file).resolve() != sc.spec_path.resolve():
         raise ScenarioError(Location(str(scenario_file), 0, "spec"),
                             f'the scenario names spec "{sc.spec_path}", not "{spec_file}"')
-    sim = Simulator(sc, controller_for(sc, variant, cache=cache))
+    sim = Simulator(sc, controller_for(sc, variant, cache=cache), on_violation=on_violation)
     return SystemRun(sc, variant, run_trials({variant: sim}, draw_worlds(sc), keep_steps,
                                              jobs)[variant])
 
@@ -119,10 +120,59 @@ def system_text(run: SystemRun) -> str:
     counts = Counter(r.chosen for r in results)
     lines += [f"  {a:<16}{n:>5}" for a, n in sorted(counts.items(), key=lambda x: -x[1])]
     xs = [float(r.s) for r in results if r.s is not None]
-    lo, hi = ci95(xs, *s_range(run.scenario))
-    lines.append(f"  mean s {statistics.fmean(xs):.2f}  median s {statistics.median(xs):g}  "
-                 f"95% CI [{lo:.2f}, {hi:.2f}]{spread_note(xs)}")
+    if xs:
+        lo, hi = ci95(xs, *s_range(run.scenario))
+        lines.append(f"  mean s {statistics.fmean(xs):.2f}  median s "
+                     f"{statistics.median(xs):g}  95% CI [{lo:.2f}, {hi:.2f}]{spread_note(xs)}")
+    lines += fault_lines(results)
     return "\n".join(lines) + "\n"
+
+
+def fault_summary(trials: list[TrialResult]) -> dict[str, Any] | None:
+    """What the faults did over `trials` (None: the scenario has no step-by-step faults):
+    trials finished, perceptions injected per fault and broken per assumption, held
+    steps, bad actions by the ground truth and deviations (incsym.sim.faults)."""
+    reports = [t.faults for t in trials if t.faults is not None]
+    if not reports:
+        return None
+    injected: Counter[str] = Counter()
+    violations: Counter[str] = Counter()
+    for r in reports:
+        injected.update(r["injected"])
+        violations.update(r["violations"])
+    stopped = [{"trial": t.trial, **t.faults["stopped"]} for t in trials
+               if t.faults is not None and t.faults["stopped"]]
+    bad = [{"trial": t.trial, **b} for t in trials if t.faults is not None
+           for b in t.faults["bad_actions"]]
+    return {"finished": sum(1 for r in reports if r["finished"]), "trials": len(reports),
+            "injected": dict(sorted(injected.items())),
+            "violations": dict(sorted(violations.items(), key=lambda x: (-x[1], x[0]))),
+            "held": sum(r["held"] for r in reports),
+            "bad_actions": len(bad), "first_bad_action": bad[0] if bad else None,
+            "deviations": sum(len(r["deviations"]) for r in reports),
+            "first_stop": stopped[0] if stopped else None}
+
+
+def fault_lines(trials: list[TrialResult]) -> list[str]:
+    """`fault_summary` as report lines ([] without faults)."""
+    f = fault_summary(trials)
+    if f is None:
+        return []
+    inj = ", ".join(f"{k} {v}" for k, v in f["injected"].items()) or "none"
+    out = [f"  faults: {f['finished']} of {f['trials']} trials finished; perceptions with "
+           f"faults: {inj}; held {f['held']}; bad actions by the ground truth "
+           f"{f['bad_actions']}; deviations {f['deviations']}"]
+    for name, n in f["violations"].items():
+        out.append(f"    {n:>5} broke {name}")
+    if f["first_stop"]:
+        s = f["first_stop"]
+        out.append(f"    first stop: trial {s['trial']}, step {s['step']}: "
+                   f"{'; '.join(s['broken'])}")
+    if f["first_bad_action"]:
+        b = f["first_bad_action"]
+        out.append(f"    first bad action: trial {b['trial']}, step {b['step']}: "
+                   f"{'+'.join(b['actions'])} breaks {'; '.join(b['guarantees'])}")
+    return out
 
 
 def system_trace_json(run: SystemRun) -> str:
@@ -134,16 +184,16 @@ def system_trace_json(run: SystemRun) -> str:
         "name": sc.name, "scenario": sc.file, "spec": str(sc.spec_path), "variant": run.variant,
         "seed": sc.seed,
         "trials": [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
-                    "s": r.s, "chosen": r.chosen, "steps": r.steps} for r in run.trials]},
+                    "s": r.s, "chosen": r.chosen, "steps": r.steps,
+                    **({"faults": r.faults} if r.faults is not None else {})}
+                   for r in run.trials]},
         indent=1)
 
 
 def system_json(trials: list[TrialResult], actions: list[str],
                 bounds: tuple[float, float], per_trial: bool = True) -> dict[str, Any]:
     """One system's entry of results.json; without `per_trial`, no arrays ``s``, ``chosen``."""
-    s = [t.s for t in trials]
-    assert all(x is not None for x in s)
-    xs = [float(x) for x in s if x is not None]
+    xs = [float(t.s) for t in trials if t.s is not None]
     counts = Counter(t.chosen for t in trials)
     out: dict[str, Any] = {
         "actions": {a: counts.get(a, 0) for a in actions if counts.get(a, 0)} |
@@ -151,7 +201,11 @@ def system_json(trials: list[TrialResult], actions: list[str],
     }
     if per_trial:
         out.update(s=xs, chosen=[t.chosen for t in trials])
-    out.update(summary(xs, bounds))
+    if xs:  # every trial of a faulty run may have stopped
+        out.update(summary(xs, bounds))
+    faults = fault_summary(trials)
+    if faults is not None:
+        out["faults"] = faults
     return out
 
 

@@ -45,6 +45,7 @@ class World:
     u: dict[str, float]  # tree -> one uniform: the resolution path
     missed: dict[str, bool] = field(default_factory=dict)  # tree -> a missed detection
     levels: dict[str, tuple[float, ...]] = field(default_factory=dict)  # independent trees
+    fault_seed: int = -1  # the seed of the step-by-step faults (-1: the scenario has none)
 
 
 @dataclass
@@ -58,6 +59,7 @@ class TrialResult:
     s: float | None
     chosen: str
     steps: list[dict[str, Any]] = field(default_factory=list)
+    faults: dict[str, Any] | None = None  # a run with faults: incsym.sim.faults.FaultReport
 
 
 def draw_worlds(sc: Scenario) -> list[World]:
@@ -94,7 +96,9 @@ def draw_world(sc: Scenario, rng: random.Random) -> World:
     for tname, p in sc.missed_detection.items():
         if p > 0:  # drawn only when asked for, so other scenarios keep their stream
             missed[tname] = rng.random() < p
-    return World(truth, u, missed, levels)
+    # drawn only when asked for, so other scenarios keep their stream
+    fault_seed = rng.getrandbits(63) if sc.fault_models else -1
+    return World(truth, u, missed, levels, fault_seed)
 
 
 def approach_path(gr1: GR1Spec) -> list[str]:
@@ -129,10 +133,12 @@ class Simulator:
     move of every trial.
     """
 
-    def __init__(self, sc: Scenario, ctrl: Controller, memo: bool = True) -> None:
+    def __init__(self, sc: Scenario, ctrl: Controller, memo: bool = True,
+                 on_violation: str = "error") -> None:
         from incsym.symbolic.compiled import Compiled
 
         self.sc = sc
+        self.on_violation = on_violation  # the monitor's policy (incsym.sim.faults)
         self.ctrl = ctrl
         self.gr1 = ctrl.gr1
         self.path = approach_path(self.gr1)
@@ -315,6 +321,8 @@ class Simulator:
 
     def run(self, trial: int, world: World, keep_steps: bool = False) -> TrialResult:
         """Run one trial until every object has passed the target."""
+        if world.fault_seed >= 0:
+            return self._run_faulty(trial, world, keep_steps)
         runs = self._runs
         key = (self.profile(world), keep_steps)
         if runs is not None and key in runs:
@@ -365,6 +373,33 @@ class Simulator:
         rows = [self._row(self._state(e, m)) for e, m in steps] if keep_steps else []
         return TrialResult(trial, cast(Variant, self.gr1.variant), dict(world.truth), cell, s,
                            chosen, rows)
+
+    def _run_faulty(self, trial: int, world: World, keep_steps: bool) -> TrialResult:
+        """`_run` with the scenario's step-by-step faults and the run-time monitor."""
+        from incsym.sim.faults import monitored_run
+
+        (first, steps), report = monitored_run(self, trial, world, keep_steps,
+                                               self.on_violation)
+        cell = s = None
+        chosen = "-"
+        if first is not None and report.finished:
+            cell = self.gr1.variables[f"{self._event_slot}_cell"].show(first[0])
+            chosen = "+".join(a for a, v in zip(self.sys_vars, first[1], strict=True)
+                              if v) or "-"
+            s = float(self.sc.spec.layout.distance[cell])
+        elif report.finished:
+            report.finished = False
+            report.stopped = {"step": len(steps), "broken": ["(the event was never perceived)"]}
+        rows = [self._row(self._state(e, m)) for e, m in steps]
+        return TrialResult(trial, cast(Variant, self.gr1.variant), dict(world.truth), cell, s,
+                           chosen, rows, report.as_json())
+
+    def tree_slots(self) -> list[Any]:
+        """Where each tree's perception sits in the environment vector."""
+        from incsym.sim.faults import TreeSlot
+
+        return [TreeSlot(t, ik, ic, cells)
+                for t, (ik, ic, cells) in zip(self._trees, self._slot_pos, strict=True)]
 
     def _row(self, state: State) -> dict[str, Any]:
         return {"perception": {sl: show_slot(self.gr1, sl, state) for sl in self.gr1.slots},

@@ -1,0 +1,204 @@
+"""Sensor fault models (a scenario's faults:) and the run-time monitor (--on-violation)."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections import Counter
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from incsym.cli import main
+from incsym.model import load_spec
+from incsym.scenario import load_scenario
+from incsym.scenario.faults import FaultModel
+from incsym.sim.faults import Injector, TreeSlot
+
+N = 10_000
+
+
+def _tolerance(p: float, n: int) -> float:
+    """Four standard deviations of a share estimated from n Bernoulli(p) draws."""
+    return 4 * math.sqrt(p * (1 - p) / n)
+
+
+def _light() -> TreeSlot:
+    tree = next(t for t in load_spec(Path("specs/traffic_light.yaml")).trees
+                if t.name == "light")
+    # env = (knowledge, cell); five path positions with cells 1..5
+    return TreeSlot(tree, 0, 1, [1, 2, 3, 4, 5])
+
+
+def _inject(model: FaultModel, env: tuple[int, int], seed: int = 7) -> tuple[Injector, list]:
+    slot = _light()
+    inj = Injector((model,), [slot], [4.0, 3.0, 2.0, 1.0, 0.0], seed)
+    return inj, [inj.apply(env, {"light": 2}) for _ in range(N)]
+
+
+@pytest.mark.parametrize("p", [0.1, 0.3])
+def test_misclassification_frequency_matches_its_probability(p: float) -> None:
+    slot = _light()
+    red = slot.tree.index["red_light"]
+    inj, out = _inject(FaultModel("misclassification", "light", ((math.inf, p),), -1, 1),
+                       (red, 3))
+    wrong = [e for e in out if e[0] != red]
+    assert abs(len(wrong) / N - p) <= _tolerance(p, N)
+    assert inj.injected["misclassification"] == len(wrong)
+    # a wrong sibling: the other colours, never a coarser or foreign node
+    names = Counter(slot.tree.nodes[e[0] - 1] for e in wrong)
+    assert set(names) == {"yellow_light", "green_light"}
+    assert abs(names["yellow_light"] / len(wrong) - 0.5) <= _tolerance(0.5, len(wrong))
+
+
+def test_misclassification_at_a_chosen_level_changes_the_branch() -> None:
+    slot = _light()
+    red = slot.tree.index["red_light"]
+    _, out = _inject(FaultModel("misclassification", "light", ((math.inf, 0.2),), 1, 1),
+                     (red, 3))
+    wrong = {slot.tree.nodes[e[0] - 1] for e in out if e[0] != red}
+    assert wrong == {"unsignalized"}  # the only other branch at light_type
+
+
+def test_dropout_onsets_match_the_probability_and_last_k_steps() -> None:
+    slot = _light()
+    red = slot.tree.index["red_light"]
+    p, k = 0.1, 3
+    inj, out = _inject(FaultModel("dropout", "light", ((math.inf, p),), -1, k), (red, 3))
+    lost = [e[0] == 0 for e in out]
+    onsets = inj.injected["dropout"]
+    eligible = N - onsets * k + onsets  # steps not inside a dropout (an onset step is one)
+    assert abs(onsets / eligible - p) <= _tolerance(p, eligible)
+    assert onsets * k - (k - 1) <= sum(lost) <= onsets * k  # the last one may run out
+    # fallback to an ancestor keeps the coarser knowledge
+    _, out = _inject(FaultModel("dropout", "light", ((math.inf, p),), 1, k), (red, 3))
+    assert {slot.tree.nodes[e[0] - 1] for e in out if e[0] != red} == {"traffic_light"}
+
+
+def test_phantom_onsets_match_the_probability() -> None:
+    p, k = 0.05, 2
+    inj, out = _inject(FaultModel("phantom", "light", ((math.inf, p),), 0, k), (0, 0))
+    onsets = inj.injected["phantom"]
+    eligible = N - onsets * (k - 1)
+    assert abs(onsets / eligible - p) <= _tolerance(p, eligible)
+    seen = [e for e in out if e[0]]
+    assert set(seen) == {(1, 3)}  # the root, at the would-be place (position 2)
+
+
+def test_latency_share_and_age() -> None:
+    p = 0.25
+    slot = _light()
+    inj = Injector((FaultModel("latency", "light", ((math.inf, p),), -1, 2),), [slot],
+                   [4.0, 3.0, 2.0, 1.0, 0.0], 11)
+    envs = [(1 + (i % 7), 1 + (i % 5)) for i in range(N)]
+    out = [inj.apply(e, {"light": 1}) for e in envs]
+    late = [i for i in range(N) if out[i] != envs[i]]
+    assert abs(inj.injected["latency"] / N - p) <= _tolerance(p, N)
+    assert all(out[i] == envs[i - 2] for i in late if i >= 2)
+
+
+def test_a_table_by_distance_applies_from_its_distance_on() -> None:
+    m = FaultModel("dropout", "light", ((1.0, 0.5), (3.0, 0.1)), -1, 1)
+    assert [m.p_at(d) for d in (0, 1, 2, 3, 4)] == [0.5, 0.5, 0.1, 0.1, 0.0]
+
+
+FAULTY = """name: tl_faulty
+spec: {spec}
+event: light
+trials: 60
+seed: 5
+ground_truth:
+  light: {{red_light: 0.45, yellow_light: 0.05, green_light: 0.40, unsignalized: 0.10}}
+  traction: {{reduced_traction: 0.70, absent: 0.30}}
+faults:
+{faults}
+"""
+DEFAULT_FAULTS = """  misclassification:
+    light: {probability: 0.1}
+  dropout:
+    light: {probability: 0.1, steps: 2}
+"""
+
+
+def _scenario(tmp_path: Path, faults: str = DEFAULT_FAULTS) -> Path:
+    p = tmp_path / "sc.yaml"
+    p.write_text(FAULTY.format(spec=Path("specs/traffic_light.yaml").absolute(), faults=faults))
+    return p
+
+
+def test_models_are_read_with_their_levels(tmp_path: Path) -> None:
+    sc = load_scenario(_scenario(tmp_path, """  dropout:
+    light: {probability: {2: 0.3, 4: 0.1}, steps: 2, to: light_type}
+  phantom:
+    traction: {probability: 0.2}
+  latency:
+    light: {steps: 1}
+"""))
+    kinds = {(m.kind, m.tree): m for m in sc.fault_models}
+    assert kinds["dropout", "light"].level == 1 and kinds["dropout", "light"].steps == 2
+    assert kinds["dropout", "light"].p_at(1) == 0.3
+    assert kinds["phantom", "traction"].level == 0
+    assert kinds["latency", "light"].p_at(0) == 1.0
+
+
+@pytest.mark.parametrize(
+    ("faults", "line", "message"),
+    [
+        ("  dropout:\n    light: {probability: 1.5}\n", 11, "expected a probability in [0, 1]"),
+        ("  dropout:\n    light: {probability: -0.1}\n", 11, "expected a probability in [0, 1]"),
+        ("  misclassification:\n    light: {probability: 0.1, level: colour}\n", 11,
+         'tree "light" has no level \'colour\''),
+        ("  dropout:\n    light: {probability: 0.1, to: 7}\n", 11, "has no level 7"),
+        ("  phantom:\n    light: {probability: 0.1, level: light_hue}\n", 11,
+         "did you mean"),
+        ("  misclassification:\n    traction: {probability: 0.1}\n", 11,
+         "nothing to mistake it for"),
+        ("  dropout:\n    light: {probability: 0.1, step: 2}\n", 11, 'unknown key "step"'),
+        ("  flicker:\n    light: {probability: 0.1}\n", 10, 'unknown fault "flicker"'),
+        ("  dropout:\n    lamp: {probability: 0.1}\n", 11, 'unknown tree "lamp"'),
+        ("  dropout:\n    light: {steps: 2}\n", 11, 'missing required key "probability"'),
+    ],
+)
+def test_bad_fault_models_are_one_located_error(tmp_path: Path, faults: str, line: int,
+                                                message: str) -> None:
+    p = _scenario(tmp_path, faults)
+    r = CliRunner().invoke(main, ["simulate", str(p)])
+    assert r.exit_code == 2, r.output
+    lines = [x for x in r.output.splitlines() if x.strip()]
+    assert len(lines) == 1 and lines[0].startswith(f"Error: {p}:{line}:"), r.output
+    assert message in lines[0]
+    assert "Traceback" not in r.output
+
+
+def _simulate(p: Path, *args: str) -> dict:
+    r = CliRunner().invoke(main, ["simulate", str(p), "--json", *args])
+    assert r.exit_code == 0, r.output
+    return json.loads(r.output)
+
+
+def test_the_monitor_counts_what_broke_and_hold_finishes_more(tmp_path: Path) -> None:
+    p = _scenario(tmp_path)
+    err = _simulate(p)["faults"]
+    hold = _simulate(p, "--on-violation", "hold")["faults"]
+    assert err["injected"]["misclassification"] > 0 and err["injected"]["dropout"] > 0
+    assert err["finished"] < err["trials"] == 60
+    assert sum(err["violations"].values()) >= err["trials"] - err["finished"]
+    assert any("persistence" in k for k in err["violations"])
+    assert err["first_stop"]["step"] >= 1 and err["first_stop"]["broken"]
+    assert err["held"] == 0 and hold["held"] > 0
+    assert hold["finished"] > err["finished"]
+    # the same draws: the faults injected do not depend on the policy up to the first stop
+    assert hold["injected"]["misclassification"] >= err["injected"]["misclassification"]
+
+
+def test_without_faults_nothing_changes(tmp_path: Path) -> None:
+    p = _scenario(tmp_path, "  missed_detection: {light: 0.0}\n")
+    assert "faults" not in _simulate(p)
+
+
+def test_a_fault_rate_is_a_sweep_key(tmp_path: Path) -> None:
+    p = _scenario(tmp_path)
+    sc = load_scenario(p, overrides={"faults.dropout.light.probability": 0.3})
+    m = next(m for m in sc.fault_models if m.kind == "dropout")
+    assert m.p_at(0) == 0.3
