@@ -202,3 +202,26 @@ def test_a_fault_rate_is_a_sweep_key(tmp_path: Path) -> None:
     sc = load_scenario(p, overrides={"faults.dropout.light.probability": 0.3})
     m = next(m for m in sc.fault_models if m.kind == "dropout")
     assert m.p_at(0) == 0.3
+
+
+def test_compare_shows_every_car_under_every_policy(tmp_path: Path) -> None:
+    p = _scenario(tmp_path)
+    out = tmp_path / "out"
+    r = CliRunner().invoke(main, ["compare", str(p), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "system/policy" in r.output and "incremental/hold" in r.output
+    doc = json.loads((out / "results.json").read_text())
+    f = doc["events"][0]["faults"]
+    assert f["policy"] == "error"
+    assert {m["kind"] for m in f["models"]} == {"misclassification", "dropout"}
+    rows = f["systems"]
+    assert set(rows) == {"baseline/error", "baseline/hold", "incremental/error",
+                         "incremental/hold"}
+    for v in ("baseline", "incremental"):
+        assert rows[f"{v}/hold"]["finished"] >= rows[f"{v}/error"]["finished"]
+        assert 0 <= rows[f"{v}/error"]["finished_share"] < 1
+    # the paired rows are the error policy's: a stopped trial has no s
+    s = doc["events"][0]["systems"]["incremental"]["s"]
+    assert len(s) == rows["incremental/error"]["finished"]
+    csv_rows = (out / "trials.csv").read_text().splitlines()
+    assert any(",," in row for row in csv_rows[1:])  # an empty s of a stopped trial

@@ -17,6 +17,7 @@ from incsym.cli.failures import command_errors, one_line, per_input, worst
 from incsym.cli.options import (
     JOBS,
     NO_CACHE,
+    ON_VIOLATION,
     QUIET,
     TIMEOUT,
     VERBOSE,
@@ -37,6 +38,7 @@ from incsym.cli.options import (
 @click.option("--summary-only", is_flag=True,
               help="Leave out the per-trial data: results.json without the arrays s and "
               "chosen of each system, and no trials.csv (for runs of many trials).")
+@ON_VIOLATION
 @JOBS
 @NO_CACHE
 @QUIET
@@ -45,7 +47,7 @@ from incsym.cli.options import (
 @command_errors
 def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, out_dir: str,
             as_json: bool, summary_only: bool, quiet: bool, jobs: int | None,
-            no_cache: bool) -> None:
+            on_violation: str, no_cache: bool) -> None:
     """Compare the baseline and the incremental car on paired trials.
 
     With no SCENARIO arguments, runs the shipped default: both events of the
@@ -56,7 +58,10 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
     trial, and each bad one is reported (then nothing runs). Exit 0, 1
     unrealizable or vacuous, 2 bad input (--out is checked before the first
     trial), 124 at --timeout. Progress goes to stderr: a bar on a terminal,
-    else a line every 10 seconds of a longer run.
+    else a line every 10 seconds of a longer run. A scenario with sensor faults
+    (docs/faults.md) also runs both cars under every --on-violation policy on
+    the same worlds and reports, per car and policy, the trials finished, the
+    bad actions by the ground truth, the deviations and the held steps.
 
     \b
     Examples:
@@ -89,7 +94,7 @@ def compare(scenarios: tuple[str, ...], trials: int | None, seed: int | None, ou
         progress = bar.update if tty or quiet else lines.update
         events, written = run_compare(loaded, trials, seed, Path(out_dir), progress=progress,
                                       jobs=jobs_or_cores(jobs), cache=not no_cache,
-                                      per_trial=not summary_only)
+                                      per_trial=not summary_only, on_violation=on_violation)
     if as_json:
         click.echo(results_json(events, seed, trials, per_trial=not summary_only), nl=False)
         return

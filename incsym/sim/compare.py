@@ -11,7 +11,7 @@ import io
 import statistics
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +35,10 @@ class EventResult:
     scenario: Scenario
     worlds: list[World]
     trials: dict[Variant, list[TrialResult]]
+    #: a scenario with step-by-step faults: every system under every monitor policy
+    #: (`trials` is the one of `policy`)
+    policies: dict[tuple[Variant, str], list[TrialResult]] = field(default_factory=dict)
+    policy: str = "error"
 
     @property
     def name(self) -> str:
@@ -50,18 +54,25 @@ def controller_for(sc: Scenario, variant: Variant, cache: bool = True) -> Contro
 
 
 def run_event(sc: Scenario, progress: Callable[[int], None] | None = None,
-              keep_steps: bool = False, jobs: int = 1, cache: bool = True) -> EventResult:
+              keep_steps: bool = False, jobs: int = 1, cache: bool = True,
+              on_violation: str = "error") -> EventResult:
     """Run every paired trial of `sc` (same worlds for both systems).
 
     The worlds are drawn once, in trial order, from the scenario's seed; the
     trials may run on up to `jobs` processes (`run_trials`) and come back in
-    trial order, so the result does not depend on `jobs`.
+    trial order, so the result does not depend on `jobs`. A scenario with
+    step-by-step faults runs each system under every monitor policy on the
+    same worlds (`EventResult.policies`); `trials` is the one of `on_violation`.
     """
+    from incsym.sim.faults import POLICIES
+
     worlds = draw_worlds(sc)
-    sims = {v: Simulator(sc, controller_for(sc, v, cache)) for v in SYSTEMS}
+    ctrls = {v: controller_for(sc, v, cache) for v in SYSTEMS}
+    policies = POLICIES if sc.fault_models else (on_violation,)
+    sims = {(v, p): Simulator(sc, ctrls[v], on_violation=p) for v in SYSTEMS for p in policies}
     trials = run_trials(sims, worlds, keep_steps, jobs, progress)
-    out: dict[Variant, list[TrialResult]] = {v: trials[v] for v in SYSTEMS}
-    return EventResult(sc, worlds, out)
+    out: dict[Variant, list[TrialResult]] = {v: trials[v, on_violation] for v in SYSTEMS}
+    return EventResult(sc, worlds, out, dict(trials) if sc.fault_models else {}, on_violation)
 
 
 def s_range(sc: Scenario) -> tuple[float, float]:
@@ -71,9 +82,10 @@ def s_range(sc: Scenario) -> tuple[float, float]:
 
 
 def paired_differences(e: EventResult) -> list[float]:
-    """s(incremental) - s(baseline), trial by trial."""
-    return [float(a.s) - float(b.s)  # type: ignore[arg-type]
-            for a, b in zip(e.trials["incremental"], e.trials["baseline"], strict=True)]
+    """s(incremental) - s(baseline), trial by trial (of the trials both finished)."""
+    return [float(a.s) - float(b.s)
+            for a, b in zip(e.trials["incremental"], e.trials["baseline"], strict=True)
+            if a.s is not None and b.s is not None]
 
 
 def event_warnings(e: EventResult) -> list[str]:
@@ -234,6 +246,7 @@ def results_json(events: list[EventResult], seed: int | None, trials: int | None
                                   "ci95": [round(lo, 6), round(hi, 6)]},
             "bad_actions": bad,
             "bad_counts": {v: sum(1 for t in e.trials[v] if t.chosen in bad) for v in SYSTEMS},
+            **({"faults": faults_json(e)} if e.policies else {}),
         })
     seeds = {e.scenario.seed for e in events}
     counts = {e.scenario.trials for e in events}
@@ -259,7 +272,8 @@ def trials_csv(events: list[EventResult]) -> str:
             for v in SYSTEMS:
                 t = e.trials[v][i]
                 gt = ";".join(f"{k}={val}" for k, val in t.truth.items())
-                w.writerow([e.name, t.trial, v, gt, t.first_cell, f"{t.s:g}", t.chosen])
+                w.writerow([e.name, t.trial, v, gt, t.first_cell,
+                            "" if t.s is None else f"{t.s:g}", t.chosen])
     return buf.getvalue()
 
 
@@ -268,8 +282,8 @@ def action_order(e: EventResult) -> list[tuple[str, float]]:
     by: dict[str, list[float]] = {}
     for v in SYSTEMS:
         for t in e.trials[v]:
-            assert t.s is not None
-            by.setdefault(t.chosen, []).append(t.s)
+            if t.s is not None:  # a trial stopped by the monitor has none
+                by.setdefault(t.chosen, []).append(t.s)
     return sorted(((a, statistics.fmean(s)) for a, s in by.items()), key=lambda x: (x[1], x[0]))
 
 
@@ -300,11 +314,14 @@ def report_text(events: list[EventResult]) -> str:
         bounds = s_range(sc)
         for v in SYSTEMS:
             xs = [float(t.s) for t in e.trials[v] if t.s is not None]
+            if not xs:
+                lines.append(f"{v:<12} no trial finished")
+                continue
             lo, hi = ci95(xs, *bounds)
             lines.append(f"{v:<12} mean s {statistics.fmean(xs):.2f}  median "
                          f"{statistics.median(xs):g}  95% CI [{lo:.2f}, {hi:.2f}]"
                          f"{spread_note(xs)}")
-        diff = paired_differences(e)
+        diff = paired_differences(e) or [0.0]
         lo, hi = ci95(diff, -bounds[1], bounds[1])
         lines.append("paired difference (incremental - baseline): mean "
                      f"{statistics.fmean(diff):.2f}  95% CI [{lo:.2f}, {hi:.2f}]"
@@ -318,8 +335,51 @@ def report_text(events: list[EventResult]) -> str:
             nbad = {v: sum(1 for t in e.trials[v] if t.chosen in bad) for v in SYSTEMS}
             lines.append(f"{' / '.join(bad)}: baseline {nbad['baseline']}, incremental "
                          f"{nbad['incremental']}")
+        if e.policies:
+            lines += faults_text(e)
         lines.append("")
     return "\n".join(lines)
+
+
+def faults_json(e: EventResult) -> dict[str, Any]:
+    """Per system and monitor policy (``baseline/error``, ...): `fault_summary`, the share
+    of trials finished and the mean s of the finished ones."""
+    from incsym.scenario.faults import describe
+
+    out: dict[str, Any] = {"policy": e.policy, "models": describe(e.scenario.fault_models),
+                           "systems": {}}
+    for (v, p), trials in e.policies.items():
+        f = fault_summary(trials)
+        assert f is not None
+        xs = [float(t.s) for t in trials if t.s is not None]
+        out["systems"][f"{v}/{p}"] = {
+            **f, "finished_share": round(f["finished"] / max(1, f["trials"]), 6),
+            "mean_s": round(statistics.fmean(xs), 6) if xs else None}
+    return out
+
+
+def faults_text(e: EventResult) -> list[str]:
+    """The report's table of the controllers under faults, and each one's first problem."""
+    data = faults_json(e)["systems"]
+    lines = [f"faults (the rows above: --on-violation {e.policy}); bad actions by the ground "
+             "truth:",
+             f"{'system/policy':<22}{'finished':>10}{'bad':>6}{'deviate':>9}{'held':>7}"
+             f"{'mean s':>8}"]
+    notes = []
+    for key, f in data.items():
+        m = "-" if f["mean_s"] is None else f"{f['mean_s']:.2f}"
+        done = f"{f['finished']}/{f['trials']}"
+        lines.append(f"{key:<22}{done:>10}{f['bad_actions']:>6}{f['deviations']:>9}"
+                     f"{f['held']:>7}{m:>8}")
+        if f["first_stop"]:
+            st = f["first_stop"]
+            notes.append(f"  {key}: first stop: trial {st['trial']}, step {st['step']}: "
+                         f"{'; '.join(st['broken'])}")
+        if f["first_bad_action"]:
+            b = f["first_bad_action"]
+            notes.append(f"  {key}: first bad action: trial {b['trial']}, step {b['step']}: "
+                         f"{'+'.join(b['actions'])} breaks {'; '.join(b['guarantees'])}")
+    return lines + notes
 
 
 #: Fill, edge and hatch of each system's bars (incremental solid blue, baseline hatched grey).
@@ -399,8 +459,8 @@ def _num(x: float) -> str:
 def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
                 seed: int | None = None, out_dir: Path | None = None, figures: bool = True,
                 progress: Callable[[int], None] | None = None, jobs: int = 1,
-                cache: bool = True,
-                per_trial: bool = True) -> tuple[list[EventResult], list[Path]]:
+                cache: bool = True, per_trial: bool = True,
+                on_violation: str = "error") -> tuple[list[EventResult], list[Path]]:
     """Run every scenario; write results.json, trials.csv and figures to `out_dir`.
 
     Without `per_trial`, results.json has no per-trial arrays and there is no
@@ -425,7 +485,8 @@ def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
     written: list[Path] = []
     out = OutputSet(out_dir, "compare") if out_dir is not None else None
     try:
-        events = [run_event(sc, progress, jobs=jobs, cache=cache) for sc in scenarios]
+        events = [run_event(sc, progress, jobs=jobs, cache=cache, on_violation=on_violation)
+                  for sc in scenarios]
         if out is not None:
             out.write_text("results.json", results_json(events, seed, trials, per_trial))
             if per_trial:
