@@ -225,3 +225,128 @@ def test_compare_shows_every_car_under_every_policy(tmp_path: Path) -> None:
     assert len(s) == rows["incremental/error"]["finished"]
     csv_rows = (out / "trials.csv").read_text().splitlines()
     assert any(",," in row for row in csv_rows[1:])  # an empty s of a stopped trial
+
+
+# --- the fallback: a minimal-risk maneuver, checked to take over anywhere -------------
+FALLBACK_OK = """fallback:
+  description: never proceed once an intersection is seen, whatever the light
+  rules:
+    sys_safety:
+      - name: fb_stop_for_any_intersection
+        formula: "X(intersection) -> X(!proceed)"
+      - name: fb_go_when_clear
+        formula: "X(!intersection) -> X(proceed)"
+    sys_prog:
+      - name: fb_proceed_often
+        formula: "proceed"
+"""
+# holding a slow stop at c1 cannot take over from a car that brakes hard there
+FALLBACK_CANNOT = """fallback:
+  rules:
+    sys_safety:
+      - name: fb_slow_at_c1
+        formula: "X(intersection@1) -> X(stop_in_4)"
+      - name: fb_hold_it
+        formula: "intersection@1 -> stop_in_4"
+    sys_prog:
+      - name: fb_proceed_often
+        formula: "proceed"
+"""
+
+
+def _with_fallback(tmp_path: Path, block: str) -> tuple[Path, Path, int]:
+    text = Path("specs/traffic_light.yaml").read_text()
+    spec = tmp_path / "tl.yaml"
+    spec.write_text(text + block)
+    sc = tmp_path / "sc.yaml"
+    sc.write_text(FAULTY.format(spec="tl.yaml", faults=DEFAULT_FAULTS))
+    return spec, sc, len(text.splitlines()) + 1
+
+
+def test_a_fallback_that_cannot_take_over_is_refused_with_its_state(tmp_path: Path) -> None:
+    spec, sc, line = _with_fallback(tmp_path, FALLBACK_CANNOT)
+    r = CliRunner().invoke(main, ["simulate", str(sc), "--on-violation", "fallback"])
+    assert r.exit_code == 2, r.output
+    assert r.output.strip().splitlines() == [
+        f"Error: {spec}:{line}: fallback: the fallback cannot take over from the incremental "
+        "controller at {light=yellow_light@c1, traction=none, do=hard_stop}"]
+    out = tmp_path / "o"
+    assert CliRunner().invoke(main, ["synth", str(spec), "--out", str(out), "-q"]).exit_code == 0
+    r = CliRunner().invoke(main, ["verify", str(spec), "--out", str(out)])
+    assert r.exit_code == 1
+    assert "fallback        FAILED: it cannot take over at {light=yellow_light@c1" in r.output
+
+
+def test_verify_accepts_a_fallback_that_takes_over_everywhere(tmp_path: Path) -> None:
+    spec, _, _ = _with_fallback(tmp_path, FALLBACK_OK)
+    out = tmp_path / "o"
+    assert CliRunner().invoke(main, ["synth", str(spec), "--out", str(out), "-q"]).exit_code == 0
+    r = CliRunner().invoke(main, ["verify", str(spec), "--out", str(out), "--json"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.output)
+    assert doc["results"][0]["fallback"] == {"takes_over": True, "state": None}
+
+
+def test_the_takeover_check_is_the_strategy_answering_every_admitted_perception(
+        tmp_path: Path) -> None:
+    """Brute force on the concrete states: the symbolic check's refusal is a state the
+    primary reaches where no goal counter lets the fallback answer some admitted input."""
+    from incsym.assess import controller_of
+    from incsym.assess.fallback import fallback_controller, primary_reachable, takeover_set
+    from incsym.translate.gr1 import translate
+
+    spec_file, _, _ = _with_fallback(tmp_path, FALLBACK_CANNOT)
+    spec = load_spec(spec_file)
+    primary = controller_of(translate(spec, "incremental"), "p", cache=False)
+    fb = fallback_controller(spec, "incremental", cache=False)
+    names = [*primary.game.env_vars, *primary.game.sys_vars]
+    reach = list(primary.game.space.pick_iter(primary_reachable(primary), names))
+    take = takeover_set(fb)
+    fsp = fb.game.space
+    outside = [st for st in reach if fsp.let(st, take) == fsp.false]
+    assert outside and len(outside) < len(reach)
+    for st in outside:  # intersection at c1 and not stop_in_4: fb_hold_it breaks at once
+        cell = fb.gr1.variables["light_cell"].show(int(st["light_cell"]))
+        assert cell == "c1" and not st["stop_in_4"]
+
+
+@pytest.mark.parametrize(
+    ("block", "message"),
+    [
+        ('fallback:\n  rules:\n    sys_safety:\n      - name: fb\n        formula: '
+         '"X(intersection) -> X(brake_hard)"\n', 'unknown symbol "brake_hard"'),
+        ("fallback: stop\n", "fallback is a mapping with keys description, rules"),
+        ("fallback:\n  description: x\n", 'missing required key "rules"'),
+        ("fallback:\n  rules: {}\n  when: always\n", 'unknown key "when"'),
+    ],
+)
+def test_a_bad_fallback_block_is_one_located_error(tmp_path: Path, block: str,
+                                                   message: str) -> None:
+    spec, _, line = _with_fallback(tmp_path, block)
+    r = CliRunner().invoke(main, ["synth", str(spec), "--out", str(tmp_path / "o")])
+    assert r.exit_code == 2, r.output
+    lines = r.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"Error: {spec}:"), r.output
+    assert int(lines[0].split(":")[2]) >= line
+    assert message in lines[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_compare_runs_the_fallback_beside_error_and_hold(tmp_path: Path) -> None:
+    _, sc, _ = _with_fallback(tmp_path, FALLBACK_OK)
+    r = CliRunner().invoke(main, ["compare", str(sc), "--json"])
+    assert r.exit_code == 0, r.output
+    rows = json.loads(r.output)["events"][0]["faults"]["systems"]
+    for v in ("baseline", "incremental"):
+        fb, hold = rows[f"{v}/fallback"], rows[f"{v}/hold"]
+        assert fb["fallback_trials"] > 0 and hold["fallback_trials"] == 0
+        assert fb["finished"] >= rows[f"{v}/error"]["finished"]
+    r = CliRunner().invoke(main, ["simulate", str(sc), "--on-violation", "fallback"])
+    assert r.exit_code == 0, r.output
+
+
+def test_fallback_needs_a_fallback_block(tmp_path: Path) -> None:
+    r = CliRunner().invoke(main, ["simulate", str(_scenario(tmp_path)), "--on-violation",
+                                  "fallback"])
+    assert r.exit_code == 2
+    assert "needs a fallback: block in the spec" in r.output

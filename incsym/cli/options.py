@@ -71,11 +71,13 @@ GR1C_INIT = click.option("--gr1c-init", type=click.Choice(GR1C_INITS, case_sensi
 
 
 ON_VIOLATION = click.option(
-    "--on-violation", type=click.Choice(("error", "hold")), default="error", show_default=True,
+    "--on-violation", type=click.Choice(("error", "hold", "fallback")), default="error",
+    show_default=True,
     help="What the run-time monitor does with a perception that breaks the spec's "
     "assumptions (a scenario's faults:): error stops the trial there (not finished); hold "
-    "keeps each tree's last admitted knowledge until a consistent perception arrives. "
-    "See docs/faults.md.")
+    "keeps each tree's last admitted knowledge until a consistent perception arrives; "
+    "fallback hands over to the controller of the spec's fallback: block (checked first to "
+    "take over from every reachable state). See docs/faults.md.")
 NO_CACHE = click.option("--no-cache", "no_cache", is_flag=True,
                         help="Synthesize the controller even if incsym's cache holds it, and "
                         "do not store it (cache: $INCSYM_CACHE_DIR, else "

@@ -64,8 +64,11 @@ def verify(spec_files: tuple[str, ...], baseline: bool, fmt: str | None,
     controller: from its initial choices, against every system answer, the
     environment keeps its assumptions and forces a broken guarantee or a play
     that meets every environment goal and misses a system goal for ever.
-    Every SPEC is checked; the exit code is the worst outcome: 0 verified, 1
-    with a counterexample, 2 bad input, 3 internal error.
+    A spec with a fallback: block (docs/faults.md) is also checked to let its
+    fallback controller take over from every state the controller reaches
+    (else the state is named and the outcome is 1). Every SPEC is checked;
+    the exit code is the worst outcome: 0 verified, 1 with a counterexample
+    or a fallback that cannot take over, 2 bad input, 3 internal error.
 
     \b
     Examples:
@@ -170,6 +173,19 @@ def _verify_one(spec_file: str, baseline: bool, fmt: str | None, gr1c_init: str 
         failures.append((1, f"{path}: the controller does not satisfy {spec_file}"))
         return
     echo(f"verified        {path} satisfies {spec_file} ({gr1.variant})")
+    spec = gr1.spec
+    if spec is not None and spec.fallback is not None:
+        from incsym.assess.fallback import check_fallback
+
+        _, where = check_fallback(spec, ctrl, gr1.variant)
+        echo.json["fallback"] = {"takes_over": where is None, "state": where}
+        if where is None:
+            echo("fallback        ok: its strategy can take over from every state the "
+                 "controller reaches")
+        else:
+            echo(f"fallback        FAILED: it cannot take over at {where}")
+            failures.append((1, f"{spec_file}: the fallback cannot take over at {where} "
+                                f"({gr1.variant})"))
 
 
 def _verify_counter(gr1: Any, spec_file: str, ctrl_file: str | None, out_dir: str,

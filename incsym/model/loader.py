@@ -57,7 +57,9 @@ from incsym.names import (
 # first, at most 64 characters); incsym.names decides, and explains a refusal.
 NAME_RE = re.compile(rf"^[A-Za-z][A-Za-z0-9_]{{0,{MAX_LENGTH - 1}}}$")
 TOP_KEYS = ("name", "description", "trees", "perception", "layout", "actions", "define", "rules",
-            "synthesis", "expect")
+            "synthesis", "expect", "fallback")
+#: The keys of a spec's `fallback:` block (a minimal-risk maneuver, docs/faults.md).
+FALLBACK_KEYS = ("description", "rules")
 #: What a spec may declare it expects of synthesis (`expect:`; `incsym batch` checks it).
 SPEC_EXPECT = ("realizable", "unrealizable")
 # '\A \A' and '\E \E' need an empty sys_init or env_init in omega; incsym always
@@ -154,6 +156,10 @@ def build_spec(root: Node, raw: bytes) -> Spec:
         expect=expect,
         expect_line=root.child_loc("expect").line if expect_node is not None else 0,
     )
+    fb_node = root.get("fallback")
+    if fb_node is not None:
+        spec = replace(spec, fallback=_fallback(root, fb_node, raw),
+                       fallback_line=root.child_loc("fallback").line)
     for rule in (*actions.constraints, *rules):
         check_rule(spec, rule)
     for dexpr, dloc in defines.values():
@@ -163,6 +169,35 @@ def build_spec(root: Node, raw: bytes) -> Spec:
     check_expr_names(spec, actions.stationary, st_loc, allow_env=False, allow_next=False,
                       allow_motion=False)
     return spec
+
+
+def _fallback(root: Node, node: Node, raw: bytes) -> Spec:
+    """The spec of `fallback:`: the same trees, perception, layout, actions and
+    definitions; its own system rules (sys_init, sys_safety, sys_prog), and the spec's
+    environment rules unless it gives its own."""
+    if not node.is_map():
+        raise SpecError(node.loc, "fallback is a mapping with keys "
+                        f"{', '.join(FALLBACK_KEYS)}, e.g. {{rules: {{sys_safety: [...]}}}}")
+    check_keys(node, FALLBACK_KEYS, ("rules",))
+    rules = cast(Node, node.get("rules"))
+    if not rules.is_map():
+        raise SpecError(rules.loc, "fallback.rules maps rule parts (sys_init, sys_safety, "
+                        f"sys_prog, env_...) to lists of rules; got {got(rules)}")
+    merged: dict[str, Node] = {}
+    keys: dict[str, Location] = {}
+    own = root.get("rules")
+    if own is not None and own.is_map():
+        for part, val in own.items():
+            if part.startswith("env_") and rules.get(part) is None:
+                merged[part], keys[part] = val, own.child_loc(part)
+    for part, val in rules.items():
+        merged[part], keys[part] = val, rules.child_loc(part)
+    value = {k: v for k, v in root.items() if k not in ("rules", "fallback", "expect")}
+    name = cast(Node, root.get("name"))
+    value["name"] = Node(f"{name.value}_fallback", name.loc, plain_text=None)
+    value["rules"] = Node(merged, rules.loc, "map", keys, rules.key_line)
+    sub = Node(value, root.loc, "map", dict(root.keys), root.key_line)
+    return build_spec(sub, raw + b"\n# fallback")
 
 
 def state_bit_contributors(trees: tuple[Tree, ...], layout: Layout, horizon: float,

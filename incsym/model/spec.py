@@ -274,6 +274,9 @@ class Spec:
     symbols: dict[Symbol, Tree] = field(default_factory=dict)
     expect: str | None = None  # `expect:` (realizable | unrealizable), for `incsym batch`
     expect_line: int = 0
+    #: the spec of its `fallback:` block (a minimal-risk maneuver; docs/faults.md)
+    fallback: Spec | None = field(default=None, compare=False, repr=False)
+    fallback_line: int = 0
 
     def tree_of(self, symbol: Symbol) -> Tree:
         return self.symbols[symbol]

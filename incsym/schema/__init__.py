@@ -220,6 +220,16 @@ def _spec() -> dict[str, Any]:
                    "description": "what `incsym batch` expects of both variants (default: "
                    "realizable, verified and non-vacuous; unrealizable under a folder named "
                    "unrealizable)"},
+        "fallback": _obj({
+            "description": {"type": "string", "description": "what the maneuver does"},
+            "rules": _obj({part: {"type": ["array", "null"],
+                                  "items": {"$ref": "#/definitions/rule"},
+                                  "description": _PART_WHAT[part]} for part in PARTS},
+                          (), "the fallback's rules: its own sys parts; the spec's env parts "
+                          "unless given"),
+        }, ("rules",), "a minimal-risk maneuver the run-time monitor hands over to "
+           "(--on-violation fallback), checked to take over from every state the controller "
+           "reaches (docs/faults.md)"),
     }
     assert tuple(props) == TOP_KEYS
     return {

@@ -68,11 +68,37 @@ def run_event(sc: Scenario, progress: Callable[[int], None] | None = None,
 
     worlds = draw_worlds(sc)
     ctrls = {v: controller_for(sc, v, cache) for v in SYSTEMS}
-    policies = POLICIES if sc.fault_models else (on_violation,)
-    sims = {(v, p): Simulator(sc, ctrls[v], on_violation=p) for v in SYSTEMS for p in policies}
+    policies = tuple(p for p in POLICIES if p != "fallback" or sc.spec.fallback is not None) \
+        if sc.fault_models else (on_violation,)
+    if on_violation not in policies:
+        policies = (*policies, on_violation)
+    fbs = {v: fallback_for(sc, v, ctrls[v], cache) for v in SYSTEMS} \
+        if "fallback" in policies else {}
+    sims = {(v, p): Simulator(sc, ctrls[v], on_violation=p, fallback=fbs.get(v))
+            for v in SYSTEMS for p in policies}
     trials = run_trials(sims, worlds, keep_steps, jobs, progress)
     out: dict[Variant, list[TrialResult]] = {v: trials[v, on_violation] for v in SYSTEMS}
     return EventResult(sc, worlds, out, dict(trials) if sc.fault_models else {}, on_violation)
+
+
+def fallback_for(sc: Scenario, variant: Variant, primary: Controller,
+                 cache: bool = True) -> Controller:
+    """The spec's fallback controller, checked to take over from every state `primary`
+    reaches; a spec without one, or whose fallback cannot take over somewhere, is refused
+    (the state named)."""
+    from incsym.assess.fallback import check_fallback
+    from incsym.errors import SpecError
+
+    spec = sc.spec
+    if spec.fallback is None:
+        raise ScenarioError(Location(sc.file, 0, "spec"), f"--on-violation fallback needs a "
+                            f"fallback: block in the spec ({spec.file}); see docs/faults.md")
+    fb, where = check_fallback(spec, primary, variant, cache)
+    if where is not None:
+        raise SpecError(Location(spec.file, spec.fallback_line, "fallback"),
+                        f"the fallback cannot take over from the {variant} controller at "
+                        f"{where}")
+    return fb
 
 
 def s_range(sc: Scenario) -> tuple[float, float]:
@@ -116,7 +142,9 @@ def run_system(spec_file: str | Path, scenario_file: str | Path, variant: Varian
     if Path(spec_file).resolve() != sc.spec_path.resolve():
         raise ScenarioError(Location(str(scenario_file), 0, "spec"),
                             f'the scenario names spec "{sc.spec_path}", not "{spec_file}"')
-    sim = Simulator(sc, controller_for(sc, variant, cache=cache), on_violation=on_violation)
+    ctrl = controller_for(sc, variant, cache=cache)
+    fb = fallback_for(sc, variant, ctrl, cache) if on_violation == "fallback" else None
+    sim = Simulator(sc, ctrl, on_violation=on_violation, fallback=fb)
     return SystemRun(sc, variant, run_trials({variant: sim}, draw_worlds(sc), keep_steps,
                                              jobs)[variant])
 
@@ -156,11 +184,14 @@ def fault_summary(trials: list[TrialResult]) -> dict[str, Any] | None:
                if t.faults is not None and t.faults["stopped"]]
     bad = [{"trial": t.trial, **b} for t in trials if t.faults is not None
            for b in t.faults["bad_actions"]]
+    by_rule = Counter(g.split(":")[0] for b in bad for g in b["guarantees"])
     return {"finished": sum(1 for r in reports if r["finished"]), "trials": len(reports),
             "injected": dict(sorted(injected.items())),
             "violations": dict(sorted(violations.items(), key=lambda x: (-x[1], x[0]))),
             "held": sum(r["held"] for r in reports),
             "bad_actions": len(bad), "first_bad_action": bad[0] if bad else None,
+            "bad_by_guarantee": dict(sorted(by_rule.items(), key=lambda x: (-x[1], x[0]))),
+            "fallback_trials": sum(1 for r in reports if r.get("fallback_step") is not None),
             "deviations": sum(len(r["deviations"]) for r in reports),
             "first_stop": stopped[0] if stopped else None}
 
@@ -364,13 +395,13 @@ def faults_text(e: EventResult) -> list[str]:
     lines = [f"faults (the rows above: --on-violation {e.policy}); bad actions by the ground "
              "truth:",
              f"{'system/policy':<22}{'finished':>10}{'bad':>6}{'deviate':>9}{'held':>7}"
-             f"{'mean s':>8}"]
+             f"{'fallback':>9}{'mean s':>8}"]
     notes = []
     for key, f in data.items():
         m = "-" if f["mean_s"] is None else f"{f['mean_s']:.2f}"
         done = f"{f['finished']}/{f['trials']}"
         lines.append(f"{key:<22}{done:>10}{f['bad_actions']:>6}{f['deviations']:>9}"
-                     f"{f['held']:>7}{m:>8}")
+                     f"{f['held']:>7}{f['fallback_trials']:>9}{m:>8}")
         if f["first_stop"]:
             st = f["first_stop"]
             notes.append(f"  {key}: first stop: trial {st['trial']}, step {st['step']}: "
@@ -379,6 +410,8 @@ def faults_text(e: EventResult) -> list[str]:
             b = f["first_bad_action"]
             notes.append(f"  {key}: first bad action: trial {b['trial']}, step {b['step']}: "
                          f"{'+'.join(b['actions'])} breaks {'; '.join(b['guarantees'])}")
+            notes.append(f"  {key}: bad actions by guarantee: " + ", ".join(
+                f"{g} {n}" for g, n in f["bad_by_guarantee"].items()))
     return lines + notes
 
 

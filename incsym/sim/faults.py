@@ -16,6 +16,10 @@ conjunct it breaks and handled by the policy (`--on-violation`):
 - ``hold``: each tree's last admitted knowledge is kept (its object moved
   along the known layout as the car moves) until a perception consistent with
   it arrives; a trial stops only if no held perception is admissible.
+- ``fallback``: at the first violation the spec's fallback controller (its
+  `fallback:` block, checked beforehand to take over from every state the
+  primary reaches: incsym.assess.fallback) takes over for the rest of the
+  trial, fed like ``hold``.
 
 Every move is also checked against the guarantees on the fault-free perception
 of the same world: a move that breaks one there while the event's object is at
@@ -40,7 +44,7 @@ from incsym.scenario.faults import FaultModel
 Simulator = Any
 World = Any
 
-POLICIES = ("error", "hold")
+POLICIES = ("error", "hold", "fallback")
 
 
 @dataclass
@@ -163,6 +167,8 @@ class FaultReport:
     injected: Counter[str] = field(default_factory=Counter)  # fault kind -> perceptions
     violations: Counter[str] = field(default_factory=Counter)  # assumption -> perceptions
     held: int = 0  # steps in which `hold` replaced the perception
+    fallback_step: int | None = None  # where the fallback controller took over
+    steps: int = 0  # the steps the trial took
     #: moves that break a guarantee on the fault-free perception with the event's object
     #: at the target (ran a stop sign, proceeded on red), and elsewhere (another maneuver)
     bad_actions: list[dict[str, Any]] = field(default_factory=list)
@@ -172,6 +178,7 @@ class FaultReport:
         return {"finished": self.finished, "stopped": self.stopped,
                 "injected": dict(sorted(self.injected.items())),
                 "violations": dict(sorted(self.violations.items())), "held": self.held,
+                "fallback_step": self.fallback_step,
                 "bad_actions": self.bad_actions, "deviations": self.deviations}
 
 
@@ -209,8 +216,8 @@ def monitored_run(sim: Simulator, trial: int, world: World, keep_steps: bool,
                   policy: str) -> tuple[Any, FaultReport]:
     """Run one trial with the scenario's faults and the monitor's `policy`.
 
-    Returns (first, steps, report) packed for `Simulator._result`-like use: see
-    `Simulator.run`.
+    Returns ((first, steps), report): `first` is the event's first perceived (cell,
+    actions) or None, `steps` the (perception, answer) of every step when `keep_steps`.
     """
     sc = sim.sc
     report = FaultReport()
@@ -251,7 +258,7 @@ def monitored_run(sim: Simulator, trial: int, world: World, keep_steps: bool,
         if not broken:
             return new
         report.violations.update(broken)
-        if policy == "hold":
+        if policy in ("hold", "fallback"):
             got = held(fed, new, moved, before)
             if got is not None:
                 report.held += 1
@@ -284,7 +291,17 @@ def monitored_run(sim: Simulator, trial: int, world: World, keep_steps: bool,
         got = admit((env, mem), env, inj.apply(new_clean, positions(pos + 1)), moved, k)
         if got is None:
             break
-        nmem = sim._next(env, mem, got, trial, k)
+        if policy == "fallback" and report.fallback_step is None and report.held:
+            report.fallback_step = k  # the first violation: the fallback takes over
+        if report.fallback_step is not None:
+            fmem = _fallback_step(sim.fallback, env, mem, got, report.fallback_step == k)
+            if fmem is None:
+                report.finished = False
+                report.stopped = {"step": k, "broken": ["(the fallback has no answer)"]}
+                break
+            nmem = fmem
+        else:
+            nmem = sim._next(env, mem, got, trial, k)
         if not sim._sys_safety([*clean, *mem[:n_sys], *new_clean, *nmem[:n_sys]]):
             names = sim.ctrl.game.broken("sys_safety", sim._state(clean, mem),
                                          sim._state(new_clean, nmem))
@@ -297,8 +314,30 @@ def monitored_run(sim: Simulator, trial: int, world: World, keep_steps: bool,
             steps.append((env, mem))
         if first is None and env[ev]:
             first = (env[evc], mem[:n_sys])
+        report.steps = k
     else:
         report.finished = False
         report.stopped = {"step": limit, "broken": ["(the car did not pass the target)"]}
     report.injected = inj.injected
     return (first, steps), report
+
+
+def _fallback_step(fb: Any, env: tuple[int, ...], mem: tuple[int, ...], nenv: tuple[int, ...],
+                   first: bool) -> tuple[int, ...] | None:
+    """The fallback controller's answer; at the takeover, with the first value of its goal
+    counter from which its strategy answers (the takeover check proves one exists)."""
+    stepper = fb.stepper
+    n_sys = len(fb.gr1.sys_vars)
+    counters = range(_goal_count(fb)) if first else (mem[n_sys],)
+    for g in counters:
+        out = stepper.step_vec(list(env), [*mem[:n_sys], g], list(nenv))
+        if out is not None:
+            return tuple(out)
+    return None
+
+
+def _goal_count(ctrl: Any) -> int:
+    from incsym.synth.game import GOAL
+
+    var = ctrl.game.aut.vars[GOAL]
+    return int(var["dom"][1]) + 1

@@ -134,11 +134,12 @@ class Simulator:
     """
 
     def __init__(self, sc: Scenario, ctrl: Controller, memo: bool = True,
-                 on_violation: str = "error") -> None:
+                 on_violation: str = "error", fallback: Controller | None = None) -> None:
         from incsym.symbolic.compiled import Compiled
 
         self.sc = sc
         self.on_violation = on_violation  # the monitor's policy (incsym.sim.faults)
+        self.fallback = fallback  # the checked fallback controller (policy fallback)
         self.ctrl = ctrl
         self.gr1 = ctrl.gr1
         self.path = approach_path(self.gr1)
@@ -389,7 +390,9 @@ class Simulator:
             s = float(self.sc.spec.layout.distance[cell])
         elif report.finished:
             report.finished = False
-            report.stopped = {"step": len(steps), "broken": ["(the event was never perceived)"]}
+            report.stopped = {"step": report.steps,
+                              "broken": ["(the car passed the target without perceiving the "
+                                         "event)"]}
         rows = [self._row(self._state(e, m)) for e, m in steps]
         return TrialResult(trial, cast(Variant, self.gr1.variant), dict(world.truth), cell, s,
                            chosen, rows, report.as_json())
