@@ -21,7 +21,7 @@ from incsym.cli import main, worst
 CONTRA = "specs/unrealizable/stop_sign_contradiction.yaml"
 BAD = "name: x\nfoo: 1\n"
 BAD_LINE = ('Error: bad.yaml:2: foo: unknown key "foo"; valid keys: name, description, trees, '
-            "perception, layout, actions, define, rules, synthesis, expect")
+            "perception, layout, actions, define, rules, synthesis, expect, fallback")
 
 
 @pytest.fixture

@@ -350,3 +350,24 @@ def test_fallback_needs_a_fallback_block(tmp_path: Path) -> None:
                                   "fallback"])
     assert r.exit_code == 2
     assert "needs a fallback: block in the spec" in r.output
+
+
+def test_a_sweep_over_a_fault_rate_reports_the_finished_share(tmp_path: Path) -> None:
+    p = _scenario(tmp_path)
+    out = tmp_path / "sw"
+    key = "faults.dropout.light.probability"
+    shares = {}
+    for policy in ("error", "hold"):
+        r = CliRunner().invoke(main, ["sweep", str(p), "--param", f"{key}=0,0.4", "--trials",
+                                      "40", "-j", "1", "--on-violation", policy,
+                                      "--out", str(out), "--json"])
+        assert r.exit_code == 0, r.output
+        doc = json.loads(r.output[r.output.index("{"):])
+        assert doc["on_violation"] == policy
+        shares[policy] = [pt["systems"]["incremental"]["finished_share"]
+                          for pt in doc["points"]]
+        assert all("bad_actions" in pt["systems"]["baseline"] for pt in doc["points"])
+        assert (out / f"sweep-{key}-faults.png").exists()
+    # more dropout: fewer trials finish under error; hold finishes at least as many
+    assert shares["error"][1] < shares["error"][0]
+    assert all(h >= e for h, e in zip(shares["hold"], shares["error"], strict=True))

@@ -47,6 +47,11 @@ from incsym.cli.options import (
               "workers; tcp://HOST:PORT uses a running scheduler (docs/sweep.md).")
 @out_option("Directory for sweep.csv, sweep.json and the figures.")
 @json_option("Print sweep.json instead of the table.")
+@click.option("--on-violation", type=click.Choice(("error", "hold")), default="error",
+              show_default=True,
+              help="The run-time monitor's policy for a scenario with sensor faults (see "
+              "simulate; docs/faults.md): each point then also reports, per car, the share of "
+              "trials finished and the bad actions by the ground truth.")
 @NO_CACHE
 @QUIET
 @verbose_option("Also say what was synthesized and where the trials ran.")
@@ -55,7 +60,7 @@ from incsym.cli.options import (
 def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
           trials: int | None, drive: bool, episodes: int | None, seed: int | None,
           jobs: int | None, scheduler: str | None, out_dir: str, as_json: bool, quiet: bool,
-          verbose: bool, no_cache: bool) -> None:
+          verbose: bool, on_violation: str, no_cache: bool) -> None:
     """Mean s of both systems over a grid of scenario or spec parameters.
 
     Each --param KEY=V1,V2,... names a number in SCENARIO.yaml by its dotted
@@ -112,7 +117,7 @@ def sweep(scenario: str, params: tuple[str, ...], complements: tuple[str, ...],
 
     res = run_sweep(Path(scenario), prm, episodes if in_sumo else trials, seed,
                     jobs_or_cores(jobs), scheduler, progress, cache=not no_cache,
-                    complements=comp, drive=in_sumo)
+                    complements=comp, drive=in_sumo, on_violation=on_violation)
     if not any(p.ok for p in res.points):
         from incsym.errors import IncsymError
 

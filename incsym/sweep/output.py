@@ -99,7 +99,7 @@ def sweep_json(res: SweepResult) -> str:
                      "i)), episode_seed = first 8 bytes of SHA-256(\"incsym-drive/<seed>/"
                      "<i>\"); both cars of an episode share its draws"}
     else:
-        runs = {"trials": res.trials, "seed": res.seed,
+        runs = {"trials": res.trials, "seed": res.seed, "on_violation": res.policy,
                 "seeds": "trial i of every point draws from random.Random(trial_seed(seed, "
                          "i)), trial_seed = first 8 bytes of SHA-256(\"incsym-sweep/<seed>/"
                          "<i>\")"}
@@ -232,6 +232,47 @@ def param_figure(res: SweepResult, key: str) -> Any:
     return fig
 
 
+def has_faults(res: SweepResult) -> bool:
+    """Whether the points report the monitor's counts (a scenario with step-by-step faults)."""
+    return any(p.ok and "finished_share" in p.stats()["incremental"] for p in res.points)
+
+
+def faults_figure(res: SweepResult, key: str) -> Any:
+    """The share of trials finished and the bad actions by the ground truth per trial,
+    against one parameter, one line per system (docs/faults.md)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    prm = next(p for p in res.params if p.key == key)
+    good = [p for p in res.points if p.ok and all(p.values[k.key] == res.points[0].values[k.key]
+                                                  for k in res.params if k.key != key)]
+    words = any(isinstance(v, str) for v in prm.values)
+    xs = [float(prm.values.index(p.values[key])) if words else float(p.values[key])
+          for p in good]
+    fig, (top, low) = plt.subplots(2, 1, figsize=(5.6, 5.0), sharex=True)
+    for v in SYSTEMS:
+        sts = [p.stats()[v] for p in good]
+        line, = top.plot(xs, [st["finished_share"] for st in sts], label=v, **STYLE[v])
+        line.set_gid(f"finished-{v}")
+        line, = low.plot(xs, [st["bad_actions"] / max(1, res.trials) for st in sts],
+                         label=v, **STYLE[v])
+        line.set_gid(f"bad-{v}")
+    top.set_ylabel("share of trials finished")
+    top.set_ylim(0, 1.05)
+    low.set_ylabel("bad actions per trial\n(by the ground truth)")
+    low.set_xlabel(key)
+    policy = res.policy
+    top.set_title(f"{res.name}: {res.trials} paired trials per point, seed {res.seed}, "
+                  f"--on-violation {policy}", fontsize=8)
+    top.legend(fontsize=7, frameon=False)
+    for ax in (top, low):
+        ax.spines[["top", "right"]].set_visible(False)
+    fig.tight_layout()
+    return fig
+
+
 def write_outputs(res: SweepResult, out_dir: Path) -> list[Path]:
     """sweep.csv, sweep.json and the figures, published together as the output set `sweep`."""
     import matplotlib.pyplot as plt
@@ -246,4 +287,11 @@ def write_outputs(res: SweepResult, out_dir: Path) -> list[Path]:
                     save_figure(fig, out.path(f"{figure_name(prm.key)}.{ext}"))
             finally:
                 plt.close(fig)
+            if res.kind != "drive" and has_faults(res):
+                fig = faults_figure(res, prm.key)
+                try:
+                    for ext in ("png", "svg"):
+                        save_figure(fig, out.path(f"{figure_name(prm.key)}-faults.{ext}"))
+                finally:
+                    plt.close(fig)
         return out.publish()

@@ -6,6 +6,7 @@ extends it for a drive sweep.
 
 from __future__ import annotations
 
+import math
 import statistics
 from collections import Counter
 from dataclasses import dataclass, field
@@ -26,8 +27,9 @@ class PointResult:
     derived: dict[str, Value] = field(default_factory=dict)  # the --complement values
     _stats: dict[str, Any] | None = field(default=None, repr=False, compare=False)
     reason: str = ""  # invalid: why
-    s: dict[str, list[float]] = field(default_factory=dict)
+    s: dict[str, list[float]] = field(default_factory=dict)  # NaN: a trial that stopped
     chosen: dict[str, list[str]] = field(default_factory=dict)
+    bad: dict[str, list[int]] = field(default_factory=dict)  # faults: bad actions per trial
 
     @property
     def ok(self) -> bool:
@@ -49,14 +51,22 @@ class PointResult:
         out: dict[str, Any] = {}
         names = list(self.scenario.spec.actions.names)
         for v in SYSTEMS:
-            xs = self.s[v]
+            xs = [x for x in self.s[v] if not math.isnan(x)]  # a stopped trial has no s
+            if not xs:
+                xs = [math.nan]
             lo, hi = ci95(xs, *bounds)
             counts = Counter(self.chosen[v])
             order = [a for a in names if counts.get(a)] + sorted(a for a in counts
                                                                  if a not in names)
             out[v] = {"mean_s": _r(statistics.fmean(xs)), "median_s": _r(statistics.median(xs)),
                       "ci95_s": [_r(lo), _r(hi)], "actions": {a: counts[a] for a in order}}
-        diff = [a - b for a, b in zip(self.s["incremental"], self.s["baseline"], strict=True)]
+            if v in self.bad:  # a scenario with step-by-step faults (docs/faults.md)
+                n = len(self.s[v])
+                out[v]["finished_share"] = _r(sum(not math.isnan(x) for x in self.s[v]) /
+                                              max(1, n))
+                out[v]["bad_actions"] = sum(self.bad[v])
+        diff = [a - b for a, b in zip(self.s["incremental"], self.s["baseline"], strict=True)
+                if not (math.isnan(a) or math.isnan(b))] or [0.0]
         lo, hi = ci95(diff, -bounds[1], bounds[1])
         out["paired_difference"] = {"mean": _r(statistics.fmean(diff)), "ci95": [_r(lo), _r(hi)]}
         out["s_range"] = list(bounds)

@@ -22,6 +22,7 @@ chunks are put back in trial order, so the numbers are the same.
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import os
 import shutil
@@ -60,6 +61,7 @@ class SweepResult:
     specs: int = 0  # distinct specs synthesized
     complements: list[str] = field(default_factory=list)
     kind: str = "compare"  # or "drive": every point's episodes ran in SUMO (sweep/drive.py)
+    policy: str = "error"  # the run-time monitor's policy (a scenario with faults)
 
 
 def build_points(scenario: Path, params: list[Param], trials: int | None,
@@ -126,7 +128,7 @@ def synthesize(points: list[PointResult], scratch: Path,
 
 
 def chunks(points: list[PointResult], digests: dict[int, dict[str, str]], seed: int,
-           workers: int, run: str) -> list[Chunk]:
+           workers: int, run: str, policy: str = "error") -> list[Chunk]:
     """The work, split so that every worker gets several chunks."""
     valid = [p for p in points if p.ok]
     total = sum(p.scenario.trials for p in valid if p.scenario is not None)
@@ -136,7 +138,7 @@ def chunks(points: list[PointResult], digests: dict[int, dict[str, str]], seed: 
         assert p.scenario is not None
         for lo in range(0, p.scenario.trials, size):
             out.append(Chunk(run, p.index, p.scenario, digests[p.index], seed, lo,
-                             min(p.scenario.trials, lo + size)))
+                             min(p.scenario.trials, lo + size), policy))
     return out
 
 
@@ -292,7 +294,7 @@ def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
               seed: int | None = None, jobs: int = 1, scheduler: str | None = None,
               progress: Callable[[str], None] | None = None,
               cache: bool = True, complements: list[str] | None = None,
-              drive: bool = False) -> SweepResult:
+              drive: bool = False, on_violation: str = "error") -> SweepResult:
     """Run every grid point (see the module); invalid points keep their reason.
 
     With `drive` (implied by a ``drive.`` parameter) every point is a paired run
@@ -322,12 +324,12 @@ def run_sweep(scenario: Path, params: list[Param], trials: int | None = None,
     result = SweepResult(base_file, name, params, n_trials, n_seed, points,
                          specs=len(blobs) // 2 if blobs else 0,
                          complements=list(complements or []),
-                         kind="drive" if mode else "compare")
+                         kind="drive" if mode else "compare", policy=on_violation)
     run = uuid.uuid4().hex
     line = dsw.point_line if mode else _point_line
     done = dsw.finish if mode else _finish
     fn: Callable[[Any, dict[str, Blob]], Any] = dsw.run_drive_chunk if mode else run_chunk
-    split = dsw.chunks if mode else chunks
+    split = dsw.chunks if mode else functools.partial(chunks, policy=on_violation)
     if progress is not None:
         for p in points:
             if not p.ok:
@@ -388,6 +390,8 @@ def _finish(p: PointResult, parts: list[ChunkResult]) -> None:
         for v in SYSTEMS:
             p.s[v].extend(c.s[v])
             p.chosen[v].extend(c.chosen[v])
+            if v in c.bad:
+                p.bad.setdefault(v, []).extend(c.bad[v])
 
 
 def _point_line(p: PointResult, total: int) -> str:

@@ -18,6 +18,7 @@ the parameters' effect, not different luck.
 from __future__ import annotations
 
 import hashlib
+import math
 import random
 import shutil
 import tempfile
@@ -55,6 +56,7 @@ class Chunk:
     seed: int
     lo: int
     hi: int
+    policy: str = "error"  # the run-time monitor's policy (a scenario with faults)
 
 
 @dataclass
@@ -64,9 +66,11 @@ class ChunkResult:
     point: int
     lo: int
     hi: int
-    s: dict[str, list[float]] = field(default_factory=dict)
+    s: dict[str, list[float]] = field(default_factory=dict)  # NaN: the trial stopped
     chosen: dict[str, list[str]] = field(default_factory=dict)
     error: str = ""
+    #: a scenario with step-by-step faults: per trial, its bad actions by the ground truth
+    bad: dict[str, list[int]] = field(default_factory=dict)
 
 
 def trial_seed(seed: int, trial: int) -> int:
@@ -133,7 +137,7 @@ def _simulator(chunk: Chunk, system: str, blobs: dict[str, Blob]) -> Any:
         _SIMULATORS.move_to_end(key)
         return _SIMULATORS[key]
     ctrl = _controller(chunk.scenario, system, blobs[chunk.digests[system]])
-    sim = Simulator(chunk.scenario, ctrl)
+    sim = Simulator(chunk.scenario, ctrl, on_violation=chunk.policy)
     _remember(_SIMULATORS, key, sim)
     return sim
 
@@ -163,8 +167,10 @@ def _run_chunk(chunk: Chunk, blobs: dict[str, Blob]) -> ChunkResult:
             world = draw_world(chunk.scenario, random.Random(trial_seed(chunk.seed, i)))
             for v in SYSTEMS:
                 r = sims[v].run(i, world)
-                out.s[v].append(float(r.s))
+                out.s[v].append(math.nan if r.s is None else float(r.s))
                 out.chosen[v].append(r.chosen)
+                if r.faults is not None:
+                    out.bad.setdefault(v, []).append(len(r.faults["bad_actions"]))
     except IncsymError as exc:
         out.error = str(exc)
     return out
