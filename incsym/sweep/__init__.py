@@ -5,7 +5,9 @@
 * `points.py`: a grid point and its statistics (`PointResult`).
 * `run.py`: points, synthesis once per distinct spec, the executors (`run_sweep`).
 * `drive.py`: a drive sweep, every point's episodes in SUMO (`DrivePoint`, `DriveChunk`).
-* `output.py`: sweep.csv, sweep.json, the figures and the terminal report.
+
+sweep.csv, sweep.json, the figures and the terminal report are
+`incsym.present.sweep`.
 """
 
 from __future__ import annotations
