@@ -371,3 +371,46 @@ def test_a_sweep_over_a_fault_rate_reports_the_finished_share(tmp_path: Path) ->
     # more dropout: fewer trials finish under error; hold finishes at least as many
     assert shares["error"][1] < shares["error"][0]
     assert all(h >= e for h, e in zip(shares["hold"], shares["error"], strict=True))
+
+
+FLICKER = """description: the stop sign flickers out for one frame, one cell before the line
+steps:
+  - {}
+  - {}
+  - {sign: sign_present@c5}
+  - {sign: sign_red@c4}
+  - {sign: sign_hexagonal@c3}
+  - {sign: stop_sign@c2}
+  - {}
+  - {sign: stop_sign@c0}
+  - {sign: stop_sign@c0}
+  - {}
+"""
+
+
+def test_play_holds_a_flicker_and_stops_at_the_line(tmp_path: Path) -> None:
+    trace = tmp_path / "flicker.yaml"
+    trace.write_text(FLICKER)
+    r = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--trace", str(trace)])
+    assert r.exit_code == 1
+    assert "Error: step 6: perception {sign=none}" in r.output
+    r = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--trace", str(trace),
+                                  "--on-violation", "hold", "--json"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.output)
+    assert doc["violation"] is None
+    held = [s for s in doc["steps"] if s.get("held")]
+    assert [(s["step"], s["perception"]["sign"], s["actions"]) for s in held] == [
+        (6, "stop_sign@c1", ["prepare_to_stop"])]
+    assert doc["steps"][7]["actions"] == ["stop"]  # it still stops at the line
+
+
+def test_play_hold_cannot_invent_what_the_spec_guarantees(tmp_path: Path) -> None:
+    """A dropout at c3, where the spec guarantees the shape: the held sign_red@c3 is not
+    admitted either, so the play stops with the step's own violation."""
+    trace = tmp_path / "t.yaml"
+    trace.write_text(FLICKER.replace("{sign: sign_hexagonal@c3}", "{}"))
+    r = CliRunner().invoke(main, ["play", "specs/stop_sign.yaml", "--trace", str(trace),
+                                  "--on-violation", "hold"])
+    assert r.exit_code == 1
+    assert "Error: step 4: perception {sign=none} after {sign=sign_red@c4" in r.output

@@ -123,6 +123,11 @@ ON_VIOLATION = click.option(
     "keeps each tree's last admitted knowledge until a consistent perception arrives; "
     "fallback hands over to the controller of the spec's fallback: block (checked first to "
     "take over from every reachable state). See docs/faults.md.")
+ON_VIOLATION_PLAY = click.option(
+    "--on-violation", type=click.Choice(("error", "hold")), default="error", show_default=True,
+    help="A perception the spec's assumptions forbid: error stops the play there; hold plays "
+    "the last admitted perception instead (its objects moved along the layout as the car "
+    "moves; the row is marked held) when that one is admitted. See docs/faults.md.")
 NO_CACHE = click.option("--no-cache", "no_cache", is_flag=True,
                         help="Synthesize the controller even if incsym's cache holds it, and "
                         "do not store it (cache: $INCSYM_CACHE_DIR, else "

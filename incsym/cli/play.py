@@ -19,6 +19,7 @@ from incsym.cli.options import (
     FORMAT,
     GR1C_INIT,
     NO_CACHE,
+    ON_VIOLATION_PLAY,
     QUIET,
     TIMEOUT,
     VERBOSE,
@@ -38,13 +39,14 @@ from incsym.cli.options import (
               help="A controller saved by `incsym synth` (else synthesize now).")
 @json_option("Print the steps as JSON, and the violation that stopped the play (null if "
              "none).")
+@ON_VIOLATION_PLAY
 @NO_CACHE
 @QUIET
 @VERBOSE
 @TIMEOUT
 @command_errors
 def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init: str | None,
-         ctrl_file: str | None, as_json: bool, no_cache: bool) -> None:
+         ctrl_file: str | None, as_json: bool, on_violation: str, no_cache: bool) -> None:
     """Run the controller of SPEC over the perceptions in TRACE.yaml.
 
     A step maps each object slot to node@cell (YAML specs) or each
@@ -57,6 +59,7 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
       incsym play specs/stop_sign.yaml --trace specs/traces/stop_sign_approach.yaml
       incsym play specs/stop_sign.yaml --baseline --trace specs/traces/stop_sign_baseline.yaml
       incsym play trivial_2var.spc --trace steps.yaml --json
+      incsym play specs/stop_sign.yaml --trace flicker.yaml --on-violation hold
     """
     from incsym.assess import controller_of
     from incsym.errors import UnrealizableError
@@ -78,7 +81,7 @@ def play(spec_file: str, inputs: str, baseline: bool, fmt: str | None, gr1c_init
                            gr1c_init=gr1c_init)
         raise UnrealizableError(f"{exc}: there is no controller to play; `{why}` says "
                                 "why") from None
-    steps, failure = play_steps(ctrl, trace)
+    steps, failure = play_steps(ctrl, trace, on_violation)
     if as_json:  # the steps played, also those before a violation, and the violation
         from incsym.jsondoc import dumps
 

@@ -26,6 +26,7 @@ class Step:
 
     index: int
     state: State
+    held: bool = False  # `--on-violation hold` replaced the step's perception
 
     def actions(self, gr1: GR1Spec) -> list[str]:
         return _actions(gr1, self.state)
@@ -174,18 +175,65 @@ def run_trace(ctrl: Controller, inputs: list[dict[str, int]]) -> list[Step]:
     return steps
 
 
-def play_steps(ctrl: Controller, inputs: list[dict[str, int]]
+def held_perception(ctrl: Controller, prev: State) -> dict[str, int]:
+    """The run-time monitor's `hold` (docs/faults.md): the previous perception, each
+    object moved one cell along the layout toward the target when the car moved (out of
+    view past it); an imported spec keeps every environment value."""
+    gr1 = ctrl.gr1
+    held = {v: int(prev[v]) for v in gr1.env_vars}
+    spec = gr1.spec
+    if spec is None or not gr1.slots:
+        return held
+    import networkx as nx
+
+    from incsym.translate.formula import to_bdd
+    from incsym.translate.gr1 import stationary_formula
+
+    sp = ctrl.game.space
+    still = sp.let({a: bool(prev[a]) for a in gr1.sys_vars},
+                   to_bdd(stationary_formula(spec), sp)) != sp.false
+    if still:
+        return held
+    lay = spec.layout
+    start = lay.cells_within(spec.perception.horizon)[0]  # the farthest cell in view
+    path: list[str] = nx.shortest_path(lay.graph.to_networkx(), start, lay.target,
+                                       weight="weight")
+    for slot in gr1.slots:
+        cells = gr1.variables[f"{slot}_cell"].values
+        if not held[slot]:
+            continue
+        cell = cells[held[f"{slot}_cell"]]
+        at = path.index(cell) + 1 if cell in path else len(path)
+        if at < len(path):
+            held[f"{slot}_cell"] = cells.index(path[at])
+        else:
+            held[slot] = held[f"{slot}_cell"] = 0
+    return held
+
+
+def play_steps(ctrl: Controller, inputs: list[dict[str, int]], policy: str = "error"
                ) -> tuple[list[Step], Violation | None]:
     """Play `inputs` as far as they go: the steps before a failure, and the failure.
 
     The failure's `error` is what `run_trace` raises (its message names the
     step); the steps are those played before it, so a caller can show them.
+    With `policy` ``hold``, a perception the assumptions forbid is replaced by
+    `held_perception` when that one is admitted (the step is marked held).
     """
     steps: list[Step] = []
     prev: State | None = None
     for i, env in enumerate(inputs):
+        held = False
         try:
-            state = ctrl.initial(env) if prev is None else ctrl.step(prev, env)
+            try:
+                state = ctrl.initial(env) if prev is None else ctrl.step(prev, env)
+            except AssumptionViolation as first:
+                if policy != "hold" or prev is None:
+                    raise
+                try:
+                    state, held = ctrl.step(prev, held_perception(ctrl, prev)), True
+                except AssumptionViolation:
+                    raise first from None  # nothing admissible to hold: the step's own
         except AssumptionViolation as exc:
             return steps, Violation(i, "assumption", AssumptionViolation(
                 f"step {i}: {exc}", exc.broken), dict(env),
@@ -202,21 +250,23 @@ def play_steps(ctrl: Controller, inputs: list[dict[str, int]]
                 f"guarantee {'; '.join(origins[:3])}: the controller is at fault, not the "
                 "trace (`incsym verify` checks a saved controller)"), dict(env),
                 tuple(broken), state)
-        steps.append(Step(i, state))
+        steps.append(Step(i, state, held))
         prev = state
     return steps, None
 
 
 def format_steps(gr1: GR1Spec, steps: list[Step]) -> str:
     """A fixed-width table: step, each slot's knowledge, the actions."""
-    rows = [step_header(gr1), *(step_row(gr1, str(s.index), s.state) for s in steps)]
+    rows = [step_header(gr1), *(step_row(gr1, f"{s.index} held" if s.held else str(s.index),
+                                         s.state) for s in steps)]
     return "\n".join(columns(rows)) + "\n"
 
 
 def steps_json(gr1: GR1Spec, steps: list[Step]) -> list[dict[str, Any]]:
     """One object per step: ``step``, then ``perception`` and ``actions`` (YAML
     specs) or ``env`` and ``sys`` (an imported spec, under the file's own names)."""
-    return [{"step": s.index, **_row_json(gr1, s.state, s.state)} for s in steps]
+    return [{"step": s.index, **_row_json(gr1, s.state, s.state),
+             **({"held": True} if s.held else {})} for s in steps]
 
 
 def _row_json(gr1: GR1Spec, env: dict[str, Any], answer: State | None) -> dict[str, Any]:
