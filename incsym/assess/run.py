@@ -101,6 +101,8 @@ def assess(source: str | Path | GR1Spec, variant: Variant = "incremental",
     out.realizable, out.controller = res.solution.realizable, ctrl
     out.strategy_nodes = ctrl.size() if ctrl else None
     out.findings = stage("vacuity", lambda: _findings(res.game, ctrl))
+    if ctrl is None or out.vacuous:
+        _fairness(out)
     if cross_check:
         stage("cross_check", lambda: _cross_check(out, res.solution.realizable))
     if ctrl is None:
@@ -150,6 +152,22 @@ def _findings(game: Any, ctrl: Controller | None) -> list[Finding]:
                                 "no initial state satisfies both initial conditions; the spec "
                                 "is realizable only vacuously"))
     return findings
+
+
+def _fairness(out: Outcome) -> None:
+    """Add the `missing_fairness` finding (docs/semantics.md, section 8) when a dynamic
+    level without `eventually` is why `out` fails; timed only when it is found."""
+    spec = out.gr1.spec
+    if spec is None or not any(t.dynamic is not None and not t.dynamic.eventually
+                               for t in spec.trees):
+        return
+    from incsym.synth.fairness import missing_fairness
+
+    t0 = time.perf_counter()
+    hint = missing_fairness(out.gr1)
+    if hint is not None:
+        out.findings.append(hint)
+        out.timings["fairness"] = time.perf_counter() - t0
 
 
 def _verified(out: Outcome, stage: Stage, verify: bool, out_dir: Path | None) -> Outcome:

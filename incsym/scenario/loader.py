@@ -28,12 +28,14 @@ from incsym.model.yamlsrc import (
     read_input,
     refuse_other_kind,
 )
+from incsym.scenario.dynamics import parse_dynamics
+from incsym.scenario.dynamics import probability as _prob
 from incsym.scenario.faults import FaultModel, parse_faults
 
 ABSENT = "absent"
 KEYS = ("name", "description", "spec", "event", "trials", "seed", "ground_truth", "resolution",
         "faults", "placement",
-        "bad_actions", "coupling", "expect", "drive")
+        "bad_actions", "coupling", "expect", "drive", "dynamics")
 #: How a tree's levels become resolvable (`coupling:`): one draw per tree (a finer level
 #: never before a coarser one), or one draw per level (docs/semantics.md, 10.2).
 COUPLINGS = ("nested", "independent")
@@ -41,7 +43,8 @@ SYSTEM_NAMES = ("baseline", "incremental")
 #: Keys `incsym sweep` may set although the file leaves them out (their default applies).
 SWEEP_ADDABLE = ("coupling",)
 #: What a scenario may declare it expects of its comparison (`expect:`; `incsym batch`).
-EXPECT_KEYS = ("min_mean_s", "max_mean_s", "min_paired_difference", "max_count", "min_count")
+EXPECT_KEYS = ("min_mean_s", "max_mean_s", "min_paired_difference", "max_count", "min_count",
+               "min_mean_wait", "max_mean_wait")
 
 
 @dataclass(frozen=True)
@@ -66,6 +69,8 @@ class Expectation:
     def describe(self) -> str:
         op = ">=" if self.kind.startswith("min_") else "<="
         what = {"min_mean_s": "mean s", "max_mean_s": "mean s",
+                "min_mean_wait": "mean steps waited at the line",
+                "max_mean_wait": "mean steps waited at the line",
                 "min_paired_difference": "mean paired difference (incremental - baseline)",
                 "max_count": "count", "min_count": "count"}[self.kind]
         who = f"{self.system} " if self.system else ""
@@ -97,6 +102,8 @@ class Scenario:
     expect: tuple[Expectation, ...] = ()
     #: the `drive:` block as read (incsym.drive.world validates it; compare ignores it)
     drive: Node | None = field(default=None, compare=False, repr=False)
+    # tree -> how its dynamic level changes (incsym.scenario.dynamics: Phases or Markov)
+    dynamics: dict[str, Any] = field(default_factory=dict)
 
     def coupling_of(self, tree: str) -> str:
         """`nested` (one draw per tree, the default) or `independent` (one per level)."""
@@ -120,14 +127,6 @@ class Scenario:
 
 def _err(loc: Location, msg: str) -> ScenarioError:
     return ScenarioError(loc, msg)
-
-
-def _prob(node: Node) -> float:
-    v = node.value if node.kind == "scalar" else None
-    if isinstance(v, bool) or not isinstance(v, int | float) or not (0.0 <= v <= 1.0) or \
-            math.isnan(v):
-        raise _err(node.loc, f"expected a probability in [0, 1]; got {node.plain()!r}")
-    return float(v)
 
 
 def load_scenario(path: str | Path, trials: int | None = None,
@@ -219,6 +218,9 @@ def load_scenario(path: str | Path, trials: int | None = None,
     missed, fault_models = parse_faults(root.get("faults"), trees, spec.perception.horizon)
     placement = _placement(root.get("placement"), trees)
     expect = _expect(root.get("expect"), spec)
+    dynamics: dict[str, Any] = {}
+    if root.get("dynamics") is not None:
+        dynamics = dict(parse_dynamics(root.get("dynamics"), spec, event, gt))
     return Scenario(
         name=name, file=_display(Path(os.path.normpath(p))),
         description=str(desc.value) if desc else "",
@@ -229,6 +231,7 @@ def load_scenario(path: str | Path, trials: int | None = None,
         missed_detection=missed, fault_models=fault_models, placement=placement,
         coupling=coupling, expect=expect,
         drive=root.get("drive"),
+        dynamics=dynamics,
         resolution_line=(root.child_loc("resolution").line if root.get("resolution")
                          else spec_node.loc.line),
     )
@@ -546,7 +549,7 @@ def _expect(node: Node | None, spec: Spec) -> tuple[Expectation, ...]:
                        f"{', '.join(EXPECT_KEYS)}")
         if key == "min_paired_difference":
             out.append(Expectation(key, None, None, _number(val), loc))
-        elif key in ("min_mean_s", "max_mean_s"):
+        elif key in ("min_mean_s", "max_mean_s", "min_mean_wait", "max_mean_wait"):
             out += [Expectation(key, s, None, _number(v, 0.0), sloc)
                     for s, v, sloc in _systems(val, key)]
         else:

@@ -38,6 +38,7 @@ from typing import Any
 
 from incsym.model.spec import Tree
 from incsym.scenario.faults import FaultModel
+from incsym.sim.worlds import TrialResult
 
 #: The simulator and its world (incsym.sim.simulate.Simulator / World; not imported:
 #: simulate imports this module).
@@ -221,15 +222,15 @@ def monitored_run(sim: Simulator, trial: int, world: World, keep_steps: bool,
     """
     sc = sim.sc
     report = FaultReport()
-    slots = sim.tree_slots()
+    slots = tree_slots(sim)
     inj = Injector(sc.fault_models, slots, sim.distances, world.fault_seed)
     monitor = Monitor(sim)
+    dynamic = bool(world.dynamic)  # a world that changes: the perception depends on the step
     clean_envs, end = sim._perceptions(world)
     ev = sim.env_vars.index(sim._event_slot)
     evc = sim.env_vars.index(f"{sim._event_slot}_cell")
     n_sys = sim.n_sys
-    behind = max(sc.placement.values(), default=0)
-    limit = 4 * (len(sim.path) + behind + 2)
+    limit = sim._limit
     line = next(s for s in slots if s.tree.name == sc.event).cells[-1]  # the target cell
 
     def positions(pos: int) -> dict[str, int]:
@@ -268,7 +269,7 @@ def monitored_run(sim: Simulator, trial: int, world: World, keep_steps: bool,
         return None
 
     pos = -1
-    clean = clean_envs[0]
+    clean = sim._perception_at_step(world, pos, 0, None) if dynamic else clean_envs[0]
     first_env = admit(None, tuple(0 for _ in clean), inj.apply(clean, positions(pos)), False, 0)
     steps: list[tuple[tuple[int, ...], tuple[int, ...]]] = []
     first: tuple[int, tuple[int, ...]] | None = None
@@ -287,8 +288,10 @@ def monitored_run(sim: Simulator, trial: int, world: World, keep_steps: bool,
             pos += 1
         if pos >= end:
             break
-        new_clean = clean_envs[pos + 1]
-        got = admit((env, mem), env, inj.apply(new_clean, positions(pos + 1)), moved, k)
+        # clean_envs[i] is path position i - 1 (it starts beyond the horizon)
+        new_clean = (sim._perception_at_step(world, pos, k, clean) if dynamic
+                     else clean_envs[pos + 1])
+        got = admit((env, mem), env, inj.apply(new_clean, positions(pos)), moved, k)
         if got is None:
             break
         if policy == "fallback" and report.fallback_step is None and report.held:
@@ -341,3 +344,31 @@ def _goal_count(ctrl: Any) -> int:
 
     var = ctrl.game.aut.vars[GOAL]
     return int(var["dom"][1]) + 1
+
+
+def tree_slots(sim: Simulator) -> list[TreeSlot]:
+    """Where each tree's perception sits in the simulator's environment vector."""
+    return [TreeSlot(t, ik, ic, cells)
+            for t, (ik, ic, cells) in zip(sim._trees, sim._slot_pos, strict=True)]
+
+
+def faulty_trial(sim: Simulator, trial: int, world: World, keep_steps: bool) -> TrialResult:
+    """`Simulator.run` of a world with step-by-step faults: `monitored_run` under the
+    simulator's policy, as a TrialResult (s None for a trial that did not finish)."""
+    from typing import cast
+
+    (first, steps), report = monitored_run(sim, trial, world, keep_steps, sim.on_violation)
+    cell = s = None
+    chosen = "-"
+    if first is not None and report.finished:
+        cell = sim.gr1.variables[f"{sim._event_slot}_cell"].show(first[0])
+        chosen = "+".join(a for a, v in zip(sim.sys_vars, first[1], strict=True) if v) or "-"
+        s = float(sim.sc.spec.layout.distance[cell])
+    elif report.finished:
+        report.finished = False
+        report.stopped = {"step": report.steps,
+                          "broken": ["(the car passed the target without perceiving the "
+                                     "event)"]}
+    rows = [sim._row(sim._state(e, m)) for e, m in steps]
+    return TrialResult(trial, cast(Any, sim.gr1.variant), dict(world.truth), cell, s, chosen,
+                       rows, faults=report.as_json())

@@ -29,6 +29,7 @@ class PointResult:
     reason: str = ""  # invalid: why
     s: dict[str, list[float]] = field(default_factory=dict)  # NaN: a trial that stopped
     chosen: dict[str, list[str]] = field(default_factory=dict)
+    waited: dict[str, list[int]] = field(default_factory=dict)  # steps waited at the line
     bad: dict[str, list[int]] = field(default_factory=dict)  # faults: bad actions per trial
 
     @property
@@ -45,6 +46,7 @@ class PointResult:
     def _compute_stats(self) -> dict[str, Any]:
         from incsym.sim.compare import s_range
         from incsym.sim.stats import ci95
+        from incsym.sim.waits import shows_waits, wait_range, wait_summary
 
         assert self.scenario is not None and self.ok
         bounds = s_range(self.scenario)
@@ -60,6 +62,8 @@ class PointResult:
                                                                  if a not in names)
             out[v] = {"mean_s": _r(statistics.fmean(xs)), "median_s": _r(statistics.median(xs)),
                       "ci95_s": [_r(lo), _r(hi)], "actions": {a: counts[a] for a in order}}
+            if shows_waits(self.scenario) and self.waited.get(v):  # a world that changes
+                out[v].update(wait_summary(self.waited[v], wait_range(self.scenario)))
             if v in self.bad:  # a scenario with step-by-step faults (docs/faults.md)
                 n = len(self.s[v])
                 out[v]["finished_share"] = _r(sum(not math.isnan(x) for x in self.s[v]) /

@@ -61,7 +61,7 @@ class Chunk:
 
 @dataclass
 class ChunkResult:
-    """Each trial's s and chosen action per system, or the first error."""
+    """Each trial's s, chosen action and wait per system, or the first error."""
 
     point: int
     lo: int
@@ -69,6 +69,7 @@ class ChunkResult:
     s: dict[str, list[float]] = field(default_factory=dict)  # NaN: the trial stopped
     chosen: dict[str, list[str]] = field(default_factory=dict)
     error: str = ""
+    waited: dict[str, list[int]] = field(default_factory=dict)  # steps waited at the line
     #: a scenario with step-by-step faults: per trial, its bad actions by the ground truth
     bad: dict[str, list[int]] = field(default_factory=dict)
 
@@ -160,7 +161,7 @@ def _run_chunk(chunk: Chunk, blobs: dict[str, Blob]) -> ChunkResult:
     from incsym.sim.simulate import draw_world
 
     out = ChunkResult(chunk.point, chunk.lo, chunk.hi, {v: [] for v in SYSTEMS},
-                      {v: [] for v in SYSTEMS})
+                      {v: [] for v in SYSTEMS}, waited={v: [] for v in SYSTEMS})
     try:
         sims = {v: _simulator(chunk, v, blobs) for v in SYSTEMS}
         for i in range(chunk.lo, chunk.hi):
@@ -169,6 +170,7 @@ def _run_chunk(chunk: Chunk, blobs: dict[str, Blob]) -> ChunkResult:
                 r = sims[v].run(i, world)
                 out.s[v].append(math.nan if r.s is None else float(r.s))
                 out.chosen[v].append(r.chosen)
+                out.waited[v].append(r.waited)
                 if r.faults is not None:
                     out.bad.setdefault(v, []).append(len(r.faults["bad_actions"]))
     except IncsymError as exc:

@@ -50,7 +50,9 @@ HINTS = {
                             "liveness assumption again (e.g. stand still before the object, "
                             "so it is never passed): add a guarantee that forces progress "
                             "there, as go_after_stopping (after the stop, move) does in "
-                            "specs/stop_sign.yaml (docs/semantics.md, section 9); "
+                            "specs/stop_sign.yaml (docs/semantics.md, section 9), or, if "
+                            "the car waits for the world to change (a light turns green, a "
+                            "crosswalk clears), declare that level dynamic (section 3.1); "
                             "`incsym explain SPEC` names the blocked assumption",
 }
 
