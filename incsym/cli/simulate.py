@@ -16,6 +16,7 @@ from incsym.cli.options import (
     BASELINE,
     JOBS,
     NO_CACHE,
+    ON_VIOLATION,
     QUIET,
     VERBOSE,
     json_option,
@@ -35,6 +36,7 @@ from incsym.cli.options import (
                dest="trace_file", metavar="FILE.json")
 @json_option("Print the counts and statistics as JSON (the fields of one system in compare's "
              "results.json).")
+@ON_VIOLATION
 @JOBS
 @NO_CACHE
 @QUIET
@@ -42,7 +44,7 @@ from incsym.cli.options import (
 @command_errors
 def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trials: int | None,
              seed: int | None, trace_file: str | None, as_json: bool, jobs: int | None,
-             no_cache: bool) -> None:
+             on_violation: str, no_cache: bool) -> None:
     """Simulate one system on the worlds of SC.yaml (its spec: the scenario's).
 
     The same worlds `incsym compare` draws, for the incremental car or, with
@@ -55,6 +57,7 @@ def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trial
       incsym simulate scenarios/yield_sign.yaml
       incsym simulate scenarios/traffic_light.yaml --baseline --trials 1000 --seed 7
       incsym simulate scenarios/yield_sign.yaml -o trials.json --json
+      incsym simulate faulty.yaml --on-violation hold
     """
     from incsym.scenario import load_scenario
     from incsym.sim.compare import (
@@ -75,7 +78,7 @@ def simulate(scenario_file: str, old_scenario: str | None, baseline: bool, trial
     check_output_file(trace_file, scenario_file, spec_file)  # before the trials run
     run = run_system(spec_file, scenario_file, variant_of(baseline), trials, seed,
                      keep_steps=trace_file is not None, jobs=jobs_or_cores(jobs),
-                     cache=not no_cache)
+                     cache=not no_cache, on_violation=on_violation)
     if as_json:
         sc = run.scenario
         from incsym.jsondoc import dumps

@@ -11,7 +11,7 @@ import io
 import statistics
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +36,10 @@ class EventResult:
     scenario: Scenario
     worlds: list[World]
     trials: dict[Variant, list[TrialResult]]
+    #: a scenario with step-by-step faults: every system under every monitor policy
+    #: (`trials` is the one of `policy`)
+    policies: dict[tuple[Variant, str], list[TrialResult]] = field(default_factory=dict)
+    policy: str = "error"
 
     @property
     def name(self) -> str:
@@ -51,18 +55,51 @@ def controller_for(sc: Scenario, variant: Variant, cache: bool = True) -> Contro
 
 
 def run_event(sc: Scenario, progress: Callable[[int], None] | None = None,
-              keep_steps: bool = False, jobs: int = 1, cache: bool = True) -> EventResult:
+              keep_steps: bool = False, jobs: int = 1, cache: bool = True,
+              on_violation: str = "error") -> EventResult:
     """Run every paired trial of `sc` (same worlds for both systems).
 
     The worlds are drawn once, in trial order, from the scenario's seed; the
     trials may run on up to `jobs` processes (`run_trials`) and come back in
-    trial order, so the result does not depend on `jobs`.
+    trial order, so the result does not depend on `jobs`. A scenario with
+    step-by-step faults runs each system under every monitor policy on the
+    same worlds (`EventResult.policies`); `trials` is the one of `on_violation`.
     """
+    from incsym.sim.faults import POLICIES
+
     worlds = draw_worlds(sc)
-    sims = {v: Simulator(sc, controller_for(sc, v, cache)) for v in SYSTEMS}
+    ctrls = {v: controller_for(sc, v, cache) for v in SYSTEMS}
+    policies = tuple(p for p in POLICIES if p != "fallback" or sc.spec.fallback is not None) \
+        if sc.fault_models else (on_violation,)
+    if on_violation not in policies:
+        policies = (*policies, on_violation)
+    fbs = {v: fallback_for(sc, v, ctrls[v], cache) for v in SYSTEMS} \
+        if "fallback" in policies else {}
+    sims = {(v, p): Simulator(sc, ctrls[v], on_violation=p, fallback=fbs.get(v))
+            for v in SYSTEMS for p in policies}
     trials = run_trials(sims, worlds, keep_steps, jobs, progress)
-    out: dict[Variant, list[TrialResult]] = {v: trials[v] for v in SYSTEMS}
-    return EventResult(sc, worlds, out)
+    out: dict[Variant, list[TrialResult]] = {v: trials[v, on_violation] for v in SYSTEMS}
+    return EventResult(sc, worlds, out, dict(trials) if sc.fault_models else {}, on_violation)
+
+
+def fallback_for(sc: Scenario, variant: Variant, primary: Controller,
+                 cache: bool = True) -> Controller:
+    """The spec's fallback controller, checked to take over from every state `primary`
+    reaches; a spec without one, or whose fallback cannot take over somewhere, is refused
+    (the state named)."""
+    from incsym.assess.fallback import check_fallback
+    from incsym.errors import SpecError
+
+    spec = sc.spec
+    if spec.fallback is None:
+        raise ScenarioError(Location(sc.file, 0, "spec"), f"--on-violation fallback needs a "
+                            f"fallback: block in the spec ({spec.file}); see docs/faults.md")
+    fb, where = check_fallback(spec, primary, variant, cache)
+    if where is not None:
+        raise SpecError(Location(spec.file, spec.fallback_line, "fallback"),
+                        f"the fallback cannot take over from the {variant} controller at "
+                        f"{where}")
+    return fb
 
 
 def s_range(sc: Scenario) -> tuple[float, float]:
@@ -72,9 +109,10 @@ def s_range(sc: Scenario) -> tuple[float, float]:
 
 
 def paired_differences(e: EventResult) -> list[float]:
-    """s(incremental) - s(baseline), trial by trial."""
-    return [float(a.s) - float(b.s)  # type: ignore[arg-type]
-            for a, b in zip(e.trials["incremental"], e.trials["baseline"], strict=True)]
+    """s(incremental) - s(baseline), trial by trial (of the trials both finished)."""
+    return [float(a.s) - float(b.s)
+            for a, b in zip(e.trials["incremental"], e.trials["baseline"], strict=True)
+            if a.s is not None and b.s is not None]
 
 
 def event_warnings(e: EventResult) -> list[str]:
@@ -94,7 +132,8 @@ class SystemRun:
 
 def run_system(spec_file: str | Path, scenario_file: str | Path, variant: Variant,
                trials: int | None = None, seed: int | None = None,
-               keep_steps: bool = False, jobs: int = 1, cache: bool = True) -> SystemRun:
+               keep_steps: bool = False, jobs: int = 1, cache: bool = True,
+               on_violation: str = "error") -> SystemRun:
     """Simulate `variant` of the spec on the worlds of the scenario, which must name that spec.
 
     Trials may run on up to `jobs` processes (`run_trials`); the result does not
@@ -104,7 +143,9 @@ def run_system(spec_file: str | Path, scenario_file: str | Path, variant: Varian
     if Path(spec_file).resolve() != sc.spec_path.resolve():
         raise ScenarioError(Location(str(scenario_file), 0, "spec"),
                             f'the scenario names spec "{sc.spec_path}", not "{spec_file}"')
-    sim = Simulator(sc, controller_for(sc, variant, cache=cache))
+    ctrl = controller_for(sc, variant, cache=cache)
+    fb = fallback_for(sc, variant, ctrl, cache) if on_violation == "fallback" else None
+    sim = Simulator(sc, ctrl, on_violation=on_violation, fallback=fb)
     return SystemRun(sc, variant, run_trials({variant: sim}, draw_worlds(sc), keep_steps,
                                              jobs)[variant])
 
@@ -120,12 +161,64 @@ def system_text(run: SystemRun) -> str:
     counts = Counter(r.chosen for r in results)
     lines += [f"  {a:<16}{n:>5}" for a, n in sorted(counts.items(), key=lambda x: -x[1])]
     xs = [float(r.s) for r in results if r.s is not None]
-    lo, hi = ci95(xs, *s_range(run.scenario))
-    lines.append(f"  mean s {statistics.fmean(xs):.2f}  median s {statistics.median(xs):g}  "
-                 f"95% CI [{lo:.2f}, {hi:.2f}]{spread_note(xs)}")
+    if xs:
+        lo, hi = ci95(xs, *s_range(run.scenario))
+        lines.append(f"  mean s {statistics.fmean(xs):.2f}  median s "
+                     f"{statistics.median(xs):g}  95% CI [{lo:.2f}, {hi:.2f}]{spread_note(xs)}")
     lines += [f"  {line.split(None, 1)[1]}" for line in
               wait_lines(run.scenario, {run.variant: results})]
+    lines += fault_lines(results)
     return "\n".join(lines) + "\n"
+
+
+def fault_summary(trials: list[TrialResult]) -> dict[str, Any] | None:
+    """What the faults did over `trials` (None: the scenario has no step-by-step faults):
+    trials finished, perceptions injected per fault and broken per assumption, held
+    steps, bad actions by the ground truth and deviations (incsym.sim.faults)."""
+    reports = [t.faults for t in trials if t.faults is not None]
+    if not reports:
+        return None
+    injected: Counter[str] = Counter()
+    violations: Counter[str] = Counter()
+    for r in reports:
+        injected.update(r["injected"])
+        violations.update(r["violations"])
+    stopped = [{"trial": t.trial, **t.faults["stopped"]} for t in trials
+               if t.faults is not None and t.faults["stopped"]]
+    bad = [{"trial": t.trial, **b} for t in trials if t.faults is not None
+           for b in t.faults["bad_actions"]]
+    by_rule = Counter(g.split(":")[0] for b in bad for g in b["guarantees"])
+    return {"finished": sum(1 for r in reports if r["finished"]), "trials": len(reports),
+            "injected": dict(sorted(injected.items())),
+            "violations": dict(sorted(violations.items(), key=lambda x: (-x[1], x[0]))),
+            "held": sum(r["held"] for r in reports),
+            "bad_actions": len(bad), "first_bad_action": bad[0] if bad else None,
+            "bad_by_guarantee": dict(sorted(by_rule.items(), key=lambda x: (-x[1], x[0]))),
+            "fallback_trials": sum(1 for r in reports if r.get("fallback_step") is not None),
+            "deviations": sum(len(r["deviations"]) for r in reports),
+            "first_stop": stopped[0] if stopped else None}
+
+
+def fault_lines(trials: list[TrialResult]) -> list[str]:
+    """`fault_summary` as report lines ([] without faults)."""
+    f = fault_summary(trials)
+    if f is None:
+        return []
+    inj = ", ".join(f"{k} {v}" for k, v in f["injected"].items()) or "none"
+    out = [f"  faults: {f['finished']} of {f['trials']} trials finished; perceptions with "
+           f"faults: {inj}; held {f['held']}; bad actions by the ground truth "
+           f"{f['bad_actions']}; deviations {f['deviations']}"]
+    for name, n in f["violations"].items():
+        out.append(f"    {n:>5} broke {name}")
+    if f["first_stop"]:
+        s = f["first_stop"]
+        out.append(f"    first stop: trial {s['trial']}, step {s['step']}: "
+                   f"{'; '.join(s['broken'])}")
+    if f["first_bad_action"]:
+        b = f["first_bad_action"]
+        out.append(f"    first bad action: trial {b['trial']}, step {b['step']}: "
+                   f"{'+'.join(b['actions'])} breaks {'; '.join(b['guarantees'])}")
+    return out
 
 
 def system_trace_json(run: SystemRun) -> str:
@@ -139,16 +232,15 @@ def system_trace_json(run: SystemRun) -> str:
         "seed": sc.seed,
         "trials": [{"trial": r.trial, "ground_truth": r.truth, "first_cell": r.first_cell,
                     "s": r.s, "chosen": r.chosen, **({"waited": r.waited} if waits else {}),
-                    "steps": r.steps} for r in run.trials]},
+                    "steps": r.steps, **({"faults": r.faults} if r.faults is not None else {})}
+                   for r in run.trials]},
         indent=1)
 
 
 def system_json(trials: list[TrialResult], actions: list[str],
                 bounds: tuple[float, float], per_trial: bool = True) -> dict[str, Any]:
     """One system's entry of results.json; without `per_trial`, no arrays ``s``, ``chosen``."""
-    s = [t.s for t in trials]
-    assert all(x is not None for x in s)
-    xs = [float(x) for x in s if x is not None]
+    xs = [float(t.s) for t in trials if t.s is not None]
     counts = Counter(t.chosen for t in trials)
     out: dict[str, Any] = {
         "actions": {a: counts.get(a, 0) for a in actions if counts.get(a, 0)} |
@@ -156,7 +248,11 @@ def system_json(trials: list[TrialResult], actions: list[str],
     }
     if per_trial:
         out.update(s=xs, chosen=[t.chosen for t in trials])
-    out.update(summary(xs, bounds))
+    if xs:  # every trial of a faulty run may have stopped
+        out.update(summary(xs, bounds))
+    faults = fault_summary(trials)
+    if faults is not None:
+        out["faults"] = faults
     return out
 
 
@@ -187,6 +283,7 @@ def results_json(events: list[EventResult], seed: int | None, trials: int | None
                                   "ci95": [round(lo, 6), round(hi, 6)]},
             "bad_actions": bad,
             "bad_counts": {v: sum(1 for t in e.trials[v] if t.chosen in bad) for v in SYSTEMS},
+            **({"faults": faults_json(e)} if e.policies else {}),
         })
     seeds = {e.scenario.seed for e in events}
     counts = {e.scenario.trials for e in events}
@@ -214,7 +311,8 @@ def trials_csv(events: list[EventResult]) -> str:
             for v in SYSTEMS:
                 t = e.trials[v][i]
                 gt = ";".join(f"{k}={val}" for k, val in t.truth.items())
-                w.writerow([e.name, t.trial, v, gt, t.first_cell, f"{t.s:g}", t.chosen,
+                w.writerow([e.name, t.trial, v, gt, t.first_cell,
+                            "" if t.s is None else f"{t.s:g}", t.chosen,
                             *([t.waited] if waits else [])])
     return buf.getvalue()
 
@@ -224,8 +322,8 @@ def action_order(e: EventResult) -> list[tuple[str, float]]:
     by: dict[str, list[float]] = {}
     for v in SYSTEMS:
         for t in e.trials[v]:
-            assert t.s is not None
-            by.setdefault(t.chosen, []).append(t.s)
+            if t.s is not None:  # a trial stopped by the monitor has none
+                by.setdefault(t.chosen, []).append(t.s)
     return sorted(((a, statistics.fmean(s)) for a, s in by.items()), key=lambda x: (x[1], x[0]))
 
 
@@ -256,11 +354,14 @@ def report_text(events: list[EventResult]) -> str:
         bounds = s_range(sc)
         for v in SYSTEMS:
             xs = [float(t.s) for t in e.trials[v] if t.s is not None]
+            if not xs:
+                lines.append(f"{v:<12} no trial finished")
+                continue
             lo, hi = ci95(xs, *bounds)
             lines.append(f"{v:<12} mean s {statistics.fmean(xs):.2f}  median "
                          f"{statistics.median(xs):g}  95% CI [{lo:.2f}, {hi:.2f}]"
                          f"{spread_note(xs)}")
-        diff = paired_differences(e)
+        diff = paired_differences(e) or [0.0]
         lo, hi = ci95(diff, -bounds[1], bounds[1])
         lines.append("paired difference (incremental - baseline): mean "
                      f"{statistics.fmean(diff):.2f}  95% CI [{lo:.2f}, {hi:.2f}]"
@@ -275,8 +376,53 @@ def report_text(events: list[EventResult]) -> str:
             nbad = {v: sum(1 for t in e.trials[v] if t.chosen in bad) for v in SYSTEMS}
             lines.append(f"{' / '.join(bad)}: baseline {nbad['baseline']}, incremental "
                          f"{nbad['incremental']}")
+        if e.policies:
+            lines += faults_text(e)
         lines.append("")
     return "\n".join(lines)
+
+
+def faults_json(e: EventResult) -> dict[str, Any]:
+    """Per system and monitor policy (``baseline/error``, ...): `fault_summary`, the share
+    of trials finished and the mean s of the finished ones."""
+    from incsym.scenario.faults import describe
+
+    out: dict[str, Any] = {"policy": e.policy, "models": describe(e.scenario.fault_models),
+                           "systems": {}}
+    for (v, p), trials in e.policies.items():
+        f = fault_summary(trials)
+        assert f is not None
+        xs = [float(t.s) for t in trials if t.s is not None]
+        out["systems"][f"{v}/{p}"] = {
+            **f, "finished_share": round(f["finished"] / max(1, f["trials"]), 6),
+            "mean_s": round(statistics.fmean(xs), 6) if xs else None}
+    return out
+
+
+def faults_text(e: EventResult) -> list[str]:
+    """The report's table of the controllers under faults, and each one's first problem."""
+    data = faults_json(e)["systems"]
+    lines = [f"faults (the rows above: --on-violation {e.policy}); bad actions by the ground "
+             "truth:",
+             f"{'system/policy':<22}{'finished':>10}{'bad':>6}{'deviate':>9}{'held':>7}"
+             f"{'fallback':>9}{'mean s':>8}"]
+    notes = []
+    for key, f in data.items():
+        m = "-" if f["mean_s"] is None else f"{f['mean_s']:.2f}"
+        done = f"{f['finished']}/{f['trials']}"
+        lines.append(f"{key:<22}{done:>10}{f['bad_actions']:>6}{f['deviations']:>9}"
+                     f"{f['held']:>7}{f['fallback_trials']:>9}{m:>8}")
+        if f["first_stop"]:
+            st = f["first_stop"]
+            notes.append(f"  {key}: first stop: trial {st['trial']}, step {st['step']}: "
+                         f"{'; '.join(st['broken'])}")
+        if f["first_bad_action"]:
+            b = f["first_bad_action"]
+            notes.append(f"  {key}: first bad action: trial {b['trial']}, step {b['step']}: "
+                         f"{'+'.join(b['actions'])} breaks {'; '.join(b['guarantees'])}")
+            notes.append(f"  {key}: bad actions by guarantee: " + ", ".join(
+                f"{g} {n}" for g, n in f["bad_by_guarantee"].items()))
+    return lines + notes
 
 
 #: Fill, edge and hatch of each system's bars (incremental solid blue, baseline hatched grey).
@@ -356,8 +502,8 @@ def _num(x: float) -> str:
 def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
                 seed: int | None = None, out_dir: Path | None = None, figures: bool = True,
                 progress: Callable[[int], None] | None = None, jobs: int = 1,
-                cache: bool = True,
-                per_trial: bool = True) -> tuple[list[EventResult], list[Path]]:
+                cache: bool = True, per_trial: bool = True,
+                on_violation: str = "error") -> tuple[list[EventResult], list[Path]]:
     """Run every scenario; write results.json, trials.csv and figures to `out_dir`.
 
     Without `per_trial`, results.json has no per-trial arrays and there is no
@@ -382,7 +528,8 @@ def run_compare(paths: list[Path] | list[Scenario], trials: int | None = None,
     written: list[Path] = []
     out = OutputSet(out_dir, "compare") if out_dir is not None else None
     try:
-        events = [run_event(sc, progress, jobs=jobs, cache=cache) for sc in scenarios]
+        events = [run_event(sc, progress, jobs=jobs, cache=cache, on_violation=on_violation)
+                  for sc in scenarios]
         if out is not None:
             out.write_text("results.json", results_json(events, seed, trials, per_trial))
             if per_trial:

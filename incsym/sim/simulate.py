@@ -64,10 +64,13 @@ class Simulator:
     move of every trial.
     """
 
-    def __init__(self, sc: Scenario, ctrl: Controller, memo: bool = True) -> None:
+    def __init__(self, sc: Scenario, ctrl: Controller, memo: bool = True,
+                 on_violation: str = "error", fallback: Controller | None = None) -> None:
         from incsym.symbolic.compiled import Compiled
 
         self.sc = sc
+        self.on_violation = on_violation  # the monitor's policy (incsym.sim.faults)
+        self.fallback = fallback  # the checked fallback controller (policy fallback)
         self.ctrl = ctrl
         self.gr1 = ctrl.gr1
         self.path = approach_path(self.gr1)
@@ -300,6 +303,10 @@ class Simulator:
 
     def run(self, trial: int, world: World, keep_steps: bool = False) -> TrialResult:
         """Run one trial until every object has passed the target."""
+        if world.fault_seed >= 0:  # step-by-step faults and the run-time monitor
+            from incsym.sim.faults import faulty_trial
+
+            return faulty_trial(self, trial, world, keep_steps)
         runs = self._runs
         key: tuple[Any, ...] | None = (self.profile(world), keep_steps)
         if world.dynamic:  # the run is a function of the trajectories too

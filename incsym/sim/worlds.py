@@ -34,6 +34,7 @@ class World:
     missed: dict[str, bool] = field(default_factory=dict)  # tree -> a missed detection
     levels: dict[str, tuple[float, ...]] = field(default_factory=dict)  # independent trees
     dynamic: dict[str, Trajectory] = field(default_factory=dict)  # tree -> its states
+    fault_seed: int = -1  # the seed of the step-by-step faults (-1: the scenario has none)
 
     def leaf(self, tree: str, t: int) -> str:
         """The true leaf of `tree`'s object at step `t` (or ``absent``)."""
@@ -53,6 +54,7 @@ class TrialResult:
     chosen: str
     steps: list[dict[str, Any]] = field(default_factory=list)
     waited: int = 0  # steps the car stood still with the event's object at the target
+    faults: dict[str, Any] | None = None  # a run with faults: incsym.sim.faults.FaultReport
 
 
 def draw_worlds(sc: Scenario) -> list[World]:
@@ -96,7 +98,9 @@ def draw_world(sc: Scenario, rng: random.Random) -> World:
             dynamic[tree.name] = model.trajectory(truth[tree.name], rng.random())
     if dynamic:
         truth = {t: (dynamic[t].at(0) if t in dynamic else leaf) for t, leaf in truth.items()}
-    return World(truth, u, missed, levels, dynamic)
+    # drawn only when asked for, so other scenarios keep their stream
+    fault_seed = rng.getrandbits(63) if sc.fault_models else -1
+    return World(truth, u, missed, levels, dynamic, fault_seed)
 
 
 def approach_path(gr1: GR1Spec) -> list[str]:
