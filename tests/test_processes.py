@@ -115,9 +115,55 @@ def test_a_signal_while_forking_is_raised_once_every_worker_exists(
     assert multiprocessing.active_children() == []
 
 
-def test_held_signals_are_delivered_after_the_block() -> None:
-    done = []
-    with stopping_on(signal.SIGALRM), pytest.raises(Stop), processes.held():
+HELD_ONCE = """
+import os, signal, sys
+from incsym import processes
+class Stop(Exception):
+    pass
+def stop(_sig, _frame):
+    raise Stop
+signal.signal(signal.SIGALRM, stop)
+done = []
+try:
+    with processes.held():
         os.kill(os.getpid(), signal.SIGALRM)
         done.append("after the signal")
+except Stop:
+    print("stopped after", done)
+"""
+
+
+def test_held_signals_are_delivered_after_the_block() -> None:
+    """In a process whose only thread is the main one (as a CLI run is while it
+    publishes), the signal is raised exactly where the block ends."""
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-c", HELD_ONCE], capture_output=True, text=True,
+                         timeout=60, check=True)
+    assert (run.stdout, run.stderr) == ("stopped after ['after the signal']\n", "")
+
+
+def test_held_signals_taken_by_another_thread_still_come_after_the_block() -> None:
+    """With other threads (a test worker has some), the kernel may hand the signal to
+    one of them, and Python runs the handler in the main thread at its next check,
+    which can be a little after the block: never inside it, and soon after."""
+    import threading
+    import time
+
+    quit_ = threading.Event()
+    others = [threading.Thread(target=quit_.wait, daemon=True) for _ in range(2)]
+    for t in others:
+        t.start()
+    done: list[str] = []
+    try:
+        with stopping_on(signal.SIGALRM), pytest.raises(Stop):
+            with processes.held():
+                os.kill(os.getpid(), signal.SIGALRM)
+                done.append("after the signal")
+            deadline = time.monotonic() + 5
+            while time.monotonic() < deadline:
+                time.sleep(0.001)
+    finally:
+        quit_.set()
     assert done == ["after the signal"]
