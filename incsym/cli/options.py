@@ -131,8 +131,8 @@ def _glitch_kinds(ctx: click.Context, param: click.Parameter, value: str | None
 
 GLITCHES = click.option("--glitches", metavar="KIND,...", callback=_glitch_kinds,
                         help="With --resilience: the kinds of assumptions a glitch may break "
-                        "(persistence, motion, appearance, stationary, rules, lines; default: "
-                        "the spec's synthesis.glitches, else all).")
+                        "(persistence, motion, appearance, stationary, dynamic, rules, lines; "
+                        "default: the spec's synthesis.glitches, else all).")
 
 QUIET = quiet_option()
 VERBOSE = verbose_option()

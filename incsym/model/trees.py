@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import cast
 
 from incsym.errors import Location, SpecError
@@ -22,7 +23,8 @@ from incsym.model.yamlsrc import (
 )
 
 # --- trees ------------------------------------------------------------------
-TREE_KEYS = ("name", "root", "children", "levels", "max_objects", "resolution", "guaranteed")
+TREE_KEYS = ("name", "root", "children", "levels", "max_objects", "resolution", "guaranteed",
+             "dynamic")
 
 
 def read_trees(node: Node) -> tuple[Tree, ...]:
@@ -135,6 +137,11 @@ def _tree(item: Node, tname: str) -> Tree:
         table = item.child_loc("resolution" if res is not None else "guaranteed")
         tree = Tree(tname, tuple(order), parent, children, levels, max_objects, item.loc, r, g,
                     table)
+    dyn = item.get("dynamic")
+    if dyn is not None:
+        from incsym.model.dynamic import parse_dynamic  # only specs that declare one
+
+        tree = replace(tree, dynamic=parse_dynamic(dyn, tree))
     return tree
 
 

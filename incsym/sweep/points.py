@@ -28,6 +28,7 @@ class PointResult:
     reason: str = ""  # invalid: why
     s: dict[str, list[float]] = field(default_factory=dict)
     chosen: dict[str, list[str]] = field(default_factory=dict)
+    waited: dict[str, list[int]] = field(default_factory=dict)  # steps waited at the line
 
     @property
     def ok(self) -> bool:
@@ -43,6 +44,7 @@ class PointResult:
     def _compute_stats(self) -> dict[str, Any]:
         from incsym.sim.compare import s_range
         from incsym.sim.stats import ci95
+        from incsym.sim.waits import shows_waits, wait_range, wait_summary
 
         assert self.scenario is not None and self.ok
         bounds = s_range(self.scenario)
@@ -56,6 +58,8 @@ class PointResult:
                                                                  if a not in names)
             out[v] = {"mean_s": _r(statistics.fmean(xs)), "median_s": _r(statistics.median(xs)),
                       "ci95_s": [_r(lo), _r(hi)], "actions": {a: counts[a] for a in order}}
+            if shows_waits(self.scenario) and self.waited.get(v):  # a world that changes
+                out[v].update(wait_summary(self.waited[v], wait_range(self.scenario)))
         diff = [a - b for a, b in zip(self.s["incremental"], self.s["baseline"], strict=True)]
         lo, hi = ci95(diff, -bounds[1], bounds[1])
         out["paired_difference"] = {"mean": _r(statistics.fmean(diff)), "ci95": [_r(lo), _r(hi)]}

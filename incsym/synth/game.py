@@ -159,7 +159,7 @@ def level_order(gr1: GR1Spec) -> list[str | tuple[str, ...]]:
     env = list(gr1.env_vars)
     first: list[str] = []
     for slot in gr1.slots:
-        for name in (f"{slot}_cell", slot):
+        for name in (f"{slot}_cell", slot, f"{slot}_dwell"):
             if name in gr1.variables and name not in first:
                 first.append(name)
     rest = [v for v in env if v not in first]
