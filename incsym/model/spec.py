@@ -293,15 +293,17 @@ class Actions:
         return self.exclusive_loc or self.loc
 
 
-GLITCH_KINDS = ("persistence", "motion", "appearance", "stationary", "rules", "lines")
+GLITCH_KINDS = ("persistence", "motion", "appearance", "stationary", "dynamic", "rules",
+                "lines")
 """The kinds of env_safety conjuncts a glitch may break (``synthesis.glitches``,
 ``synth --glitches``): knowledge persists and refines (`tree`), objects move
 along the layout (`layout`), appear only where they may (`perception`), stay
-put while the car stands (`movement`), env_safety rules (`rule`), and an
+put while the car stands (`movement`), a dynamic tree's level changes
+(`dynamic`), env_safety rules (`rule`), and an
 imported file's transition lines."""
 
 GLITCH_KIND_OF = {"tree": "persistence", "layout": "motion", "perception": "appearance",
-                  "movement": "stationary", "rule": "rules"}
+                  "movement": "stationary", "dynamic": "dynamic", "rule": "rules"}
 """The glitch kind of a breakable conjunct by its origin's kind (others: ``lines``)."""
 
 

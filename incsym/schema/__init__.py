@@ -225,8 +225,8 @@ def _spec() -> dict[str, Any]:
             "glitches": {"type": "array", "minItems": 1, "uniqueItems": True,
                          "items": {"enum": list(GLITCH_KINDS)},
                          "description": "the kinds of assumptions a glitch may break "
-                         "(default: all): persistence, motion, appearance, stationary, rules, "
-                         "lines (docs/semantics.md, section 14.1)"},
+                         "(default: all): persistence, motion, appearance, stationary, dynamic, "
+                         "rules, lines (docs/semantics.md, section 14.1)"},
         }, (), "game semantics (docs/semantics.md, sections 7 and 14)"),
         "expect": {"enum": list(SPEC_EXPECT),
                    "description": "what `incsym batch` expects of both variants (default: "
