@@ -220,11 +220,9 @@ def finish(p: DrivePoint, parts: list[DriveChunkResult]) -> None:
 
 def point_line(p: DrivePoint, total: int) -> str:
     """The progress line of a finished (or invalid) point."""
-    from incsym.sweep.params import show
+    from incsym.sweep.params import point_head
 
-    head = f"[{p.index + 1}/{total}] {show(p.values)}"
-    if p.derived:
-        head += f" ({show(p.derived)})"
+    head = point_head(p.index, total, p.values, p.derived)
     if not p.ok:
         return f"{head}: invalid: {p.reason}"
     st = p.stats()

@@ -226,3 +226,10 @@ def show_value(v: Any) -> str:
 def show(values: dict[str, Any]) -> str:
     """`key=value, ...` of one grid point."""
     return ", ".join(f"{k}={show_value(v)}" for k, v in values.items())
+
+
+def point_head(index: int, total: int, values: dict[str, Any],
+               derived: dict[str, Any]) -> str:
+    """The start of a point's progress line: `[i/n] key=value, ... (derived)`."""
+    head = f"[{index + 1}/{total}] {show(values)}"
+    return f"{head} ({show(derived)})" if derived else head

@@ -519,11 +519,9 @@ def _finish(p: PointResult, parts: list[ChunkResult]) -> None:
 
 
 def _point_line(p: PointResult, total: int) -> str:
-    from incsym.sweep.params import show
+    from incsym.sweep.params import point_head
 
-    head = f"[{p.index + 1}/{total}] {show(p.values)}"
-    if p.derived:
-        head += f" ({show(p.derived)})"
+    head = point_head(p.index, total, p.values, p.derived)
     if not p.ok:
         return f"{head}: invalid: {p.reason}"
     st = p.stats()
