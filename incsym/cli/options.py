@@ -16,6 +16,8 @@ DEFAULT_OUT = "incsym-out"
 
 SPEC = click.argument("spec_file", metavar="SPEC.yaml", type=click.Path(dir_okay=False))
 ANY_SPEC = click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
+SPECS = click.argument("spec_files", nargs=-1, required=True, metavar="SPEC...",
+                       type=click.Path(dir_okay=False))
 BASELINE = click.option("--baseline", is_flag=True,
                         help="Perception exposes only exact (ground) symbols.")
 FORMAT = click.option("--from", "fmt", type=click.Choice(FORMATS),

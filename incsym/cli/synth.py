@@ -22,6 +22,7 @@ from incsym.cli.options import (
     GLITCHES,
     GR1C_INIT,
     QUIET,
+    SPECS,
     TIMEOUT,
     VERBOSE,
     OutputPath,
@@ -35,8 +36,7 @@ from incsym.synth.engines import help_text as engine_help
 
 
 @click.command(cls=Command)
-@click.argument("spec_files", nargs=-1, required=True, metavar="SPEC...",
-                type=click.Path(dir_okay=False))
+@SPECS
 @BASELINE
 @FORMAT
 @GR1C_INIT

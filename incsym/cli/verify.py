@@ -21,6 +21,7 @@ from incsym.cli.options import (
     FORMAT,
     GR1C_INIT,
     QUIET,
+    SPECS,
     TIMEOUT,
     VERBOSE,
     json_option,
@@ -31,8 +32,7 @@ from incsym.cli.options import (
 
 
 @click.command(cls=Command)
-@click.argument("spec_files", nargs=-1, required=True, metavar="SPEC...",
-                type=click.Path(dir_okay=False))
+@SPECS
 @BASELINE
 @FORMAT
 @GR1C_INIT
