@@ -110,3 +110,19 @@ def test_tree_probabilities_from_a_scenario() -> None:
     assert r.exit_code == 0, r.output
     assert 'label="red_white_sign\\nP=0.75"' in r.stdout
     assert 'label="sign_present\\nP=1"' in r.stdout
+
+
+def test_a_car_that_never_passes_is_a_located_simulation_error(tmp_path: Path) -> None:
+    """The simulator's step limit: a light that is red in every world and never changes
+    keeps the car at the line until the limit, and `simulate` says so (exit 1)."""
+    text = (ROOT / "scenarios" / "traffic_light_cycle.yaml").read_text()
+    text = text.replace("spec: ../specs/", f"spec: {ROOT / 'specs'}/")
+    text = text[:text.index("dynamics:")] + text[text.index("bad_actions:"):text.index("expect:")]
+    lines = [ln for ln in text.splitlines() if not ln.startswith("  light: {red_light: 0.45")]
+    sc = tmp_path / "forever_red.yaml"
+    red = "ground_truth:\n  light: {red_light: 1.0}"
+    sc.write_text("\n".join(lines).replace("ground_truth:", red) + "\n")
+    r = CliRunner().invoke(main, ["simulate", str(sc), "--trials", "2", "--no-cache"])
+    assert (r.exit_code, r.stdout) == (1, "")
+    assert r.stderr == (f"Error: {sc}: trial 0: the incremental car did not pass the target "
+                        "within 28 steps (it stands still)\n")

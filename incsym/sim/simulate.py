@@ -326,35 +326,47 @@ class Simulator:
 
     def _run(self, trial: int, world: World, keep_steps: bool) -> TrialResult:
         envs, end = self._perceptions(world)
+        first, steps, waited, passed = self._approach(trial, world, keep_steps, envs[0], end,
+                                                      lambda pos, _k, _env: envs[pos + 1])
+        if not passed:
+            raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car did "
+                                  f"not pass the target within {self._limit} steps (it stands "
+                                  "still)")
+        return self._result(trial, world, first, steps, waited)
+
+    def _approach(self, trial: int, world: World, keep_steps: bool, env: tuple[int, ...],
+                  end: int, perceive: Callable[[int, int, tuple[int, ...]], tuple[int, ...]]
+                  ) -> tuple[tuple[int, tuple[int, ...]] | None,
+                             list[tuple[tuple[int, ...], tuple[int, ...]]], int, bool]:
+        """Step the car from `env` (the objects just beyond the horizon) until they are
+        all past position `end` or the step limit comes: the first perception of the
+        event with the answer to it, the steps when kept, the steps waited at the line,
+        and whether the objects passed. `perceive(pos, k, env)` is the perception at step k with the
+        objects at `pos`, after `env`."""
         ev = self.env_vars.index(self._event_slot)
         evc = self.env_vars.index(f"{self._event_slot}_cell")
         n_sys = self.n_sys
-        pos = -1  # the objects start just beyond the horizon
-        limit = self._limit
-        env = envs[0]
+        at_line = len(self.path) - 1 + self.sc.placement.get(self.sc.event, 0)
+        pos = -1
         mem = self._first(env, trial, world)
         steps = [(env, mem)] if keep_steps else []
         first: tuple[int, tuple[int, ...]] | None = None
-        at_line = len(self.path) - 1 + self.sc.placement.get(self.sc.event, 0)
         waited = 0
-        for k in range(1, limit + 1):
+        for k in range(1, self._limit + 1):
             if self._moving(mem[:n_sys]):
                 pos += 1
             elif pos == at_line:
                 waited += 1
             if pos >= end:
-                break
-            nenv = envs[pos + 1]
+                return first, steps, waited, True
+            nenv = perceive(pos, k, env)
             mem = self._next(env, mem, nenv, trial, k)
             env = nenv
             if keep_steps:
                 steps.append((env, mem))
             if first is None and env[ev]:
                 first = (env[evc], mem[:n_sys])
-        else:
-            raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car did "
-                                  f"not pass the target within {limit} steps (it stands still)")
-        return self._result(trial, world, first, steps, waited)
+        return first, steps, waited, False
 
     def _result(self, trial: int, world: World, first: tuple[int, tuple[int, ...]] | None,
                 steps: list[tuple[tuple[int, ...], tuple[int, ...]]],
@@ -373,40 +385,17 @@ class Simulator:
 
     def _run_dynamic(self, trial: int, world: World, keep_steps: bool) -> TrialResult:
         """`_run` for a world that changes: the perception depends on the step too."""
-        ev = self.env_vars.index(self._event_slot)
-        evc = self.env_vars.index(f"{self._event_slot}_cell")
-        n_sys = self.n_sys
-        behind = max(self.sc.placement.values(), default=0)
-        end = len(self.path) + behind
-        at_line = len(self.path) - 1 + self.sc.placement.get(self.sc.event, 0)
-        limit = self._limit
-        pos = -1  # the objects start just beyond the horizon
-        env = self._perception_at_step(world, pos, 0, None)
-        mem = self._first(env, trial, world)
-        steps = [(env, mem)] if keep_steps else []
-        first: tuple[int, tuple[int, ...]] | None = None
-        waited = 0
-        for k in range(1, limit + 1):
-            if self._moving(mem[:n_sys]):
-                pos += 1
-            elif pos == at_line:
-                waited += 1
-            if pos >= end:
-                break
-            nenv = self._perception_at_step(world, pos, k, env)
-            mem = self._next(env, mem, nenv, trial, k)
-            env = nenv
-            if keep_steps:
-                steps.append((env, mem))
-            if first is None and env[ev]:
-                first = (env[evc], mem[:n_sys])
-        else:
+        end = len(self.path) + max(self.sc.placement.values(), default=0)
+        first, steps, waited, passed = self._approach(
+            trial, world, keep_steps, self._perception_at_step(world, -1, 0, None), end,
+            lambda pos, k, env: self._perception_at_step(world, pos, k, env))
+        if not passed:
             still = [t.name for t in self._trees if t.dynamic is not None and
                      t.name not in self.sc.dynamics]
             hint = (f"; the scenario gives no dynamics for {', '.join(still)}, so its state "
                     "never changes" if still else "")
             raise SimulationError(f"{self.sc.file}: trial {trial}: the {self.gr1.variant} car did "
-                                  f"not pass the target within {limit} steps (it waited "
+                                  f"not pass the target within {self._limit} steps (it waited "
                                   f"{waited} steps at the line){hint}")
         return self._result(trial, world, first, steps, waited)
 
