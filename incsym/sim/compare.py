@@ -210,13 +210,20 @@ def fault_lines(trials: list[TrialResult]) -> list[str]:
            f"{f['bad_actions']}; deviations {f['deviations']}"]
     for name, n in f["violations"].items():
         out.append(f"    {n:>5} broke {name}")
+    out += [f"    {line}" for line in _firsts(f)]
+    return out
+
+
+def _firsts(f: dict[str, Any]) -> list[str]:
+    """The first stop and the first bad action of a faults summary, in words."""
+    out = []
     if f["first_stop"]:
         s = f["first_stop"]
-        out.append(f"    first stop: trial {s['trial']}, step {s['step']}: "
+        out.append(f"first stop: trial {s['trial']}, step {s['step']}: "
                    f"{'; '.join(s['broken'])}")
     if f["first_bad_action"]:
         b = f["first_bad_action"]
-        out.append(f"    first bad action: trial {b['trial']}, step {b['step']}: "
+        out.append(f"first bad action: trial {b['trial']}, step {b['step']}: "
                    f"{'+'.join(b['actions'])} breaks {'; '.join(b['guarantees'])}")
     return out
 
@@ -412,14 +419,8 @@ def faults_text(e: EventResult) -> list[str]:
         done = f"{f['finished']}/{f['trials']}"
         lines.append(f"{key:<22}{done:>10}{f['bad_actions']:>6}{f['deviations']:>9}"
                      f"{f['held']:>7}{f['fallback_trials']:>9}{m:>8}")
-        if f["first_stop"]:
-            st = f["first_stop"]
-            notes.append(f"  {key}: first stop: trial {st['trial']}, step {st['step']}: "
-                         f"{'; '.join(st['broken'])}")
+        notes += [f"  {key}: {line}" for line in _firsts(f)]
         if f["first_bad_action"]:
-            b = f["first_bad_action"]
-            notes.append(f"  {key}: first bad action: trial {b['trial']}, step {b['step']}: "
-                         f"{'+'.join(b['actions'])} breaks {'; '.join(b['guarantees'])}")
             notes.append(f"  {key}: bad actions by guarantee: " + ", ".join(
                 f"{g} {n}" for g, n in f["bad_by_guarantee"].items()))
     return lines + notes
